@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(Partita VERSION 0.1.0 LANGUAGES C CXX
+  DESCRIPTION "Partitioned fluid-structure co-simulation")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(FSI_WERROR "Treat compiler warnings as errors" ON)
+option(FSI_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(FSI_BUILD_TESTS "Build the test suite" ON)
+
+# All programs land in one folder so the launcher finds participants by name.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(PartitaDependencies)
+
+# Warnings for our own code only (dependency headers are SYSTEM includes).
+add_library(partita_warnings INTERFACE)
+target_compile_options(partita_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(FSI_WERROR)
+  target_compile_options(partita_warnings INTERFACE -Werror)
+endif()
+if(FSI_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FSI_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+# Order follows the dependency graph: common <- interfaces <- {coupler, fluid, solid}.
+add_subdirectory(common)
+add_subdirectory(interfaces)
+add_subdirectory(coupler)
+add_subdirectory(fluid)
+add_subdirectory(solid)
+if(FSI_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,27 @@
+# The coupler, one folder and one library per concept (each may be tested alone):
+#   acceleration/  partita_acceleration   constant, Aitken, IQN-ILS
+#   transport/     partita_transport      ZeroMQ hub the participants connect to
+#   convergence/ predictor/ scheme/ output/ config/  partita_coupler_core
+# partita-coupler (app/) is the process the launcher starts.
+function(partita_coupler_lib name)
+  set(srcs)
+  foreach(d ${ARGN})
+    file(GLOB s CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/*.cpp)
+    list(APPEND srcs ${s})
+  endforeach()
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_link_libraries(${name} PUBLIC partita_common partita_eigen PRIVATE partita_warnings)
+endfunction()
+
+partita_coupler_lib(partita_acceleration acceleration)
+partita_coupler_lib(partita_transport transport)
+target_link_libraries(partita_transport PUBLIC partita_interfaces PRIVATE partita_zmq)
+partita_coupler_lib(partita_coupler_core convergence predictor scheme output config)
+target_link_libraries(partita_coupler_core PUBLIC partita_acceleration partita_transport
+  PRIVATE partita_hdf5)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
+  add_executable(partita-coupler app/main.cpp)
+  target_link_libraries(partita-coupler PRIVATE partita_coupler_core partita_warnings)
+endif()

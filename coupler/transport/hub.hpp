@@ -1,0 +1,66 @@
+#pragma once
+// The coupler's end of the wire: one ZeroMQ ROUTER socket that every participant connects to
+// with a DEALER socket. Each participant always has at most one request outstanding (its Hello,
+// Initial, Advance or Finalize); the coupler answers it when the scheme wants that participant to
+// run, which is how serial schemes hold the second participant back.
+//
+// Call order:
+//   Hub hub(options, {"fluid", "solid"});
+//   auto hellos = hub.join();                         // all Hellos (bad tokens refused + logged)
+//   hub.welcome(name, welcome) for each;  hub.collect_initial(name) for each;
+//   loop: hub.post(name, step); ...; hub.collect(name) -> Advance
+//   hub.finish();                                     // last Step had no kOngoing flag
+// On any failure: hub.abort(reason) tells every participant with a request pending.
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "partita/interfaces/wire.hpp"
+
+namespace partita::coupler {
+
+struct HubStats {
+  std::uint64_t messages_sent = 0, messages_received = 0;
+  std::uint64_t bytes_sent = 0, bytes_received = 0;
+  double wait_seconds = 0;  // wall time spent blocked in collect()
+};
+
+class Hub {
+ public:
+  struct Options {
+    std::string endpoint;  // ipc://<run>/coupler.sock or tcp://127.0.0.1:port
+    std::string token;
+    double join_timeout_seconds = 60;
+    double response_timeout_seconds = 600;  // longest a participant may take for one request
+    std::size_t max_message_bytes = wire::kDefaultMaxMessageBytes;
+    std::function<void(const std::string&)> log;  // diagnostics (refused peers, garbage)
+  };
+  Hub(Options options, std::vector<std::string> participants);
+  ~Hub();
+
+  // The endpoint actually bound (tcp port 0 resolves to the chosen port).
+  std::string endpoint() const;
+
+  std::map<std::string, wire::Hello> join();
+  void welcome(const std::string& participant, const wire::Welcome& w);
+  wire::Initial collect_initial(const std::string& participant);
+  void post(const std::string& participant, const wire::Step& step);
+  // Waits for the participant's next Advance. Messages from others arriving meanwhile are
+  // queued. Throws CommunicationError naming the participant on timeout, on an Error message
+  // from any participant, or on an early Finalize. Garbage from anyone gets an Error reply and
+  // is logged; the wait goes on.
+  wire::Advance collect(const std::string& participant);
+  void finish();
+  void abort(const std::string& reason) noexcept;
+
+  const HubStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace partita::coupler

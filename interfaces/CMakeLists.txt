@@ -1,0 +1,7 @@
+# partita_interfaces: the participant library (what solvers link to) and the wire codec (which
+# the coupler shares). See PROTOCOL.md for the format other languages implement.
+file(GLOB PARTITA_INTERFACES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(partita_interfaces STATIC ${PARTITA_INTERFACES_SOURCES})
+target_include_directories(partita_interfaces PUBLIC include)
+target_link_libraries(partita_interfaces PUBLIC partita_common PRIVATE partita_zmq partita_warnings)
+set_target_properties(partita_interfaces PROPERTIES POSITION_INDEPENDENT_CODE ON)

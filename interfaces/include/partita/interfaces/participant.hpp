@@ -1,0 +1,77 @@
+#pragma once
+// The participant library: what a solver links to in order to take part in a coupled run.
+//
+// Call order (the coupler drives; every call blocks until the coupler answers):
+//   1. Participant p(Participant::from_environment("fluid"));   // endpoint, token from launcher
+//   2. p.add_mesh("tube", 1, coords);                           // each interface point set
+//   3. p.write("pressure", p0);                                 // initial values of written fields
+//   4. p.initialize();                                          // handshake; first data arrives
+//   5. while (p.ongoing()) {
+//        if (p.requires_writing_checkpoint()) save_state();
+//        p.read("area", a);  solve(p.window_size(), a);  p.write("pressure", p);
+//        p.advance(p.window_size());                          // exchange; blocks for coupler
+//        if (p.requires_reading_checkpoint()) restore_state();   // iterate the window again
+//        else if (p.window_complete()) commit_and_output();
+//      }
+//   6. p.finalize();
+// Errors (coupler refused us, protocol violation, timeout, the coupler aborted the run) throw
+// partita::CommunicationError with the coupler's explanation. report_error() tells the coupler
+// that this participant failed so the run stops at once with that reason.
+#include <chrono>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "partita/interfaces/wire.hpp"
+
+namespace partita {
+
+class Participant {
+ public:
+  struct Options {
+    std::string name;      // as in the case file's [participants.<name>]
+    std::string endpoint;  // ZeroMQ endpoint of the coupler, e.g. ipc:///run/coupler.sock
+    std::string token;     // the run's token; the coupler refuses anyone without it
+    double timeout_seconds = 600;  // how long to wait for the coupler before giving up
+    std::size_t max_message_bytes = wire::kDefaultMaxMessageBytes;
+  };
+  // Reads PARTITA_ENDPOINT, PARTITA_TOKEN and PARTITA_TIMEOUT (set by `fsi run`); throws a clear
+  // error naming the variable when one is missing.
+  static Options from_environment(const std::string& name);
+
+  explicit Participant(Options options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  void add_mesh(const std::string& name, int dim, std::span<const double> coords);
+  void initialize();
+
+  bool ongoing() const;
+  bool window_complete() const;  // the last window was accepted: commit it
+  bool requires_writing_checkpoint() const;
+  bool requires_reading_checkpoint() const;
+  double window_size() const;  // s
+  double time() const;         // s, start of the window being solved
+  std::uint64_t window() const;
+  std::uint32_t iteration() const;
+
+  // Field names are those of the case file; sizes are checked against the declared mesh.
+  void write(const std::string& field, std::span<const double> values);
+  void read(const std::string& field, std::span<double> out) const;
+  std::span<const double> read(const std::string& field) const;
+  const std::vector<wire::FieldSpec>& reads() const;
+  const std::vector<wire::FieldSpec>& writes() const;
+
+  void advance(double dt);
+  void finalize();
+  void report_error(const std::string& what) noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace partita

@@ -1,0 +1,23 @@
+# Test suite. Each subfolder mirrors the part of the tree it tests. Labels:
+#   unit (closed forms, in-process), integration (real processes), verification (references),
+#   fault (bad input, killed processes).
+include(GoogleTest)
+
+# partita_add_gtest(<name> SOURCES a.cpp ... LIBS lib ... [LABELS l ...])
+function(partita_add_gtest name)
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main partita_warnings)
+  target_compile_definitions(${name} PRIVATE
+    PARTITA_SOURCE_DIR="${CMAKE_SOURCE_DIR}" PARTITA_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  if(NOT A_LABELS)
+    set(A_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${A_LABELS}")
+endfunction()
+
+foreach(d deps common interfaces coupler tube integration solid fluid)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()
