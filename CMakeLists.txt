@@ -22,7 +22,9 @@ include(PartitaDependencies)
 
 # Warnings for our own code only (dependency headers are SYSTEM includes).
 add_library(partita_warnings INTERFACE)
-target_compile_options(partita_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# -Wmissing-field-initializers fires on C++20 designated initializers that rely on member
+# defaults ({.min = 0}), which is the idiom our options structs are built for.
+target_compile_options(partita_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 if(FSI_WERROR)
   target_compile_options(partita_warnings INTERFACE -Werror)
 endif()
