@@ -12,6 +12,8 @@ endif()
 option(FSI_WERROR "Treat compiler warnings as errors" ON)
 option(FSI_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(FSI_BUILD_TESTS "Build the test suite" ON)
+# Sub-folders of fluid/, solid/ and tests/ to leave out of this build tree (developer aid).
+set(FSI_SKIP "" CACHE STRING "Folders of fluid/, solid/, tests/ not to build, e.g. fem;ns2d")
 
 # All programs land in one folder so the launcher finds participants by name.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -44,6 +46,7 @@ add_subdirectory(interfaces)
 add_subdirectory(coupler)
 add_subdirectory(fluid)
 add_subdirectory(solid)
+add_subdirectory(launcher)
 if(FSI_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -1,6 +1,7 @@
 #include "partita/common/config.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -63,13 +64,27 @@ bool in_range(double v, const Range& r) {
 Config::Config(std::shared_ptr<const State> state, const toml::table* table, std::string path)
     : state_(std::move(state)), table_(table), path_(std::move(path)) {}
 
-Config Config::load(const std::filesystem::path& file) {
+Config Config::load(const std::filesystem::path& file) { return load(file, file.parent_path()); }
+
+Config Config::load_settings(const std::filesystem::path& fallback_file) {
+  const char* env = std::getenv("PARTITA_SETTINGS");
+  const std::filesystem::path file = env && *env ? std::filesystem::path(env) : fallback_file;
+  if (file.empty()) {
+    throw ConfigError("no settings: PARTITA_SETTINGS is not set (it is when `fsi run` starts " +
+                      std::string("this program) and no settings file was given."));
+  }
+  const char* base = std::getenv("PARTITA_CASE_DIR");
+  return load(file, base && *base ? std::filesystem::path(base) : file.parent_path());
+}
+
+Config Config::load(const std::filesystem::path& file, const std::filesystem::path& base) {
   if (!std::filesystem::exists(file)) {
     throw ConfigError(file.string() + ": no such case file. Give the path of a case.toml, or of " +
                       "the case folder that holds one.");
   }
   auto state = std::make_shared<State>();
   state->file = file;
+  state->base = base;
   try {
     state->root = std::make_shared<toml::table>(toml::parse_file(file.string()));
   } catch (const toml::parse_error& e) {
@@ -279,9 +294,10 @@ std::vector<std::string> Config::strings(std::string_view key,
 
 std::filesystem::path Config::file_path(std::string_view key, bool must_exist) const {
   std::filesystem::path p = string(key);
-  if (p.is_relative()) p = state_->file.parent_path() / p;
+  if (p.is_relative()) p = state_->base / p;
   if (must_exist && !std::filesystem::exists(p)) {
-    fail(key, "no such file: " + p.string() + ". Paths are relative to the case file's folder.");
+    fail(key, "no such file: " + p.string() + ". Paths are relative to the case folder " +
+                  state_->base.string() + ".");
   }
   return p;
 }

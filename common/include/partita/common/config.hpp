@@ -35,6 +35,12 @@ class Config {
  public:
   // Parses a TOML file; a syntax error becomes a ConfigError naming the file, line and column.
   static Config load(const std::filesystem::path& file);
+  // A participant's own settings, as `fsi run` hands them over: the file named by
+  // PARTITA_SETTINGS, with relative paths resolved against PARTITA_CASE_DIR (the case folder).
+  // Outside a launcher run, `fallback_file` (e.g. from the command line) is used instead.
+  static Config load_settings(const std::filesystem::path& fallback_file = {});
+  // Paths in the file resolve against `base` instead of the file's own folder.
+  static Config load(const std::filesystem::path& file, const std::filesystem::path& base);
   // Parses TOML text (for tests and for settings passed inline); `origin` names it in errors.
   static Config parse(std::string_view text, const std::string& origin);
 
@@ -79,6 +85,7 @@ class Config {
  private:
   struct State {
     std::filesystem::path file;
+    std::filesystem::path base;  // folder that relative paths resolve against
     std::shared_ptr<toml::table> root;
   };
   Config(std::shared_ptr<const State> state, const toml::table* table, std::string path);

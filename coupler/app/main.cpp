@@ -1,0 +1,284 @@
+// partita-coupler: the coupler process. Started by `fsi run` (launcher/), never by hand:
+//   partita-coupler <case.toml> <run folder>
+// with PARTITA_ENDPOINT, PARTITA_TOKEN and optionally PARTITA_PROGRESS_FD in the environment.
+// Exit status: 0 success, 2 bad case, 3 coupling failed numerically, 4 communication failure,
+// 1 anything else. Whatever happens, <run>/summary.json says how the run ended.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "coupler/acceleration/acceleration.hpp"
+#include "coupler/config/case_spec.hpp"
+#include "coupler/output/run_output.hpp"
+#include "coupler/scheme/scheme.hpp"
+#include "coupler/transport/hub.hpp"
+#include "partita/common/error.hpp"
+
+using namespace partita;
+using namespace partita::coupler;
+
+namespace {
+
+std::string env_or_throw(const char* name) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) {
+    throw Error(std::string("environment variable ") + name +
+                " is not set: the coupler is started by `fsi run`, which sets it.");
+  }
+  return v;
+}
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+struct Summary {
+  std::string status = "failed";
+  std::string error;
+  const CaseSpec* spec = nullptr;
+  std::string acceleration = "none";
+  SchemeTotals totals;
+  HubStats hub;
+  double wall_seconds = 0;
+
+  void write(const std::filesystem::path& file) const {
+    std::ofstream os(file);
+    os << std::setprecision(8) << "{\n";
+    os << "  \"status\": \"" << status << "\",\n";
+    os << "  \"error\": \"" << json_escape(error) << "\",\n";
+    if (spec) {
+      os << "  \"case\": \"" << json_escape(spec->name) << "\",\n";
+      os << "  \"scheme\": \"" << to_string(spec->scheme) << "\",\n";
+      os << "  \"window_size\": " << spec->window_size << ",\n";
+      os << "  \"windows_planned\": " << spec->windows << ",\n";
+    }
+    os << "  \"acceleration\": \"" << acceleration << "\",\n";
+    os << "  \"windows\": " << totals.windows << ",\n";
+    os << "  \"iterations\": " << totals.iterations << ",\n";
+    os << "  \"mean_iterations\": "
+       << (totals.windows ? static_cast<double>(totals.iterations) / totals.windows : 0.0) << ",\n";
+    os << "  \"max_iterations_in_a_window\": " << totals.max_iterations_in_a_window << ",\n";
+    os << "  \"windows_not_converged\": " << totals.windows_not_converged << ",\n";
+    os << "  \"probe_amplification\": " << totals.probe_amplification << ",\n";
+    // Wall time split. Participants report the time they spent solving; the coupler measures
+    // how long it waited for them. For serial schemes waiting = solving + communication.
+    double compute = 0;
+    os << "  \"participants\": {";
+    bool first = true;
+    for (const auto& [name, p] : totals.participants) {
+      os << (first ? "" : ",") << "\n    \"" << name << "\": {\"compute_seconds\": "
+         << p.compute_seconds << ", \"solves\": " << p.solves << "}";
+      compute += p.compute_seconds;
+      first = false;
+    }
+    os << "\n  },\n";
+    const double coupler = wall_seconds - hub.wait_seconds;
+    const double comm = std::max(0.0, hub.wait_seconds - compute);
+    os << "  \"wall_seconds\": " << wall_seconds << ",\n";
+    os << "  \"coupler_seconds\": " << coupler << ",\n";
+    os << "  \"wait_seconds\": " << hub.wait_seconds << ",\n";
+    os << "  \"communication_seconds\": " << comm << ",\n";
+    os << "  \"outside_solvers_fraction\": "
+       << (wall_seconds > 0 ? std::max(0.0, wall_seconds - compute) / wall_seconds : 0.0) << ",\n";
+    os << "  \"messages\": " << hub.messages_sent + hub.messages_received << ",\n";
+    os << "  \"bytes\": " << hub.bytes_sent + hub.bytes_received << "\n";
+    os << "}\n";
+  }
+};
+
+int run(const std::filesystem::path& case_file, const std::filesystem::path& run_dir,
+        Summary& summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const CaseSpec spec = load_case(case_file);
+  summary.spec = &spec;
+  int progress_fd = -1;
+  if (const char* fd = std::getenv("PARTITA_PROGRESS_FD")) progress_fd = std::atoi(fd);
+
+  std::ofstream events(run_dir / "coupler.events", std::ios::app);
+  Hub::Options ho;
+  ho.endpoint = env_or_throw("PARTITA_ENDPOINT");
+  ho.token = env_or_throw("PARTITA_TOKEN");
+  ho.join_timeout_seconds = spec.join_timeout;
+  ho.response_timeout_seconds = spec.response_timeout;
+  ho.log = [&](const std::string& line) {
+    std::cerr << "hub: " << line << std::endl;
+    events << "hub: " << line << std::endl;
+  };
+  Hub hub(ho, {spec.first, spec.second});
+  if (progress_fd >= 0) {
+    // The launcher starts the participants once it knows where to send them (tcp port 0 is
+    // resolved by the bind).
+    const std::string line = "endpoint " + hub.endpoint() + "\n";
+    [[maybe_unused]] auto n = ::write(progress_fd, line.data(), line.size());
+  }
+  try {
+    const auto hellos = hub.join();
+
+    // Meshes: each participant declares the one the case names.
+    std::map<std::string, std::pair<int, std::vector<double>>> meshes;
+    for (const auto& [name, p] : spec.participants) {
+      const auto& hello = hellos.at(name);
+      const wire::MeshDecl* m = nullptr;
+      for (const auto& d : hello.meshes) {
+        if (d.name == p.mesh) m = &d;
+      }
+      if (!m) {
+        std::string have;
+        for (const auto& d : hello.meshes) have += (have.empty() ? "`" : ", `") + d.name + "`";
+        throw ConfigError(spec.file.string() + ": `participants." + name + ".mesh` = \"" + p.mesh +
+                          "\", but participant `" + name + "` declared " +
+                          (have.empty() ? "no mesh" : "the meshes " + have) + ".");
+      }
+      meshes[name] = {static_cast<int>(m->dim), m->coords};
+    }
+    // Non-matching meshes need a mapping, which the coupler does not have yet: insist on
+    // identical interface points and say so.
+    const auto& ma = meshes.at(spec.first);
+    const auto& mb = meshes.at(spec.second);
+    double scale = 0, diff = 0;
+    if (ma.first == mb.first && ma.second.size() == mb.second.size()) {
+      for (std::size_t i = 0; i < ma.second.size(); ++i) {
+        scale = std::max(scale, std::abs(ma.second[i]));
+        diff = std::max(diff, std::abs(ma.second[i] - mb.second[i]));
+      }
+    }
+    if (ma.first != mb.first || ma.second.size() != mb.second.size() ||
+        diff > 1e-10 * std::max(1.0, scale)) {
+      throw ConfigError("the interface meshes of `" + spec.first + "` and `" + spec.second +
+                        "` differ (" + std::to_string(ma.second.size() / ma.first) + " and " +
+                        std::to_string(mb.second.size() / mb.first) +
+                        " points, largest coordinate difference " + std::to_string(diff) +
+                        "). Mapping between non-matching meshes is not implemented yet: give "
+                        "both participants the same interface points.");
+    }
+    std::map<std::string, Eigen::Index> sizes;
+    for (const auto& x : spec.exchanges) {
+      const auto& m = meshes.at(x.from);
+      sizes[x.field] = static_cast<Eigen::Index>(m.second.size() / m.first * x.components);
+    }
+    for (const auto& [name, p] : spec.participants) {
+      wire::Welcome w;
+      w.window_size = spec.window_size;
+      w.end_time = spec.end_time;
+      w.windows = spec.windows;
+      w.implicit = is_implicit(spec.scheme) || spec.stability_probe > 0 ? 1 : 0;
+      for (const auto& x : spec.exchanges) {
+        if (x.to == name) w.reads.push_back({x.field, p.mesh, x.components});
+        if (x.from == name) w.writes.push_back({x.field, p.mesh, x.components});
+      }
+      hub.welcome(name, w);
+    }
+    FieldMap initial;
+    for (const auto& [name, p] : spec.participants) {
+      const wire::Initial init = hub.collect_initial(name);
+      for (const auto& x : spec.exchanges) {
+        if (x.from != name) continue;
+        bool found = false;
+        for (const auto& f : init.fields) {
+          if (f.name != x.field) continue;
+          if (f.values.size() != static_cast<std::size_t>(sizes.at(x.field))) {
+            throw CommunicationError("participant `" + name + "` gave " +
+                                     std::to_string(f.values.size()) + " initial values for `" +
+                                     x.field + "`, expected " + std::to_string(sizes.at(x.field)));
+          }
+          initial[x.field] = Eigen::Map<const Eigen::VectorXd>(f.values.data(), f.values.size());
+          found = true;
+        }
+        if (!found) {
+          throw CommunicationError("participant `" + name + "` gave no initial values for `" +
+                                   x.field + "`.");
+        }
+      }
+    }
+
+    std::unique_ptr<Acceleration> acc;
+    if (spec.acceleration) {
+      acc = make_acceleration(*spec.acceleration);
+      summary.acceleration = acc->name();
+    }
+    RunRecorder::Options ro;
+    ro.run_dir = run_dir;
+    for (const auto& m : spec.convergence) ro.residual_fields.push_back(m.field);
+    if (ro.residual_fields.empty()) {
+      for (const auto& x : spec.exchanges) ro.residual_fields.push_back(x.field);
+    }
+    ro.progress_fd = progress_fd;
+    ro.windows = spec.windows;
+    std::map<std::string, std::pair<int, std::vector<double>>> mesh_by_name;
+    for (const auto& [name, p] : spec.participants) mesh_by_name[p.mesh] = meshes.at(name);
+    RunRecorder recorder(ro, std::make_unique<InterfaceHistory>(run_dir / "interface.h5",
+                                                                mesh_by_name, sizes));
+    HubLink la(hub, spec.first), lb(hub, spec.second);
+    CouplingScheme scheme(spec, {{spec.first, &la}, {spec.second, &lb}}, sizes, std::move(acc),
+                          recorder);
+    try {
+      scheme.run(initial);
+    } catch (...) {
+      summary.totals = scheme.totals();
+      throw;
+    }
+    summary.totals = scheme.totals();
+    scheme.finish();
+    hub.finish();
+    summary.status = "completed";
+  } catch (const std::exception& e) {
+    hub.abort(e.what());
+    summary.hub = hub.stats();
+    summary.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    throw;
+  }
+  summary.hub = hub.stats();
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::cerr << "usage: partita-coupler <case.toml> <run folder>  (normally started by `fsi run`)\n";
+    return 2;
+  }
+  const std::filesystem::path run_dir = argv[2];
+  Summary summary;
+  int code = 0;
+  try {
+    code = run(argv[1], run_dir, summary);
+  } catch (const ConfigError& e) {
+    summary.error = e.what();
+    code = 2;
+  } catch (const NumericalError& e) {
+    summary.error = e.what();
+    code = 3;
+  } catch (const CommunicationError& e) {
+    summary.error = e.what();
+    code = 4;
+  } catch (const std::exception& e) {
+    summary.error = e.what();
+    code = 1;
+  }
+  if (code != 0) std::cerr << "partita-coupler: error: " << summary.error << std::endl;
+  summary.write(run_dir / "summary.json");
+  return code;
+}

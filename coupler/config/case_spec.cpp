@@ -1,0 +1,200 @@
+#include "coupler/config/case_spec.hpp"
+
+#include <cmath>
+
+#include "coupler/acceleration/acceleration.hpp"
+#include "partita/common/error.hpp"
+#include "partita/common/strings.hpp"
+
+namespace partita::coupler {
+
+bool is_implicit(SchemeKind k) {
+  return k == SchemeKind::SerialImplicit || k == SchemeKind::ParallelImplicit;
+}
+bool is_serial(SchemeKind k) {
+  return k == SchemeKind::SerialExplicit || k == SchemeKind::SerialImplicit;
+}
+std::string to_string(SchemeKind k) {
+  switch (k) {
+    case SchemeKind::SerialExplicit: return "serial-explicit";
+    case SchemeKind::ParallelExplicit: return "parallel-explicit";
+    case SchemeKind::SerialImplicit: return "serial-implicit";
+    case SchemeKind::ParallelImplicit: return "parallel-implicit";
+  }
+  return "?";
+}
+
+namespace {
+
+const std::vector<std::string> kSchemes{"serial-explicit", "parallel-explicit", "serial-implicit",
+                                        "parallel-implicit"};
+
+SchemeKind scheme_from(const std::string& s) {
+  if (s == "serial-explicit") return SchemeKind::SerialExplicit;
+  if (s == "parallel-explicit") return SchemeKind::ParallelExplicit;
+  if (s == "serial-implicit") return SchemeKind::SerialImplicit;
+  return SchemeKind::ParallelImplicit;
+}
+
+std::string participant_name(const Config& c, const std::string& key,
+                             const std::vector<std::string>& names) {
+  return c.choice(key, names);
+}
+
+void parse_run(const Config& root, CaseSpec& spec) {
+  const Config run = root.table("run");
+  run.check_keys({"name", "window_size", "end_time", "output"});
+  spec.name = run.string("name", spec.file.parent_path().filename().string());
+  spec.window_size = run.number("window_size", {.min = 0.0, .min_exclusive = true});
+  spec.end_time = run.number("end_time", {.min = 0.0, .min_exclusive = true});
+  const double n = spec.end_time / spec.window_size;
+  if (std::abs(n - std::round(n)) > 1e-9 * n) {
+    run.fail("end_time", "must be a whole number of windows: end_time / window_size = " +
+                             std::to_string(n) + ". Change end_time or window_size.");
+  }
+  spec.windows = static_cast<std::uint64_t>(std::llround(n));
+  std::filesystem::path out = run.string("output", "runs");
+  spec.output = out.is_relative() ? spec.file.parent_path() / out : out;
+}
+
+void parse_transport(const Config& root, CaseSpec& spec) {
+  const auto t = root.optional_table("transport");
+  if (!t) return;
+  t->check_keys({"kind", "address", "port", "join_timeout", "response_timeout"});
+  spec.transport = t->choice("kind", {"ipc", "tcp"}, "ipc") == "tcp" ? TransportKind::Tcp
+                                                                     : TransportKind::Ipc;
+  spec.address = t->string("address", "127.0.0.1");
+  spec.port = static_cast<int>(t->integer("port", 0, {.min = 0.0, .max = 65535.0}));
+  spec.join_timeout = t->number("join_timeout", 30.0, {.min = 0.0, .min_exclusive = true});
+  spec.response_timeout =
+      t->number("response_timeout", 120.0, {.min = 0.0, .min_exclusive = true});
+}
+
+void parse_participants(const Config& root, CaseSpec& spec) {
+  const Config ps = root.table("participants");
+  const auto names = ps.keys();
+  if (names.size() != 2) {
+    throw ConfigError(spec.file.string() + ": `[participants]` must name exactly two " +
+                      "participants (a fluid and a solid); found " +
+                      std::to_string(names.size()) + ": " + join_quoted(names) + ".");
+  }
+  for (const auto& n : names) {
+    const Config p = ps.table(n);
+    p.check_keys({"program", "args", "mesh", "settings"});
+    ParticipantSpec s;
+    s.name = n;
+    s.program = p.string("program");
+    s.args = p.strings("args", {});
+    s.mesh = p.string("mesh");
+    if (const auto st = p.optional_table("settings")) s.settings_toml = st->to_toml();
+    spec.participants[n] = s;
+  }
+}
+
+void parse_coupling(const Config& root, CaseSpec& spec) {
+  const Config c = root.table("coupling");
+  c.check_keys({"scheme", "first", "second", "max_iterations", "min_iterations",
+                "on_max_iterations", "divergence_limit", "predictor", "stability_probe",
+                "exchange", "convergence", "acceleration"});
+  spec.scheme = scheme_from(c.choice("scheme", kSchemes));
+  std::vector<std::string> names;
+  for (const auto& [n, p] : spec.participants) names.push_back(n);
+  spec.first = participant_name(c, "first", names);
+  spec.second = participant_name(c, "second", names);
+  if (spec.first == spec.second) {
+    c.fail("second", "must differ from `coupling.first`: a scheme couples two participants.");
+  }
+  const bool implicit = is_implicit(spec.scheme);
+  spec.max_iterations = static_cast<int>(
+      c.integer("max_iterations", implicit ? 50 : 1, {.min = 1.0, .max = 100000.0}));
+  spec.min_iterations = static_cast<int>(c.integer(
+      "min_iterations", 1, {.min = 1.0, .max = static_cast<double>(spec.max_iterations)}));
+  if (!implicit && c.has("max_iterations") && spec.max_iterations != 1) {
+    c.fail("max_iterations", "an explicit scheme runs one pass per window. Use scheme = \"" +
+                                 std::string(is_serial(spec.scheme) ? "serial" : "parallel") +
+                                 "-implicit\" to iterate.");
+  }
+  spec.on_max_iterations = c.choice("on_max_iterations", {"continue", "stop"}, "continue") ==
+                                   "stop"
+                               ? OnMaxIterations::Stop
+                               : OnMaxIterations::Continue;
+  spec.divergence_limit =
+      c.number("divergence_limit", 1e3, {.min = 0.0, .min_exclusive = true});
+  spec.predictor = c.choice("predictor", {"constant", "linear"}, "linear") == "linear"
+                       ? PredictorKind::Linear
+                       : PredictorKind::Constant;
+  spec.stability_probe =
+      static_cast<int>(c.integer("stability_probe", implicit ? 0 : 3, {.min = 0.0, .max = 50.0}));
+
+  for (const auto& e : c.tables("exchange")) {
+    e.check_keys({"field", "from", "to", "components"});
+    ExchangeSpec x;
+    x.field = e.string("field");
+    x.from = participant_name(e, "from", names);
+    x.to = participant_name(e, "to", names);
+    if (x.from == x.to) e.fail("to", "a field is exchanged between two different participants.");
+    x.components = static_cast<std::uint32_t>(e.integer("components", 1, {.min = 1, .max = 3}));
+    for (const auto& y : spec.exchanges) {
+      if (y.field == x.field) e.fail("field", "is exchanged twice; each field has one writer.");
+    }
+    spec.exchanges.push_back(x);
+  }
+  if (spec.exchanges.empty()) {
+    throw ConfigError(spec.file.string() + ": `[[coupling.exchange]]` is missing: name at least " +
+                      "one field each participant sends, e.g.\n  [[coupling.exchange]]\n  " +
+                      "field = \"pressure\"\n  from = \"fluid\"\n  to = \"solid\"");
+  }
+  for (const auto& who : {spec.first, spec.second}) {
+    bool writes = false;
+    for (const auto& x : spec.exchanges) writes = writes || x.from == who;
+    if (!writes) {
+      throw ConfigError(spec.file.string() + ": participant `" + who + "` sends no field: a " +
+                        "coupled run needs a `[[coupling.exchange]]` with from = \"" + who + "\".");
+    }
+  }
+  std::vector<std::string> fields;
+  for (const auto& x : spec.exchanges) fields.push_back(x.field);
+  for (const auto& m : c.tables("convergence")) {
+    m.check_keys({"field", "kind", "limit"});
+    ConvergenceSpec s;
+    s.field = m.choice("field", fields);
+    s.kind = m.choice("kind", {"relative", "absolute"}, "relative") == "relative"
+                 ? ConvergenceKind::Relative
+                 : ConvergenceKind::Absolute;
+    s.limit = m.number("limit", {.min = 0.0, .min_exclusive = true});
+    spec.convergence.push_back(s);
+  }
+  if (implicit && spec.convergence.empty()) {
+    throw ConfigError(spec.file.string() + ": an implicit scheme needs `[[coupling.convergence]]` " +
+                      "measures, e.g.\n  [[coupling.convergence]]\n  field = \"" + fields[0] +
+                      "\"\n  kind = \"relative\"\n  limit = 1e-5");
+  }
+  if (auto a = c.optional_table("acceleration")) {
+    if (!implicit) {
+      c.fail("acceleration", "an explicit scheme does not iterate, so it has nothing to " +
+                                 std::string("accelerate. Remove the table or use an implicit scheme."));
+    }
+    make_acceleration(*a);  // validates the table now, before any process starts
+    spec.acceleration = a;
+  }
+}
+
+}  // namespace
+
+CaseSpec parse_case(const Config& root) {
+  CaseSpec spec{.file = root.file(), .root = root};
+  root.check_keys({"run", "transport", "participants", "coupling"});
+  parse_run(root, spec);
+  parse_transport(root, spec);
+  parse_participants(root, spec);
+  parse_coupling(root, spec);
+  return spec;
+}
+
+CaseSpec load_case(const std::filesystem::path& path) {
+  std::filesystem::path file = path;
+  if (std::filesystem::is_directory(path)) file = path / "case.toml";
+  return parse_case(Config::load(file));
+}
+
+}  // namespace partita::coupler

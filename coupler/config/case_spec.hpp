@@ -1,0 +1,87 @@
+#pragma once
+// The case file, validated: what `fsi run` and the coupler process both read. Participants read
+// only their own [participants.<name>.settings] table (handed to them as a file).
+//
+//   [run]          name, window_size (s), end_time (s), output (folder, relative to the case)
+//   [transport]    kind = "ipc" | "tcp", address, port, join_timeout (s), response_timeout (s)
+//   [participants.<name>]  program, args, mesh, settings = { ... }
+//   [coupling]     scheme, first, second, max_iterations, min_iterations, on_max_iterations,
+//                  divergence_limit, predictor, stability_probe
+//   [[coupling.exchange]]     field, from, to, components
+//   [[coupling.convergence]]  field, kind = "relative" | "absolute", limit
+//   [coupling.acceleration]   kind, ... (see coupler/acceleration/README.md)
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "partita/common/config.hpp"
+
+namespace partita::coupler {
+
+enum class SchemeKind { SerialExplicit, ParallelExplicit, SerialImplicit, ParallelImplicit };
+enum class PredictorKind { Constant, Linear };
+enum class ConvergenceKind { Relative, Absolute };
+enum class OnMaxIterations { Continue, Stop };
+enum class TransportKind { Ipc, Tcp };
+
+bool is_implicit(SchemeKind k);
+bool is_serial(SchemeKind k);
+std::string to_string(SchemeKind k);
+
+struct ParticipantSpec {
+  std::string name;
+  std::string program;  // name of a Partita program, or a path (relative to the case folder)
+  std::vector<std::string> args;
+  std::string mesh;           // the interface point set it declares
+  std::string settings_toml;  // its [participants.<name>.settings] table, as TOML text
+};
+
+struct ExchangeSpec {
+  std::string field;
+  std::string from, to;
+  std::uint32_t components = 1;
+};
+
+struct ConvergenceSpec {
+  std::string field;
+  ConvergenceKind kind = ConvergenceKind::Relative;
+  double limit = 1e-5;
+};
+
+struct CaseSpec {
+  std::filesystem::path file;  // the case.toml
+  Config root;
+  std::string name;
+  double window_size = 0;  // s
+  double end_time = 0;     // s
+  std::uint64_t windows = 0;
+  std::filesystem::path output;
+
+  TransportKind transport = TransportKind::Ipc;
+  std::string address = "127.0.0.1";
+  int port = 0;
+  double join_timeout = 30;       // s
+  double response_timeout = 120;  // s
+
+  std::map<std::string, ParticipantSpec> participants;
+  SchemeKind scheme = SchemeKind::SerialImplicit;
+  std::string first, second;
+  int max_iterations = 50;
+  int min_iterations = 1;
+  OnMaxIterations on_max_iterations = OnMaxIterations::Continue;
+  double divergence_limit = 1e3;  // growth of the residual within a window that means divergence
+  PredictorKind predictor = PredictorKind::Linear;
+  int stability_probe = 3;  // extra Gauss-Seidel iterations in window 0 of explicit schemes
+  std::vector<ExchangeSpec> exchanges;
+  std::vector<ConvergenceSpec> convergence;
+  std::optional<Config> acceleration;
+};
+
+// `path` is a case.toml or a folder holding one. Every error is a ConfigError that names the
+// file, the key, the value found and what is accepted.
+CaseSpec load_case(const std::filesystem::path& path);
+CaseSpec parse_case(const Config& root);
+
+}  // namespace partita::coupler

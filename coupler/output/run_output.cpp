@@ -1,0 +1,135 @@
+#include "coupler/output/run_output.hpp"
+
+#include <H5Cpp.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "partita/common/error.hpp"
+
+namespace partita::coupler {
+
+struct InterfaceHistory::Impl {
+  H5::H5File file;
+  H5::DataSet time;
+  std::map<std::string, H5::DataSet> fields;
+  hsize_t rows = 0;
+};
+
+namespace {
+H5::DataSet extendable(H5::Group& g, const std::string& name, hsize_t cols) {
+  const hsize_t dims[2] = {0, cols};
+  const hsize_t maxdims[2] = {H5S_UNLIMITED, cols};
+  H5::DataSpace space(2, dims, maxdims);
+  H5::DSetCreatPropList props;
+  const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(64, (1 << 16) / cols + 1)), cols};
+  props.setChunk(2, chunk);
+  return g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, space, props);
+}
+
+void append_row(H5::DataSet& ds, hsize_t row, const double* data, hsize_t cols) {
+  const hsize_t size[2] = {row + 1, cols};
+  ds.extend(size);
+  H5::DataSpace file_space = ds.getSpace();
+  const hsize_t start[2] = {row, 0};
+  const hsize_t count[2] = {1, cols};
+  file_space.selectHyperslab(H5S_SELECT_SET, count, start);
+  H5::DataSpace mem(2, count);
+  ds.write(data, H5::PredType::NATIVE_DOUBLE, mem, file_space);
+}
+}  // namespace
+
+InterfaceHistory::InterfaceHistory(
+    const std::filesystem::path& file,
+    const std::map<std::string, std::pair<int, std::vector<double>>>& meshes,
+    const std::map<std::string, Eigen::Index>& field_sizes)
+    : impl_(std::make_unique<Impl>()) {
+  try {
+    H5::Exception::dontPrint();
+    impl_->file = H5::H5File(file.string(), H5F_ACC_TRUNC);
+    H5::Group root = impl_->file.openGroup("/");
+    H5::Group mesh_group = impl_->file.createGroup("/mesh");
+    for (const auto& [name, m] : meshes) {
+      const hsize_t n = m.second.size() / static_cast<std::size_t>(m.first);
+      const hsize_t dims[2] = {n, static_cast<hsize_t>(m.first)};
+      H5::DataSpace space(2, dims);
+      mesh_group.createDataSet(name, H5::PredType::NATIVE_DOUBLE, space)
+          .write(m.second.data(), H5::PredType::NATIVE_DOUBLE);
+    }
+    impl_->time = extendable(root, "time", 1);
+    H5::Group fields = impl_->file.createGroup("/fields");
+    for (const auto& [name, size] : field_sizes) {
+      impl_->fields[name] = extendable(fields, name, static_cast<hsize_t>(size));
+    }
+  } catch (const H5::Exception& e) {
+    throw Error("cannot create " + file.string() + ": " + e.getDetailMsg());
+  }
+}
+
+InterfaceHistory::~InterfaceHistory() = default;
+
+void InterfaceHistory::append(double time, const FieldMap& fields) {
+  try {
+    append_row(impl_->time, impl_->rows, &time, 1);
+    for (auto& [name, ds] : impl_->fields) {
+      const auto& v = fields.at(name);
+      append_row(ds, impl_->rows, v.data(), static_cast<hsize_t>(v.size()));
+    }
+    impl_->rows += 1;
+    impl_->file.flush(H5F_SCOPE_GLOBAL);
+  } catch (const H5::Exception& e) {
+    throw Error("cannot append to interface.h5: " + e.getDetailMsg());
+  }
+}
+
+RunRecorder::RunRecorder(Options options, std::unique_ptr<InterfaceHistory> history)
+    : options_(std::move(options)), history_(std::move(history)) {
+  csv_.open(options_.run_dir / "coupling.csv");
+  log_.open(options_.run_dir / "coupler.events", std::ios::app);
+  if (!csv_) throw Error("cannot write " + (options_.run_dir / "coupling.csv").string());
+  csv_ << "window,time,iterations,converged";
+  for (const auto& f : options_.residual_fields) csv_ << ",residual_" << f;
+  csv_ << ",relaxation,columns,amplification,wall_seconds\n";
+  csv_ << std::setprecision(10);
+}
+
+RunRecorder::~RunRecorder() = default;
+
+void RunRecorder::on_window(const WindowRecord& r, const FieldMap& fields) {
+  csv_ << r.window << "," << r.time << "," << r.iterations << "," << (r.converged ? 1 : 0);
+  for (const auto& f : options_.residual_fields) {
+    double v = std::nan("");
+    for (const auto& x : r.residuals) {
+      if (x.field == f) v = x.relative;
+    }
+    csv_ << "," << v;
+  }
+  csv_ << "," << r.relaxation << "," << r.columns << "," << r.amplification << ","
+       << r.wall_seconds << "\n";
+  csv_.flush();
+  if (history_) history_->append(r.time, fields);
+  if (options_.progress_fd >= 0) {
+    double res = 0;
+    for (const auto& x : r.residuals) res = std::max(res, x.relative);
+    std::ostringstream os;
+    os << std::setprecision(4) << "window " << r.window + 1 << " " << options_.windows << " "
+       << r.time << " " << r.iterations << " " << res << " " << (r.converged ? 1 : 0) << "\n";
+    const std::string s = os.str();
+    // The launcher may be gone (it was killed): losing progress lines is harmless.
+    [[maybe_unused]] auto n = ::write(options_.progress_fd, s.data(), s.size());
+  }
+}
+
+void RunRecorder::log(const std::string& line) {
+  std::cerr << line << std::endl;
+  log_ << line << std::endl;
+  if (options_.progress_fd >= 0) {
+    const std::string s = "log " + line + "\n";
+    [[maybe_unused]] auto n = ::write(options_.progress_fd, s.data(), s.size());
+  }
+}
+
+}  // namespace partita::coupler

@@ -1,0 +1,54 @@
+#pragma once
+// What a coupled run leaves in its folder (DESIGN.md, "Outputs people expect"):
+//   coupling.csv   one row per window: iterations, residuals per field, relaxation factor,
+//                  quasi-Newton columns, estimated amplification factor, wall time
+//   interface.h5   every exchanged field at the end of every window (dataset /fields/<name>,
+//                  windows x values, extendable), /time, /mesh/<name>; flushed each window so a
+//                  run that dies leaves a readable file
+//   progress       one line per window on the launcher's pipe (PARTITA_PROGRESS_FD)
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coupler/scheme/scheme.hpp"
+
+namespace partita::coupler {
+
+class InterfaceHistory {
+ public:
+  // `meshes`: name -> (dim, coordinates) of each participant's interface points.
+  InterfaceHistory(const std::filesystem::path& file,
+                   const std::map<std::string, std::pair<int, std::vector<double>>>& meshes,
+                   const std::map<std::string, Eigen::Index>& field_sizes);
+  ~InterfaceHistory();
+  void append(double time, const FieldMap& fields);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class RunRecorder final : public SchemeObserver {
+ public:
+  struct Options {
+    std::filesystem::path run_dir;
+    std::vector<std::string> residual_fields;  // columns of coupling.csv, in order
+    int progress_fd = -1;                      // -1: none
+    std::uint64_t windows = 0;
+  };
+  RunRecorder(Options options, std::unique_ptr<InterfaceHistory> history);
+  ~RunRecorder() override;
+  void on_window(const WindowRecord& record, const FieldMap& fields) override;
+  void log(const std::string& line) override;
+
+ private:
+  Options options_;
+  std::unique_ptr<InterfaceHistory> history_;
+  std::ofstream csv_;
+  std::ofstream log_;
+};
+
+}  // namespace partita::coupler

@@ -1,0 +1,24 @@
+#pragma once
+// Predictor of the iterated interface vector at the start of a window, from the converged
+// values of past windows:  constant  x~^{n+1} = x^n;  linear  x~^{n+1} = 2 x^n - x^{n-1}
+// (second-order extrapolation in time; falls back to constant until two windows exist).
+#include <Eigen/Dense>
+#include <deque>
+
+#include "coupler/config/case_spec.hpp"
+
+namespace partita::coupler {
+
+class Predictor {
+ public:
+  explicit Predictor(PredictorKind kind) : kind_(kind) {}
+  void push(const Eigen::VectorXd& converged);  // after each accepted window
+  Eigen::VectorXd predict() const;              // requires at least one push
+  void reset() { history_.clear(); }
+
+ private:
+  PredictorKind kind_;
+  std::deque<Eigen::VectorXd> history_;  // newest first, at most 2
+};
+
+}  // namespace partita::coupler

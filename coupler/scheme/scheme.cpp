@@ -1,0 +1,335 @@
+#include "coupler/scheme/scheme.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "partita/common/error.hpp"
+
+namespace partita::coupler {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string history_text(const std::vector<double>& h) {
+  std::ostringstream os;
+  os.precision(3);
+  os << "[";
+  for (std::size_t i = 0; i < h.size(); ++i) os << (i ? ", " : "") << h[i];
+  os << "]";
+  return os.str();
+}
+
+}  // namespace
+
+CouplingScheme::CouplingScheme(const CaseSpec& spec, std::map<std::string, Link*> links,
+                               std::map<std::string, Eigen::Index> sizes,
+                               std::unique_ptr<Acceleration> acc, SchemeObserver& observer)
+    : spec_(spec),
+      links_(std::move(links)),
+      sizes_(std::move(sizes)),
+      acc_(std::move(acc)),
+      observer_(observer),
+      monitor_(spec.convergence),
+      predictor_(spec.predictor) {
+  // The iterated vector: what the second participant writes (serial), or what both write,
+  // second's first (parallel). Its layout is fixed for the whole run.
+  Eigen::Index offset = 0;
+  auto add_fields_of = [&](const std::string& who) {
+    for (const auto& x : spec_.exchanges) {
+      if (x.from != who) continue;
+      blocks_.push_back({x.field, offset, sizes_.at(x.field)});
+      offset += sizes_.at(x.field);
+    }
+  };
+  add_fields_of(spec_.second);
+  if (!is_serial(spec_.scheme)) add_fields_of(spec_.first);
+  if (acc_) acc_->initialize(blocks_);
+}
+
+Eigen::VectorXd CouplingScheme::pack(const FieldMap& m) const {
+  Eigen::Index n = 0;
+  for (const auto& b : blocks_) n += b.size;
+  Eigen::VectorXd x(n);
+  for (const auto& b : blocks_) x.segment(b.offset, b.size) = m.at(b.name);
+  return x;
+}
+
+FieldMap CouplingScheme::unpack(const Eigen::VectorXd& x) const {
+  FieldMap m;
+  for (const auto& b : blocks_) m[b.name] = x.segment(b.offset, b.size);
+  return m;
+}
+
+double CouplingScheme::amplification(const Eigen::VectorXd& dx, const Eigen::VectorXd& dh) const {
+  // |D dH| / |D dx| with D scaling each block to unit size: the growth of a perturbation through
+  // one pass, a lower bound of the map's Lipschitz constant and, once the iteration has aligned
+  // with the dominant eigenvector, an estimate of |lambda_max| (power iteration).
+  const double den = scale_.cwiseProduct(dx).norm();
+  if (!(den > 0)) return 0;
+  return scale_.cwiseProduct(dh).norm() / den;
+}
+
+void CouplingScheme::post_to(const std::string& who, std::uint64_t window,
+                             std::uint32_t iteration, bool checkpointing, const FieldMap& reads) {
+  wire::Step step;
+  step.flags = wire::kOngoing;
+  if (iteration == 0 && window > 0) step.flags |= wire::kWindowComplete;
+  if (checkpointing) step.flags |= iteration == 0 ? wire::kWriteCheckpoint : wire::kReadCheckpoint;
+  step.window = window;
+  step.iteration = iteration;
+  step.time = static_cast<double>(window) * spec_.window_size;
+  for (const auto& x : spec_.exchanges) {
+    if (x.to != who) continue;
+    const auto& v = reads.at(x.field);
+    step.fields.push_back({x.field, x.components, std::vector<double>(v.data(), v.data() + v.size())});
+  }
+  links_.at(who)->post(step);
+}
+
+FieldMap CouplingScheme::collect_from(const std::string& who, std::uint64_t window,
+                                      std::uint32_t iteration) {
+  wire::Advance adv = links_.at(who)->collect();
+  auto& tot = totals_.participants[who];
+  tot.compute_seconds += adv.compute_seconds;
+  tot.solves += 1;
+
+  if (std::abs(adv.dt - spec_.window_size) > 1e-9 * spec_.window_size) {
+    throw CommunicationError("participant `" + who + "` advanced by dt = " + std::to_string(adv.dt) +
+                             " s in window " + std::to_string(window) +
+                             ", but the coupling window is " + std::to_string(spec_.window_size) +
+                             " s. Participants must advance by window_size() (no subcycling yet).");
+  }
+  FieldMap out;
+  for (const auto& x : spec_.exchanges) {
+    if (x.from != who) continue;
+    const wire::FieldData* f = nullptr;
+    for (const auto& g : adv.fields) {
+      if (g.name == x.field) f = &g;
+    }
+    if (!f) {
+      throw CommunicationError("participant `" + who + "` did not send field `" + x.field +
+                               "` in window " + std::to_string(window) +
+                               "; the case says it writes it.");
+    }
+    const auto expected = static_cast<std::size_t>(sizes_.at(x.field));
+    if (f->values.size() != expected) {
+      throw CommunicationError("participant `" + who + "` sent " + std::to_string(f->values.size()) +
+                               " values for `" + x.field + "`, expected " +
+                               std::to_string(expected) + ".");
+    }
+    Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(f->values.data(), f->values.size());
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      if (!std::isfinite(v[i])) {
+        throw NumericalError("coupling diverged: participant `" + who +
+                             "` returned a non-finite value in `" + x.field + "` (window " +
+                             std::to_string(window) + ", iteration " + std::to_string(iteration) +
+                             ", entry " + std::to_string(i) +
+                             "). Likely cause: an unstable coupling (added-mass effect) or a "
+                             "participant that failed without saying so.");
+      }
+    }
+    out[x.field] = std::move(v);
+  }
+  return out;
+}
+
+FieldMap CouplingScheme::pass(std::uint64_t window, std::uint32_t iteration, bool checkpointing,
+                              const Eigen::VectorXd& x) {
+  const FieldMap in = unpack(x);
+  FieldMap a, b;
+  if (is_serial(spec_.scheme)) {
+    post_to(spec_.first, window, iteration, checkpointing, in);
+    a = collect_from(spec_.first, window, iteration);
+    post_to(spec_.second, window, iteration, checkpointing, a);
+    b = collect_from(spec_.second, window, iteration);
+  } else {
+    // Jacobi: both read from x~; posting both before collecting lets them run concurrently.
+    post_to(spec_.first, window, iteration, checkpointing, in);
+    post_to(spec_.second, window, iteration, checkpointing, in);
+    a = collect_from(spec_.first, window, iteration);
+    b = collect_from(spec_.second, window, iteration);
+  }
+  a.insert(b.begin(), b.end());
+  return a;
+}
+
+void CouplingScheme::run(const FieldMap& initial) {
+  values_ = initial;
+  Eigen::VectorXd x0 = pack(values_);
+  scale_ = Eigen::VectorXd::Ones(x0.size());
+  for (const auto& b : blocks_) {
+    const double n = x0.segment(b.offset, b.size).norm() / std::sqrt(static_cast<double>(b.size));
+    if (n > 0) scale_.segment(b.offset, b.size).setConstant(1.0 / n);
+  }
+  predictor_.push(x0);
+  const bool implicit = is_implicit(spec_.scheme);
+  if (!implicit && spec_.stability_probe > 0) probe_stability();
+  for (std::uint64_t n = 0; n < spec_.windows; ++n) {
+    if (implicit) {
+      run_implicit_window(n);
+    } else {
+      run_explicit_window(n);
+    }
+  }
+}
+
+void CouplingScheme::accept(std::uint64_t n, WindowRecord& rec, const FieldMap& out,
+                            const Eigen::VectorXd& x) {
+  for (const auto& [k, v] : out) values_[k] = v;
+  predictor_.push(x);
+  totals_.windows += 1;
+  totals_.iterations += static_cast<std::uint64_t>(rec.iterations);
+  totals_.max_iterations_in_a_window = std::max(totals_.max_iterations_in_a_window, rec.iterations);
+  if (!rec.converged) totals_.windows_not_converged += 1;
+  rec.window = n;
+  rec.time = static_cast<double>(n + 1) * spec_.window_size;
+  observer_.on_window(rec, values_);
+}
+
+void CouplingScheme::probe_stability() {
+  // Window 0 is iterated `stability_probe` times with plain (unrelaxed) fixed-point passes to
+  // estimate the amplification of the interface map; then every participant restores its
+  // checkpoint and the explicit window 0 runs as usual, so results are those of the plain
+  // explicit scheme. Explicit Dirichlet-Neumann coupling is unstable when this factor exceeds
+  // one (Causin, Gerbeau, Nobile 2005, doi:10.1016/j.cma.2004.12.005).
+  Eigen::VectorXd x = pack(values_);
+  Eigen::VectorXd h_prev, x_prev;
+  double amp = 0;
+  for (int k = 0; k < spec_.stability_probe; ++k) {
+    Eigen::VectorXd h = pack(pass(0, static_cast<std::uint32_t>(k), true, x));
+    if (k > 0) amp = amplification(x - x_prev, h - h_prev);
+    x_prev = x;
+    h_prev = h;
+    x = h;
+  }
+  totals_.probe_amplification = amp;
+  std::ostringstream os;
+  os.precision(3);
+  if (amp > 1) {
+    os << "WARNING: stability probe: one coupling pass amplifies interface perturbations by "
+       << amp << " > 1. Explicit coupling (" << to_string(spec_.scheme)
+       << ") is unstable for this case (added-mass effect): its results will be wrong. Use "
+       << "scheme = \"serial-implicit\" with acceleration kind = \"iqn-ils\".";
+  } else {
+    os << "stability probe: amplification " << amp << " < 1: explicit coupling is stable here.";
+  }
+  observer_.log(os.str());
+  probed_ = true;
+}
+
+void CouplingScheme::run_explicit_window(std::uint64_t n) {
+  const auto t0 = std::chrono::steady_clock::now();
+  WindowRecord rec;
+  rec.iterations = 1;
+  rec.relaxation = std::numeric_limits<double>::quiet_NaN();
+  rec.amplification = n == 0 ? totals_.probe_amplification : 0;
+  const Eigen::VectorXd x = pack(values_);
+  // After the probe the participants hold window-0 state of an iteration: restore it first.
+  const bool restore = n == 0 && probed_;
+  FieldMap out = pass(n, restore ? static_cast<std::uint32_t>(spec_.stability_probe) : 0u,
+                      restore, x);
+  FieldMap old = values_;
+  rec.residuals = monitor_.measure(out, old);
+  rec.wall_seconds = seconds_since(t0);
+  accept(n, rec, out, pack(out));
+}
+
+void CouplingScheme::run_implicit_window(std::uint64_t n) {
+  const auto t0 = std::chrono::steady_clock::now();
+  WindowRecord rec;
+  Eigen::VectorXd x = predictor_.predict();
+  if (acc_) acc_->start_window();
+  FieldMap previous;  // previous iteration's output, for the non-iterated fields
+  Eigen::VectorXd x_prev, h_prev;
+  double min_residual = 0;
+  for (int k = 0;; ++k) {
+    FieldMap out = pass(n, static_cast<std::uint32_t>(k), true, x);
+    Eigen::VectorXd h = pack(out);
+    // Measures: iterated fields against the input x~, the others against the last iteration.
+    FieldMap old = previous;
+    for (const auto& [name, v] : unpack(x)) old[name] = v;
+    rec.residuals = monitor_.measure(out, old);
+    const Eigen::VectorXd r = h - x;
+    const double rnorm = r.norm();
+    const double rel = h.norm() > 0 ? rnorm / h.norm() : rnorm;
+    rec.residual_history.push_back(rel);
+    // Power-iteration estimate of the map's amplification, from steps large enough to be above
+    // round-off; the latest one is the best aligned with the dominant mode.
+    if (k > 0 && (x - x_prev).norm() > 1e-8 * x.norm()) {
+      rec.amplification = amplification(x - x_prev, h - h_prev);
+    }
+    rec.iterations = k + 1;
+    const bool converged =
+        ConvergenceMonitor::all_converged(rec.residuals) && rec.iterations >= spec_.min_iterations;
+    // Divergence: the residual has grown by divergence_limit over its smallest value in this
+    // window, and is not round-off (a relative residual below 1e-8 is never "diverged").
+    min_residual = k == 0 ? rnorm : std::min(min_residual, rnorm);
+    if (!converged && rnorm > spec_.divergence_limit * min_residual && rel > 1e-8) {
+      std::ostringstream os;
+      os << "coupling diverged in window " << n << " (t = " << (n + 1) * spec_.window_size
+         << " s), iteration " << k << ": the residual grew by a factor "
+         << rnorm / min_residual << " > divergence_limit " << spec_.divergence_limit << ".";
+      diverged(os.str(), rec);
+    }
+    if (converged || rec.iterations >= spec_.max_iterations) {
+      rec.converged = converged;
+      if (!converged) {
+        std::ostringstream os;
+        os << "window " << n << " did not converge in max_iterations = " << spec_.max_iterations
+           << "; residual history " << history_text(rec.residual_history);
+        if (acc_) os << ", last relaxation " << acc_->relaxation();
+        if (spec_.on_max_iterations == OnMaxIterations::Stop) {
+          throw NumericalError(os.str() + ". The case says on_max_iterations = \"stop\". Likely " +
+                               "cause: too few iterations for this acceleration, or an unstable " +
+                               "scheme; try acceleration kind = \"iqn-ils\" or more iterations.");
+        }
+        observer_.log("WARNING: " + os.str() + "; accepted (on_max_iterations = \"continue\").");
+      }
+      if (acc_) {
+        rec.relaxation = acc_->relaxation();
+        rec.columns = acc_->columns();
+        acc_->end_window();
+      }
+      rec.wall_seconds = seconds_since(t0);
+      accept(n, rec, out, h);
+      return;
+    }
+    previous = out;
+    x_prev = x;
+    h_prev = h;
+    x = acc_ ? acc_->accelerate(x, h) : h;
+  }
+}
+
+void CouplingScheme::diverged(const std::string& what, const WindowRecord& rec) const {
+  std::ostringstream os;
+  os << what << " Residual history " << history_text(rec.residual_history);
+  if (acc_) os << ", acceleration " << acc_->name() << " (last relaxation " << acc_->relaxation()
+               << ", " << acc_->columns() << " columns)";
+  if (rec.amplification > 0) os << ", estimated amplification " << rec.amplification;
+  os << ". Likely cause: the interface map is unstable (added-mass effect) and the acceleration "
+        "does not control it; use acceleration kind = \"iqn-ils\" or a smaller initial relaxation.";
+  throw NumericalError(os.str());
+}
+
+void CouplingScheme::finish() {
+  for (const auto& who : {spec_.first, spec_.second}) {
+    wire::Step step;
+    step.flags = wire::kWindowComplete;
+    step.window = spec_.windows;
+    step.time = static_cast<double>(spec_.windows) * spec_.window_size;
+    for (const auto& x : spec_.exchanges) {
+      if (x.to != who) continue;
+      const auto& v = values_.at(x.field);
+      step.fields.push_back({x.field, x.components, std::vector<double>(v.data(), v.data() + v.size())});
+    }
+    links_.at(who)->post(step);
+  }
+}
+
+}  // namespace partita::coupler

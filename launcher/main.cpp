@@ -1,0 +1,362 @@
+// fsi: run a coupled case with one command.
+//   fsi run  CASE [--set KEY=VALUE]... [--run-dir DIR] [--quiet]
+//   fsi check CASE [--set KEY=VALUE]...
+// CASE is a case folder (holding case.toml) or a case file. Exit status: 0 success, 2 bad case
+// or command line, 3 the coupling failed numerically, 4 a participant or the coupler failed,
+// 130 interrupted (Ctrl-C).
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "coupler/config/case_spec.hpp"
+#include "overrides.hpp"
+#include "partita/common/error.hpp"
+#include "run_folder.hpp"
+#include "supervisor.hpp"
+
+using namespace partita;
+using namespace partita::launcher;
+namespace fs = std::filesystem;
+
+namespace {
+
+volatile sig_atomic_t g_interrupted = 0;
+void on_signal(int) { g_interrupted = 1; }
+
+struct Args {
+  std::string command;
+  fs::path case_path;
+  std::vector<std::string> sets;
+  fs::path run_dir;
+  bool quiet = false;
+};
+
+constexpr const char* kUsage =
+    "usage: fsi run CASE [--set KEY=VALUE]... [--run-dir DIR] [--quiet]\n"
+    "       fsi check CASE [--set KEY=VALUE]...\n"
+    "CASE is a case folder holding case.toml, or a case file.\n";
+
+Args parse_args(int argc, char** argv) {
+  Args a;
+  if (argc < 2) throw ConfigError(kUsage);
+  a.command = argv[1];
+  if (a.command == "--help" || a.command == "-h") {
+    std::cout << kUsage;
+    std::exit(0);
+  }
+  if (a.command != "run" && a.command != "check") {
+    throw ConfigError("unknown command `" + a.command + "`.\n" + kUsage);
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw ConfigError(s + " needs a value.\n" + kUsage);
+      return argv[++i];
+    };
+    if (s == "--set") {
+      a.sets.push_back(value());
+    } else if (s == "--run-dir") {
+      a.run_dir = value();
+    } else if (s == "--quiet") {
+      a.quiet = true;
+    } else if (!s.empty() && s[0] == '-') {
+      throw ConfigError("unknown option " + s + ".\n" + kUsage);
+    } else if (a.case_path.empty()) {
+      a.case_path = s;
+    } else {
+      throw ConfigError("more than one case given (" + a.case_path.string() + ", " + s + ").\n" +
+                        kUsage);
+    }
+  }
+  if (a.case_path.empty()) throw ConfigError("no case given.\n" + std::string(kUsage));
+  return a;
+}
+
+fs::path case_file_of(const fs::path& p) {
+  if (fs::is_directory(p)) {
+    if (!fs::exists(p / "case.toml")) {
+      throw ConfigError(p.string() + " is a folder without a case.toml: give a case folder " +
+                        "(e.g. cases/elastic_tube_1d) or a case file.");
+    }
+    return fs::absolute(p / "case.toml");
+  }
+  if (!fs::exists(p)) {
+    throw ConfigError(p.string() + ": no such case folder or file. Cases live in cases/<name>/.");
+  }
+  return fs::absolute(p);
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string json_value(const std::string& json, const std::string& key) {
+  const auto k = json.find("\"" + key + "\":");
+  if (k == std::string::npos) return "";
+  auto b = json.find_first_not_of(' ', k + key.size() + 3);
+  auto e = json.find_first_of(",\n}", b);
+  std::string v = json.substr(b, e - b);
+  if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
+  return v;
+}
+
+class Progress {
+ public:
+  explicit Progress(bool quiet) : quiet_(quiet), tty_(::isatty(STDOUT_FILENO)) {}
+  void line(const std::string& s) {
+    std::istringstream is(s);
+    std::string tag;
+    is >> tag;
+    if (tag == "log") {
+      clear();
+      std::cout << s.substr(4) << std::endl;
+      return;
+    }
+    if (tag != "window" || quiet_) return;
+    std::uint64_t w = 0, n = 0;
+    double t = 0, res = 0;
+    int it = 0, conv = 1;
+    is >> w >> n >> t >> it >> res >> conv;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double remaining = w ? elapsed * static_cast<double>(n - w) / static_cast<double>(w) : 0;
+    std::ostringstream os;
+    os << "[window " << w << "/" << n << "] t = " << std::setprecision(4) << t << " s  iterations "
+       << it << (conv ? "" : " (not converged)") << "  residual " << std::setprecision(2)
+       << std::scientific << res << std::defaultfloat << std::setprecision(3) << "  elapsed "
+       << elapsed << " s  remaining ~" << remaining << " s";
+    if (tty_) {
+      std::cout << "\r" << os.str() << "\033[K" << std::flush;
+      shown_ = true;
+    } else if (n < 20 || w % std::max<std::uint64_t>(1, n / 10) == 0 || w == n) {
+      std::cout << os.str() << std::endl;
+    }
+  }
+  void clear() {
+    if (shown_) std::cout << "\r\033[K" << std::flush;
+    shown_ = false;
+  }
+
+ private:
+  bool quiet_, tty_, shown_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+int run(const Args& args) {
+  const fs::path case_file = case_file_of(args.case_path);
+  const std::string text = args.sets.empty() ? read_file(case_file)
+                                             : apply_overrides(case_file, args.sets);
+  const Config root = args.sets.empty() ? Config::load(case_file)
+                                        : Config::parse(text, case_file.string());
+  const coupler::CaseSpec spec = coupler::parse_case(root);
+  std::map<std::string, fs::path> programs;
+  for (const auto& [name, p] : spec.participants) {
+    programs[name] = find_program(p.program, case_file.parent_path(),
+                                  "participants." + name + ".program", case_file);
+  }
+  const fs::path coupler_bin = find_program("partita-coupler", {}, "(coupler)", case_file);
+  if (args.command == "check") {
+    std::cout << case_file.string() << ": valid (" << coupler::to_string(spec.scheme) << ", "
+              << spec.windows << " windows of " << spec.window_size << " s)\n";
+    return 0;
+  }
+
+  const RunFolder rf = make_run_folder(spec, text, args.run_dir);
+  std::string endpoint;
+  if (spec.transport == coupler::TransportKind::Tcp) {
+    endpoint = "tcp://" + spec.address + ":" + (spec.port ? std::to_string(spec.port) : "*");
+  } else {
+    fs::path sock = rf.dir / "coupler.sock";
+    if (sock.string().size() > 100) {  // sun_path holds 108 bytes
+      char tmpl[] = "/tmp/partita-XXXXXX";
+      if (!::mkdtemp(tmpl)) throw Error("cannot create a folder for the coupler socket in /tmp");
+      sock = fs::path(tmpl) / "coupler.sock";
+    }
+    endpoint = "ipc://" + sock.string();
+  }
+  if (!args.quiet) std::cout << "fsi: run folder " << rf.dir.string() << std::endl;
+
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  int pipefd[2];
+  if (::pipe2(pipefd, O_CLOEXEC) != 0) throw Error("cannot create the progress pipe");
+  std::vector<Child> children;
+  children.push_back(spawn({.name = "coupler",
+                            .program = coupler_bin,
+                            .args = {rf.case_file.string(), rf.dir.string()},
+                            .env = {{"PARTITA_TOKEN", rf.token},
+                                    {"PARTITA_ENDPOINT", endpoint},
+                                    {"PARTITA_PROGRESS_FD", std::to_string(pipefd[1])}},
+                            .log = rf.dir / "coupler.log",
+                            .cwd = rf.dir,
+                            .inherit_fd = pipefd[1]}));
+  ::close(pipefd[1]);
+
+  Progress progress(args.quiet);
+  std::string buffer;
+  bool participants_started = false;
+  auto start_participants = [&](const std::string& ep) {
+    for (const auto& [name, p] : spec.participants) {
+      children.push_back(spawn({.name = name,
+                                .program = programs.at(name),
+                                .args = p.args,
+                                .env = {{"PARTITA_TOKEN", rf.token},
+                                        {"PARTITA_ENDPOINT", ep},
+                                        {"PARTITA_NAME", name},
+                                        {"PARTITA_SETTINGS", (rf.dir / (name + ".settings.toml")).string()},
+                                        {"PARTITA_CASE_DIR", case_file.parent_path().string()},
+                                        {"PARTITA_RUN_DIR", rf.dir.string()},
+                                        {"PARTITA_TIMEOUT", std::to_string(spec.response_timeout + 30)}},
+                                .log = rf.dir / (name + ".log"),
+                                .cwd = rf.dir}));
+    }
+    participants_started = true;
+  };
+
+  // A participant that exits 0 while the coupler still runs is fine if the coupler follows
+  // within a grace period (it is finishing); otherwise it left early.
+  std::optional<std::chrono::steady_clock::time_point> early_exit_deadline;
+  std::string failure;
+  int code = 0;
+  bool pipe_open = true;
+  while (true) {
+    if (g_interrupted) {
+      progress.clear();
+      std::cerr << "fsi: interrupted: stopping the coupler and participants" << std::endl;
+      stop_all(children, 5.0);
+      std::cerr << "fsi: stopped; output so far is in " << rf.dir.string() << std::endl;
+      return 130;
+    }
+    if (pipe_open) {
+      pollfd pfd{pipefd[0], POLLIN, 0};
+      const int r = ::poll(&pfd, 1, 100);
+      if (r > 0) {
+        char buf[4096];
+        const ssize_t n = ::read(pipefd[0], buf, sizeof buf);
+        if (n <= 0) {
+          pipe_open = false;
+        } else {
+          buffer.append(buf, static_cast<std::size_t>(n));
+          std::size_t nl;
+          while ((nl = buffer.find('\n')) != std::string::npos) {
+            const std::string l = buffer.substr(0, nl);
+            buffer.erase(0, nl + 1);
+            if (l.rfind("endpoint ", 0) == 0 && !participants_started) {
+              start_participants(l.substr(9));
+            } else {
+              progress.line(l);
+            }
+          }
+        }
+      }
+    } else {
+      ::usleep(50000);
+    }
+    reap(children);
+    const Child& coupler = children[0];
+    if (!coupler.running) {
+      progress.clear();
+      if (!exited_ok(coupler.status)) {
+        const std::string summary = read_file(rf.dir / "summary.json");
+        const std::string err = json_value(summary, "error");
+        failure = "the coupler " + describe_status(coupler.status) +
+                  (err.empty() ? "" : ": " + err) + "\n  coupler log (" +
+                  (rf.dir / "coupler.log").string() + "):\n" + log_tail(rf.dir / "coupler.log", 8);
+        code = WIFEXITED(coupler.status) && WEXITSTATUS(coupler.status) == 3 ? 3 : 4;
+        if (WIFEXITED(coupler.status) && WEXITSTATUS(coupler.status) == 2) code = 2;
+        // Participants that failed first are the likely cause: show them too.
+        for (std::size_t i = 1; i < children.size(); ++i) {
+          if (!children[i].running && !exited_ok(children[i].status)) {
+            failure += "  participant `" + children[i].name + "` " +
+                       describe_status(children[i].status) + "; last lines of its log:\n" +
+                       log_tail(children[i].log, 8);
+          }
+        }
+      }
+      break;
+    }
+    for (std::size_t i = 1; i < children.size(); ++i) {
+      const Child& c = children[i];
+      if (c.running) continue;
+      if (!exited_ok(c.status)) {
+        failure = "participant `" + c.name + "` " + describe_status(c.status) +
+                  " before the run ended; last lines of its log (" + c.log.string() + "):\n" +
+                  log_tail(c.log, 12);
+        code = 4;
+        break;
+      }
+      if (!early_exit_deadline) {
+        early_exit_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      } else if (std::chrono::steady_clock::now() > *early_exit_deadline) {
+        failure = "participant `" + c.name + "` exited (status 0) before the coupler ended the " +
+                  "run; last lines of its log (" + c.log.string() + "):\n" + log_tail(c.log, 12);
+        code = 4;
+        break;
+      }
+    }
+    if (!failure.empty()) break;
+  }
+  // Participants get a moment to finish after a successful coupler; anything left is stopped.
+  if (failure.empty()) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (std::chrono::steady_clock::now() < deadline) {
+      reap(children);
+      bool any = false;
+      for (const auto& c : children) any = any || c.running;
+      if (!any) break;
+      ::usleep(20000);
+    }
+    for (std::size_t i = 1; i < children.size(); ++i) {
+      if (!children[i].running && !exited_ok(children[i].status)) {
+        failure = "participant `" + children[i].name + "` " + describe_status(children[i].status) +
+                  " at the end of the run; last lines of its log:\n" + log_tail(children[i].log, 12);
+        code = 4;
+      }
+    }
+  }
+  stop_all(children, 5.0);
+  if (!failure.empty()) {
+    std::cerr << "fsi: run failed: " << failure << "fsi: output so far is in " << rf.dir.string()
+              << std::endl;
+    return code;
+  }
+  const std::string summary = read_file(rf.dir / "summary.json");
+  if (!args.quiet) {
+    std::cout << "fsi: completed " << json_value(summary, "windows") << " windows, mean "
+              << json_value(summary, "mean_iterations") << " iterations per window, wall time "
+              << json_value(summary, "wall_seconds") << " s\n"
+              << "fsi: results in " << rf.dir.string() << std::endl;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parse_args(argc, argv));
+  } catch (const ConfigError& e) {
+    std::cerr << "fsi: error: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "fsi: error: " << e.what() << std::endl;
+    return 1;
+  }
+}

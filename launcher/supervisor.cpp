@@ -1,0 +1,169 @@
+#include "supervisor.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "partita/common/error.hpp"
+
+extern char** environ;
+
+namespace partita::launcher {
+
+Child spawn(const ProcessSpec& spec) {
+  // Everything the child needs is prepared before fork: after it only async-signal-safe calls.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) {
+    const std::string kv = *e;
+    const std::string key = kv.substr(0, kv.find('='));
+    if (!spec.env.count(key)) env_strings.push_back(kv);
+  }
+  for (const auto& [k, v] : spec.env) env_strings.push_back(k + "=" + v);
+  std::vector<char*> envp;
+  for (auto& s : env_strings) envp.push_back(s.data());
+  envp.push_back(nullptr);
+  std::vector<std::string> argv_strings{spec.program.string()};
+  argv_strings.insert(argv_strings.end(), spec.args.begin(), spec.args.end());
+  std::vector<char*> argv;
+  for (auto& s : argv_strings) argv.push_back(s.data());
+  argv.push_back(nullptr);
+
+  const int log_fd = ::open(spec.log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0600);
+  if (log_fd < 0) throw Error("cannot open log " + spec.log.string() + ": " + std::strerror(errno));
+  // A pipe tells the parent whether exec worked: it closes on exec (CLOEXEC), or carries errno.
+  int status_pipe[2];
+  if (::pipe2(status_pipe, O_CLOEXEC) != 0) throw Error("pipe2 failed");
+  const pid_t pid = ::fork();
+  if (pid < 0) throw Error("fork failed for " + spec.name + ": " + std::strerror(errno));
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    ::dup2(log_fd, STDOUT_FILENO);
+    ::dup2(log_fd, STDERR_FILENO);
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+    if (spec.inherit_fd >= 0) {
+      const int flags = ::fcntl(spec.inherit_fd, F_GETFD);
+      ::fcntl(spec.inherit_fd, F_SETFD, flags & ~FD_CLOEXEC);
+    }
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    signal(SIGPIPE, SIG_DFL);
+    if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) _exit(127);
+    ::execve(argv[0], argv.data(), envp.data());
+    const int err = errno;
+    [[maybe_unused]] auto n = ::write(status_pipe[1], &err, sizeof err);
+    _exit(127);
+  }
+  ::close(log_fd);
+  ::close(status_pipe[1]);
+  int err = 0;
+  const auto n = ::read(status_pipe[0], &err, sizeof err);
+  ::close(status_pipe[0]);
+  if (n == static_cast<ssize_t>(sizeof err)) {
+    ::waitpid(pid, nullptr, 0);
+    throw Error("cannot start " + spec.name + " (" + spec.program.string() +
+                "): " + std::strerror(err));
+  }
+  return Child{spec.name, pid, true, 0, spec.log};
+}
+
+void reap(std::vector<Child>& children) {
+  for (auto& c : children) {
+    if (!c.running) continue;
+    int status = 0;
+    const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
+    if (r == c.pid) {
+      c.running = false;
+      c.status = status;
+    }
+  }
+}
+
+void stop_all(std::vector<Child>& children, double grace_seconds) {
+  for (auto& c : children) {
+    if (c.running) ::kill(-c.pid, SIGTERM);  // the whole group: a wrapper script's children too
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    reap(children);
+    bool any = false;
+    for (const auto& c : children) any = any || c.running;
+    if (!any) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (auto& c : children) {
+    if (c.running) {
+      ::kill(-c.pid, SIGKILL);
+      ::waitpid(c.pid, &c.status, 0);
+      c.running = false;
+    }
+  }
+}
+
+bool exited_ok(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+           strsignal(WTERMSIG(status)) + ")";
+  }
+  return "ended with wait status " + std::to_string(status);
+}
+
+std::string log_tail(const std::filesystem::path& file, int n) {
+  std::ifstream in(file);
+  std::deque<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) {
+    lines.push_back(line);
+    if (static_cast<int>(lines.size()) > n) lines.pop_front();
+  }
+  std::ostringstream os;
+  if (lines.empty()) os << "    (log is empty)\n";
+  for (const auto& l : lines) os << "    | " << l << "\n";
+  return os.str();
+}
+
+std::filesystem::path find_program(const std::string& program, const std::filesystem::path& case_dir,
+                                   const std::string& key, const std::filesystem::path& case_file) {
+  namespace fs = std::filesystem;
+  auto runnable = [](const fs::path& p) { return fs::is_regular_file(p) && ::access(p.c_str(), X_OK) == 0; };
+  std::vector<fs::path> tried;
+  if (program.find('/') != std::string::npos) {
+    fs::path p = program;
+    if (p.is_relative()) p = case_dir / p;
+    if (runnable(p)) return fs::canonical(p);
+    tried.push_back(p);
+  } else {
+    const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
+    tried.push_back(self / program);
+    if (runnable(tried.back())) return tried.back();
+    if (const char* path = std::getenv("PATH")) {
+      std::stringstream ss(path);
+      std::string dir;
+      while (std::getline(ss, dir, ':')) {
+        if (dir.empty()) continue;
+        const fs::path p = fs::path(dir) / program;
+        if (runnable(p)) return p;
+      }
+      tried.push_back("$PATH");
+    }
+  }
+  std::string where;
+  for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t.string();
+  throw ConfigError(case_file.string() + ": `" + key + "` = \"" + program +
+                    "\": no executable program found (looked in " + where +
+                    "). Give a Partita program name (partita-tube-fluid, partita-tube-solid, ...) " +
+                    "or a path relative to the case folder, and make it executable.");
+}
+
+}  // namespace partita::launcher
