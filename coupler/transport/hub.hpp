@@ -11,6 +11,14 @@
 //   loop: hub.post(name, step); ...; hub.collect(name) -> Advance
 //   hub.finish();                                     // last Step had no kOngoing flag
 // On any failure: hub.abort(reason) tells every participant with a request pending.
+//
+// What the hub checks itself (PROTOCOL.md section 6): tokens, names, message order, and that
+// Initial/Advance carry exactly the Welcome's write fields with points(mesh) * components values
+// (else Error(FieldMismatch) to the participant and CommunicationError here); welcome() refuses
+// a Welcome naming a mesh the participant did not declare. It does not judge values (NaN), dt or
+// Step contents: those are the scheme's. Calling out of order (post() with no request to answer,
+// collect() before the Step that asks for it, finish() before the last Step) is a coupler bug
+// and throws std::logic_error.
 #include <chrono>
 #include <functional>
 #include <map>
@@ -25,7 +33,7 @@ namespace partita::coupler {
 struct HubStats {
   std::uint64_t messages_sent = 0, messages_received = 0;
   std::uint64_t bytes_sent = 0, bytes_received = 0;
-  double wait_seconds = 0;  // wall time spent blocked in collect()
+  double wait_seconds = 0;  // s, wall time spent blocked in collect_initial(), collect(), finish()
 };
 
 class Hub {

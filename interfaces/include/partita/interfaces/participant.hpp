@@ -15,8 +15,16 @@
 //      }
 //   6. p.finalize();
 // Errors (coupler refused us, protocol violation, timeout, the coupler aborted the run) throw
-// partita::CommunicationError with the coupler's explanation. report_error() tells the coupler
-// that this participant failed so the run stops at once with that reason.
+// partita::CommunicationError with the coupler's explanation; user errors (unknown field name,
+// wrong size, calls out of order) throw partita::Error naming the field, the sizes and the
+// accepted names. report_error() tells the coupler that this participant failed so the run stops
+// at once with that reason; it works at any point, also before initialize(). A Participant
+// destroyed between initialize() and finalize() (an exception unwinding) reports that itself.
+//
+// Semantics fixed by PROTOCOL.md: every advance() sends every written field (the last values
+// given to write(), so a field not rewritten is resent unchanged); dt must equal window_size();
+// read() returns the values of the last Step; add_mesh() and the initial write() calls come
+// before initialize(), whose Welcome is what write() names and sizes are checked against.
 #include <chrono>
 #include <map>
 #include <memory>
@@ -31,9 +39,9 @@ namespace partita {
 class Participant {
  public:
   struct Options {
-    std::string name;      // as in the case file's [participants.<name>]
-    std::string endpoint;  // ZeroMQ endpoint of the coupler, e.g. ipc:///run/coupler.sock
-    std::string token;     // the run's token; the coupler refuses anyone without it
+    std::string name;              // as in the case file's [participants.<name>]
+    std::string endpoint;          // ZeroMQ endpoint of the coupler, e.g. ipc:///run/coupler.sock
+    std::string token;             // the run's token; the coupler refuses anyone without it
     double timeout_seconds = 600;  // how long to wait for the coupler before giving up
     std::size_t max_message_bytes = wire::kDefaultMaxMessageBytes;
   };

@@ -8,6 +8,20 @@
 //   field:  string name | u32 components | u64 value count | f64 values[count]
 //           (count = points * components, point-major: x0 y0 x1 y1 ...)
 //   mesh:   string name | u32 dim | u64 coordinate count | f64 coords[count] (point-major)
+//   list:   u32 element count | elements
+//   Bodies (in order): Hello    string participant | string token | list<mesh>
+//                      Welcome  f64 window | f64 end | u64 windows | u32 implicit |
+//                               list<spec reads> | list<spec writes>
+//                               (spec: string name | string mesh | u32 components)
+//                      Initial  list<field>
+//                      Advance  f64 dt | f64 compute_seconds | list<field>
+//                      Step     u32 flags | u64 window | u32 iteration | f64 time | list<field>
+//                      Finalize, Bye: empty          Error  u32 code | string text
+//
+// Structural rules decode() enforces (semantic ones, such as which fields a participant may
+// write, belong to Participant and Hub): strings are valid UTF-8; components >= 1 and the value
+// count a multiple of it; mesh dim 1..3 and the coordinate count a multiple of it; no bytes
+// after the last element. Non-finite doubles pass: the coupler judges them, with diagnostics.
 //
 // decode() never trusts a length: it checks every count against the bytes left and against the
 // size limit, and throws ProtocolError naming what was wrong (never crashes, never over-reads).
@@ -53,7 +67,7 @@ enum class ErrorCode : std::uint32_t {
   Oversized = 6,
   Unexpected = 7,  // a valid message at the wrong time
   FieldMismatch = 8,
-  CouplingFailed = 9,   // the coupler is stopping the run
+  CouplingFailed = 9,  // the coupler is stopping the run
   ParticipantFailed = 10,
   Malformed = 11,  // counts or strings inconsistent
 };
@@ -62,24 +76,28 @@ struct FieldData {
   std::string name;
   std::uint32_t components = 1;
   std::vector<double> values;  // points * components
+  bool operator==(const FieldData&) const = default;
 };
 
 struct MeshDecl {
   std::string name;
   std::uint32_t dim = 1;
   std::vector<double> coords;  // points * dim
+  bool operator==(const MeshDecl&) const = default;
 };
 
 struct FieldSpec {
   std::string name;
   std::string mesh;
   std::uint32_t components = 1;
+  bool operator==(const FieldSpec&) const = default;
 };
 
 struct Hello {
   std::string participant;
   std::string token;
   std::vector<MeshDecl> meshes;
+  bool operator==(const Hello&) const = default;
 };
 struct Welcome {
   double window_size = 0;  // s
@@ -88,27 +106,39 @@ struct Welcome {
   std::uint32_t implicit = 0;  // 1: expect checkpoint requests
   std::vector<FieldSpec> reads;
   std::vector<FieldSpec> writes;
+  bool operator==(const Welcome&) const = default;
 };
+// Initial and Advance carry every field of the Welcome's writes exactly once; a Step with
+// kOngoing carries every read field exactly once (without kOngoing it may carry none). Sizes are
+// points(mesh) * components. The Hub and the Participant enforce this (FieldMismatch).
 struct Initial {
   std::vector<FieldData> fields;
+  bool operator==(const Initial&) const = default;
 };
 struct Advance {
   double dt = 0;               // s, the step the participant took (must equal the window)
   double compute_seconds = 0;  // wall time spent solving since the last Step
   std::vector<FieldData> fields;
+  bool operator==(const Advance&) const = default;
 };
 struct Step {
   std::uint32_t flags = 0;
-  std::uint64_t window = 0;    // 0-based index of the window to solve next
-  std::uint32_t iteration = 0; // 0-based coupling iteration within that window
-  double time = 0;             // s, start time of that window
+  std::uint64_t window = 0;     // 0-based index of the window to solve next
+  std::uint32_t iteration = 0;  // 0-based coupling iteration within that window
+  double time = 0;              // s, start time of that window
   std::vector<FieldData> fields;
+  bool operator==(const Step&) const = default;
 };
-struct Finalize {};
-struct Bye {};
+struct Finalize {
+  bool operator==(const Finalize&) const = default;
+};
+struct Bye {
+  bool operator==(const Bye&) const = default;
+};
 struct ErrorMsg {
   ErrorCode code = ErrorCode::Malformed;
   std::string text;
+  bool operator==(const ErrorMsg&) const = default;
 };
 
 using Message = std::variant<Hello, Welcome, Initial, Advance, Step, Finalize, Bye, ErrorMsg>;
@@ -123,14 +153,19 @@ class ProtocolError : public CommunicationError {
 };
 
 Type type_of(const Message& m);
-const char* type_name(Type t);
+const char* type_name(Type t);             // "Hello", ..., or "unknown"
+const char* error_code_name(ErrorCode c);  // "BadMagic", ..., or "unknown"
 
-// Encodes into a new byte buffer (header included).
+// Encodes into a new byte buffer (header included). Throws ProtocolError(Malformed) for a
+// message decode() would reject (0 components, a value count not a multiple of components, mesh
+// dim outside 1..3, a string or list longer than its u32 count allows).
 std::vector<std::byte> encode(const Message& m);
 // Size encode() would produce, to encode in place into a pre-sized buffer.
 std::size_t encoded_size(const Message& m);
 void encode_into(const Message& m, std::span<std::byte> out);  // out.size() == encoded_size(m)
-// Decodes one frame; throws ProtocolError on anything malformed.
+// Decodes one frame; throws ProtocolError on anything malformed, with a message naming the
+// message type, the element (e.g. "field #2 `pressure`"), the byte offset and the problem.
+// A frame longer than max_message_bytes is Oversized before anything else is looked at.
 Message decode(std::span<const std::byte> frame,
                std::size_t max_message_bytes = kDefaultMaxMessageBytes);
 

@@ -1,0 +1,251 @@
+// The wire codec: every message round-trips; each kind of bad frame gives the right ErrorCode and
+// a message naming the problem; no truncation or byte flip of a valid frame crashes decode().
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include "partita/interfaces/wire.hpp"
+
+namespace w = partita::wire;
+
+namespace {
+
+std::vector<w::Message> samples() {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  return {
+      w::Hello{"fluid", "t0k3n", {{"tube", 1, {0.0, 0.25, 0.5}}, {"wall", 2, {0, 0, 1, 0}}}},
+      w::Welcome{0.01, 1.0, 100, 1, {{"displacement", "tube", 1}}, {{"pressure", "tube", 1}}},
+      w::Initial{{{"pressure", 1, {1.0, 2.0, 3.0}}}},
+      w::Advance{0.01, 0.125, {{"pressure", 1, {4.0, -inf, 6.0}}, {"v", 2, {1, 2, 3, 4}}}},
+      w::Step{w::kOngoing | w::kWriteCheckpoint, 7, 2, 0.07, {{"area", 1, {1e-300, 0.0, 3}}}},
+      w::Finalize{},
+      w::Bye{},
+      w::ErrorMsg{w::ErrorCode::CouplingFailed, "diverged in window 3 (residual 1e+12) \xc3\xa9"},
+      w::Advance{nan, 0, {}},  // non-finite values pass the codec: the coupler judges them
+  };
+}
+
+std::vector<std::byte> bytes(std::initializer_list<unsigned> v) {
+  std::vector<std::byte> out;
+  for (unsigned b : v) out.push_back(static_cast<std::byte>(b));
+  return out;
+}
+
+void put_u16(std::vector<std::byte>& f, std::size_t at, std::uint16_t v) {
+  for (int i = 0; i < 2; ++i) f[at + i] = static_cast<std::byte>((v >> (8 * i)) & 0xff);
+}
+void put_u32(std::vector<std::byte>& f, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) f[at + i] = static_cast<std::byte>((v >> (8 * i)) & 0xff);
+}
+void put_u64(std::vector<std::byte>& f, std::size_t at, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) f[at + i] = static_cast<std::byte>((v >> (8 * i)) & 0xff);
+}
+
+// Decodes and returns the ProtocolError, failing the test when decode accepts the frame.
+w::ProtocolError decode_error(const std::vector<std::byte>& frame,
+                              std::size_t max = w::kDefaultMaxMessageBytes) {
+  try {
+    w::decode(frame, max);
+  } catch (const w::ProtocolError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "decode accepted a bad frame";
+  return w::ProtocolError(w::ErrorCode::Malformed, "");
+}
+
+#define EXPECT_WIRE_ERROR(frame, code_, text)                             \
+  do {                                                                    \
+    const auto e_ = decode_error(frame);                                  \
+    EXPECT_EQ(e_.code(), w::ErrorCode::code_) << e_.what();               \
+    EXPECT_NE(std::string(e_.what()).find(text), std::string::npos)       \
+        << "message: " << e_.what() << "\nexpected to contain: " << text; \
+  } while (0)
+
+}  // namespace
+
+TEST(Wire, EveryMessageTypeRoundTrips) {
+  for (const auto& m : samples()) {
+    const auto frame = w::encode(m);
+    ASSERT_EQ(frame.size(), w::encoded_size(m));
+    const auto back = w::decode(frame);
+    EXPECT_EQ(w::type_of(back), w::type_of(m)) << w::type_name(w::type_of(m));
+    if (const auto* a = std::get_if<w::Advance>(&m); a && std::isnan(a->dt)) {
+      EXPECT_TRUE(std::isnan(std::get<w::Advance>(back).dt));
+    } else {
+      EXPECT_TRUE(back == m) << w::type_name(w::type_of(m));
+    }
+  }
+}
+
+TEST(Wire, HeaderLayoutIsLittleEndianAsDocumented) {
+  const auto f = w::encode(w::ErrorMsg{w::ErrorCode::BadToken, "no"});
+  // "PRTA", version 1, type 8, body 4 (code) + 4 (length) + 2 (text) = 10 bytes.
+  const auto expected = bytes(
+      {'P', 'R', 'T', 'A', 1, 0, 8, 0, 10, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 2, 0, 0, 0, 'n', 'o'});
+  EXPECT_EQ(f, expected);
+}
+
+TEST(Wire, DecodesFromUnalignedBuffer) {
+  const auto frame = w::encode(samples()[3]);
+  std::vector<std::byte> shifted(frame.size() + 1);
+  std::memcpy(shifted.data() + 1, frame.data(), frame.size());
+  const auto back = w::decode(std::span<const std::byte>(shifted).subspan(1));
+  EXPECT_TRUE(back == samples()[3]);
+}
+
+TEST(Wire, EncodeRejectsWhatDecodeWould) {
+  EXPECT_THROW(w::encode(w::Initial{{{"p", 0, {1.0}}}}), w::ProtocolError);
+  EXPECT_THROW(w::encode(w::Initial{{{"p", 2, {1.0, 2.0, 3.0}}}}), w::ProtocolError);
+  EXPECT_THROW(w::encode(w::Hello{"f", "t", {{"m", 4, {}}}}), w::ProtocolError);
+}
+
+TEST(Wire, BadMagicNamesTheStranger) {
+  const auto f = bytes({'G', 'E', 'T', ' ', '/', ' ', 'H', 'T', 'T', 'P', '/', '1', '.', '1'});
+  EXPECT_WIRE_ERROR(f, BadMagic, "not a Partita message");
+  EXPECT_WIRE_ERROR(bytes({'X'}), BadMagic, "bad magic");
+}
+
+TEST(Wire, ShortFrameIsTruncated) {
+  EXPECT_WIRE_ERROR(bytes({}), Truncated, "frame of 0 bytes is shorter than the 16-byte header");
+  EXPECT_WIRE_ERROR(bytes({'P', 'R', 'T', 'A', 1}), Truncated, "frame of 5 bytes");
+}
+
+TEST(Wire, VersionMismatchNamesBothVersions) {
+  auto f = w::encode(w::Bye{});
+  put_u16(f, 4, 2);
+  EXPECT_WIRE_ERROR(f, VersionMismatch,
+                    "peer speaks Partita wire version 2, this side speaks version 1");
+}
+
+TEST(Wire, UnknownTypeListsTheKnownOnes) {
+  auto f = w::encode(w::Bye{});
+  put_u16(f, 6, 42);
+  EXPECT_WIRE_ERROR(f, UnknownType, "unknown message type 42 (known: 1 Hello");
+  put_u16(f, 6, 0);
+  EXPECT_WIRE_ERROR(f, UnknownType, "unknown message type 0");
+}
+
+TEST(Wire, BodyLengthAgainstFrame) {
+  auto f = w::encode(samples()[2]);
+  auto cut = f;
+  cut.resize(cut.size() - 3);
+  EXPECT_WIRE_ERROR(cut, Truncated, "Initial message: header claims a body of");
+  auto longer = f;
+  longer.push_back(std::byte{0});
+  EXPECT_WIRE_ERROR(longer, Malformed, "(1 trailing bytes)");
+  auto huge = w::encode(w::Bye{});
+  put_u64(huge, 8, std::uint64_t{1} << 40);
+  EXPECT_WIRE_ERROR(huge, Oversized, "more than the message size limit of 1073741824 bytes");
+}
+
+TEST(Wire, FrameLargerThanLimitIsOversized) {
+  const auto f = w::encode(samples()[3]);
+  const auto e = decode_error(f, 32);
+  EXPECT_EQ(e.code(), w::ErrorCode::Oversized);
+  EXPECT_NE(std::string(e.what()).find("exceeds the message size limit of 32 bytes"),
+            std::string::npos)
+      << e.what();
+}
+
+TEST(Wire, TrailingBytesInsideTheBody) {
+  // A Bye whose header claims 3 body bytes that no field accounts for.
+  auto f = w::encode(w::Bye{});
+  f.resize(19);
+  put_u64(f, 8, 3);
+  EXPECT_WIRE_ERROR(f, Malformed, "Bye message: 3 trailing bytes after the last element");
+}
+
+TEST(Wire, HostileCountsAreCheckedBeforeAllocating) {
+  // Hello "f" "t" with a mesh count of 2^32-1: bounded by the size limit.
+  auto f = w::encode(w::Hello{"f", "t", {}});
+  put_u32(f, f.size() - 4, 0xffffffffu);
+  EXPECT_WIRE_ERROR(f, Oversized, "mesh count claims 4294967295 elements");
+  // A coordinate count of 2^60 doubles inside a small frame.
+  auto g = w::encode(w::Hello{"f", "t", {{"m", 1, {1.0}}}});
+  const std::size_t count_at = g.size() - 16;  // u64 count, then one double
+  put_u64(g, count_at, std::uint64_t{1} << 60);
+  EXPECT_WIRE_ERROR(g, Oversized,
+                    "mesh #1 `m`: coordinate count claims 1152921504606846976 doubles");
+  // A count below the limit but beyond the frame is Truncated, and says how much is left.
+  put_u64(g, count_at, 1000);
+  EXPECT_WIRE_ERROR(g, Truncated, "claims 1000 doubles (at least 8000 bytes) but only 8 bytes");
+  // A string longer than the frame.
+  auto s = w::encode(w::ErrorMsg{w::ErrorCode::Unexpected, "abc"});
+  put_u32(s, 20, 4000);
+  EXPECT_WIRE_ERROR(s, Truncated, "error text claims 4000 bytes");
+}
+
+TEST(Wire, InconsistentCountsAreMalformed) {
+  auto f = w::encode(w::Initial{{{"p", 1, {1.0, 2.0, 3.0}}}});
+  // body from byte 16: u32 field count | u32 name length | "p" | u32 components | u64 count | ...
+  const std::size_t components_at = 16 + 4 + 4 + 1;
+  put_u32(f, components_at, 2);
+  EXPECT_WIRE_ERROR(f, Malformed, "field #1 `p`: value count 3 is not a multiple of 2 components");
+  put_u32(f, components_at, 0);
+  EXPECT_WIRE_ERROR(f, Malformed, "components is 0");
+  auto m = w::encode(w::Hello{"f", "t", {{"m", 1, {1.0}}}});
+  put_u32(m, m.size() - 20, 5);  // dim
+  EXPECT_WIRE_ERROR(m, Malformed, "dim is 5 (accepted: 1, 2, 3)");
+}
+
+TEST(Wire, StringsMustBeUtf8) {
+  auto f = w::encode(w::Hello{"fluid", "t", {}});
+  f[16 + 4] = std::byte{0xff};
+  EXPECT_WIRE_ERROR(f, Malformed, "participant name (string at byte 16) is not valid UTF-8");
+  auto g = w::encode(w::Hello{"\xc0\xaf", "t", {}});  // overlong '/'
+  EXPECT_WIRE_ERROR(g, Malformed, "not valid UTF-8");
+}
+
+TEST(Wire, UnknownErrorCodesFromNewerPeersAreKept) {
+  auto f = w::encode(w::ErrorMsg{w::ErrorCode::Unexpected, "x"});
+  put_u32(f, 16, 99);
+  const auto m = std::get<w::ErrorMsg>(w::decode(f));
+  EXPECT_EQ(static_cast<std::uint32_t>(m.code), 99u);
+  EXPECT_STREQ(w::error_code_name(m.code), "unknown");
+}
+
+// Every truncation and thousands of byte flips of every sample: decode either accepts or throws
+// ProtocolError; never crashes, over-reads (run under FSI_SANITIZE to see) or throws anything else.
+TEST(Wire, BruteForceTruncationsAndFlipsNeverCrash) {
+  std::mt19937 rng(20261212);
+  std::size_t rejected = 0, accepted = 0;
+  auto attempt = [&](const std::vector<std::byte>& f) {
+    try {
+      w::decode(f, 1 << 20);
+      ++accepted;
+    } catch (const w::ProtocolError&) {
+      ++rejected;
+    }
+  };
+  for (const auto& m : samples()) {
+    const auto frame = w::encode(m);
+    for (std::size_t n = 0; n < frame.size(); ++n) {
+      std::vector<std::byte> cut(frame.begin(), frame.begin() + static_cast<std::ptrdiff_t>(n));
+      attempt(cut);
+      // The same cut with the header's body length made consistent, so the body parser runs
+      // out of bytes instead of the header check catching it.
+      if (n >= w::kHeaderBytes) {
+        put_u64(cut, 8, n - w::kHeaderBytes);
+        attempt(cut);
+      }
+    }
+    for (int k = 0; k < 3000; ++k) {
+      auto f = frame;
+      const int flips = 1 + static_cast<int>(rng() % 3);
+      for (int i = 0; i < flips; ++i) {
+        // Mostly in the body, where the parser's own checks are exercised.
+        const std::size_t lo =
+            (rng() % 8 == 0 || f.size() == w::kHeaderBytes) ? 0 : w::kHeaderBytes;
+        const std::size_t at = lo + rng() % (f.size() - lo);
+        f[at] = static_cast<std::byte>(rng() & 0xff);
+      }
+      attempt(f);
+    }
+  }
+  EXPECT_GT(rejected, 10000u);
+  EXPECT_GT(accepted, 0u);  // flips inside doubles are valid messages
+}
