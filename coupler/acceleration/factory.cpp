@@ -1,0 +1,131 @@
+// make_acceleration: the [coupling.acceleration] table of a case file.
+//
+// Defaults and why (see README.md for the longer version):
+//   aitken   initial_relaxation 0.5, min_relaxation 1e-3, max_relaxation 2, reuse_last false
+//   iqn-ils  initial_relaxation 0.5, max_columns 100, reused_windows 10, filter "qr2",
+//            filter_limit 1e-2, scaling "value"
+//   constant relaxation has no default: a fixed factor is a property of the case.
+#include <algorithm>
+#include <map>
+
+#include "acceleration.hpp"
+#include "aitken.hpp"
+#include "constant.hpp"
+#include "iqn_ils.hpp"
+#include "partita/common/config.hpp"
+#include "partita/common/error.hpp"
+#include "partita/common/strings.hpp"
+
+namespace partita::coupler {
+
+namespace {
+const std::vector<std::string> kKinds = {"none", "constant", "aitken", "iqn-ils"};
+
+const std::map<std::string, std::vector<std::string>>& keys_by_kind() {
+  static const std::map<std::string, std::vector<std::string>> keys = {
+      {"none", {"kind"}},
+      {"constant", {"kind", "relaxation"}},
+      {"aitken", {"kind", "initial_relaxation", "min_relaxation", "max_relaxation", "reuse_last"}},
+      {"iqn-ils",
+       {"kind", "initial_relaxation", "max_columns", "reused_windows", "filter", "filter_limit",
+        "scaling"}},
+  };
+  return keys;
+}
+
+// Unknown keys are errors. A key that belongs to another kind gets that said; anything else goes
+// to Config::check_keys, which suggests the nearest accepted name.
+void check_kind_keys(const Config& table, const std::string& kind) {
+  auto allowed = keys_by_kind().at(kind);
+  // Sub-tables named after a kind hold that kind's options (see make_acceleration).
+  for (const auto& k : kKinds) allowed.push_back(k);
+  for (const auto& key : table.keys()) {
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    for (const auto& [other, other_keys] : keys_by_kind()) {
+      if (std::find(other_keys.begin(), other_keys.end(), key) != other_keys.end()) {
+        table.fail(key, "is a key of kind = `" + other + "`, not of kind = `" + kind +
+                            "`. Accepted keys for kind = `" + kind + "`: " + join_quoted(allowed) +
+                            ".");
+      }
+    }
+  }
+  try {
+    table.check_keys(allowed);
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string(e.what()) + " (These are the keys of kind = `" + kind + "`.)");
+  }
+}
+
+double initial_relaxation(const Config& table) {
+  return table.number("initial_relaxation", 0.5, {.min = 0.0, .max = 1.0, .min_exclusive = true});
+}
+}  // namespace
+
+std::unique_ptr<Acceleration> make_acceleration(const Config& top) {
+  // Options sit either beside `kind`, or in a sub-table named after the kind:
+  //   [coupling.acceleration]          kind = "iqn-ils"
+  //   [coupling.acceleration.iqn-ils]  initial_relaxation = 0.01 ...
+  //   [coupling.acceleration.aitken]   initial_relaxation = 0.01
+  // so one case file holds the settings of several kinds and switching is one line
+  // (`--set coupling.acceleration.kind=aitken`, or a sweep over kinds).
+  const std::string kind = top.choice("kind", kKinds);
+  for (const auto& k : kKinds) {
+    if (top.has(k)) top.table(k);  // each such key must be a table
+  }
+  const bool nested = top.has(kind);
+  if (nested) {
+    for (const auto& key : top.keys()) {
+      if (key != "kind" && std::find(kKinds.begin(), kKinds.end(), key) == kKinds.end()) {
+        top.fail(key, "options of kind = `" + kind + "` are in `[" + top.key_path(kind) +
+                          "]`; put this key there, or remove that table.");
+      }
+    }
+  }
+  const Config table = nested ? top.table(kind) : top;
+  check_kind_keys(table, kind);
+
+  if (kind == "none") return std::make_unique<ConstantRelaxation>(1.0, "none");
+
+  if (kind == "constant") {
+    const double omega = table.number(
+        "relaxation", {.min = 0.0, .max = 2.0, .min_exclusive = true, .max_exclusive = true});
+    return std::make_unique<ConstantRelaxation>(omega, "constant");
+  }
+
+  if (kind == "aitken") {
+    const Range positive{.min = 0.0, .max = std::nullopt, .min_exclusive = true};
+    AitkenOptions o;
+    o.initial_relaxation = initial_relaxation(table);
+    o.min_relaxation = table.number("min_relaxation", o.min_relaxation, positive);
+    o.max_relaxation = table.number("max_relaxation", o.max_relaxation, positive);
+    if (o.max_relaxation < o.min_relaxation) {
+      table.fail(table.has("max_relaxation") ? "max_relaxation" : "min_relaxation",
+                 "the safeguard needs min_relaxation <= max_relaxation; found " +
+                     std::to_string(o.min_relaxation) + " > " + std::to_string(o.max_relaxation) +
+                     ".");
+    }
+    o.reuse_last = table.boolean("reuse_last", o.reuse_last);
+    return std::make_unique<AitkenRelaxation>(o);
+  }
+
+  IqnIlsOptions o;
+  o.initial_relaxation = initial_relaxation(table);
+  // The upper bounds only keep the values within int; they are far beyond any useful history.
+  o.max_columns =
+      static_cast<int>(table.integer("max_columns", o.max_columns, {.min = 1, .max = 10000}));
+  o.reused_windows =
+      static_cast<int>(table.integer("reused_windows", o.reused_windows, {.min = 0, .max = 10000}));
+  const std::string filter = table.choice("filter", {"qr1", "qr2", "none"}, "qr2");
+  o.filter = filter == "qr1" ? QrFilter::qr1 : filter == "qr2" ? QrFilter::qr2 : QrFilter::none;
+  // |R_ii| <= |v_i| always, so a limit >= 1 would filter every column (pure relaxation).
+  o.filter_limit =
+      table.number("filter_limit", o.filter_limit,
+                   {.min = 0.0, .max = 1.0, .min_exclusive = true, .max_exclusive = true});
+  const std::string scaling = table.choice("scaling", {"residual", "value", "none"}, "value");
+  o.scaling = scaling == "residual" ? BlockScaling::residual
+              : scaling == "value"  ? BlockScaling::value
+                                    : BlockScaling::none;
+  return std::make_unique<IqnIls>(o);
+}
+
+}  // namespace partita::coupler

@@ -1,0 +1,236 @@
+#include "iqn_ils.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "support.hpp"
+
+namespace partita::coupler {
+
+namespace {
+// Below this |R_ii| / |v_i| a column is dependent to rounding whatever the filter (see header).
+constexpr double kRankGuard = 100.0 * std::numeric_limits<double>::epsilon();
+
+// Where a candidate column lives, so a filtered one can be deleted from storage.
+struct Origin {
+  int window;  // -1: the current window (index = its older iterate), else index into history_
+  std::size_t index;
+};
+}  // namespace
+
+IqnIls::IqnIls(const IqnIlsOptions& options) : opt_(options) {
+  assert(opt_.initial_relaxation > 0.0 && opt_.initial_relaxation <= 1.0);
+  assert(opt_.max_columns >= 1 && opt_.reused_windows >= 0 && opt_.filter_limit > 0.0);
+}
+
+void IqnIls::initialize(const std::vector<FieldBlock>& blocks) {
+  Acceleration::initialize(blocks);
+  size_ = -1;
+  current_.clear();
+  history_.clear();
+  scale_.clear();
+  scale_set_.clear();
+}
+
+void IqnIls::start_window() {
+  ++window_;
+  iteration_ = 0;
+  // Iterates of a window that was never ended (abandoned, repeated) must not mix with this one.
+  current_.clear();
+}
+
+void IqnIls::update_scaling(const Eigen::VectorXd& r, const Eigen::VectorXd& x_out) {
+  const Eigen::VectorXd& source = opt_.scaling == BlockScaling::residual ? r : x_out;
+  for (std::size_t b = 0; b < resolved_.size(); ++b) {
+    if (scale_set_[b]) continue;
+    const auto& blk = resolved_[b];
+    const double norm = source.segment(blk.offset, blk.size).norm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) continue;
+    // Stored vectors were divided by the placeholder 1: convert them to the new variables.
+    const double ratio = scale_[b] / norm;
+    for (auto& it : current_) {
+      it.r.segment(blk.offset, blk.size) *= ratio;
+      it.x_out.segment(blk.offset, blk.size) *= ratio;
+    }
+    for (auto& win : history_) {
+      for (auto& col : win) {
+        col.v.segment(blk.offset, blk.size) *= ratio;
+        col.w.segment(blk.offset, blk.size) *= ratio;
+      }
+    }
+    scale_[b] = norm;
+    scale_set_[b] = true;
+  }
+}
+
+Eigen::VectorXd IqnIls::scaled(const Eigen::VectorXd& x) const {
+  Eigen::VectorXd s = x;
+  for (std::size_t b = 0; b < resolved_.size(); ++b) {
+    s.segment(resolved_[b].offset, resolved_[b].size) /= scale_[b];
+  }
+  return s;
+}
+
+Eigen::VectorXd IqnIls::unscaled(const Eigen::VectorXd& x) const {
+  Eigen::VectorXd s = x;
+  for (std::size_t b = 0; b < resolved_.size(); ++b) {
+    s.segment(resolved_[b].offset, resolved_[b].size) *= scale_[b];
+  }
+  return s;
+}
+
+void IqnIls::limit_columns() {
+  auto count = [this] {
+    std::size_t n = current_.empty() ? 0 : current_.size() - 1;
+    for (const auto& win : history_) n += win.size();
+    return n;
+  };
+  const auto cap = static_cast<std::size_t>(opt_.max_columns);
+  while (count() > cap) {
+    if (!history_.empty()) {
+      history_.back().pop_back();  // oldest column of the oldest window
+      if (history_.back().empty()) history_.pop_back();
+    } else {
+      current_.erase(current_.begin());  // the oldest iterate of this window
+    }
+  }
+}
+
+Eigen::VectorXd IqnIls::relax(const Eigen::VectorXd& x_in, const Eigen::VectorXd& r) {
+  columns_used_ = 0;
+  omega_used_ = opt_.initial_relaxation;
+  return x_in + opt_.initial_relaxation * r;
+}
+
+Eigen::VectorXd IqnIls::accelerate(const Eigen::VectorXd& x_in, const Eigen::VectorXd& x_out) {
+  detail::require_size(x_in, x_out, size_, name());
+  if (size_ < 0) {
+    size_ = x_in.size();
+    resolved_ = detail::resolve_blocks(blocks_, size_, name());
+    scale_.assign(resolved_.size(), 1.0);
+    scale_set_.assign(resolved_.size(), opt_.scaling == BlockScaling::none);
+  }
+  detail::require_finite(x_in, x_out, resolved_, name(), window_, iteration_);
+  ++iteration_;
+  const Eigen::VectorXd r = x_out - x_in;
+  update_scaling(r, x_out);
+  current_.push_back({scaled(r), scaled(x_out)});
+  limit_columns();
+
+  // Candidate columns, newest first: this window's differences to its latest iterate, then the
+  // stored blocks of earlier windows.
+  const Iterate& latest = current_.back();
+  std::vector<const Eigen::VectorXd*> cand_v;
+  std::vector<Column> fresh;
+  std::vector<Origin> origin;
+  fresh.reserve(current_.size());
+  for (std::size_t i = current_.size() - 1; i-- > 0;) {
+    fresh.push_back({latest.r - current_[i].r, latest.x_out - current_[i].x_out});
+    origin.push_back({-1, i});
+  }
+  for (const auto& col : fresh) cand_v.push_back(&col.v);
+  std::vector<const Eigen::VectorXd*> cand_w;
+  for (const auto& col : fresh) cand_w.push_back(&col.w);
+  for (std::size_t h = 0; h < history_.size(); ++h) {
+    for (std::size_t j = 0; j < history_[h].size(); ++j) {
+      cand_v.push_back(&history_[h][j].v);
+      cand_w.push_back(&history_[h][j].w);
+      origin.push_back({static_cast<int>(h), j});
+    }
+  }
+  if (cand_v.empty()) return relax(x_in, r);
+
+  double frobenius = 0.0;
+  for (const auto* v : cand_v) frobenius += v->squaredNorm();
+  frobenius = std::sqrt(frobenius);
+
+  // Column-by-column QR of V (classical Gram-Schmidt, twice), skipping filtered columns.
+  const auto m = size_;
+  const auto p_max = static_cast<Eigen::Index>(cand_v.size());
+  Eigen::MatrixXd q(m, p_max);
+  Eigen::MatrixXd rr = Eigen::MatrixXd::Zero(p_max, p_max);
+  std::vector<std::size_t> kept;
+  std::vector<std::size_t> dropped;
+  for (std::size_t i = 0; i < cand_v.size(); ++i) {
+    const Eigen::VectorXd& v = *cand_v[i];
+    const auto p = static_cast<Eigen::Index>(kept.size());
+    Eigen::VectorXd u = v;
+    Eigen::VectorXd h = Eigen::VectorXd::Zero(p);
+    if (p > 0) {
+      for (int pass = 0; pass < 2; ++pass) {
+        const Eigen::VectorXd g = q.leftCols(p).transpose() * u;
+        u -= q.leftCols(p) * g;
+        h += g;
+      }
+    }
+    const double rho = u.norm();
+    const double length = v.norm();
+    bool drop = !(rho > kRankGuard * length);
+    if (opt_.filter == QrFilter::qr1) drop = drop || rho < opt_.filter_limit * frobenius;
+    if (opt_.filter == QrFilter::qr2) drop = drop || rho < opt_.filter_limit * length;
+    if (drop) {
+      dropped.push_back(i);
+      continue;
+    }
+    q.col(p) = u / rho;
+    rr.col(p).head(p) = h;
+    rr(p, p) = rho;
+    kept.push_back(i);
+  }
+
+  // Least squares V c = -r in scaled variables: c = -R^{-1} Q^T r.
+  Eigen::VectorXd step;
+  const auto p = static_cast<Eigen::Index>(kept.size());
+  if (p > 0) {
+    const Eigen::VectorXd rhs = -(q.leftCols(p).transpose() * latest.r);
+    const Eigen::VectorXd c = rr.topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(rhs);
+    Eigen::VectorXd wc = Eigen::VectorXd::Zero(m);
+    for (Eigen::Index j = 0; j < p; ++j) wc += c[j] * *cand_w[kept[static_cast<std::size_t>(j)]];
+    step = unscaled(wc);
+  }
+
+  // Delete filtered columns from storage, from the back so indices stay valid.
+  filtered_ += static_cast<int>(dropped.size());
+  std::vector<std::size_t> drop_current;
+  std::vector<std::vector<std::size_t>> drop_history(history_.size());
+  for (std::size_t i : dropped) {
+    if (origin[i].window < 0) {
+      drop_current.push_back(origin[i].index);
+    } else {
+      drop_history[static_cast<std::size_t>(origin[i].window)].push_back(origin[i].index);
+    }
+  }
+  std::sort(drop_current.rbegin(), drop_current.rend());
+  for (std::size_t i : drop_current) {
+    current_.erase(current_.begin() + static_cast<std::ptrdiff_t>(i));
+  }
+  for (std::size_t h = history_.size(); h-- > 0;) {
+    auto& idx = drop_history[h];
+    std::sort(idx.rbegin(), idx.rend());
+    for (std::size_t j : idx) {
+      history_[h].erase(history_[h].begin() + static_cast<std::ptrdiff_t>(j));
+    }
+    if (history_[h].empty()) history_.erase(history_.begin() + static_cast<std::ptrdiff_t>(h));
+  }
+
+  if (p == 0) return relax(x_in, r);
+  columns_used_ = static_cast<int>(p);
+  omega_used_ = std::numeric_limits<double>::quiet_NaN();
+  return x_out + step;
+}
+
+void IqnIls::end_window() {
+  if (opt_.reused_windows > 0 && current_.size() >= 2) {
+    const Iterate& latest = current_.back();
+    std::vector<Column> block;
+    for (std::size_t i = current_.size() - 1; i-- > 0;) {
+      block.push_back({latest.r - current_[i].r, latest.x_out - current_[i].x_out});
+    }
+    history_.push_front(std::move(block));
+    while (history_.size() > static_cast<std::size_t>(opt_.reused_windows)) history_.pop_back();
+  }
+  current_.clear();
+}
+
+}  // namespace partita::coupler

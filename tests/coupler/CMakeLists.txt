@@ -1,0 +1,2 @@
+partita_add_gtest(test_acceleration SOURCES test_acceleration.cpp LIBS partita_acceleration)
+partita_add_gtest(test_scheme SOURCES test_scheme.cpp LIBS partita_coupler_core)
