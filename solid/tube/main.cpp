@@ -1,0 +1,82 @@
+// partita-tube-solid: the 1D tube wall as a coupled participant. Receives "pressure" (kinematic,
+// m^2/s^2) and returns "area" (m^2) at the cell centres of mesh "tube". Settings: the TOML file
+// named by PARTITA_SETTINGS; `model = "tube-law"` or `model = "ring"` picks the wall (keys in
+// solid/tube/README.md).
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "partita/common/config.hpp"
+#include "partita/common/error.hpp"
+#include "partita/interfaces/participant.hpp"
+#include "partita/tube/wall.hpp"
+
+namespace {
+
+std::string settings_path() {
+  const char* path = std::getenv("PARTITA_SETTINGS");
+  if (!path || !*path) {
+    throw partita::ConfigError(
+        "partita-tube-solid: the environment variable PARTITA_SETTINGS is not set; it names the "
+        "solid's settings file (set by `fsi run`).");
+  }
+  return path;
+}
+
+int run(partita::Participant& participant, const partita::tube::WallSettings& settings) {
+  using Eigen::VectorXd;
+  auto wall = partita::tube::make_wall(settings);
+  // Interface points: the fluid's cell centres x_i = (i + 1/2) L / N.
+  std::vector<double> coords(static_cast<std::size_t>(settings.cells));
+  for (int i = 0; i < settings.cells; ++i) {
+    coords[static_cast<std::size_t>(i)] = (i + 0.5) * settings.length / settings.cells;
+  }
+  participant.add_mesh("tube", 1, coords);
+  auto span_of = [](const VectorXd& v) {
+    return std::span<const double>(v.data(), static_cast<std::size_t>(v.size()));
+  };
+  participant.write("area", span_of(wall->area()));
+  participant.initialize();
+
+  VectorXd pressure(settings.cells);
+  while (participant.ongoing()) {
+    if (participant.requires_writing_checkpoint()) wall->save_checkpoint();
+    participant.read("pressure",
+                     std::span<double>(pressure.data(), static_cast<std::size_t>(pressure.size())));
+    const double dt = participant.window_size();
+    const VectorXd& area = wall->solve_window(pressure, dt);
+    participant.write("area", span_of(area));
+    participant.advance(dt);
+    if (participant.requires_reading_checkpoint()) {
+      wall->restore_checkpoint();
+    } else if (participant.window_complete()) {
+      wall->commit();
+    }
+  }
+  participant.finalize();
+  return 0;
+}
+
+}  // namespace
+
+int main() {
+  std::unique_ptr<partita::Participant> participant;
+  try {
+    // The participant first, so that a bad settings file is reported to the coupler too.
+    participant =
+        std::make_unique<partita::Participant>(partita::Participant::from_environment("solid"));
+    const auto settings = partita::tube::read_wall_settings(partita::Config::load(settings_path()));
+    return run(*participant, settings);
+  } catch (const partita::Error& e) {
+    std::cerr << "partita-tube-solid: " << e.what() << "\n";
+    if (participant) participant->report_error(e.what());
+    return 1;
+  } catch (const std::exception& e) {  // a bug, not a user error: still stop the run cleanly
+    const std::string what = std::string("internal error: ") + e.what();
+    std::cerr << "partita-tube-solid: " << what << "\n";
+    if (participant) participant->report_error(what);
+    return 1;
+  }
+}
