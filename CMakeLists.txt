@@ -27,6 +27,11 @@ add_library(partita_warnings INTERFACE)
 # -Wmissing-field-initializers fires on C++20 designated initializers that rely on member
 # defaults ({.min = 0}), which is the idiom our options structs are built for.
 target_compile_options(partita_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# GCC 12 reports false -Wrestrict positives inside std::string concatenation at -O2
+# (GCC bug 105329); keep the warning off until the compiler is fixed.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(partita_warnings INTERFACE -Wno-restrict)
+endif()
 if(FSI_WERROR)
   target_compile_options(partita_warnings INTERFACE -Werror)
 endif()
@@ -47,6 +52,7 @@ add_subdirectory(coupler)
 add_subdirectory(fluid)
 add_subdirectory(solid)
 add_subdirectory(launcher)
+add_subdirectory(bench)
 if(FSI_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

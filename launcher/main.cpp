@@ -102,13 +102,22 @@ std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
+// A flat value of summary.json, which the coupler writes (strings unescaped for display).
 std::string json_value(const std::string& json, const std::string& key) {
   const auto k = json.find("\"" + key + "\":");
   if (k == std::string::npos) return "";
   auto b = json.find_first_not_of(' ', k + key.size() + 3);
-  auto e = json.find_first_of(",\n}", b);
-  std::string v = json.substr(b, e - b);
-  if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
+  if (b == std::string::npos) return "";
+  if (json[b] != '"') return json.substr(b, json.find_first_of(",\n}", b) - b);
+  std::string v;
+  for (std::size_t i = b + 1; i < json.size() && json[i] != '"'; ++i) {
+    if (json[i] == '\\' && i + 1 < json.size()) {
+      ++i;
+      v += json[i] == 'n' ? '\n' : json[i];
+    } else {
+      v += json[i];
+    }
+  }
   return v;
 }
 
@@ -295,18 +304,16 @@ int run(const Args& args) {
     for (std::size_t i = 1; i < children.size(); ++i) {
       const Child& c = children[i];
       if (c.running) continue;
-      if (!exited_ok(c.status)) {
-        failure = "participant `" + c.name + "` " + describe_status(c.status) +
-                  " before the run ended; last lines of its log (" + c.log.string() + "):\n" +
-                  log_tail(c.log, 12);
-        code = 4;
-        break;
-      }
+      // Either way the coupler normally follows within moments (it is told, or times out):
+      // its account names the cause, so it gets a short grace period to give it.
       if (!early_exit_deadline) {
-        early_exit_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+        early_exit_deadline = std::chrono::steady_clock::now() +
+                              std::chrono::seconds(exited_ok(c.status) ? 5 : 3);
       } else if (std::chrono::steady_clock::now() > *early_exit_deadline) {
-        failure = "participant `" + c.name + "` exited (status 0) before the coupler ended the " +
-                  "run; last lines of its log (" + c.log.string() + "):\n" + log_tail(c.log, 12);
+        failure = "participant `" + c.name + "` " +
+                  (exited_ok(c.status) ? std::string("exited (status 0) before the coupler ended the run")
+                                       : describe_status(c.status) + " before the run ended") +
+                  "; last lines of its log (" + c.log.string() + "):\n" + log_tail(c.log, 12);
         code = 4;
         break;
       }

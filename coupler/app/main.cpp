@@ -54,7 +54,10 @@ std::string json_escape(const std::string& s) {
 struct Summary {
   std::string status = "failed";
   std::string error;
-  const CaseSpec* spec = nullptr;
+  // Copied from the case (the case itself lives only inside run()).
+  std::string case_name, scheme;
+  double window_size = 0;
+  std::uint64_t windows_planned = 0;
   std::string acceleration = "none";
   SchemeTotals totals;
   HubStats hub;
@@ -65,12 +68,10 @@ struct Summary {
     os << std::setprecision(8) << "{\n";
     os << "  \"status\": \"" << status << "\",\n";
     os << "  \"error\": \"" << json_escape(error) << "\",\n";
-    if (spec) {
-      os << "  \"case\": \"" << json_escape(spec->name) << "\",\n";
-      os << "  \"scheme\": \"" << to_string(spec->scheme) << "\",\n";
-      os << "  \"window_size\": " << spec->window_size << ",\n";
-      os << "  \"windows_planned\": " << spec->windows << ",\n";
-    }
+    os << "  \"case\": \"" << json_escape(case_name) << "\",\n";
+    os << "  \"scheme\": \"" << scheme << "\",\n";
+    os << "  \"window_size\": " << window_size << ",\n";
+    os << "  \"windows_planned\": " << windows_planned << ",\n";
     os << "  \"acceleration\": \"" << acceleration << "\",\n";
     os << "  \"windows\": " << totals.windows << ",\n";
     os << "  \"iterations\": " << totals.iterations << ",\n";
@@ -109,7 +110,10 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
         Summary& summary) {
   const auto t0 = std::chrono::steady_clock::now();
   const CaseSpec spec = load_case(case_file);
-  summary.spec = &spec;
+  summary.case_name = spec.name;
+  summary.scheme = to_string(spec.scheme);
+  summary.window_size = spec.window_size;
+  summary.windows_planned = spec.windows;
   int progress_fd = -1;
   if (const char* fd = std::getenv("PARTITA_PROGRESS_FD")) progress_fd = std::atoi(fd);
 
@@ -227,6 +231,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     for (const auto& [name, p] : spec.participants) mesh_by_name[p.mesh] = meshes.at(name);
     RunRecorder recorder(ro, std::make_unique<InterfaceHistory>(run_dir / "interface.h5",
                                                                 mesh_by_name, sizes));
+    for (const auto& note : spec.notes) recorder.log(note);
     HubLink la(hub, spec.first), lb(hub, spec.second);
     CouplingScheme scheme(spec, {{spec.first, &la}, {spec.second, &lb}}, sizes, std::move(acc),
                           recorder);

@@ -170,12 +170,15 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
                       "\"\n  kind = \"relative\"\n  limit = 1e-5");
   }
   if (auto a = c.optional_table("acceleration")) {
-    if (!implicit) {
-      c.fail("acceleration", "an explicit scheme does not iterate, so it has nothing to " +
-                                 std::string("accelerate. Remove the table or use an implicit scheme."));
-    }
     make_acceleration(*a);  // validates the table now, before any process starts
-    spec.acceleration = a;
+    if (implicit) {
+      spec.acceleration = a;
+    } else {
+      // Kept valid so one case file serves sweeps over schemes; said aloud, never silent.
+      spec.notes.push_back("note: " + to_string(spec.scheme) + " does not iterate, so " +
+                           "[coupling.acceleration] (kind = \"" + a->string("kind") +
+                           "\") is not used.");
+    }
   }
 }
 

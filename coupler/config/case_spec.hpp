@@ -77,6 +77,7 @@ struct CaseSpec {
   std::vector<ExchangeSpec> exchanges;
   std::vector<ConvergenceSpec> convergence;
   std::optional<Config> acceleration;
+  std::vector<std::string> notes;  // things the run should say about the case (logged)
 };
 
 // `path` is a case.toml or a folder holding one. Every error is a ConfigError that names the

@@ -192,34 +192,52 @@ void CouplingScheme::accept(std::uint64_t n, WindowRecord& rec, const FieldMap& 
 }
 
 void CouplingScheme::probe_stability() {
-  // Window 0 is iterated `stability_probe` times with plain (unrelaxed) fixed-point passes to
-  // estimate the amplification of the interface map; then every participant restores its
-  // checkpoint and the explicit window 0 runs as usual, so results are those of the plain
-  // explicit scheme. Explicit Dirichlet-Neumann coupling is unstable when this factor exceeds
-  // one (Causin, Gerbeau, Nobile 2005, doi:10.1016/j.cma.2004.12.005).
-  Eigen::VectorXd x = pack(values_);
-  Eigen::VectorXd h_prev, x_prev;
-  double amp = 0;
-  for (int k = 0; k < spec_.stability_probe; ++k) {
-    Eigen::VectorXd h = pack(pass(0, static_cast<std::uint32_t>(k), true, x));
-    if (k > 0) amp = amplification(x - x_prev, h - h_prev);
-    x_prev = x;
-    h_prev = h;
-    x = h;
+  // Power iteration on the Jacobian of one coupling pass at the initial state, by finite
+  // differences: J d ~ (H(x0 + d) - H(x0)), with d renormalised to a small size after every
+  // pass so the probe never leaves the linear range (plain iterations of an unstable map would:
+  // on the tube they leave the tube law's range within a few passes). Each pass is window 0
+  // from the same checkpoint; afterwards the participants restore it once more and the explicit
+  // window 0 runs as usual, so results are exactly those of the explicit scheme.
+  const Eigen::VectorXd x0 = pack(values_);
+  const Eigen::VectorXd h0 = pack(pass(0, 0, true, x0));
+  probed_ = true;
+  Eigen::VectorXd d = h0 - x0;
+  if (!(scale_.cwiseProduct(d).norm() > 0)) {
+    d = Eigen::VectorXd::Ones(x0.size());
+    for (Eigen::Index i = 1; i < d.size(); i += 2) d[i] = -1;  // excite the oscillating modes
+    d = d.cwiseQuotient(scale_);
   }
+  // Perturbation size: 1e-4 of the (scaled) state, well above round-off of a 1e-10 Newton
+  // solve and well inside the linear range.
+  const double size = 1e-4 * std::max(1.0, scale_.cwiseProduct(x0).norm());
+  double amp = 0;
+  for (int k = 1; k <= spec_.stability_probe; ++k) {
+    d *= size / scale_.cwiseProduct(d).norm();
+    const Eigen::VectorXd jd = pack(pass(0, static_cast<std::uint32_t>(k), true, x0 + d)) - h0;
+    amp = amplification(d, jd);
+    if (!(scale_.cwiseProduct(jd).norm() > 0)) break;  // the map does not respond at all
+    d = jd;
+  }
+  probe_passes_ = spec_.stability_probe + 1;
   totals_.probe_amplification = amp;
+  // Explicit staggering is stricter than the iteration. On the tube, backward Euler makes the
+  // fluid's pressure respond to the second difference of the area (continuity gives v from
+  // (A^{n+1} - A^n)/dt, momentum p from (v^{n+1} - v^n)/dt), so an interface error lagged by
+  // one window obeys e^{n+1} = lambda (e^n - 2 e^{n-1} + e^{n-2}). Its characteristic
+  // polynomial mu^3 = lambda (mu - 1)^2 has the root mu = -1 at lambda = -1/4: the explicit
+  // scheme is stable only for |lambda| < 1/4 (docs/tube_stability.md, measured there too).
   std::ostringstream os;
   os.precision(3);
-  if (amp > 1) {
+  if (amp > 0.25) {
     os << "WARNING: stability probe: one coupling pass amplifies interface perturbations by "
-       << amp << " > 1. Explicit coupling (" << to_string(spec_.scheme)
-       << ") is unstable for this case (added-mass effect): its results will be wrong. Use "
-       << "scheme = \"serial-implicit\" with acceleration kind = \"iqn-ils\".";
+       << amp << (amp > 1 ? " > 1" : " > 1/4") << ". Explicit coupling ("
+       << to_string(spec_.scheme) << ") is unstable for this case (added-mass effect): its "
+       << "results will be wrong or diverge. Use scheme = \"serial-implicit\" with acceleration "
+       << "kind = \"iqn-ils\".";
   } else {
-    os << "stability probe: amplification " << amp << " < 1: explicit coupling is stable here.";
+    os << "stability probe: amplification " << amp << " < 1/4: explicit coupling is stable here.";
   }
   observer_.log(os.str());
-  probed_ = true;
 }
 
 void CouplingScheme::run_explicit_window(std::uint64_t n) {
@@ -231,8 +249,7 @@ void CouplingScheme::run_explicit_window(std::uint64_t n) {
   const Eigen::VectorXd x = pack(values_);
   // After the probe the participants hold window-0 state of an iteration: restore it first.
   const bool restore = n == 0 && probed_;
-  FieldMap out = pass(n, restore ? static_cast<std::uint32_t>(spec_.stability_probe) : 0u,
-                      restore, x);
+  FieldMap out = pass(n, restore ? static_cast<std::uint32_t>(probe_passes_) : 0u, restore, x);
   FieldMap old = values_;
   rec.residuals = monitor_.measure(out, old);
   rec.wall_seconds = seconds_since(t0);

@@ -97,7 +97,8 @@ class CouplingScheme {
   Eigen::VectorXd scale_;           // per entry: 1 / norm of its block (for amplification)
   FieldMap values_;                 // latest accepted value of every exchanged field
   SchemeTotals totals_;
-  bool probed_ = false;  // window 0 was iterated by the stability probe
+  bool probed_ = false;   // window 0 was iterated by the stability probe
+  int probe_passes_ = 0;  // passes the probe made (the explicit pass follows them)
 };
 
 }  // namespace partita::coupler

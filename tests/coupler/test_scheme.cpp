@@ -186,9 +186,9 @@ TEST(SerialExplicit, StabilityProbeWarnsWhenUnstableAndLeavesResultsUnchanged) {
   // The participants' own state is restored after the probe too.
   EXPECT_NEAR(probed.fluid.state, plain.fluid.state, 1e-12);
 
-  Fixture stable("serial-explicit", 0.5, -0.8, "stability_probe = 4");
+  Fixture stable("serial-explicit", 0.5, -0.4, "stability_probe = 4");  // lambda = -0.2
   stable.run();
-  EXPECT_NEAR(stable.totals.probe_amplification, 0.4, 1e-6);
+  EXPECT_NEAR(stable.totals.probe_amplification, 0.2, 1e-6);
   EXPECT_NE(stable.recorder.logs[0].find("stable here"), std::string::npos);
 }
 

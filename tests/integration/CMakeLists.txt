@@ -1,0 +1,19 @@
+# Multi-process tests: real `fsi run` invocations of the cases, as a user runs them, and faults
+# injected with real processes.
+add_executable(partita-test-fault-solid fault_solid.cpp)
+target_link_libraries(partita-test-fault-solid PRIVATE partita_interfaces partita_tube_solid
+  partita_toml partita_warnings)
+
+partita_add_gtest(test_tube_coupled
+  SOURCES test_tube_coupled.cpp ${CMAKE_SOURCE_DIR}/tests/tube/monolithic.cpp
+  LIBS partita_tube_fluid partita_tube_solid partita_hdf5
+  LABELS integration verification)
+partita_add_gtest(test_faults SOURCES test_faults.cpp LIBS partita_hdf5 partita_eigen LABELS integration fault)
+foreach(t test_tube_coupled test_faults)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+endforeach()
+# The programs these tests start must be built first.
+foreach(t test_tube_coupled test_faults)
+  add_dependencies(${t} fsi partita-coupler partita-tube-fluid partita-tube-solid
+    partita-test-fault-solid)
+endforeach()

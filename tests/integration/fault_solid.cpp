@@ -1,0 +1,72 @@
+// partita-test-fault-solid: the tube-law wall as a participant that misbehaves on purpose, for
+// the launcher's fault tests. Its settings are the tube solid's plus
+//   fault = "crash" | "exit-early" | "hang" | "error" | "none",  fault_window = N
+// crash: SIGSEGV at window N; exit-early: exit(0) at window N without finalize; hang: stops
+// answering at window N; error: reports an error to the coupler and exits 1.
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <span>
+#include <toml++/toml.h>
+
+#include "partita/common/config.hpp"
+#include "partita/common/error.hpp"
+#include "partita/interfaces/participant.hpp"
+#include "partita/tube/wall.hpp"
+
+int main() {
+  try {
+    partita::Participant participant(partita::Participant::from_environment("solid"));
+    // Split the fault keys off, hand the rest to the real settings reader.
+    const char* file = std::getenv("PARTITA_SETTINGS");
+    toml::table t = toml::parse_file(file);
+    const std::string fault = t["fault"].value_or(std::string("none"));
+    const long window = t["fault_window"].value_or(3L);
+    t.erase("fault");
+    t.erase("fault_window");
+    std::ostringstream os;
+    os << t;
+    const auto settings =
+        partita::tube::read_wall_settings(partita::Config::parse(os.str(), file));
+    auto wall = partita::tube::make_wall(settings);
+    std::vector<double> coords(static_cast<std::size_t>(settings.cells));
+    for (int i = 0; i < settings.cells; ++i) coords[i] = (i + 0.5) * settings.length / settings.cells;
+    participant.add_mesh("tube", 1, coords);
+    participant.write("area", std::span<const double>(wall->area().data(), coords.size()));
+    participant.initialize();
+    Eigen::VectorXd p(settings.cells);
+    while (participant.ongoing()) {
+      if (static_cast<long>(participant.window()) == window) {
+        std::cerr << "fault_solid: injecting fault `" << fault << "` at window " << window
+                  << std::endl;
+        if (fault == "crash") raise(SIGSEGV);
+        if (fault == "exit-early") std::exit(0);
+        if (fault == "hang") {
+          while (true) pause();
+        }
+        if (fault == "error") {
+          participant.report_error("fault_solid: injected failure at window " +
+                                   std::to_string(window));
+          return 1;
+        }
+      }
+      if (participant.requires_writing_checkpoint()) wall->save_checkpoint();
+      participant.read("pressure", std::span<double>(p.data(), coords.size()));
+      const Eigen::VectorXd& a = wall->solve_window(p, participant.window_size());
+      participant.write("area", std::span<const double>(a.data(), coords.size()));
+      participant.advance(participant.window_size());
+      if (participant.requires_reading_checkpoint()) {
+        wall->restore_checkpoint();
+      } else if (participant.window_complete()) {
+        wall->commit();
+      }
+    }
+    participant.finalize();
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "fault_solid: " << e.what() << std::endl;
+    return 1;
+  }
+}
