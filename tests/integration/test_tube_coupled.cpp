@@ -153,3 +153,43 @@ TEST(TubeCoupled, ExplicitMatchesImplicitToFirstOrderWhereStable) {
   EXPECT_GT(order2, 0.8) << err[1] << " " << err[2];
   EXPECT_LT(order2, 1.2) << err[1] << " " << err[2];
 }
+
+TEST(TubeCoupled, SolidWrittenInPythonGivesTheSameRun) {
+  if (std::system("/usr/bin/python3 -c 'import zmq' > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "/usr/bin/python3 cannot import zmq (Debian package python3-zmq)";
+  }
+  const auto& cpp = runs().iqn;
+  ASSERT_EQ(cpp.code, 0);
+  const auto py = fsi("run", kCase,
+                      {"participants.solid.program=\"" +
+                       source("solid/tube/python/tube_law_solid.py").string() + "\""},
+                      "python");
+  ASSERT_EQ(py.code, 0) << py.output;
+  // Same equations, evaluated in a different order of operations: round-off differences move
+  // where inside the 1e-5 tolerance band each window stops (measured 2.8e-6), so the bound is
+  // that of the Aitken/IQN-ILS agreement above, and the iteration counts match to a tenth.
+  EXPECT_LT(max_relative_difference(interface_field(py.dir, "pressure"),
+                                    interface_field(cpp.dir, "pressure")),
+            1e-4);
+  EXPECT_NEAR(summary_number(py.dir, "mean_iterations"), summary_number(cpp.dir, "mean_iterations"),
+              0.1);
+}
+
+TEST(TubeCoupled, WallWithInertiaIsOneLineAndHeavierWallsCoupleMoreEasily) {
+  // model = "ring": the wall gets a density, so the density ratio becomes a knob. A heavier
+  // wall weakens the added-mass coupling (beta = (omega dt)^2 / (1 + (omega dt)^2) in
+  // docs/tube_stability.md), so IQN-ILS needs fewer iterations.
+  auto ring = [](double density) {
+    return fsi("run", kCase,
+               {"participants.solid.settings.model=\"ring\"",
+                "participants.solid.settings.wall_density=" + std::to_string(density),
+                "run.end_time=0.3"},
+               "ring");
+  };
+  const auto light = ring(1.0), heavy = ring(1000.0);
+  ASSERT_EQ(light.code, 0) << light.output;
+  ASSERT_EQ(heavy.code, 0) << heavy.output;
+  EXPECT_LT(summary_number(heavy.dir, "mean_iterations"),
+            summary_number(light.dir, "mean_iterations"));
+  EXPECT_TRUE(interface_field(heavy.dir, "area").allFinite());
+}
