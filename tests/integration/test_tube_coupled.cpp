@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "integration/run_support.hpp"
 #include "partita/common/config.hpp"
@@ -83,16 +84,21 @@ TEST(TubeCoupled, AitkenIqnIlsAndMonolithicAgree) {
   const Eigen::MatrixXd p_iqn = interface_field(r.iqn.dir, "pressure");
   const Eigen::MatrixXd p_ait = interface_field(r.aitken.dir, "pressure");
   const Eigen::MatrixXd p_mono = monolithic_pressure();
-  // Each window stops once the relative change is below 1e-5; the remaining error of a
-  // converging iteration is of the order of its last correction, and it carries into later
-  // windows through the state. 1e-4 (ten times the tolerance) bounds it with room; the
-  // measured values are recorded in BENCHMARKS.md.
-  const double tol = 1e-4;
+  // Each window stops once the relative change is below the tolerance 1e-5; the remaining error
+  // of a converging iteration is of the order of its last correction, and it carries into later
+  // windows through the state. Bound: 2 x tolerance against the exact discrete solution, so
+  // 4 x tolerance between two partitioned runs (measured 8.7e-6, 8.5e-6 and 1.5e-5:
+  // BENCHMARKS.md).
+  const double tol = 2e-5;
+  std::cout << "measured max relative pressure difference per window: IQN-ILS vs monolithic "
+            << max_relative_difference(p_iqn, p_mono) << ", Aitken vs monolithic "
+            << max_relative_difference(p_ait, p_mono) << ", Aitken vs IQN-ILS "
+            << max_relative_difference(p_ait, p_iqn) << std::endl;
   EXPECT_LT(max_relative_difference(p_iqn, p_mono), tol);
   EXPECT_LT(max_relative_difference(p_ait, p_mono), tol);
-  EXPECT_LT(max_relative_difference(p_ait, p_iqn), tol);
-  // ... and the comparison can fail: the predictor alone (one pass) is far off.
-  EXPECT_GT(max_relative_difference(p_mono.topRows(99), p_mono.bottomRows(99)), 10 * tol);
+  EXPECT_LT(max_relative_difference(p_ait, p_iqn), 2 * tol);
+  // ... and the measure can fail: the same solution one window out of step differs by far more.
+  EXPECT_GT(max_relative_difference(p_mono.topRows(99), p_mono.bottomRows(99)), 100 * tol);
 }
 
 TEST(TubeCoupled, ExplicitCouplingIsFlaggedByTheStabilityProbe) {
@@ -144,6 +150,9 @@ TEST(TubeCoupled, ExplicitMatchesImplicitToFirstOrderWhereStable) {
   }
   const double order1 = std::log2(err[0] / err[1]);
   const double order2 = std::log2(err[1] / err[2]);
+  std::cout << "explicit - implicit area at t = 0.2 s, dt = 0.008, 0.004, 0.002: " << err[0]
+            << " " << err[1] << " " << err[2] << "; observed orders " << order1 << " " << order2
+            << std::endl;
   RecordProperty("explicit_area_error", std::to_string(err[0]) + " " + std::to_string(err[1]) +
                                             " " + std::to_string(err[2]));
   // First order: the observed order between successive halvings is 1 (0.8-1.2 leaves room for

@@ -4,39 +4,18 @@
 
 namespace partita::tube {
 
-namespace {
-// Range builders (designated initializers would trip -Wmissing-field-initializers).
-Range above(double lo) {
-  Range r;
-  r.min = lo;
-  r.min_exclusive = true;
-  return r;
-}
-Range between(double lo, double hi) {
-  Range r;
-  r.min = lo;
-  r.max = hi;
-  return r;
-}
-Range at_least(double lo) {
-  Range r;
-  r.min = lo;
-  return r;
-}
-}  // namespace
-
 FluidOptions read_fluid_options(const Config& c) {
   c.check_keys({"length", "cells", "inlet_velocity_mean", "inlet_velocity_amplitude",
                 "inlet_velocity_frequency", "outlet", "outlet_pressure", "outlet_wave_speed",
                 "initial_area", "initial_velocity", "initial_pressure", "newton_tolerance",
                 "newton_max_iterations"});
-  const Range positive = above(0.0);
+  const Range positive = Range::above(0.0);
   FluidOptions o;
   o.length = c.number("length", positive);
-  o.cells = static_cast<int>(c.integer("cells", between(2, 1e6)));
+  o.cells = static_cast<int>(c.integer("cells", Range::between(2, 1e6)));
   o.inlet.mean = c.number("inlet_velocity_mean", o.inlet.mean);
   o.inlet.amplitude = c.number("inlet_velocity_amplitude", o.inlet.amplitude);
-  o.inlet.frequency = c.number("inlet_velocity_frequency", o.inlet.frequency, at_least(0.0));
+  o.inlet.frequency = c.number("inlet_velocity_frequency", o.inlet.frequency, Range::at_least(0.0));
   const std::string outlet = c.choice("outlet", {"non-reflecting", "fixed-pressure"});
   o.outlet = outlet == "non-reflecting" ? Outlet::non_reflecting : Outlet::fixed_pressure;
   o.outlet_pressure = c.number("outlet_pressure", 0.0);
@@ -54,9 +33,9 @@ FluidOptions read_fluid_options(const Config& c) {
   o.initial_area = c.number("initial_area", o.initial_area, positive);
   o.initial_velocity = c.number("initial_velocity", o.initial_velocity);
   o.initial_pressure = c.number("initial_pressure", o.initial_pressure);
-  o.newton_tolerance = c.number("newton_tolerance", o.newton_tolerance, between(1e-15, 1e-2));
+  o.newton_tolerance = c.number("newton_tolerance", o.newton_tolerance, Range::between(1e-15, 1e-2));
   o.newton_max_iterations = static_cast<int>(
-      c.integer("newton_max_iterations", o.newton_max_iterations, between(1, 1000)));
+      c.integer("newton_max_iterations", o.newton_max_iterations, Range::between(1, 1000)));
   return o;
 }
 

@@ -6,27 +6,6 @@
 
 namespace partita::tube {
 
-namespace {
-// Range builders (designated initializers would trip -Wmissing-field-initializers).
-Range above(double lo) {
-  Range r;
-  r.min = lo;
-  r.min_exclusive = true;
-  return r;
-}
-Range between(double lo, double hi) {
-  Range r;
-  r.min = lo;
-  r.max = hi;
-  return r;
-}
-Range at_least(double lo) {
-  Range r;
-  r.min = lo;
-  return r;
-}
-}  // namespace
-
 WallSettings read_wall_settings(const Config& c) {
   const std::vector<std::string> common = {
       "model", "length", "cells", "r0", "young_modulus", "wall_thickness", "fluid_density", "p0"};
@@ -37,9 +16,9 @@ WallSettings read_wall_settings(const Config& c) {
   if (s.kind == WallKind::ring) allowed.emplace_back("wall_density");
   c.check_keys(allowed);
 
-  const Range positive = above(0.0);
+  const Range positive = Range::above(0.0);
   s.length = c.number("length", positive);
-  s.cells = static_cast<int>(c.integer("cells", between(2, 1e6)));
+  s.cells = static_cast<int>(c.integer("cells", Range::between(2, 1e6)));
   const double r0 = c.number("r0", positive);
   const double e = c.number("young_modulus", positive);
   const double h = c.number("wall_thickness", 1.0, positive);
@@ -57,7 +36,7 @@ WallSettings read_wall_settings(const Config& c) {
     s.ring = {.r0 = r0,
               .young_modulus = e,
               .wall_thickness = h,
-              .wall_density = c.number("wall_density", at_least(0.0)),
+              .wall_density = c.number("wall_density", Range::at_least(0.0)),
               .fluid_density = rho_f,
               .p0 = p0};
   }

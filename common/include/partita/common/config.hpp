@@ -29,6 +29,10 @@ struct Range {
   std::optional<double> max;
   bool min_exclusive = false;
   bool max_exclusive = false;
+
+  static Range above(double lo) { return {.min = lo, .min_exclusive = true}; }       // (lo, inf)
+  static Range at_least(double lo) { return {.min = lo}; }                          // [lo, inf)
+  static Range between(double lo, double hi) { return {.min = lo, .max = hi}; }     // [lo, hi]
 };
 
 class Config {
