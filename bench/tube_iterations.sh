@@ -33,7 +33,7 @@ echo "| scheme, acceleration | mean iterations | max | windows not converged | w
 echo "|---|---|---|---|---|---|"
 row "serial-implicit solid first, IQN-ILS (default case)"
 row "serial-implicit fluid first, IQN-ILS" coupling.first=fluid coupling.second=solid
-row "serial-implicit solid first, IQN-ILS, no reuse" coupling.acceleration.reused_windows=0
+row "serial-implicit solid first, IQN-ILS, no reuse" coupling.acceleration.iqn-ils.reused_windows=0
 row "serial-implicit solid first, Aitken" "${aitken[@]}"
 row "serial-implicit fluid first, Aitken" "${aitken[@]}" coupling.first=fluid coupling.second=solid
 row "parallel-implicit, IQN-ILS" coupling.scheme=parallel-implicit

@@ -61,7 +61,10 @@ struct Summary {
   std::string acceleration = "none";
   SchemeTotals totals;
   HubStats hub;
-  double wall_seconds = 0;
+  double wall_seconds = 0;     // the whole coupler process, start-up included
+  double startup_seconds = 0;  // until every participant has joined and sent initial data
+  double loop_seconds = 0;     // the time-window loop alone
+  double loop_wait_seconds = 0;  // of which blocked waiting for participants
 
   void write(const std::filesystem::path& file) const {
     std::ofstream os(file);
@@ -92,14 +95,18 @@ struct Summary {
       first = false;
     }
     os << "\n  },\n";
-    const double coupler = wall_seconds - hub.wait_seconds;
-    const double comm = std::max(0.0, hub.wait_seconds - compute);
+    // The split is over the window loop: start-up (process launch, handshake) is reported
+    // apart, since it does not grow with the run.
+    const double coupler = loop_seconds - loop_wait_seconds;
+    const double comm = std::max(0.0, loop_wait_seconds - compute);
     os << "  \"wall_seconds\": " << wall_seconds << ",\n";
+    os << "  \"startup_seconds\": " << startup_seconds << ",\n";
+    os << "  \"loop_seconds\": " << loop_seconds << ",\n";
     os << "  \"coupler_seconds\": " << coupler << ",\n";
-    os << "  \"wait_seconds\": " << hub.wait_seconds << ",\n";
+    os << "  \"wait_seconds\": " << loop_wait_seconds << ",\n";
     os << "  \"communication_seconds\": " << comm << ",\n";
     os << "  \"outside_solvers_fraction\": "
-       << (wall_seconds > 0 ? std::max(0.0, wall_seconds - compute) / wall_seconds : 0.0) << ",\n";
+       << (loop_seconds > 0 ? std::max(0.0, loop_seconds - compute) / loop_seconds : 0.0) << ",\n";
     os << "  \"messages\": " << hub.messages_sent + hub.messages_received << ",\n";
     os << "  \"bytes\": " << hub.bytes_sent + hub.bytes_received << "\n";
     os << "}\n";
@@ -235,13 +242,22 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     HubLink la(hub, spec.first), lb(hub, spec.second);
     CouplingScheme scheme(spec, {{spec.first, &la}, {spec.second, &lb}}, sizes, std::move(acc),
                           recorder);
+    const auto loop_start = std::chrono::steady_clock::now();
+    const double wait_before = hub.stats().wait_seconds;
+    summary.startup_seconds = std::chrono::duration<double>(loop_start - t0).count();
+    auto loop_done = [&] {
+      summary.totals = scheme.totals();
+      summary.loop_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+      summary.loop_wait_seconds = hub.stats().wait_seconds - wait_before;
+    };
     try {
       scheme.run(initial);
     } catch (...) {
-      summary.totals = scheme.totals();
+      loop_done();
       throw;
     }
-    summary.totals = scheme.totals();
+    loop_done();
     scheme.finish();
     hub.finish();
     summary.status = "completed";
