@@ -56,6 +56,8 @@ void check_kind_keys(const Config& table, const std::string& kind) {
   }
 }
 
+std::unique_ptr<Acceleration> build(const Config& table, const std::string& kind);
+
 double initial_relaxation(const Config& table) {
   return table.number("initial_relaxation", 0.5, {.min = 0.0, .max = 1.0, .min_exclusive = true});
 }
@@ -81,7 +83,16 @@ std::unique_ptr<Acceleration> make_acceleration(const Config& top) {
       }
     }
   }
-  const Config table = nested ? top.table(kind) : top;
+  // The other kinds' tables are checked too, so a typo there is found now, not on the day the
+  // kind is switched.
+  for (const auto& other : kKinds) {
+    if (other != kind && top.has(other)) build(top.table(other), other);
+  }
+  return build(nested ? top.table(kind) : top, kind);
+}
+
+namespace {
+std::unique_ptr<Acceleration> build(const Config& table, const std::string& kind) {
   check_kind_keys(table, kind);
 
   if (kind == "none") return std::make_unique<ConstantRelaxation>(1.0, "none");
@@ -127,5 +138,6 @@ std::unique_ptr<Acceleration> make_acceleration(const Config& top) {
                                     : BlockScaling::none;
   return std::make_unique<IqnIls>(o);
 }
+}  // namespace
 
 }  // namespace partita::coupler

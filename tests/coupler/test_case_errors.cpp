@@ -1,0 +1,132 @@
+// Table-driven: malformed case files. Each row breaks one thing in the tube case and names the
+// text the error must contain: the file, the key, and what to do about it.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "coupler/config/case_spec.hpp"
+#include "partita/common/error.hpp"
+
+using namespace partita;
+using namespace partita::coupler;
+
+namespace {
+
+std::string tube_case() {
+  std::ifstream in(std::string(PARTITA_SOURCE_DIR) + "/cases/elastic_tube_1d/case.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Row {
+  const char* what;
+  std::string (*mutate)(std::string);
+  std::vector<const char*> expected;  // substrings of the error message
+};
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << "the tube case no longer contains: " << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+const Row kRows[] = {
+    {"missing [run] table", [](std::string s) { return replace(s, "[run]", "[runn]"); },
+     {"`runn`", "unknown key", "Did you mean `run`?"}},
+    {"missing window_size",
+     [](std::string s) { return replace(s, "window_size = 0.01", "windowsize = 0.01"); },
+     {"unknown key", "`run.windowsize`", "Did you mean `window_size`?"}},
+    {"wrong type", [](std::string s) { return replace(s, "end_time = 1.0", "end_time = \"1\""); },
+     {"`run.end_time` = \"1\"", "must be a number, found a string"}},
+    {"negative window",
+     [](std::string s) { return replace(s, "window_size = 0.01", "window_size = -0.01"); },
+     {"`run.window_size` = -0.01", "out of range", "> 0"}},
+    {"end time not a whole number of windows",
+     [](std::string s) { return replace(s, "end_time = 1.0", "end_time = 1.005"); },
+     {"`run.end_time`", "whole number of windows", "Change end_time or window_size"}},
+    {"unknown scheme",
+     [](std::string s) {
+       return replace(s, "scheme = \"serial-implicit\"", "scheme = \"serial-implict\"");
+     },
+     {"`coupling.scheme` = \"serial-implict\"", "Accepted values", "Did you mean `serial-implicit`?"}},
+    {"unknown participant in exchange",
+     [](std::string s) { return replace(s, "from = \"fluid\"", "from = \"fluit\""); },
+     {"`coupling.exchange[0].from` = \"fluit\"", "Did you mean `fluid`?"}},
+    {"same participant first and second",
+     [](std::string s) { return replace(s, "second = \"fluid\"", "second = \"solid\""); },
+     {"`coupling.second`", "must differ from `coupling.first`"}},
+    {"convergence on a field nobody exchanges",
+     [](std::string s) { return replace(s, "field = \"area\"\nkind", "field = \"areas\"\nkind"); },
+     {"`coupling.convergence[1].field` = \"areas\"", "Did you mean `area`?"}},
+    {"zero tolerance",
+     [](std::string s) { return replace(s, "limit = 1e-5", "limit = 0.0"); },
+     {"`coupling.convergence[0].limit`", "out of range"}},
+    {"unknown acceleration",
+     [](std::string s) { return replace(s, "kind = \"iqn-ils\"", "kind = \"iqn-iis\""); },
+     {"`coupling.acceleration.kind` = \"iqn-iis\"", "Did you mean `iqn-ils`?"}},
+    {"acceleration key of another kind",
+     [](std::string s) { return replace(s, "initial_relaxation = 0.01\nmax_columns", "initial_relaxation = 0.01\nrelaxation = 0.5\nmax_columns"); },
+     {"`coupling.acceleration.iqn-ils.relaxation`", "is a key of kind = `constant`"}},
+    {"relaxation out of range",
+     [](std::string s) { return replace(s, "relaxation = 0.02", "relaxation = 2.5"); },
+     {"`coupling.acceleration.constant.relaxation` = 2.5", "out of range"}},
+    {"explicit with max_iterations",
+     [](std::string s) {
+       return replace(s, "scheme = \"serial-implicit\"", "scheme = \"serial-explicit\"");
+     },
+     {"`coupling.max_iterations`", "explicit scheme runs one pass per window"}},
+    {"no exchanges",
+     [](std::string s) {
+       s = replace(s, "[[coupling.exchange]]\nfield = \"pressure\"", "[coupling.x1]\nfield = \"pressure\"");
+       return replace(s, "[[coupling.exchange]]\nfield = \"area\"", "[coupling.x2]\nfield = \"area\"");
+     },
+     {"unknown key", "`coupling.x1`"}},
+    {"three participants",
+     [](std::string s) { return replace(s, "[participants.solid]", "[participants.extra]\nprogram = \"x\"\nmesh = \"m\"\n[participants.solid]"); },
+     {"exactly two participants", "`extra`"}},
+    {"participant without program",
+     [](std::string s) { return replace(s, "program = \"partita-tube-solid\"\n", ""); },
+     {"missing key `participants.solid.program`"}},
+    {"bad TOML", [](std::string s) { return replace(s, "cells = 100", "cells = = 100"); },
+     {"case.toml:", "not valid TOML"}},
+};
+
+}  // namespace
+
+TEST(CaseErrors, EveryMalformedCaseNamesFileKeyAndFix) {
+  const std::string base = tube_case();
+  ASSERT_NO_THROW(parse_case(Config::parse(base, "case.toml")));
+  for (const auto& row : kRows) {
+    const std::string text = row.mutate(base);
+    try {
+      parse_case(Config::parse(text, "case.toml"));
+      ADD_FAILURE() << row.what << ": accepted";
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("case.toml"), std::string::npos) << row.what << ": " << msg;
+      for (const char* piece : row.expected) {
+        EXPECT_NE(msg.find(piece), std::string::npos)
+            << row.what << ": expected `" << piece << "` in: " << msg;
+      }
+    }
+  }
+}
+
+TEST(CaseErrors, TransportValuesAreChecked) {
+  const std::string text = tube_case() + "\n[transport]\nkind = \"tpc\"\n";
+  try {
+    parse_case(Config::parse(text, "case.toml"));
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("Did you mean `tcp`?"), std::string::npos) << e.what();
+  }
+  try {
+    parse_case(Config::parse(tube_case() + "\n[transport]\nport = 70000\n", "case.toml"));
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("`transport.port` = 70000"), std::string::npos) << e.what();
+  }
+}
