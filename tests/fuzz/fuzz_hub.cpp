@@ -1,0 +1,84 @@
+// libFuzzer target: the coupler's message handling. A real Hub runs join() in a thread (it
+// waits for participants `fluid` and `solid` that never complete a handshake) while each input is
+// sent to it as a ZeroMQ message from a DEALER: byte 0 chooses how the rest is cut into 1-4
+// frames. The hub must answer or ignore, never crash, never stop serving: every 64 inputs a
+// well-formed Hello with a wrong token must still get its BadToken reply.
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+#include <zmq.hpp>
+
+#include "coupler/transport/hub.hpp"
+#include "partita/interfaces/wire.hpp"
+
+namespace w = partita::wire;
+
+namespace {
+zmq::context_t* g_ctx = nullptr;
+zmq::socket_t* g_dealer = nullptr;
+std::uint64_t g_inputs = 0;
+
+bool await_reply(int ms) {
+  zmq::pollitem_t item{g_dealer->handle(), 0, ZMQ_POLLIN, 0};
+  bool got = false;
+  while (zmq::poll(&item, 1, std::chrono::milliseconds(got ? 0 : ms)) > 0) {
+    zmq::message_t m;
+    if (!g_dealer->recv(m, zmq::recv_flags::dontwait)) break;
+    got = true;
+  }
+  return got;
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  char tmpl[] = "/tmp/partita-fuzz-hub-XXXXXX";
+  if (!mkdtemp(tmpl)) std::abort();
+  const std::string endpoint = std::string("ipc://") + tmpl + "/hub.sock";
+  std::thread([endpoint] {
+    try {
+      partita::coupler::Hub::Options o;
+      o.endpoint = endpoint;
+      o.token = "the-right-token";
+      o.join_timeout_seconds = 1e6;
+      o.log = [](const std::string&) {};
+      partita::coupler::Hub hub(o, {"fluid", "solid"});
+      hub.join();
+    } catch (const std::exception& e) {
+      // join() may end legitimately (a peer reported failure): that is not a crash, but it
+      // ends the hub, so the liveness check below would then abort with this message.
+      std::cerr << "hub stopped: " << e.what() << std::endl;
+    }
+  }).detach();
+  g_ctx = new zmq::context_t;
+  g_dealer = new zmq::socket_t(*g_ctx, zmq::socket_type::dealer);
+  g_dealer->set(zmq::sockopt::linger, 0);
+  g_dealer->connect(endpoint);
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  const int frames = 1 + data[0] % 4;
+  std::size_t offset = 1;
+  const std::size_t rest = size - 1;
+  for (int f = 0; f < frames; ++f) {
+    const std::size_t len = f + 1 == frames ? size - offset : rest / frames;
+    zmq::message_t m(data + offset, len);
+    offset += len;
+    g_dealer->send(m, f + 1 == frames ? zmq::send_flags::none : zmq::send_flags::sndmore);
+  }
+  await_reply(5);
+  if (++g_inputs % 64 == 0) {
+    const auto hello = w::encode(w::Hello{"fluid", "a-wrong-token", {}});
+    g_dealer->send(zmq::buffer(hello.data(), hello.size()), zmq::send_flags::none);
+    if (!await_reply(5000)) {
+      std::cerr << "the hub stopped answering after " << g_inputs << " inputs" << std::endl;
+      std::abort();
+    }
+  }
+  return 0;
+}

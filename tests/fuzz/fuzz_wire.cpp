@@ -1,0 +1,26 @@
+// libFuzzer target: the wire decoder. Any input must either decode or throw ProtocolError;
+// whatever decodes must encode and decode back to the same message (the codec is a bijection
+// on valid frames). ASan/UBSan catch over-reads and undefined behaviour.
+#include <cstdlib>
+#include <cstring>
+
+#include "partita/interfaces/wire.hpp"
+
+namespace w = partita::wire;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::span<const std::byte> frame(reinterpret_cast<const std::byte*>(data), size);
+  w::Message m;
+  try {
+    m = w::decode(frame, std::size_t{1} << 20);
+  } catch (const w::ProtocolError&) {
+    return 0;
+  }
+  const std::vector<std::byte> again = w::encode(m);
+  if (again.size() != w::encoded_size(m)) std::abort();
+  const w::Message back = w::decode(again, std::size_t{1} << 21);
+  // NaN payloads compare unequal; compare the bytes of a second encoding instead.
+  const std::vector<std::byte> third = w::encode(back);
+  if (third != again) std::abort();
+  return 0;
+}
