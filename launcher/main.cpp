@@ -176,6 +176,7 @@ int run(const Args& args) {
   const coupler::CaseSpec spec = coupler::parse_case(root);
   std::map<std::string, fs::path> programs;
   for (const auto& [name, p] : spec.participants) {
+    if (p.external) continue;
     programs[name] = find_program(p.program, case_file.parent_path(),
                                   "participants." + name + ".program", case_file);
   }
@@ -227,16 +228,34 @@ int run(const Args& args) {
   bool participants_started = false;
   auto start_participants = [&](const std::string& ep) {
     for (const auto& [name, p] : spec.participants) {
+      const std::map<std::string, std::string> env{
+          {"PARTITA_TOKEN", rf.token},
+          {"PARTITA_ENDPOINT", ep},
+          {"PARTITA_NAME", name},
+          {"PARTITA_SETTINGS", (rf.dir / (name + ".settings.toml")).string()},
+          {"PARTITA_CASE_DIR", case_file.parent_path().string()},
+          {"PARTITA_RUN_DIR", rf.dir.string()},
+          {"PARTITA_TIMEOUT", std::to_string(spec.response_timeout + 30)}};
+      if (p.external) {
+        // Started by hand, maybe on another host: everything it needs, owner-only (the token).
+        const fs::path file = rf.dir / (name + ".env");
+        {
+          std::ofstream os(file);
+          for (const auto& [k, v] : env) os << k << "=" << v << "\n";
+        }
+        fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write,
+                        fs::perm_options::replace);
+        progress.clear();
+        std::cerr << "fsi: waiting up to " << spec.join_timeout << " s for participant `" << name
+                  << "`: start " << (p.program.empty() ? "it" : p.program)
+                  << " with the environment in " << file.string() << " (e.g. env $(cat "
+                  << file.string() << ") PROGRAM)" << std::endl;
+        continue;
+      }
       children.push_back(spawn({.name = name,
                                 .program = programs.at(name),
                                 .args = p.args,
-                                .env = {{"PARTITA_TOKEN", rf.token},
-                                        {"PARTITA_ENDPOINT", ep},
-                                        {"PARTITA_NAME", name},
-                                        {"PARTITA_SETTINGS", (rf.dir / (name + ".settings.toml")).string()},
-                                        {"PARTITA_CASE_DIR", case_file.parent_path().string()},
-                                        {"PARTITA_RUN_DIR", rf.dir.string()},
-                                        {"PARTITA_TIMEOUT", std::to_string(spec.response_timeout + 30)}},
+                                .env = env,
                                 .log = rf.dir / (name + ".log"),
                                 .cwd = rf.dir}));
     }

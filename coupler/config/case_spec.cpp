@@ -80,10 +80,11 @@ void parse_participants(const Config& root, CaseSpec& spec) {
   }
   for (const auto& n : names) {
     const Config p = ps.table(n);
-    p.check_keys({"program", "args", "mesh", "settings"});
+    p.check_keys({"program", "args", "mesh", "settings", "launch"});
     ParticipantSpec s;
     s.name = n;
-    s.program = p.string("program");
+    s.external = p.choice("launch", {"fsi", "external"}, "fsi") == "external";
+    s.program = s.external ? p.string("program", "") : p.string("program");
     s.args = p.strings("args", {});
     s.mesh = p.string("mesh");
     if (const auto st = p.optional_table("settings")) s.settings_toml = st->to_toml();

@@ -4,7 +4,7 @@
 //
 //   [run]          name, window_size (s), end_time (s), output (folder, relative to the case)
 //   [transport]    kind = "ipc" | "tcp", address, port, join_timeout (s), response_timeout (s)
-//   [participants.<name>]  program, args, mesh, settings = { ... }
+//   [participants.<name>]  program, args, mesh, launch = "fsi" | "external", settings = {...}
 //   [coupling]     scheme, first, second, max_iterations, min_iterations, on_max_iterations,
 //                  divergence_limit, predictor, stability_probe
 //   [[coupling.exchange]]     field, from, to, components
@@ -33,6 +33,9 @@ std::string to_string(SchemeKind k);
 struct ParticipantSpec {
   std::string name;
   std::string program;  // name of a Partita program, or a path (relative to the case folder)
+  // launch = "external": fsi does not start it; it is started by hand (on another host) with
+  // the variables fsi writes to <run>/<name>.env, and joins within transport.join_timeout.
+  bool external = false;
   std::vector<std::string> args;
   std::string mesh;           // the interface point set it declares
   std::string settings_toml;  // its [participants.<name>.settings] table, as TOML text

@@ -17,3 +17,7 @@ foreach(t test_tube_coupled test_faults)
   add_dependencies(${t} fsi partita-coupler partita-tube-fluid partita-tube-solid
     partita-test-fault-solid)
 endforeach()
+partita_add_gtest(test_hosts SOURCES test_hosts.cpp LIBS partita_hdf5 partita_eigen
+  LABELS integration)
+target_include_directories(test_hosts PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+add_dependencies(test_hosts fsi partita-coupler partita-tube-fluid partita-tube-solid)
