@@ -234,6 +234,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     }
     ro.progress_fd = progress_fd;
     ro.windows = spec.windows;
+    ro.output_interval = spec.output_interval;
     std::map<std::string, std::pair<int, std::vector<double>>> mesh_by_name;
     for (const auto& [name, p] : spec.participants) mesh_by_name[p.mesh] = meshes.at(name);
     RunRecorder recorder(ro, std::make_unique<InterfaceHistory>(run_dir / "interface.h5",

@@ -43,7 +43,7 @@ std::string participant_name(const Config& c, const std::string& key,
 
 void parse_run(const Config& root, CaseSpec& spec) {
   const Config run = root.table("run");
-  run.check_keys({"name", "window_size", "end_time", "output"});
+  run.check_keys({"name", "window_size", "end_time", "output", "output_interval"});
   spec.name = run.string("name", spec.file.parent_path().filename().string());
   spec.window_size = run.number("window_size", {.min = 0.0, .min_exclusive = true});
   spec.end_time = run.number("end_time", {.min = 0.0, .min_exclusive = true});
@@ -53,6 +53,8 @@ void parse_run(const Config& root, CaseSpec& spec) {
                              std::to_string(n) + ". Change end_time or window_size.");
   }
   spec.windows = static_cast<std::uint64_t>(std::llround(n));
+  spec.output_interval = static_cast<std::uint64_t>(
+      run.integer("output_interval", 1, {.min = 1, .max = 1e12}));
   std::filesystem::path out = run.string("output", "runs");
   spec.output = out.is_relative() ? spec.file.parent_path() / out : out;
 }

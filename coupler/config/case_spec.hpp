@@ -2,7 +2,8 @@
 // The case file, validated: what `fsi run` and the coupler process both read. Participants read
 // only their own [participants.<name>.settings] table (handed to them as a file).
 //
-//   [run]          name, window_size (s), end_time (s), output (folder, relative to the case)
+//   [run]          name, window_size (s), end_time (s), output (folder, relative to the case),
+//                  output_interval (windows between rows of interface.h5)
 //   [transport]    kind = "ipc" | "tcp", address, port, join_timeout (s), response_timeout (s)
 //   [participants.<name>]  program, args, mesh, launch = "fsi" | "external", settings = {...}
 //   [coupling]     scheme, first, second, max_iterations, min_iterations, on_max_iterations,
@@ -61,6 +62,7 @@ struct CaseSpec {
   double end_time = 0;     // s
   std::uint64_t windows = 0;
   std::filesystem::path output;
+  std::uint64_t output_interval = 1;  // interface.h5 gets every N-th window (and the last)
 
   TransportKind transport = TransportKind::Ipc;
   std::string address = "127.0.0.1";

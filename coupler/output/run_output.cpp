@@ -110,7 +110,10 @@ void RunRecorder::on_window(const WindowRecord& r, const FieldMap& fields) {
   csv_ << "," << r.relaxation << "," << r.columns << "," << r.amplification << ","
        << r.wall_seconds << "\n";
   csv_.flush();
-  if (history_) history_->append(r.time, fields);
+  const bool last = r.window + 1 == options_.windows;
+  if (history_ && ((r.window + 1) % options_.output_interval == 0 || last)) {
+    history_->append(r.time, fields);
+  }
   if (options_.progress_fd >= 0) {
     double res = 0;
     for (const auto& x : r.residuals) res = std::max(res, x.relative);

@@ -38,6 +38,7 @@ class RunRecorder final : public SchemeObserver {
     std::vector<std::string> residual_fields;  // columns of coupling.csv, in order
     int progress_fd = -1;                      // -1: none
     std::uint64_t windows = 0;
+    std::uint64_t output_interval = 1;  // interface.h5: every N-th window and the last
   };
   RunRecorder(Options options, std::unique_ptr<InterfaceHistory> history);
   ~RunRecorder() override;
