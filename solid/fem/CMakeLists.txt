@@ -1,0 +1,25 @@
+# partita_fem: total Lagrangian finite elements on gmsh meshes (library) and partita-solid
+# (the standalone program). Heavy Eigen code is split over several translation units so that
+# a 2-core build stays responsive.
+add_library(partita_fem STATIC
+  src/gmsh_reader.cpp
+  src/mesh.cpp
+  src/element.cpp
+  src/quadrature.cpp
+  src/material.cpp
+  src/kernel.cpp
+  src/model.cpp
+  src/follower_pressure.cpp
+  src/linear_solver.cpp
+  src/static_solver.cpp
+  src/dynamic_solver.cpp
+  src/case_setup.cpp
+  src/point_output.cpp
+  src/field_output.cpp)
+target_include_directories(partita_fem PUBLIC include)
+target_link_libraries(partita_fem
+  PUBLIC partita_common partita_eigen
+  PRIVATE partita_gmsh partita_suitesparse partita_hdf5 partita_warnings)
+
+add_executable(partita-solid main.cpp)
+target_link_libraries(partita-solid PRIVATE partita_fem partita_common partita_warnings)

@@ -1,0 +1,71 @@
+#pragma once
+// Builds a solid problem from its settings table (docs/solid_fem.md lists every key):
+//   mesh, materials per physical group, Dirichlet and traction conditions, gravity, the static
+//   solver's options and the output points. Every value goes through partita::Config, so a bad
+//   key, value or group name is a ConfigError naming the file and key.
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "partita/common/config.hpp"
+#include "partita/fem/dynamic_solver.hpp"
+#include "partita/fem/gmsh_reader.hpp"
+#include "partita/fem/model.hpp"
+#include "partita/fem/static_solver.hpp"
+
+namespace partita::fem {
+
+enum class Analysis { static_equilibrium, dynamic };
+
+struct Probe {
+  std::string name;
+  std::size_t node = 0;
+  std::array<double, 3> position{};  // reference position, m
+};
+
+struct SolidCase {
+  MeshSource mesh_source;
+  std::unique_ptr<Model> model;
+  Analysis analysis = Analysis::static_equilibrium;
+  StaticLoads loads;
+  StaticOptions statics;
+  DynamicOptions dynamics;  // analysis = "dynamic": from rest, undeformed, loads on at t = 0
+  double end_time = 0.0;    // s
+  int output_every = 1;     // write the output points every this many time steps
+  std::vector<Probe> probes;
+  std::string points_csv = "points.csv";  // file name in the output folder
+  std::string fields;                     // HDF5+XDMF stem in the output folder, "" = none
+  int fields_every = 10;                  // dynamic: write fields every this many steps
+};
+
+// Overrides of case keys (tests and convergence studies run one case at several resolutions).
+struct CaseOverrides {
+  std::optional<double> size;       // mesh.size, m
+  std::optional<int> order;         // mesh.order
+  std::optional<double> time_step;  // dynamic.time_step, s
+  std::optional<double> end_time;   // dynamic.end_time, s
+};
+
+SolidCase setup_solid_case(const Config& settings, const CaseOverrides& overrides = {});
+
+// Mean = (max + min)/2, amplitude = (max - min)/2 over the last period, and frequency = 1/period
+// (Turek & Hron's convention) of a sampled signal. The period is the time between the last two
+// maxima (peaks refined by a parabola through three samples); mean_frequency averages over all
+// maxima, less sensitive to higher modes riding on the fundamental. With `window`, max and min
+// are taken over that time interval instead (use the last period of u_y for u_x, which
+// oscillates at twice the frequency with secondary extrema).
+struct PeriodicStats {
+  double mean = 0.0, amplitude = 0.0, frequency = 0.0, mean_frequency = 0.0;
+  int periods = 0;
+  std::array<double, 2> last_period{};  // s
+};
+PeriodicStats periodic_stats(const std::vector<double>& t, const std::vector<double>& y,
+                             const std::optional<std::array<double, 2>>& window = {});
+
+// The node at `position` (within 1e-8 of the mesh's extent); throws when the point is no node.
+Probe locate_probe(const Mesh& mesh, const std::string& name,
+                   const std::array<double, 3>& position);
+
+}  // namespace partita::fem

@@ -1,0 +1,44 @@
+#pragma once
+// Meshes from gmsh, through its C++ API (the only translation unit that includes gmsh.h).
+//
+// Usage:
+//   MeshSource src{.file = "flag.geo", .size = 0.005, .order = 2, .cells = CellShape::quad};
+//   Mesh mesh = read_mesh(src);
+//
+// A .geo file is meshed now: the size goes to the options Mesh.MeshSizeMax (and, as
+// Mesh.MeshSizeMin, to half of it), and to the ONELAB parameter `Parameters/mesh_size`, so a
+// .geo that says `DefineConstant[ h = {0.01, Name "Parameters/mesh_size"} ];` receives it (for
+// structured, transfinite meshes). A .msh file is read as is (size, order, cells are ignored).
+// Every physical group is read; the caller picks the ones named in its case file.
+#include <array>
+#include <filesystem>
+#include <vector>
+
+#include "partita/fem/mesh.hpp"
+
+namespace partita::fem {
+
+enum class CellShape { simplex, quad };           // quad: recombine triangles (2D only)
+enum class SecondOrder { complete, incomplete };  // quad9/tri6 vs quad8 (serendipity)
+
+struct MeshSource {
+  std::filesystem::path file;  // .geo or .msh
+  double size = 0.0;           // m, characteristic element size; 0 keeps the .geo's own
+  int order = 1;               // 1 or 2
+  CellShape cells = CellShape::simplex;
+  SecondOrder second_order = SecondOrder::complete;
+};
+
+// Throws partita::Error on a missing file, a gmsh failure (with gmsh's last error), or an
+// element type we do not support.
+Mesh read_mesh(const MeshSource& source);
+
+}  // namespace partita::fem
+
+namespace partita::fem {
+
+// gmsh's own reference coordinates of the nodes of `type` (getElementProperties), to check
+// that element.hpp numbers nodes the way gmsh does.
+std::vector<std::array<double, 3>> gmsh_reference_nodes(ElementType type);
+
+}  // namespace partita::fem

@@ -1,0 +1,121 @@
+#pragma once
+// The discrete solid: mesh, materials per physical group, Dirichlet constraints, assembly.
+//
+// Call order:
+//   Model m(std::move(mesh));
+//   m.add_region("flag", material, density);        // every body group, materials per group
+//   m.constrain("clamp", {true, true, false}, {0, 0, 0});
+//   m.finalize();                                   // numbers free DOFs, builds the pattern
+//   m.assemble(u, f_int, &K_ff);                    // as often as needed
+//
+// DOFs: dof = dim * node + component. Dirichlet conditions are imposed by elimination: the
+// prescribed DOFs are not unknowns, the tangent is assembled only over free DOFs (K_ff), and
+// the prescribed values enter through u. K_ff keeps one sparsity pattern for the whole run, so
+// the sparse direct solver analyses it once.
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "partita/fem/kernel.hpp"
+#include "partita/fem/material.hpp"
+#include "partita/fem/mesh.hpp"
+
+namespace partita::fem {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;  // column-major, int indices
+
+class Model {
+ public:
+  explicit Model(Mesh mesh);
+
+  // Elements of `group` (of the mesh's dimension) take this material; density in kg/m^3.
+  // viscosity: Kelvin-Voigt eta (Pa s), 0 for none (see kernel.hpp).
+  void add_region(const std::string& group, std::shared_ptr<const Material> material,
+                  double density, double viscosity = 0.0);
+  // Fixes the selected components of every node of `group` to `value` (m) times the load factor.
+  void constrain(const std::string& group, std::array<bool, 3> components,
+                 std::array<double, 3> value);
+  // The same with a prescribed displacement field u_bar(X) (m) at the reference positions.
+  using Field = std::function<std::array<double, 3>(const std::array<double, 3>& X)>;
+  void constrain(const std::string& group, std::array<bool, 3> components, const Field& value);
+  // Follower pressure p (Pa) on a boundary group (2D): traction -p n on the current boundary,
+  // n the outward normal (the side away from the adjacent body element). Scaled by the load
+  // factor. Makes the tangent unsymmetric (symmetric() = false: use LU).
+  void add_follower_pressure(const std::string& group, double pressure);
+  // Symmetric tangent: no follower pressure and (with velocities) no viscosity.
+  bool symmetric() const { return pressures_.empty() && !viscous_; }
+  bool has_follower_pressure() const { return !pressures_.empty(); }
+  bool viscous() const { return viscous_; }
+  // Throws NumericalError when the constraints leave a rigid-body mode.
+  void finalize();
+
+  const Mesh& mesh() const { return mesh_; }
+  int dim() const { return mesh_.dim; }
+  std::size_t num_dofs() const { return mesh_.nodes.size() * static_cast<std::size_t>(dim()); }
+  std::size_t num_free() const { return num_free_; }
+  std::size_t num_elements() const { return elements_.size(); }
+  // free_index()[dof] = index among free DOFs, or -1 when prescribed (or not in any element).
+  const std::vector<int>& free_index() const { return free_; }
+  // Prescribed final displacements on all DOFs (0 where free).
+  const Eigen::VectorXd& prescribed() const { return prescribed_; }
+  const std::vector<bool>& is_prescribed() const { return fixed_; }
+
+  // The deformation-dependent forces f_int(u) - load_factor f_pressure(u) (all DOFs, N/m in
+  // 2D) and, when K is given, their tangent over the free DOFs.
+  // With `velocity` (all DOFs, m/s) the Kelvin-Voigt stresses are included; dv_du is the
+  // integrator's d v / d u for the tangent (1/s).
+  void assemble(const Eigen::VectorXd& u, Eigen::VectorXd& f_int, SparseMatrix* K,
+                double load_factor = 1.0, const Eigen::VectorXd* velocity = nullptr,
+                double dv_du = 0.0) const;
+  // Dead body force rho0 * g (g in m/s^2) on every region, all DOFs.
+  Eigen::VectorXd gravity_load(const Eigen::Vector3d& g) const;
+  // Dead traction t (Pa) on the facets of a boundary group, all DOFs.
+  Eigen::VectorXd traction_load(const std::string& group, const Eigen::Vector3d& t) const;
+  // Consistent mass over free DOFs (same pattern as K).
+  SparseMatrix mass() const;
+
+  Eigen::VectorXd restrict_free(const Eigen::VectorXd& full) const;
+  void add_free(const Eigen::VectorXd& free, double alpha, Eigen::VectorXd& full) const;
+
+ private:
+  struct Element {
+    ElementType type;
+    std::size_t id;
+    std::vector<std::size_t> nodes;
+    const Material* material;
+    double density;
+    double viscosity;        // Pa s
+    std::vector<int> slots;  // index into K.valuePtr() per (row, col) of Ke, -1 if prescribed
+  };
+  struct PressureFacet {
+    ElementType type;
+    std::vector<std::size_t> nodes;
+    double pressure;      // Pa
+    double outward_sign;  // +1 or -1, see follower_pressure_2d
+    std::vector<int> slots;
+  };
+  Eigen::MatrixXd coordinates(const std::vector<std::size_t>& nodes) const;
+  std::vector<int> node_dofs(const std::vector<std::size_t>& nodes) const;
+  std::vector<int> slots_for(const std::vector<int>& dofs) const;
+  void assemble_pressure(const Eigen::VectorXd& u, Eigen::VectorXd& f, SparseMatrix* K,
+                         double load_factor) const;
+  std::vector<int> element_dofs(const Element& e) const;
+
+  Mesh mesh_;
+  std::vector<std::shared_ptr<const Material>> materials_;
+  std::vector<Element> elements_;
+  std::vector<PressureFacet> pressures_;
+  std::vector<bool> fixed_;
+  std::vector<int> free_;
+  Eigen::VectorXd prescribed_;
+  std::size_t num_free_ = 0;
+  SparseMatrix pattern_;
+  bool finalized_ = false;
+  bool viscous_ = false;
+};
+
+}  // namespace partita::fem

@@ -1,0 +1,232 @@
+#include "partita/fem/case_setup.hpp"
+
+#include <Eigen/Core>
+
+#include "partita/common/error.hpp"
+
+namespace partita::fem {
+
+namespace {
+
+const std::vector<std::string> kMaterialModels = {"linear-elastic", "saint-venant-kirchhoff",
+                                                  "neo-hookean", "mooney-rivlin"};
+
+// A group named at `key` must exist in the mesh; otherwise the error lists the mesh's groups.
+const std::string& checked_group(const Config& c, const std::string& key, const Mesh& mesh,
+                                 std::string& name) {
+  name = c.string(key);
+  try {
+    mesh.group(name);
+  } catch (const Error& e) {
+    c.fail(key, e.what());
+  }
+  return name;
+}
+
+std::array<double, 3> vector3(const Config& c, const std::string& key, int dim) {
+  const std::vector<double> v = c.numbers(key);
+  if (static_cast<int>(v.size()) != dim) {
+    c.fail(key, "expected " + std::to_string(dim) + " components (the mesh is " +
+                    std::to_string(dim) + "D), found " + std::to_string(v.size()));
+  }
+  std::array<double, 3> out{0, 0, 0};
+  for (int k = 0; k < dim; ++k) out[k] = v[k];
+  return out;
+}
+
+std::shared_ptr<const Material> read_material(const Config& m, const std::string& model) {
+  const Range positive{.min = 0.0, .min_exclusive = true};
+  if (model == "mooney-rivlin") {
+    m.check_keys({"group", "model", "density", "viscosity", "c1", "c2", "lambda"});
+    const double c1 = m.number("c1", {.min = 0.0});
+    const double c2 = m.number("c2", {.min = 0.0});
+    if (c1 + c2 <= 0.0)
+      m.fail("c1", "c1 + c2 must be > 0 (the small-strain shear modulus is 2 (c1 + c2))");
+    return make_mooney_rivlin(c1, c2, m.number("lambda", {.min = 0.0}));
+  }
+  m.check_keys({"group", "model", "density", "viscosity", "youngs_modulus", "shear_modulus",
+                "poisson_ratio"});
+  const double nu = m.number(
+      "poisson_ratio", {.min = -1.0, .max = 0.5, .min_exclusive = true, .max_exclusive = true});
+  double E = 0.0;
+  if (m.has("youngs_modulus") == m.has("shear_modulus")) {
+    m.fail(m.has("youngs_modulus") ? "shear_modulus" : "youngs_modulus",
+           "give exactly one of `youngs_modulus` and `shear_modulus` (Pa)");
+  }
+  if (m.has("youngs_modulus")) {
+    E = m.number("youngs_modulus", positive);
+  } else {
+    E = 2.0 * (1.0 + nu) * m.number("shear_modulus", positive);
+  }
+  const double lambda = lame_lambda(E, nu), mu = lame_mu(E, nu);
+  if (model == "linear-elastic") return make_linear_elastic(lambda, mu);
+  if (model == "saint-venant-kirchhoff") return make_saint_venant_kirchhoff(lambda, mu);
+  return make_neo_hookean(lambda, mu);
+}
+
+}  // namespace
+
+SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
+  s.check_keys({"analysis", "mesh", "materials", "dirichlet", "traction", "pressure", "body_force",
+                "static", "dynamic", "output"});
+  SolidCase out;
+  out.analysis = s.choice("analysis", {"static", "dynamic"}, "static") == "static"
+                     ? Analysis::static_equilibrium
+                     : Analysis::dynamic;
+
+  const Config mc = s.table("mesh");
+  mc.check_keys({"file", "size", "order", "cells", "second_order"});
+  out.mesh_source.file = mc.file_path("file");
+  out.mesh_source.size = over.size ? *over.size : mc.number("size", 0.0, {.min = 0.0});
+  out.mesh_source.order =
+      over.order ? *over.order : static_cast<int>(mc.integer("order", 1, {.min = 1, .max = 2}));
+  out.mesh_source.cells = mc.choice("cells", {"simplex", "quad"}, "simplex") == "quad"
+                              ? CellShape::quad
+                              : CellShape::simplex;
+  out.mesh_source.second_order =
+      mc.choice("second_order", {"complete", "incomplete"}, "complete") == "incomplete"
+          ? SecondOrder::incomplete
+          : SecondOrder::complete;
+  Mesh mesh;
+  try {
+    mesh = read_mesh(out.mesh_source);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const Error& e) {
+    mc.fail("file", e.what());
+  }
+  const int dim = mesh.dim;
+  out.model = std::make_unique<Model>(std::move(mesh));
+  Model& model = *out.model;
+  const Mesh& m = model.mesh();
+
+  const auto materials = s.tables("materials");
+  if (materials.empty()) s.fail("materials", "at least one [[materials]] entry is required");
+  std::vector<std::pair<std::string, double>> densities;
+  for (const auto& mat : materials) {
+    std::string group;
+    checked_group(mat, "group", m, group);
+    if (m.group(group).dim != dim) {
+      mat.fail("group", "a material region must be a " +
+                            std::string(dim == 2 ? "surface" : "volume") + " group; the mesh has " +
+                            m.group_list());
+    }
+    const std::string kind = mat.choice("model", kMaterialModels);
+    const double rho = mat.number("density", 0.0, {.min = 0.0});
+    const double eta = mat.number("viscosity", 0.0, {.min = 0.0});  // Pa s, Kelvin-Voigt
+    model.add_region(group, read_material(mat, kind), rho, eta);
+  }
+
+  for (const auto& bc : s.tables("dirichlet")) {
+    bc.check_keys({"group", "components", "value"});
+    std::string group;
+    checked_group(bc, "group", m, group);
+    std::array<bool, 3> comp{false, false, false};
+    const std::vector<std::string> names =
+        dim == 2 ? std::vector<std::string>{"x", "y"} : std::vector<std::string>{"x", "y", "z"};
+    for (const auto& c : bc.strings("components", names)) {
+      bool ok = false;
+      for (int k = 0; k < dim; ++k) {
+        if (c == names[static_cast<std::size_t>(k)]) comp[k] = ok = true;
+      }
+      if (!ok)
+        bc.fail("components",
+                "unknown component `" + c + "`; accepted: x, y" + (dim == 3 ? ", z" : ""));
+    }
+    const std::array<double, 3> value =
+        bc.has("value") ? vector3(bc, "value", dim) : std::array<double, 3>{0, 0, 0};
+    model.constrain(group, comp, value);
+  }
+  for (const auto& pr : s.tables("pressure")) {
+    pr.check_keys({"group", "value"});
+    std::string group;
+    checked_group(pr, "group", m, group);
+    if (m.group(group).dim != dim - 1) pr.fail("group", "a pressure acts on a boundary group");
+    if (dim != 2) pr.fail("group", "follower pressure is implemented for 2D meshes only (so far)");
+    try {
+      model.add_follower_pressure(group, pr.number("value"));
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const Error& e) {
+      pr.fail("group", e.what());
+    }
+  }
+  try {
+    model.finalize();
+  } catch (const NumericalError& e) {
+    s.fail("dirichlet", e.what());
+  }
+
+  out.loads.force = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()));
+  for (const auto& tr : s.tables("traction")) {
+    tr.check_keys({"group", "value"});
+    std::string group;
+    checked_group(tr, "group", m, group);
+    if (m.group(group).dim != dim - 1) tr.fail("group", "a traction acts on a boundary group");
+    const auto t = vector3(tr, "value", dim);
+    out.loads.force += model.traction_load(group, Eigen::Vector3d(t[0], t[1], t[2]));
+  }
+  if (auto bf = s.optional_table("body_force")) {
+    bf->check_keys({"gravity"});
+    const auto g = vector3(*bf, "gravity", dim);
+    out.loads.force += model.gravity_load(Eigen::Vector3d(g[0], g[1], g[2]));
+  }
+
+  if (auto st = s.optional_table("static")) {
+    st->check_keys({"load_steps", "max_iterations", "tolerance", "line_search", "linear_solver"});
+    out.statics.load_steps = static_cast<int>(st->integer("load_steps", 1, {.min = 1}));
+    out.statics.max_iterations = static_cast<int>(st->integer("max_iterations", 30, {.min = 1}));
+    out.statics.tolerance = st->number("tolerance", 1e-10, {.min = 0.0, .min_exclusive = true});
+    out.statics.line_search =
+        st->choice("line_search", {"none", "backtracking"}, "backtracking") == "none"
+            ? LineSearch::none
+            : LineSearch::backtracking;
+    const std::string ls =
+        st->choice("linear_solver", {"automatic", "cholmod", "umfpack"}, "automatic");
+    out.statics.linear_solver = ls == "cholmod"   ? LinearSolverKind::cholmod
+                                : ls == "umfpack" ? LinearSolverKind::umfpack
+                                                  : LinearSolverKind::automatic;
+  }
+
+  if (out.analysis == Analysis::dynamic) {
+    const Config dy = s.table("dynamic");
+    dy.check_keys({"integrator", "time_step", "end_time", "rho_inf", "max_iterations", "tolerance",
+                   "linear_solver", "output_every"});
+    dy.choice("integrator", {"generalized-alpha"}, "generalized-alpha");
+    out.dynamics.time_step = over.time_step
+                                 ? *over.time_step
+                                 : dy.number("time_step", {.min = 0.0, .min_exclusive = true});
+    out.end_time =
+        over.end_time ? *over.end_time : dy.number("end_time", {.min = 0.0, .min_exclusive = true});
+    out.dynamics.rho_inf = dy.number("rho_inf", 1.0, {.min = 0.0, .max = 1.0});
+    out.dynamics.max_iterations = static_cast<int>(dy.integer("max_iterations", 20, {.min = 1}));
+    out.dynamics.tolerance = dy.number("tolerance", 1e-10, {.min = 0.0, .min_exclusive = true});
+    const std::string ls =
+        dy.choice("linear_solver", {"automatic", "cholmod", "umfpack"}, "automatic");
+    out.dynamics.linear_solver = ls == "cholmod"   ? LinearSolverKind::cholmod
+                                 : ls == "umfpack" ? LinearSolverKind::umfpack
+                                                   : LinearSolverKind::automatic;
+    out.output_every = static_cast<int>(dy.integer("output_every", 1, {.min = 1}));
+  }
+
+  if (auto o = s.optional_table("output")) {
+    o->check_keys({"points", "points_csv", "fields", "fields_every"});
+    out.points_csv = o->string("points_csv", out.points_csv);
+    out.fields = o->string("fields", "");
+    out.fields_every = static_cast<int>(o->integer("fields_every", 10, {.min = 1}));
+    for (const auto& p : o->tables("points")) {
+      p.check_keys({"name", "position"});
+      const std::string name = p.string("name");
+      try {
+        out.probes.push_back(locate_probe(m, name, vector3(p, "position", dim)));
+      } catch (const ConfigError&) {
+        throw;
+      } catch (const Error& e) {
+        p.fail("position", e.what());
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace partita::fem

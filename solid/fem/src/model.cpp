@@ -1,0 +1,266 @@
+#include "partita/fem/model.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <sstream>
+
+#include "partita/common/error.hpp"
+
+namespace partita::fem {
+
+Model::Model(Mesh mesh) : mesh_(std::move(mesh)) {
+  fixed_.assign(num_dofs(), false);
+  prescribed_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(num_dofs()));
+}
+
+void Model::add_region(const std::string& group, std::shared_ptr<const Material> material,
+                       double density, double viscosity) {
+  if (viscosity > 0.0) viscous_ = true;
+  const PhysicalGroup& g = mesh_.group(group);
+  if (g.dim != dim()) {
+    throw Error("physical group `" + group + "` has dimension " + std::to_string(g.dim) +
+                " but a material region must be a " + (dim() == 2 ? "surface" : "volume") +
+                " group");
+  }
+  materials_.push_back(std::move(material));
+  const Material* m = materials_.back().get();
+  for (const auto& blk : g.blocks) {
+    const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
+    for (std::size_t e = 0; e < blk.ids.size(); ++e) {
+      Element el{blk.type, blk.ids[e], {}, m, density, viscosity, {}};
+      el.nodes.assign(blk.connectivity.begin() + static_cast<std::ptrdiff_t>(e * npe),
+                      blk.connectivity.begin() + static_cast<std::ptrdiff_t>((e + 1) * npe));
+      elements_.push_back(std::move(el));
+    }
+  }
+}
+
+void Model::constrain(const std::string& group, std::array<bool, 3> components,
+                      std::array<double, 3> value) {
+  constrain(group, components, [value](const std::array<double, 3>&) { return value; });
+}
+
+void Model::constrain(const std::string& group, std::array<bool, 3> components,
+                      const Field& value) {
+  const PhysicalGroup& g = mesh_.group(group);
+  const auto d = static_cast<std::size_t>(dim());
+  for (std::size_t n : g.nodes) {
+    const std::array<double, 3> v = value(mesh_.nodes[n]);
+    for (std::size_t c = 0; c < d; ++c) {
+      if (!components[c]) continue;
+      fixed_[d * n + c] = true;
+      prescribed_(static_cast<Eigen::Index>(d * n + c)) = v[c];
+    }
+  }
+}
+
+std::vector<int> Model::element_dofs(const Element& e) const { return node_dofs(e.nodes); }
+
+Eigen::MatrixXd Model::coordinates(const std::vector<std::size_t>& nodes) const {
+  const int d = dim();
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(nodes.size()), d);
+  for (std::size_t a = 0; a < nodes.size(); ++a)
+    for (int k = 0; k < d; ++k) X(static_cast<Eigen::Index>(a), k) = mesh_.nodes[nodes[a]][k];
+  return X;
+}
+
+void Model::finalize() {
+  if (elements_.empty()) throw Error("the solid has no elements: name at least one body group");
+  const int d = dim();
+  std::vector<bool> active(num_dofs(), false);
+  for (const auto& e : elements_)
+    for (int dof : element_dofs(e)) active[static_cast<std::size_t>(dof)] = true;
+  free_.assign(num_dofs(), -1);
+  num_free_ = 0;
+  for (std::size_t i = 0; i < num_dofs(); ++i) {
+    if (active[i] && !fixed_[i]) free_[i] = static_cast<int>(num_free_++);
+  }
+
+  // Rigid-body modes (2D: 2 translations + 1 rotation; 3D: 3 + 3) evaluated on the prescribed
+  // DOFs; a mode that vanishes on all of them is not restrained and K_ff is singular.
+  const int nmodes = d == 2 ? 3 : 6;
+  std::vector<std::size_t> fixed_dofs;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < num_dofs(); ++i)
+    if (fixed_[i] && active[i]) fixed_dofs.push_back(i);
+  for (const auto& x : mesh_.nodes) c += Eigen::Vector3d(x[0], x[1], x[2]);
+  c /= static_cast<double>(std::max<std::size_t>(1, mesh_.nodes.size()));
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(fixed_dofs.size()), nmodes);
+  for (std::size_t r = 0; r < fixed_dofs.size(); ++r) {
+    const std::size_t node = fixed_dofs[r] / static_cast<std::size_t>(d);
+    const int comp = static_cast<int>(fixed_dofs[r] % static_cast<std::size_t>(d));
+    const auto& x = mesh_.nodes[node];
+    const Eigen::Vector3d X = Eigen::Vector3d(x[0], x[1], x[2]) - c;
+    const auto row = static_cast<Eigen::Index>(r);
+    R(row, comp) = 1.0;  // translations
+    if (d == 2) {
+      R(row, 2) = comp == 0 ? -X(1) : X(0);  // rotation about z: (-Y, X)
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d w = Eigen::Vector3d::Unit(k).cross(X);
+        R(row, 3 + k) = w(comp);
+      }
+    }
+  }
+  const double scale = R.cwiseAbs().maxCoeff() + 1.0;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R.transpose() * R, Eigen::ComputeFullV);
+  if (fixed_dofs.empty() || svd.singularValues()(nmodes - 1) < 1e-12 * scale * scale) {
+    const Eigen::VectorXd v = svd.matrixV().col(nmodes - 1);
+    static const char* names[6] = {"translation x", "translation y", "rotation", "", "", ""};
+    static const char* names3[6] = {"translation x", "translation y", "translation z",
+                                    "rotation x",    "rotation y",    "rotation z"};
+    std::ostringstream msg;
+    msg << "singular stiffness: the Dirichlet conditions leave a rigid-body mode free (";
+    Eigen::Index k = 0;
+    v.cwiseAbs().maxCoeff(&k);
+    msg << (d == 2 ? names[k] : names3[k])
+        << " dominates it); constrain more components or more points of a clamp group";
+    throw NumericalError(msg.str());
+  }
+
+  std::vector<Eigen::Triplet<double>> trip;
+  for (const auto& e : elements_) {
+    const auto dofs = element_dofs(e);
+    for (int p : dofs)
+      for (int q : dofs) {
+        const int fp = free_[static_cast<std::size_t>(p)], fq = free_[static_cast<std::size_t>(q)];
+        if (fp >= 0 && fq >= 0) trip.emplace_back(fp, fq, 0.0);
+      }
+  }
+  const auto nf = static_cast<Eigen::Index>(num_free_);
+  pattern_.resize(nf, nf);
+  pattern_.setFromTriplets(trip.begin(), trip.end());
+  pattern_.makeCompressed();
+  for (auto& e : elements_) e.slots = slots_for(element_dofs(e));
+  for (auto& f : pressures_) f.slots = slots_for(node_dofs(f.nodes));
+  finalized_ = true;
+}
+
+std::vector<int> Model::slots_for(const std::vector<int>& dofs) const {
+  const int* outer = pattern_.outerIndexPtr();
+  const int* inner = pattern_.innerIndexPtr();
+  std::vector<int> slots(dofs.size() * dofs.size(), -1);
+  for (std::size_t j = 0; j < dofs.size(); ++j) {
+    const int fq = free_[static_cast<std::size_t>(dofs[j])];
+    if (fq < 0) continue;
+    for (std::size_t i = 0; i < dofs.size(); ++i) {
+      const int fp = free_[static_cast<std::size_t>(dofs[i])];
+      if (fp < 0) continue;
+      const int* pos = std::lower_bound(inner + outer[fq], inner + outer[fq + 1], fp);
+      slots[j * dofs.size() + i] = static_cast<int>(pos - inner);
+    }
+  }
+  return slots;
+}
+
+std::vector<int> Model::node_dofs(const std::vector<std::size_t>& nodes) const {
+  const int d = dim();
+  std::vector<int> dofs;
+  for (std::size_t n : nodes)
+    for (int c = 0; c < d; ++c) dofs.push_back(static_cast<int>(n) * d + c);
+  return dofs;
+}
+
+void Model::assemble(const Eigen::VectorXd& u, Eigen::VectorXd& f_int, SparseMatrix* K,
+                     double load_factor, const Eigen::VectorXd* velocity, double dv_du) const {
+  if (!finalized_) throw Error("internal: Model::assemble before finalize");
+  f_int.setZero(static_cast<Eigen::Index>(num_dofs()));
+  if (K) {
+    *K = pattern_;
+    std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), 0.0);
+  }
+  Eigen::VectorXd ue, ve, fe;
+  Eigen::MatrixXd Ke;
+  for (const auto& e : elements_) {
+    const auto dofs = element_dofs(e);
+    ue.resize(static_cast<Eigen::Index>(dofs.size()));
+    for (std::size_t i = 0; i < dofs.size(); ++i) ue(static_cast<Eigen::Index>(i)) = u(dofs[i]);
+    Viscosity visc;
+    if (velocity && e.viscosity > 0.0) {
+      ve.resize(ue.size());
+      for (std::size_t i = 0; i < dofs.size(); ++i)
+        ve(static_cast<Eigen::Index>(i)) = (*velocity)(dofs[i]);
+      visc = Viscosity{&ve, e.viscosity, dv_du};
+    }
+    internal_force(e.type, coordinates(e.nodes), ue, *e.material, e.id, fe, Ke,
+                   K ? Tangent::compute : Tangent::skip, &visc);
+    for (std::size_t i = 0; i < dofs.size(); ++i)
+      f_int(dofs[i]) += fe(static_cast<Eigen::Index>(i));
+    if (!K) continue;
+    double* values = K->valuePtr();
+    const Eigen::Index n = static_cast<Eigen::Index>(dofs.size());
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const int s = e.slots[static_cast<std::size_t>(j * n + i)];
+        if (s >= 0) values[s] += Ke(i, j);
+      }
+  }
+  if (!pressures_.empty()) assemble_pressure(u, f_int, K, load_factor);
+}
+
+Eigen::VectorXd Model::gravity_load(const Eigen::Vector3d& g) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(num_dofs()));
+  Eigen::VectorXd fe;
+  for (const auto& e : elements_) {
+    volume_load(e.type, coordinates(e.nodes), e.density * g, fe);
+    const auto dofs = element_dofs(e);
+    for (std::size_t i = 0; i < dofs.size(); ++i) f(dofs[i]) += fe(static_cast<Eigen::Index>(i));
+  }
+  return f;
+}
+
+Eigen::VectorXd Model::traction_load(const std::string& group, const Eigen::Vector3d& t) const {
+  const PhysicalGroup& g = mesh_.group(group);
+  if (g.dim != dim() - 1) {
+    throw Error("traction group `" + group + "` must be a boundary (" +
+                (dim() == 2 ? "curve" : "surface") + ") group, it has dimension " +
+                std::to_string(g.dim));
+  }
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(num_dofs()));
+  Eigen::VectorXd fe;
+  const int d = dim();
+  for (const auto& blk : g.blocks) {
+    const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
+    for (std::size_t e = 0; e < blk.ids.size(); ++e) {
+      std::vector<std::size_t> nodes(
+          blk.connectivity.begin() + static_cast<std::ptrdiff_t>(e * npe),
+          blk.connectivity.begin() + static_cast<std::ptrdiff_t>((e + 1) * npe));
+      facet_load(blk.type, coordinates(nodes), t, fe);
+      for (std::size_t a = 0; a < nodes.size(); ++a)
+        for (int c = 0; c < d; ++c)
+          f(static_cast<Eigen::Index>(nodes[a]) * d + c) +=
+              fe(static_cast<Eigen::Index>(a) * d + c);
+    }
+  }
+  return f;
+}
+
+SparseMatrix Model::mass() const {
+  SparseMatrix M = pattern_;
+  std::fill(M.valuePtr(), M.valuePtr() + M.nonZeros(), 0.0);
+  Eigen::MatrixXd Me;
+  for (const auto& e : elements_) {
+    consistent_mass(e.type, coordinates(e.nodes), e.density, Me);
+    const Eigen::Index n = Me.rows();
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const int s = e.slots[static_cast<std::size_t>(j * n + i)];
+        if (s >= 0) M.valuePtr()[s] += Me(i, j);
+      }
+  }
+  return M;
+}
+
+Eigen::VectorXd Model::restrict_free(const Eigen::VectorXd& full) const {
+  Eigen::VectorXd r(static_cast<Eigen::Index>(num_free_));
+  for (std::size_t i = 0; i < num_dofs(); ++i)
+    if (free_[i] >= 0) r(free_[i]) = full(static_cast<Eigen::Index>(i));
+  return r;
+}
+
+void Model::add_free(const Eigen::VectorXd& free, double alpha, Eigen::VectorXd& full) const {
+  for (std::size_t i = 0; i < num_dofs(); ++i)
+    if (free_[i] >= 0) full(static_cast<Eigen::Index>(i)) += alpha * free(free_[i]);
+}
+
+}  // namespace partita::fem

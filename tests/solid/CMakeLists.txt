@@ -1,0 +1,14 @@
+# Nonlinear finite-element solid (solid/fem).
+# test_fem: unit tests against closed forms and finite differences (about 3 s).
+partita_add_gtest(test_fem
+  SOURCES test_material.cpp test_element.cpp test_patch.cpp test_cantilever.cpp
+          test_case_errors.cpp test_dynamics.cpp test_field_output.cpp
+          test_pressure.cpp fem_test_util.cpp
+  LIBS partita_fem partita_common partita_hdf5
+  LABELS unit)
+# test_fem_verification: the Turek-Hron CSM case files at CI size against the references,
+# with bounds from the convergence table in docs/solid_fem.md (about 15 s, mostly CSM3).
+partita_add_gtest(test_fem_verification
+  SOURCES test_turek_hron_csm.cpp fem_test_util.cpp
+  LIBS partita_fem partita_common
+  LABELS verification)
