@@ -43,7 +43,9 @@ def outcome_of(summary, code):
     if summary.get("status") == "completed":
         return "not-converged" if summary.get("windows_not_converged", 0) > 0 else "converged"
     err = summary.get("error", "")
-    if code == 3 or "diverged" in err or "did not converge" in err or "range" in err:
+    if "did not converge" in err:
+        return "not-converged"  # on_max_iterations = "stop": the window ran out of iterations
+    if code == 3 or "diverged" in err or "range" in err:
         return "diverged"
     return "failed"
 

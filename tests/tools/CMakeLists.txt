@@ -1,0 +1,13 @@
+# Tests of the Python tools (tools/chart.py, tools/report.py) with Debian's /usr/bin/python3.
+#   tools.unit: closed forms, CSV writing, HTML escaping, on synthetic folders (no processes).
+#   tools.integration: a 2x2 sweep through fsi, its stability map, run charts and reports, and
+#   the reports rendered by headless Chromium.
+add_test(NAME tools.unit
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_tools.py unit
+          --source ${CMAKE_SOURCE_DIR})
+set_tests_properties(tools.unit PROPERTIES LABELS unit TIMEOUT 60)
+
+add_test(NAME tools.integration
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_tools.py integration
+          --source ${CMAKE_SOURCE_DIR} --fsi $<TARGET_FILE:fsi>)
+set_tests_properties(tools.integration PROPERTIES LABELS integration TIMEOUT 120)

@@ -1,0 +1,308 @@
+#!/usr/bin/python3
+"""Tests of tools/chart.py and tools/report.py.
+
+    test_tools.py unit --source SRC
+    test_tools.py integration --source SRC --fsi BUILD/bin/fsi
+
+unit: the tube's closed-form boundaries, value parsing, the error measure and the run charts and
+report on a synthetic run folder (HTML escaping). integration: a 2x2 sweep of the tube through
+fsi (plain Gauss-Seidel, fixed-pressure outlet, 3 windows a point), its stability map, the
+charts and reports of a run and of the sweep, and both reports rendered by headless Chromium
+(screenshot not blank, DOM holding the headings). Temporary HOME, MPLCONFIGDIR and
+XDG_CACHE_HOME; everything is written under a fresh temporary folder.
+"""
+import argparse
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+ARGS = None
+
+
+def setup_env(tmp):
+    for var, sub in (("HOME", "home"), ("MPLCONFIGDIR", "mpl"), ("XDG_CACHE_HOME", "cache"),
+                     ("XDG_CONFIG_HOME", "config")):
+        os.makedirs(os.path.join(tmp, sub), exist_ok=True)
+        os.environ[var] = os.path.join(tmp, sub)
+    os.environ["MPLBACKEND"] = "Agg"
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def tools():
+    sys.path.insert(0, os.path.join(ARGS.source, "tools"))
+    import chart
+    import report
+    return chart, report
+
+
+def fixed_pressure_case(src, dst):
+    """The tube's case file with a fixed-pressure outlet (as the case folders' make.sh do)."""
+    out = []
+    with open(os.path.join(src, "cases", "elastic_tube_1d", "case.toml")) as f:
+        for line in f:
+            if line.startswith("outlet_wave_speed"):
+                continue
+            if line.startswith('outlet = "non-reflecting"'):
+                line = 'outlet = "fixed-pressure"\n'
+            out.append(line)
+    with open(dst, "w") as f:
+        f.writelines(out)
+    return dst
+
+
+def fake_run(folder, error="", status="completed"):
+    """A synthetic run folder: case, summary, coupling.csv and interface.h5."""
+    import h5py
+    import numpy as np
+    os.makedirs(folder)
+    with open(os.path.join(folder, "case.toml"), "w") as f:
+        f.write('[run]\nname = "fake <case> & co"\nwindow_size = 0.1\n'
+                '[coupling]\nscheme = "serial-implicit"\n'
+                '[coupling.acceleration]\nkind = "aitken"\n'
+                '[[coupling.convergence]]\nfield = "pressure"\nkind = "relative"\nlimit = 1e-5\n')
+    with open(os.path.join(folder, "summary.json"), "w") as f:
+        json.dump({"status": status, "error": error, "case": "fake <case>",
+                   "scheme": "serial-implicit", "acceleration": "aitken", "window_size": 0.1,
+                   "windows_planned": 3, "windows": 3, "iterations": 12, "mean_iterations": 4,
+                   "max_iterations_in_a_window": 5, "windows_not_converged": 0,
+                   "probe_amplification": 0,
+                   "participants": {"fluid": {"compute_seconds": 0.2, "solves": 12},
+                                    "solid": {"compute_seconds": 0.1, "solves": 12}},
+                   "wall_seconds": 0.5, "coupler_seconds": 0.2, "wait_seconds": 0.1,
+                   "communication_seconds": 0.05, "outside_solvers_fraction": 0.4}, f)
+    with open(os.path.join(folder, "coupling.csv"), "w") as f:
+        f.write("window,time,iterations,converged,residual_pressure,relaxation,columns,"
+                "amplification,wall_seconds\n")
+        for w in range(3):
+            f.write(f"{w},{0.1 * (w + 1)},{3 + w},1,{1e-6 * (w + 1)},0.5,0,0.8,0.1\n")
+    with h5py.File(os.path.join(folder, "interface.h5"), "w") as f:
+        t = np.array([[0.1], [0.2], [0.3]])
+        f["time"] = t
+        x = np.linspace(0, 1, 5)
+        f["fields/pressure"] = np.array([np.sin(x + tt) for tt in t[:, 0]])
+        f["mesh/m"] = x.reshape(-1, 1)
+
+
+class Unit(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="partita-tools-")
+        setup_env(self.tmp)
+        self.chart, self.report = tools()
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def test_boundary_matches_docs(self):
+        # docs/tube_stability.md section 6: E* = 4.573e5 Pa at dt = 0.01 (fixed-pressure outlet)
+        r0 = 0.5641895835477563
+        e = float(self.chart.tube_gs_critical_stiffness(0.01, 10.0, r0, 1.0, 1.0))
+        self.assertAlmostEqual(e / 4.573e5, 1.0, delta=2e-4)
+        ex = float(self.chart.tube_explicit_critical_stiffness(0.01, 10.0, r0, 1.0, 1.0))
+        self.assertAlmostEqual(ex / 1.829e6, 1.0, delta=2e-4)
+        # non-reflecting outlet: 4x the fixed-pressure boundary (docs table): 1.829e6
+        nr = float(self.chart.tube_gs_critical_stiffness(0.01, 10.0, r0, 1.0, 1.0, "non-reflecting"))
+        self.assertAlmostEqual(nr / 1.829e6, 1.0, delta=2e-4)
+        with self.assertRaises(ValueError):
+            self.chart.tube_explicit_critical_stiffness(0.01, 10.0, r0, 1.0, 1.0, "non-reflecting")
+        # E* scales like 1/dt^2
+        e2 = float(self.chart.tube_gs_critical_stiffness(0.02, 10.0, r0, 1.0, 1.0))
+        self.assertAlmostEqual(e / e2, 4.0, places=10)
+
+    def test_lambda1_matches_docs(self):
+        # docs/tube_stability.md section 5: -45.73 (fixed pressure), -54.69 (non-reflecting)
+        doc = self.chart.load_toml(os.path.join(ARGS.source, "cases", "elastic_tube_1d",
+                                                "case.toml"))
+        self.assertAlmostEqual(self.chart.tube_lambda1(doc), 54.69, delta=0.01)
+        self.chart.set_key(doc, "participants.fluid.settings.outlet", "fixed-pressure")
+        self.assertAlmostEqual(self.chart.tube_lambda1(doc), 45.73, delta=0.01)
+
+    def test_tube_parameters_from_case(self):
+        doc = self.chart.load_toml(os.path.join(ARGS.source, "cases", "elastic_tube_1d",
+                                                "case.toml"))
+        L, r0, h, rho, outlet = self.chart.tube_parameters(doc)
+        self.assertEqual((L, h, rho, outlet), (10.0, 1.0, 1.0, "non-reflecting"))
+        self.assertAlmostEqual(r0, 0.5641895835477563)
+
+    def test_values_and_methods(self):
+        c = self.chart
+        self.assertEqual(c.parse_value("0.01"), 0.01)
+        self.assertEqual(c.parse_value("iqn-ils"), "iqn-ils")
+        self.assertEqual(c.parse_value('"serial-explicit"'), "serial-explicit")
+        doc = {}
+        c.set_key(doc, "coupling.scheme", "serial-explicit")
+        self.assertEqual(c.method_of(doc), "explicit")
+        c.set_key(doc, "coupling.scheme", "serial-implicit")
+        c.set_key(doc, "coupling.acceleration.kind", "none")
+        self.assertEqual(c.method_of(doc), "Gauss-Seidel (no acceleration)")
+
+    def test_relative_error_zero_against_itself(self):
+        a = os.path.join(self.tmp, "a")
+        fake_run(a)
+        err, n = self.chart.relative_error(a, a, "pressure")
+        self.assertEqual((err, n), (0.0, 3))
+
+    def test_run_charts_and_escaped_report(self):
+        run = os.path.join(self.tmp, "run")
+        fake_run(run, error="", status="completed")
+        files = self.chart.chart_run(run)
+        for stem in ("iterations", "residuals", "relaxation", "amplification", "monitored"):
+            self.assertIn(os.path.join(run, "charts", stem + ".png"), files)
+            self.assertTrue(os.path.getsize(os.path.join(run, "charts", stem + ".png")) > 1000)
+            self.assertTrue(os.path.exists(os.path.join(run, "charts", stem + ".csv")))
+        rows = read_rows(os.path.join(run, "charts", "iterations.csv"))
+        self.assertEqual([r["iterations"] for r in rows], ["3", "4", "5"])
+        self.assertEqual(list(rows[0].keys()), ["window", "time_s", "iterations", "converged"])
+        out = self.report.run_report(run)
+        text = open(out).read()
+        self.assertIn("fake &lt;case&gt; &amp; co", text)
+        self.assertNotIn("<case>", text)
+        self.assertNotIn("<script", text)
+        self.assertIn('src="charts/iterations.png"', text)
+        bad = os.path.join(self.tmp, "bad")
+        fake_run(bad, error="solver said <b>no</b> & stopped", status="failed")
+        text = open(self.report.run_report(bad)).read()
+        self.assertIn("solver said &lt;b&gt;no&lt;/b&gt; &amp; stopped", text)
+        self.assertNotIn("<b>no", text)
+
+
+def chromium_binary():
+    for name in ("chromium", "chromium-browser"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def render(browser, html, png, tmp):
+    """Headless Chromium: a screenshot and the DOM of a local page."""
+    profile = tempfile.mkdtemp(prefix="chromium-", dir=tmp)
+    common = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+              "--no-first-run", "--disable-background-networking", "--disable-component-update",
+              "--disable-sync", "--disable-dev-shm-usage", f"--user-data-dir={profile}"]
+    url = "file://" + os.path.abspath(html)
+    subprocess.run(common + [f"--screenshot={png}", "--window-size=1200,2000", url],
+                   capture_output=True, timeout=60)
+    dom = subprocess.run(common + ["--dump-dom", url], capture_output=True, text=True,
+                         timeout=60)
+    return dom.stdout
+
+
+class Integration(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="partita-tools-it-")
+        setup_env(cls.tmp)
+        cls.chart, cls.report = tools()
+        case = fixed_pressure_case(ARGS.source, os.path.join(cls.tmp, "case.toml"))
+        cls.sweep = os.path.join(cls.tmp, "sweep")
+        # Plain Gauss-Seidel: E* = 4.57e5 Pa at dt = 0.01, 1.83e6 Pa at dt = 0.005.
+        cmd = [ARGS.fsi, "sweep", case, "--jobs", "2", "--out", cls.sweep,
+               "--vary", "run.window_size=0.01,0.005", "--with", "run.end_time=0.03,0.015",
+               "--vary", "participants.solid.settings.young_modulus=1e5,1e6",
+               "--set", "coupling.acceleration.kind=none",
+               "--set", "coupling.on_max_iterations=continue"]
+        env = dict(os.environ, PARTITA_FSI=ARGS.fsi)
+        cls.sweep_out = subprocess.run(cmd, capture_output=True, text=True, timeout=100, env=env)
+
+    @classmethod
+    def tearDownClass(cls):
+        if os.environ.get("PARTITA_KEEP_TEST_OUTPUT"):
+            print(f"output kept in {cls.tmp}", file=sys.stderr)
+        else:
+            shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_1_sweep_outcomes(self):
+        self.assertEqual(self.sweep_out.returncode, 0, self.sweep_out.stdout + self.sweep_out.stderr)
+        rows = read_rows(os.path.join(self.sweep, "results.csv"))
+        got = {(r["run.window_size"], r["participants.solid.settings.young_modulus"]): r["outcome"]
+               for r in rows}
+        self.assertEqual(got, {("0.01", "1e5"): "diverged", ("0.01", "1e6"): "converged",
+                               ("0.005", "1e5"): "diverged", ("0.005", "1e6"): "diverged"})
+
+    def test_2_stability_map(self):
+        out = os.path.join(self.tmp, "map", "stability.png")
+        # Through fsi, as a user calls it.
+        r = subprocess.run([ARGS.fsi, "chart", "stability", self.sweep, "--x", "run.window_size",
+                            "--y", "participants.solid.settings.young_modulus",
+                            "--panel", "method", "--boundary", "tube", "--out", out],
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.getsize(out) > 10000)
+        rows = read_rows(os.path.join(self.tmp, "map", "stability.csv"))
+        self.assertEqual(len(rows), 4)
+        self.assertEqual(list(rows[0].keys())[:4],
+                         ["method", "run.window_size", "participants.solid.settings.young_modulus",
+                          "mark"])
+        self.assertEqual(sorted(r["mark"] for r in rows),
+                         ["converged", "diverged", "diverged", "diverged"])
+        conv = [r for r in rows if r["mark"] == "converged"][0]
+        self.assertGreater(float(conv["mean_iterations"]), 1)
+        for r_ in rows:  # the boundary read from the swept case: 4.573e5 (0.01 / dt)^2
+            self.assertAlmostEqual(float(r_["derived_E_gs"]) /
+                                   (4.573e5 * (0.01 / float(r_["run.window_size"])) ** 2), 1, delta=3e-4)
+        b = {r_["run.window_size"]: r_ for r_ in
+             read_rows(os.path.join(self.tmp, "map", "stability_boundary.csv"))}
+        # dt = 0.01: diverged at 1e5, converged at 1e6, and the derived 4.57e5 lies between.
+        self.assertEqual(b["0.01"]["derived_inside_measured_bracket"], "yes")
+        self.assertTrue(os.path.exists(os.path.join(self.tmp, "map", "stability_curves.csv")))
+
+    def test_3_reports_render_in_chromium(self):
+        rows = read_rows(os.path.join(self.sweep, "results.csv"))
+        conv = [r for r in rows if r["outcome"] == "converged"][0]
+        run = os.path.join(self.sweep, "points", conv["point"])
+        r = subprocess.run([ARGS.fsi, "report", run], capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for stem in ("iterations", "residuals", "relaxation", "amplification"):
+            self.assertTrue(os.path.exists(os.path.join(run, "charts", stem + ".png")), stem)
+            rows_ = read_rows(os.path.join(run, "charts", stem + ".csv"))
+            self.assertEqual(len(rows_), 3, stem)  # 3 windows
+        run_html = os.path.join(run, "report.html")
+        r = subprocess.run([ARGS.fsi, "report", self.sweep], capture_output=True, text=True,
+                           timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        sweep_html = os.path.join(self.sweep, "report.html")
+        text = open(sweep_html).read()
+        self.assertEqual(text.count('class="diverged"'), 3)
+        browser = chromium_binary()
+        if browser is None:
+            self.skipTest("chromium is not installed (tools/debian-packages.txt lists it; "
+                          "tools/setup.sh installs it): the HTML was written but not rendered")
+        import matplotlib.image as mpimg
+        import numpy as np
+        for html, heads in ((run_html, ["Run report", "Verdict", "Timing split", "Charts",
+                                        "Case (effective)"]),
+                            (sweep_html, ["Sweep report", "Verdict", "Charts", "Results"])):
+            png = html[:-5] + ".screenshot.png"
+            dom = render(browser, html, png, self.tmp)
+            self.assertTrue(os.path.exists(png), f"no screenshot of {html}")
+            img = mpimg.imread(png)
+            self.assertGreater(float(np.var(img[..., :3])), 1e-3, f"blank screenshot of {html}")
+            for h in heads:
+                self.assertIn(h, dom, f"{html}: heading {h!r} not in the rendered DOM")
+            self.assertIn("<img", dom)
+
+
+def main():
+    global ARGS
+    ap = argparse.ArgumentParser()
+    ap.add_argument("which", choices=["unit", "integration"])
+    ap.add_argument("--source", required=True)
+    ap.add_argument("--fsi")
+    ARGS, rest = ap.parse_known_args()
+    suite = unittest.TestLoader().loadTestsFromTestCase(Unit if ARGS.which == "unit"
+                                                        else Integration)
+    res = unittest.TextTestRunner(verbosity=2).run(suite)
+    return 0 if res.wasSuccessful() else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
