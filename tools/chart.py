@@ -333,6 +333,37 @@ def chart_run(run_dir, out_dir=None, reference=None):
                 write_csv(os.path.join(out_dir, "residuals.csv"), ["window", "time_s"] + res_cols,
                           zip(w, t, *[cp[k] for k in res_cols]))]
 
+    # Residual histories: every iteration of every window (iterations.csv, by the coupler).
+    hist_path = os.path.join(run_dir, "iterations.csv")
+    if os.path.exists(hist_path):
+        rows = read_csv(hist_path)
+        fig, ax = plt.subplots(figsize=(8, 4.2))
+        ax.set_xlabel("coupling iteration within the window [-]")
+        ax.set_ylabel("relative residual [-]")
+        ax.set_title(f"Residual history of every window (colour: window)\n{title}", fontsize=10)
+        ax.grid(True, alpha=0.3)
+        fields = [k for k in (rows[0] if rows else {}) if k.startswith("residual_")]
+        by_window = {}
+        for r in rows:
+            vals = [num(r[k]) for k in fields]
+            vals = [v for v in vals if np.isfinite(v) and v > 0]
+            by_window.setdefault(int(num(r["window"])), []).append(max(vals) if vals else np.nan)
+        cmap = matplotlib.colormaps["viridis"]
+        n = max(1, len(by_window) - 1)
+        for i, (win, hist) in enumerate(sorted(by_window.items())):
+            ax.semilogy(range(len(hist)), hist, "-", lw=0.8, alpha=0.6, color=cmap(i / n))
+        for f, lim in limits.items():
+            if lim:
+                ax.axhline(lim, color="k", ls=":", lw=1, label=f"{f} limit {lim:g}")
+        if limits:
+            ax.legend(fontsize=8)
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+        written += [_save(fig, os.path.join(out_dir, "residual_histories.png")),
+                    write_csv(os.path.join(out_dir, "residual_histories.csv"),
+                              ["window", "iteration", "largest_relative_residual"],
+                              [(win, k, v) for win, h in sorted(by_window.items())
+                               for k, v in enumerate(h)])]
+
     # Relaxation factor (Aitken / constant) and quasi-Newton columns.
     fig, ax = base("relaxation factor omega [-]", "Relaxation factor and quasi-Newton columns")
     if not empty:

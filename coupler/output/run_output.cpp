@@ -94,6 +94,10 @@ RunRecorder::RunRecorder(Options options, std::unique_ptr<InterfaceHistory> hist
   for (const auto& f : options_.residual_fields) csv_ << ",residual_" << f;
   csv_ << ",relaxation,columns,amplification,wall_seconds\n";
   csv_ << std::setprecision(10);
+  iterations_.open(options_.run_dir / "iterations.csv");
+  iterations_ << "window,iteration,relative_residual";
+  for (const auto& f : options_.residual_fields) iterations_ << ",residual_" << f;
+  iterations_ << "\n" << std::setprecision(6);
 }
 
 RunRecorder::~RunRecorder() = default;
@@ -110,6 +114,19 @@ void RunRecorder::on_window(const WindowRecord& r, const FieldMap& fields) {
   csv_ << "," << r.relaxation << "," << r.columns << "," << r.amplification << ","
        << r.wall_seconds << "\n";
   csv_.flush();
+  for (std::size_t k = 0; k < r.field_history.size(); ++k) {
+    iterations_ << r.window << "," << k << ","
+                << (k < r.residual_history.size() ? r.residual_history[k] : std::nan(""));
+    for (const auto& f : options_.residual_fields) {
+      double v = std::nan("");
+      for (const auto& x : r.field_history[k]) {
+        if (x.field == f) v = x.relative;
+      }
+      iterations_ << "," << v;
+    }
+    iterations_ << "\n";
+  }
+  iterations_.flush();
   const bool last = r.window + 1 == options_.windows;
   if (history_ && ((r.window + 1) % options_.output_interval == 0 || last)) {
     history_->append(r.time, fields);

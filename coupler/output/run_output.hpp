@@ -2,6 +2,7 @@
 // What a coupled run leaves in its folder (DESIGN.md, "Outputs people expect"):
 //   coupling.csv   one row per window: iterations, residuals per field, relaxation factor,
 //                  quasi-Newton columns, estimated amplification factor, wall time
+//   iterations.csv one row per coupling iteration: the residual history of every window
 //   interface.h5   every exchanged field at the end of every window (dataset /fields/<name>,
 //                  windows x values, extendable), /time, /mesh/<name>; flushed each window so a
 //                  run that dies leaves a readable file
@@ -49,6 +50,7 @@ class RunRecorder final : public SchemeObserver {
   Options options_;
   std::unique_ptr<InterfaceHistory> history_;
   std::ofstream csv_;
+  std::ofstream iterations_;
   std::ofstream log_;
 };
 

@@ -271,6 +271,7 @@ void CouplingScheme::run_implicit_window(std::uint64_t n) {
     FieldMap old = previous;
     for (const auto& [name, v] : unpack(x)) old[name] = v;
     rec.residuals = monitor_.measure(out, old);
+    rec.field_history.push_back(rec.residuals);
     const Eigen::VectorXd r = h - x;
     const double rnorm = r.norm();
     const double rel = h.norm() > 0 ? rnorm / h.norm() : rnorm;

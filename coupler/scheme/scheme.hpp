@@ -34,6 +34,7 @@ struct WindowRecord {
   bool converged = true;
   std::vector<FieldResidual> residuals;  // of the last iteration
   std::vector<double> residual_history;  // relative residual of the iterated vector, per iteration
+  std::vector<std::vector<FieldResidual>> field_history;  // every measure, per iteration
   double relaxation = 1;
   int columns = 0;
   double amplification = 0;  // estimated |dominant eigenvalue| of the fixed-point map; 0: none
