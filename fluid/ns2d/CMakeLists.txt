@@ -1,0 +1,19 @@
+# partita_ns2d: 2D incompressible Navier-Stokes on a staggered Cartesian grid with immersed
+# boundaries (docs/fluid_ns2d.md). Heavy Eigen code is split over several files so two cores
+# compile it in parallel.
+add_library(partita_ns2d STATIC
+  src/grid.cpp
+  src/operators.cpp
+  src/convection.cpp
+  src/linear_solvers.cpp
+  src/immersed.cpp
+  src/solver.cpp
+  src/case.cpp
+  src/output.cpp)
+target_include_directories(partita_ns2d PUBLIC include)
+target_link_libraries(partita_ns2d
+  PUBLIC partita_common partita_eigen partita_suitesparse
+  PRIVATE partita_hdf5 partita_warnings)
+
+add_executable(partita-fluid2d main.cpp)
+target_link_libraries(partita-fluid2d PRIVATE partita_ns2d partita_warnings)

@@ -1,0 +1,57 @@
+#pragma once
+// A standalone fluid case (TOML) for partita-fluid2d; the keys are documented in
+// docs/fluid_ns2d.md and cases/turek_hron_cfd1/case.toml. Reading validates everything up front
+// so a bad file fails before any work, with the file, key, value and accepted values named.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "partita/common/config.hpp"
+#include "partita/ns2d/solver.hpp"
+
+namespace partita::ns2d {
+
+// A rigid body held by direct forcing: a circle, or a circle with a rectangular flag behind it
+// (the Turek-Hron body, flag_length > 0).
+struct CircleBody {
+  double cx = 0.0, cy = 0.0;    // m
+  double radius = 0.0;          // m
+  double flag_length = 0.0;     // m, from the rightmost point of the circle
+  double flag_thickness = 0.0;  // m
+  DeltaKernel kernel = DeltaKernel::roma3;
+  int forcing_iterations = 3;
+  double point_spacing = 1.0;  // Lagrangian spacing, in grid spacings
+  double retraction = 0.0;     // points moved inward by this many grid spacings (Breugem 2012)
+};
+
+struct CaseSpec {
+  std::filesystem::path file;
+  double density = 1.0;                           // kg/m^3
+  double viscosity = 0.0;                         // kinematic, m^2/s
+  double x0 = 0.0, y0 = 0.0, lx = 0.0, ly = 0.0;  // m
+  int nx = 0, ny = 0;
+  BoundaryConditions bc;
+  double mean_inflow = 0.0;        // m/s
+  double ramp_time = 0.0;          // s
+  double end_time = 0.0;           // s
+  std::optional<double> fixed_dt;  // s
+  double cfl = 0.5;
+  double max_cfl = 0.8;
+  double velocity_scale = 1.0;    // m/s, sets dt while the field is at rest
+  double steady_tolerance = 0.0;  // relative change of the forces per second; 0 = off
+  std::vector<CircleBody> bodies;
+  std::filesystem::path output;  // folder, relative paths resolved against the case folder
+  int forces_every = 1;
+  int fields_every = 0;  // steps between HDF5 snapshots; 0 = the final state only
+  std::optional<double> reference_drag, reference_lift;  // N/m
+};
+
+CaseSpec read_case(const Config& root);
+// Grid size override "NXxNY" (command line); throws ConfigError on a malformed value.
+void override_cells(CaseSpec& spec, const std::string& text);
+
+// Builds the solver, the initial field (at rest) and the bodies.
+std::unique_ptr<Solver> make_solver(const CaseSpec& spec);
+
+}  // namespace partita::ns2d

@@ -1,0 +1,124 @@
+#pragma once
+// Staggered (MAC) Cartesian grid for 2D incompressible flow (Harlow & Welch 1965,
+// doi:10.1063/1.1761178).
+//
+//   cell (i,j), i = 0..nx-1, j = 0..ny-1: pressure p(i,j) at its centre (xc_i, yc_j)
+//   x-face (i,j), i = 0..nx:               u(i,j) at (xf_i, yc_j)
+//   y-face (i,j), j = 0..ny:               v(i,j) at (xc_i, yf_j)
+//
+// The grid is a tensor product: face coordinates xf (nx+1 values) and yf (ny+1 values) are
+// stored, so a grid stretched toward a body only changes these two arrays. The operators in this
+// library currently require uniform spacing and say so (Grid::require_uniform).
+//
+// Storage of fields: one Eigen vector per component, x fastest. With periodic x the face i = nx
+// is face 0 and is not stored (likewise for v with periodic y), so every stored face is a
+// distinct degree of freedom; MacLayout holds the counts and the index maps.
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace partita::ns2d {
+
+class Grid {
+ public:
+  // Uniform grid of nx x ny cells on [x0, x0+lx] x [y0, y0+ly]; lengths in m.
+  static Grid uniform(int nx, int ny, double x0, double y0, double lx, double ly);
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  double xf(int i) const { return xf_[static_cast<std::size_t>(i)]; }  // m, i = 0..nx
+  double yf(int j) const { return yf_[static_cast<std::size_t>(j)]; }  // m, j = 0..ny
+  double xc(int i) const { return 0.5 * (xf(i) + xf(i + 1)); }
+  double yc(int j) const { return 0.5 * (yf(j) + yf(j + 1)); }
+  double x0() const { return xf_.front(); }
+  double y0() const { return yf_.front(); }
+  double lx() const { return xf_.back() - xf_.front(); }
+  double ly() const { return yf_.back() - yf_.front(); }
+  // Uniform spacing, m (valid after require_uniform()).
+  double dx() const { return lx() / nx_; }
+  double dy() const { return ly() / ny_; }
+  bool is_uniform() const;
+  // Throws partita::Error naming `what` when the spacing is not uniform.
+  void require_uniform(const std::string& what) const;
+
+ private:
+  int nx_ = 0;
+  int ny_ = 0;
+  std::vector<double> xf_;
+  std::vector<double> yf_;
+};
+
+enum class BoundaryKind {
+  periodic,  // pairs with the opposite side
+  wall,      // no-slip, no penetration; may slide tangentially with a given speed
+  inflow,    // Dirichlet normal velocity from a profile (west side only), zero tangential
+  outflow,   // traction free (see docs/fluid_ns2d.md): p = 0, zero normal gradient of velocity
+};
+enum class Side { west = 0, east = 1, south = 2, north = 3 };
+
+std::string to_string(BoundaryKind k);
+
+struct BoundaryConditions {
+  std::array<BoundaryKind, 4> kind{BoundaryKind::wall, BoundaryKind::wall, BoundaryKind::wall,
+                                   BoundaryKind::wall};
+  // Tangential speed of each wall, m/s (v on west/east walls, u on south/north walls).
+  std::array<double, 4> wall_speed{0.0, 0.0, 0.0, 0.0};
+  // Normal velocity on an inflow side, m/s, as a function of the coordinate along the side (m)
+  // and time (s); required when a side is `inflow`.
+  std::function<double(double s, double t)> inflow;
+
+  BoundaryKind operator[](Side s) const { return kind[static_cast<std::size_t>(s)]; }
+  void set(Side s, BoundaryKind k) { kind[static_cast<std::size_t>(s)] = k; }
+  bool periodic_x() const { return (*this)[Side::west] == BoundaryKind::periodic; }
+  bool periodic_y() const { return (*this)[Side::south] == BoundaryKind::periodic; }
+  // True when the pressure is determined only up to a constant (no outflow side).
+  bool pressure_singular() const;
+  // Throws partita::ConfigError when the combination is not supported (periodic unpaired,
+  // inflow not on the west, outflow not on the east, inflow without outflow, missing profile).
+  void validate() const;
+};
+
+// Parabolic channel profile of mean velocity ubar (m/s) on [s0, s0+h] with the time ramp of
+// Turek & Hron (2006): factor (1 - cos(pi t / ramp))/2 for t < ramp, 1 afterwards; ramp <= 0
+// means no ramp. u(s) = 1.5 ubar * 4 (s-s0)(h-(s-s0)) / h^2 (peak 1.5 ubar).
+std::function<double(double, double)> parabolic_inflow(double ubar, double s0, double h,
+                                                       double ramp);
+
+class MacLayout {
+ public:
+  MacLayout(Grid grid, BoundaryConditions bc);
+
+  const Grid& grid() const { return grid_; }
+  const BoundaryConditions& bc() const { return bc_; }
+  int nx() const { return grid_.nx(); }
+  int ny() const { return grid_.ny(); }
+
+  // Stored faces per direction.
+  int nux() const { return nux_; }  // nx (periodic x) or nx+1
+  int nuy() const { return grid_.ny(); }
+  int nvx() const { return grid_.nx(); }
+  int nvy() const { return nvy_; }  // ny (periodic y) or ny+1
+  int n_u() const { return nux_ * grid_.ny(); }
+  int n_v() const { return grid_.nx() * nvy_; }
+  int n_p() const { return grid_.nx() * grid_.ny(); }
+
+  int u_index(int i, int j) const { return i + nux_ * j; }
+  int v_index(int i, int j) const { return i + grid_.nx() * j; }
+  int p_index(int i, int j) const { return i + grid_.nx() * j; }
+
+  // Faces whose value is a boundary condition, not an unknown (walls, inflow).
+  bool u_dirichlet(int i) const;
+  bool v_dirichlet(int j) const;
+  // Prescribed value of such a face at time t, m/s.
+  double u_boundary(int i, int j, double t) const;
+  double v_boundary(int i, int j, double t) const;
+
+ private:
+  Grid grid_;
+  BoundaryConditions bc_;
+  int nux_;
+  int nvy_;
+};
+
+}  // namespace partita::ns2d

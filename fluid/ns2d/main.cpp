@@ -1,0 +1,210 @@
+// partita-fluid2d: the MAC / immersed-boundary fluid program, standalone from a TOML case.
+//
+//   partita-fluid2d CASE.toml [--cells NXxNY] [--end SECONDS] [--output DIR] [--quiet]
+//
+// Writes DIR/forces.csv (t, dt, drag, lift per unit depth in N/m, Courant number, slip, max
+// divergence), DIR/fields_*.h5 + DIR/fields.xmf (velocity, pressure, vorticity for ParaView;
+// every [output] fields_every steps and at the end) and DIR/summary.toml (grid, step, cost,
+// final forces, errors against [reference]).
+// Exit status 0 on success, 1 on a case or numerical error (message on stderr), 2 on usage.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "partita/common/error.hpp"
+#include "partita/ns2d/case.hpp"
+#include "partita/ns2d/output.hpp"
+
+namespace {
+
+using partita::ns2d::CaseSpec;
+using partita::ns2d::Solver;
+
+struct Args {
+  std::string case_file;
+  std::string cells;
+  double end = 0.0;
+  std::string output;
+  bool quiet = false;
+};
+
+int usage(const std::string& why) {
+  std::cerr << "partita-fluid2d: " << why
+            << "\nusage: partita-fluid2d CASE.toml [--cells NXxNY] [--end SECONDS] [--output DIR]"
+               " [--quiet]\n";
+  return 2;
+}
+
+std::array<double, 2> forces(Solver& s, double rho) {
+  std::array<double, 2> f{0.0, 0.0};
+  for (auto& b : s.bodies()) {
+    const auto fb = b->body_force(rho);
+    f[0] += fb[0];
+    f[1] += fb[1];
+  }
+  return f;
+}
+
+double cpu_seconds() {
+  rusage r{};
+  getrusage(RUSAGE_SELF, &r);
+  return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+}
+
+double peak_memory_mb() {
+  rusage r{};
+  getrusage(RUSAGE_SELF, &r);
+  return static_cast<double>(r.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+int run(const Args& a) {
+  auto spec = partita::ns2d::read_case(partita::Config::load(a.case_file));
+  if (!a.cells.empty()) partita::ns2d::override_cells(spec, a.cells);
+  if (a.end > 0.0) spec.end_time = a.end;
+  if (!a.output.empty()) spec.output = a.output;
+  std::filesystem::create_directories(spec.output);
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto solver = make_solver(spec);
+  Solver& s = *solver;
+  const double setup_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  partita::ns2d::FieldWriter fields(spec.output, spec.density);
+  std::ofstream csv(spec.output / "forces.csv");
+  csv << "time,dt,drag,lift,courant,slip,max_divergence\n";
+  csv.precision(10);
+
+  // Steady-state test: relative change of both forces over the last second of flow time.
+  std::deque<std::array<double, 3>> history;
+  double dt = spec.fixed_dt.value_or(0.0);
+  double next_report = 0.0;
+  bool steady = false;
+  std::array<double, 2> f{0.0, 0.0};
+  double slip = 0.0;
+  while (s.time() < spec.end_time * (1.0 - 1e-12)) {
+    if (spec.fixed_dt) {
+      s.check_dt(dt, spec.max_cfl);
+    } else {
+      // Refactorizing the Helmholtz matrices costs about one step: change dt only when the
+      // Courant number leaves [0.7, 1.1] x cfl.
+      const double target = s.stable_dt(spec.cfl, spec.velocity_scale);
+      if (dt == 0.0 || dt > 1.1 * target || dt < 0.7 * target) dt = target;
+    }
+    s.step(dt);
+    f = forces(s, spec.density);
+    slip = 0.0;
+    for (auto& b : s.bodies()) slip = std::max(slip, b->slip());
+    if (s.steps() % spec.forces_every == 0) {
+      csv << s.time() << ',' << dt << ',' << f[0] << ',' << f[1] << ',' << s.courant(dt) << ','
+          << slip << ',' << s.max_divergence() << '\n';
+    }
+    if (spec.fields_every > 0 && s.steps() % spec.fields_every == 0) fields.write(s);
+    history.push_back({s.time(), f[0], f[1]});
+    while (history.size() > 2 && history[1][0] <= s.time() - 1.0) history.pop_front();
+    if (spec.steady_tolerance > 0.0 && history.front()[0] <= s.time() - 1.0 &&
+        s.time() > spec.ramp_time + 1.0) {
+      const double scale = std::max(std::abs(f[0]), 1e-300);
+      const double dd = std::abs(f[0] - history.front()[1]) / scale;
+      const double dl = std::abs(f[1] - history.front()[2]) / scale;
+      if (dd < spec.steady_tolerance && dl < spec.steady_tolerance) steady = true;
+    }
+    if (!a.quiet && (s.time() >= next_report || steady)) {
+      std::printf("t = %8.4f s  step %6ld  dt = %.3e s  drag = %.6f  lift = %.6f N/m  CFL %.2f\n",
+                  s.time(), s.steps(), dt, f[0], f[1], s.courant(dt));
+      std::fflush(stdout);
+      csv.flush();
+      next_report += spec.end_time / 20.0;
+    }
+    if (steady) break;
+  }
+  if (spec.fields_every == 0 || s.steps() % spec.fields_every != 0) fields.write(s);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const auto& tm = s.times();
+
+  std::ofstream sum(spec.output / "summary.toml");
+  sum.precision(8);
+  sum << "case = \"" << spec.file.string() << "\"\n"
+      << "cells = [" << spec.nx << ", " << spec.ny << "]\n"
+      << "h = " << s.layout().grid().dx() << "  # m\n"
+      << "dt = " << dt << "  # s, last step\n"
+      << "steps = " << s.steps() << "\n"
+      << "time = " << s.time() << "  # s\n"
+      << "steady = " << (steady ? "true" : "false") << "\n"
+      << "wall_seconds = " << wall << "\n"
+      << "cpu_seconds = " << cpu_seconds() << "  # user + system; wall time counts waiting\n"
+      << "setup_seconds = " << setup_s << "\n"
+      << "factorize_seconds = " << tm.factorize + s.pressure_solver().factorize_seconds()
+      << "  # pressure once, Helmholtz per dt change\n"
+      << "seconds_per_step = " << tm.total / std::max(1L, tm.steps) << "\n"
+      << "pressure_share = " << tm.pressure / std::max(tm.total, 1e-300) << "\n"
+      << "peak_memory_mb = " << peak_memory_mb() << "\n"
+      << "drag = " << f[0] << "  # N/m\n"
+      << "lift = " << f[1] << "  # N/m\n"
+      << "slip = " << slip << "  # m/s\n";
+  if (spec.reference_drag) {
+    sum << "drag_error = " << (f[0] - *spec.reference_drag) / *spec.reference_drag << "\n";
+  }
+  if (spec.reference_lift) {
+    sum << "lift_error = " << (f[1] - *spec.reference_lift) / *spec.reference_lift << "\n";
+  }
+  std::printf(
+      "done: %d x %d cells, %ld steps to t = %.4f s (%s), wall %.1f s (cpu %.1f s), %.2f ms/step, "
+      "pressure %.0f %%, peak %.0f MB\n       drag = %.6f N/m, lift = %.6f N/m",
+      spec.nx, spec.ny, s.steps(), s.time(), steady ? "steady" : "end time", wall, cpu_seconds(),
+      1e3 * tm.total / std::max(1L, tm.steps), 100.0 * tm.pressure / tm.total, peak_memory_mb(),
+      f[0], f[1]);
+  if (spec.reference_drag)
+    std::printf(", drag error %+.3f %%", 100 * (f[0] / *spec.reference_drag - 1));
+  if (spec.reference_lift)
+    std::printf(", lift error %+.3f %%", 100 * (f[1] / *spec.reference_lift - 1));
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int k = 1; k < argc; ++k) {
+    const std::string s = argv[k];
+    auto value = [&](const char* name) -> std::string {
+      if (k + 1 >= argc) throw std::invalid_argument(std::string(name) + " needs a value");
+      return argv[++k];
+    };
+    try {
+      if (s == "--cells") {
+        a.cells = value("--cells");
+      } else if (s == "--end") {
+        a.end = std::stod(value("--end"));
+      } else if (s == "--output") {
+        a.output = value("--output");
+      } else if (s == "--quiet") {
+        a.quiet = true;
+      } else if (!s.empty() && s[0] == '-') {
+        return usage("unknown option `" + s + "`");
+      } else if (a.case_file.empty()) {
+        a.case_file = s;
+      } else {
+        return usage("more than one case file");
+      }
+    } catch (const std::exception& e) {
+      return usage(e.what());
+    }
+  }
+  if (a.case_file.empty()) return usage("no case file");
+  try {
+    return run(a);
+  } catch (const partita::Error& e) {
+    std::cerr << "partita-fluid2d: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,176 @@
+#include "partita/ns2d/case.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "partita/common/error.hpp"
+
+namespace partita::ns2d {
+namespace {
+
+BoundaryKind side_kind(const Config& c, const char* key) {
+  const auto s = c.choice(key, {"periodic", "wall", "inflow", "outflow"});
+  if (s == "periodic") return BoundaryKind::periodic;
+  if (s == "wall") return BoundaryKind::wall;
+  if (s == "inflow") return BoundaryKind::inflow;
+  return BoundaryKind::outflow;
+}
+
+Range positive() {
+  Range r;
+  r.min = 0.0;
+  r.min_exclusive = true;
+  return r;
+}
+Range at_least(double lo) {
+  Range r;
+  r.min = lo;
+  return r;
+}
+Range between(double lo, double hi, bool lo_exclusive) {
+  Range r;
+  r.min = lo;
+  r.max = hi;
+  r.min_exclusive = lo_exclusive;
+  return r;
+}
+const Range kPositive = positive();
+
+std::array<double, 2> pair(const Config& c, const char* key) {
+  const auto v = c.numbers(key);
+  if (v.size() != 2) c.fail(key, "needs exactly two numbers [x, y]");
+  return {v[0], v[1]};
+}
+
+}  // namespace
+
+CaseSpec read_case(const Config& root) {
+  CaseSpec s;
+  s.file = root.file();
+  root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "output", "reference"});
+
+  const auto fl = root.table("fluid");
+  fl.check_keys({"density", "kinematic_viscosity"});
+  s.density = fl.number("density", kPositive);
+  s.viscosity = fl.number("kinematic_viscosity", kPositive);
+
+  const auto gr = root.table("grid");
+  gr.check_keys({"origin", "size", "cells"});
+  const auto o = pair(gr, "origin");
+  const auto l = pair(gr, "size");
+  const auto n = pair(gr, "cells");
+  s.x0 = o[0];
+  s.y0 = o[1];
+  s.lx = l[0];
+  s.ly = l[1];
+  if (!(s.lx > 0 && s.ly > 0)) gr.fail("size", "lengths must be positive (m)");
+  if (n[0] < 2 || n[1] < 2 || n[0] != std::floor(n[0]) || n[1] != std::floor(n[1])) {
+    gr.fail("cells", "needs two integers >= 2");
+  }
+  s.nx = static_cast<int>(n[0]);
+  s.ny = static_cast<int>(n[1]);
+
+  const auto bd = root.table("boundary");
+  bd.check_keys({"west", "east", "south", "north"});
+  s.bc.kind = {side_kind(bd, "west"), side_kind(bd, "east"), side_kind(bd, "south"),
+               side_kind(bd, "north")};
+  if (s.bc[Side::west] == BoundaryKind::inflow) {
+    const auto in = root.table("inflow");
+    in.check_keys({"profile", "mean_velocity", "ramp_time"});
+    in.choice("profile", {"parabolic"});
+    s.mean_inflow = in.number("mean_velocity", kPositive);
+    s.ramp_time = in.number("ramp_time", 0.0, at_least(0.0));
+    s.bc.inflow = parabolic_inflow(s.mean_inflow, s.y0, s.ly, s.ramp_time);
+  }
+  try {
+    s.bc.validate();
+  } catch (const ConfigError& e) {
+    bd.fail("west", e.what());
+  }
+
+  const auto tm = root.table("time");
+  tm.check_keys({"end", "dt", "cfl", "max_cfl", "velocity_scale", "steady_tolerance"});
+  s.end_time = tm.number("end", kPositive);
+  if (tm.has("dt")) s.fixed_dt = tm.number("dt", kPositive);
+  s.max_cfl = tm.number("max_cfl", 0.8, between(0.0, 1.0, true));
+  s.cfl = tm.number("cfl", 0.5, between(0.0, s.max_cfl, true));
+  s.velocity_scale = tm.number("velocity_scale", std::max(1.5 * s.mean_inflow, 1e-12), kPositive);
+  s.steady_tolerance = tm.number("steady_tolerance", 0.0, at_least(0.0));
+
+  for (const auto& b : root.tables("body")) {
+    b.check_keys({"shape", "center", "radius", "kernel", "forcing_iterations", "point_spacing",
+                  "retraction", "flag_length", "flag_thickness"});
+    const auto shape = b.choice("shape", {"circle", "cylinder_flag"});
+    CircleBody c;
+    if (shape == "cylinder_flag") {
+      c.flag_length = b.number("flag_length", kPositive);
+      c.flag_thickness = b.number("flag_thickness", kPositive);
+    }
+    const auto ctr = pair(b, "center");
+    c.cx = ctr[0];
+    c.cy = ctr[1];
+    c.radius = b.number("radius", kPositive);
+    if (c.flag_thickness >= 2.0 * c.radius) b.fail("flag_thickness", "must be below the diameter");
+    c.kernel = delta_kernel_from_name(b.choice("kernel", {"roma3", "peskin4"}, "roma3"));
+    c.forcing_iterations =
+        static_cast<int>(b.integer("forcing_iterations", 3, between(0, 50, false)));
+    c.point_spacing = b.number("point_spacing", 1.0, between(0.25, 4.0, false));
+    c.retraction = b.number("retraction", 0.0, between(0.0, 1.0, false));
+    s.bodies.push_back(c);
+  }
+
+  if (auto out = root.optional_table("output")) {
+    out->check_keys({"folder", "forces_every", "fields_every"});
+    s.output = out->file_path("folder", false);
+    s.forces_every = static_cast<int>(out->integer("forces_every", 1, at_least(1)));
+    s.fields_every = static_cast<int>(out->integer("fields_every", 0, at_least(0)));
+  } else {
+    s.output = root.file().parent_path() / "out";
+  }
+  if (auto ref = root.optional_table("reference")) {
+    ref->check_keys({"drag", "lift", "source"});
+    if (ref->has("drag")) s.reference_drag = ref->number("drag");
+    if (ref->has("lift")) s.reference_lift = ref->number("lift");
+  }
+  return s;
+}
+
+void override_cells(CaseSpec& spec, const std::string& text) {
+  const auto x = text.find('x');
+  try {
+    if (x == std::string::npos) throw std::invalid_argument("no x");
+    std::size_t used = 0;
+    const int nx = std::stoi(text.substr(0, x), &used);
+    const int ny = std::stoi(text.substr(x + 1));
+    if (nx < 2 || ny < 2) throw std::invalid_argument("small");
+    spec.nx = nx;
+    spec.ny = ny;
+  } catch (const std::exception&) {
+    throw ConfigError("--cells `" + text + "`: expected NXxNY with integers >= 2, e.g. 500x82");
+  }
+}
+
+std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
+  auto layout =
+      MacLayout(Grid::uniform(spec.nx, spec.ny, spec.x0, spec.y0, spec.lx, spec.ly), spec.bc);
+  auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity);
+  s->set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
+  const double h = std::min(s->layout().grid().dx(), s->layout().grid().dy());
+  for (const auto& b : spec.bodies) {
+    // dV = arc length x h (the forcing shell is one cell thick), whatever the point spacing.
+    if (b.flag_length > 0.0) {
+      const auto outline =
+          cylinder_flag_outline(b.cx, b.cy, b.radius, b.flag_length, b.flag_thickness, 0.1 * h);
+      s->add_body(curve_points(outline, b.point_spacing * h, h, b.retraction * h), b.kernel,
+                  b.forcing_iterations, polygon_area(outline));
+    } else {
+      auto pts = circle_points(b.cx, b.cy, b.radius - b.retraction * h, b.point_spacing * h);
+      for (auto& dv : pts.dv) dv *= 1.0 / b.point_spacing;
+      s->add_body(std::move(pts), b.kernel, b.forcing_iterations,
+                  std::numbers::pi * b.radius * b.radius);
+    }
+  }
+  return s;
+}
+
+}  // namespace partita::ns2d

@@ -1,0 +1,109 @@
+#include "partita/ns2d/linear_solvers.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <chrono>
+#include <string>
+
+#include "partita/common/error.hpp"
+
+namespace partita::ns2d {
+
+struct PressureSolver::Impl {
+  Eigen::CholmodSimplicialLLT<SpMat, Eigen::Lower> llt;  // copies what it needs into CHOLMOD
+};
+
+PressureSolver::PressureSolver(const SpMat& laplacian, bool singular)
+    : impl_(std::make_unique<Impl>()), singular_(singular) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SpMat m = -laplacian;
+  if (singular_) {
+    // Pin cell 0: zero its row and column, unit diagonal (the diagonal entry exists).
+    for (int k = 0; k < m.outerSize(); ++k) {
+      for (SpMat::InnerIterator it(m, k); it; ++it) {
+        if (it.row() == 0 || it.col() == 0) it.valueRef() = (it.row() == it.col()) ? 1.0 : 0.0;
+      }
+    }
+    m.prune(0.0);
+  }
+  impl_->llt.compute(m);
+  if (impl_->llt.info() != Eigen::Success) {
+    throw NumericalError(
+        "ns2d: CHOLMOD could not factorize the pressure matrix (" + std::to_string(m.rows()) +
+        " cells); it is not positive definite, which means an unpinned null space: check that "
+        "the boundary conditions are consistent");
+  }
+  factorize_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+PressureSolver::~PressureSolver() = default;
+
+void PressureSolver::solve(const Vec& rhs, Vec& phi) const {
+  Vec r = -rhs;
+  if (singular_) r[0] = 0.0;
+  phi = impl_->llt.solve(r);
+  if (impl_->llt.info() != Eigen::Success || !phi.allFinite()) {
+    throw NumericalError(
+        "ns2d: the pressure solve failed or produced NaN; the velocity field "
+        "was probably already non-finite (time step too large?)");
+  }
+}
+
+struct HelmholtzSolver::Impl {
+  Eigen::CholmodSimplicialLLT<SpMat, Eigen::Lower> llt;
+  SpMat lift;  // free rows x prescribed columns of W (I - a L), moved to the right-hand side
+};
+
+HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
+                                 const std::vector<bool>& prescribed, const Vec& row_weight)
+    : impl_(std::make_unique<Impl>()), a_(a), prescribed_(prescribed), weight_(row_weight) {
+  const auto n = laplacian.rows();
+  std::vector<Eigen::Triplet<double>> k, l;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const auto cs = static_cast<std::size_t>(c);
+    if (prescribed[cs]) k.emplace_back(c, c, 1.0);
+    for (SpMat::InnerIterator it(laplacian, c); it; ++it) {
+      const auto r = it.row();
+      if (prescribed[static_cast<std::size_t>(r)]) continue;  // empty rows anyway
+      const double val = -a * it.value() * row_weight[r];
+      (prescribed[cs] ? l : k).emplace_back(r, c, val);
+    }
+  }
+  for (Eigen::Index r = 0; r < n; ++r) {
+    if (!prescribed[static_cast<std::size_t>(r)]) k.emplace_back(r, r, row_weight[r]);
+  }
+  SpMat m(n, n);
+  m.setFromTriplets(k.begin(), k.end());
+  impl_->lift.resize(n, n);
+  impl_->lift.setFromTriplets(l.begin(), l.end());
+  const double asym = SpMat(m - SpMat(m.transpose())).norm();
+  if (asym > 1e-12 * m.norm()) {
+    throw NumericalError(
+        "ns2d: internal error, the weighted Helmholtz matrix is not symmetric "
+        "(|K - K^T| = " +
+        std::to_string(asym) + ")");
+  }
+  impl_->llt.compute(m);
+  if (impl_->llt.info() != Eigen::Success) {
+    throw NumericalError(
+        "ns2d: CHOLMOD could not factorize the Helmholtz matrix I - a L with "
+        "a = " +
+        std::to_string(a) + " m^2");
+  }
+}
+
+HelmholtzSolver::~HelmholtzSolver() = default;
+
+void HelmholtzSolver::solve(const Vec& rhs, Vec& x) const {
+  Vec given = Vec::Zero(rhs.size());
+  for (Eigen::Index r = 0; r < rhs.size(); ++r) {
+    if (prescribed_[static_cast<std::size_t>(r)]) given[r] = rhs[r];
+  }
+  Vec b = rhs.cwiseProduct(weight_) - impl_->lift * given;
+  for (Eigen::Index r = 0; r < rhs.size(); ++r) {
+    if (prescribed_[static_cast<std::size_t>(r)]) b[r] = rhs[r];
+  }
+  x = impl_->llt.solve(b);
+  if (!x.allFinite()) throw NumericalError("ns2d: the Helmholtz solve produced NaN");
+}
+
+}  // namespace partita::ns2d

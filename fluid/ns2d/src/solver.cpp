@@ -1,0 +1,212 @@
+#include "partita/ns2d/solver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "partita/common/error.hpp"
+
+namespace partita::ns2d {
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+Solver::Solver(MacLayout layout, double viscosity)
+    : layout_(std::move(layout)), nu_(viscosity), op_(build_operators(layout_)) {
+  if (!(viscosity > 0.0)) {
+    throw ConfigError("ns2d: the kinematic viscosity must be positive, got " +
+                      std::to_string(viscosity) + " m^2/s");
+  }
+  pressure_ = std::make_unique<PressureSolver>(op_.pressure, layout_.bc().pressure_singular());
+  const auto& m = layout_;
+  fixed_u_.assign(static_cast<std::size_t>(m.n_u()), false);
+  fixed_v_.assign(static_cast<std::size_t>(m.n_v()), false);
+  for (int j = 0; j < m.nuy(); ++j) {
+    for (int i = 0; i < m.nux(); ++i) {
+      fixed_u_[static_cast<std::size_t>(m.u_index(i, j))] = m.u_dirichlet(i);
+    }
+  }
+  for (int j = 0; j < m.nvy(); ++j) {
+    for (int i = 0; i < m.nvx(); ++i) {
+      fixed_v_[static_cast<std::size_t>(m.v_index(i, j))] = m.v_dirichlet(j);
+    }
+  }
+  weight_u_ = Vec::Ones(m.n_u());
+  weight_v_ = Vec::Ones(m.n_v());
+  if (m.bc()[Side::east] == BoundaryKind::outflow) {
+    for (int j = 0; j < m.nuy(); ++j) weight_u_[m.u_index(m.nx(), j)] = 0.5;
+  }
+  u_ = Vec::Zero(m.n_u());
+  v_ = Vec::Zero(m.n_v());
+  p_ = Vec::Zero(m.n_p());
+}
+
+Solver::~Solver() = default;
+
+void Solver::set_initial(const Field& u0, const Field& v0, const Field& p0) {
+  const auto& m = layout_;
+  const auto& g = m.grid();
+  for (int j = 0; j < m.nuy(); ++j) {
+    for (int i = 0; i < m.nux(); ++i) u_[m.u_index(i, j)] = u0(g.xf(i), g.yc(j));
+  }
+  for (int j = 0; j < m.nvy(); ++j) {
+    for (int i = 0; i < m.nvx(); ++i) v_[m.v_index(i, j)] = v0(g.xc(i), g.yf(j));
+  }
+  if (p0) {
+    for (int j = 0; j < m.ny(); ++j) {
+      for (int i = 0; i < m.nx(); ++i) p_[m.p_index(i, j)] = p0(g.xc(i), g.yc(j));
+    }
+  }
+  apply_dirichlet(m, t_, u_, v_);
+  nu_old_.resize(0);
+  dt_old_ = 0.0;
+}
+
+void Solver::set_body_force(TimeField fx, TimeField fy) {
+  fx_ = std::move(fx);
+  fy_ = std::move(fy);
+}
+
+DirectForcing& Solver::add_body(LagrangianPoints points, DeltaKernel kernel, int iterations,
+                                double body_area) {
+  bodies_.push_back(
+      std::make_unique<DirectForcing>(layout_, std::move(points), kernel, iterations, body_area));
+  return *bodies_.back();
+}
+
+ForcedPoints& Solver::add_forced_points(const LagrangianPoints& points, DeltaKernel kernel,
+                                        double density) {
+  forced_.push_back(std::make_unique<ForcedPoints>(layout_, points, kernel, density));
+  return *forced_.back();
+}
+
+double Solver::courant(double dt) const {
+  const auto& g = layout_.grid();
+  return dt * (u_.cwiseAbs().maxCoeff() / g.dx() + v_.cwiseAbs().maxCoeff() / g.dy());
+}
+
+double Solver::stable_dt(double cfl, double speed_floor) const {
+  const auto& g = layout_.grid();
+  const double rate = std::max(u_.cwiseAbs().maxCoeff(), speed_floor) / g.dx() +
+                      std::max(v_.cwiseAbs().maxCoeff(), 0.0) / g.dy();
+  return cfl / rate;
+}
+
+void Solver::check_dt(double dt, double cfl_max) const {
+  const double c = courant(dt);
+  if (!(c <= cfl_max)) {
+    std::ostringstream os;
+    os << "ns2d: the fixed time step dt = " << dt << " s gives a Courant number " << c
+       << " at t = " << t_ << " s (step " << times_.steps << "), above the limit " << cfl_max
+       << " of AB2 convection; the largest admissible step now is " << stable_dt(cfl_max, 0.0)
+       << " s. Reduce dt (or let the fluid choose it)";
+    throw NumericalError(os.str());
+  }
+}
+
+void Solver::factor_helmholtz(double dt) {
+  const double a = 0.5 * nu_ * dt;
+  if (helm_u_ && helm_u_->coefficient() == a) return;
+  helm_u_ = std::make_unique<HelmholtzSolver>(op_.lap_u, a, fixed_u_, weight_u_);
+  helm_v_ = std::make_unique<HelmholtzSolver>(op_.lap_v, a, fixed_v_, weight_v_);
+}
+
+void Solver::step(double dt) {
+  if (!(dt > 0.0)) throw NumericalError("ns2d: time step must be positive");
+  const auto t_factor = std::chrono::steady_clock::now();
+  factor_helmholtz(dt);
+  const auto t_start = std::chrono::steady_clock::now();
+  times_.factorize += std::chrono::duration<double>(t_start - t_factor).count();
+  const auto& m = layout_;
+  const auto& g = m.grid();
+  const double t1 = t_ + dt;
+
+  // 1. Provisional velocity.
+  Vec nu, nv;
+  convection(m, u_, v_, t_, nu, nv);
+  if (nu_old_.size() == 0) {
+    nu_old_ = nu;
+    nv_old_ = nv;
+    dt_old_ = dt;
+  }
+  const double w = dt / dt_old_;
+  const double c1 = 1.0 + 0.5 * w;
+  const double c0 = -0.5 * w;
+  Vec ru = u_ + dt * (-(c1 * nu + c0 * nu_old_) - op_.grad_x * p_ + 0.5 * nu_ * (op_.lap_u * u_) +
+                      nu_ * op_.bc_u);
+  Vec rv = v_ + dt * (-(c1 * nv + c0 * nv_old_) - op_.grad_y * p_ + 0.5 * nu_ * (op_.lap_v * v_) +
+                      nu_ * op_.bc_v);
+  if (fx_ || fy_) {
+    const double th = t_ + 0.5 * dt;
+    for (int j = 0; j < m.nuy(); ++j) {
+      for (int i = 0; i < m.nux(); ++i) {
+        if (fx_ && !m.u_dirichlet(i)) ru[m.u_index(i, j)] += dt * fx_(g.xf(i), g.yc(j), th);
+      }
+    }
+    for (int j = 0; j < m.nvy(); ++j) {
+      if (m.v_dirichlet(j) || !fy_) continue;
+      for (int i = 0; i < m.nvx(); ++i) rv[m.v_index(i, j)] += dt * fy_(g.xc(i), g.yf(j), th);
+    }
+  }
+  nu_old_ = std::move(nu);
+  nv_old_ = std::move(nv);
+  dt_old_ = dt;
+  const auto t_forcing = std::chrono::steady_clock::now();
+
+  // Immersed bodies: force from the explicit predictor, into the momentum right-hand side.
+  if (!bodies_.empty()) {
+    Vec up = ru + (0.5 * nu_ * dt) * (op_.lap_u * u_);
+    Vec vp = rv + (0.5 * nu_ * dt) * (op_.lap_v * v_);
+    apply_dirichlet(m, t1, up, vp);
+    Vec gu = Vec::Zero(m.n_u());
+    Vec gv = Vec::Zero(m.n_v());
+    for (auto& b : bodies_) b->compute_force(up, vp, dt, gu, gv);
+    ru += dt * gu;
+    rv += dt * gv;
+  }
+  if (!forced_.empty()) {
+    Vec gu = Vec::Zero(m.n_u());
+    Vec gv = Vec::Zero(m.n_v());
+    for (const auto& f : forced_) f->add_acceleration(gu, gv);
+    ru += dt * gu;
+    rv += dt * gv;
+  }
+  const auto t_momentum = std::chrono::steady_clock::now();
+  times_.forcing += std::chrono::duration<double>(t_momentum - t_forcing).count();
+
+  apply_dirichlet(m, t1, ru, rv);
+  Vec us, vs;
+  helm_u_->solve(ru, us);
+  helm_v_->solve(rv, vs);
+  const auto t_proj = std::chrono::steady_clock::now();
+  times_.momentum += std::chrono::duration<double>(t_proj - t_momentum).count() +
+                     std::chrono::duration<double>(t_forcing - t_start).count();
+
+  // 2. Projection.
+  const Vec div = op_.div_u * us + op_.div_v * vs;
+  Vec phi;
+  pressure_->solve(div / dt, phi);
+  times_.pressure += seconds_since(t_proj);
+  u_ = us - dt * (op_.grad_x * phi);
+  v_ = vs - dt * (op_.grad_y * phi);
+  p_ += phi - 0.5 * nu_ * div;
+  for (auto& b : bodies_) b->measure_slip(u_, v_);
+  for (auto& f : forced_) f->interpolate(u_, v_);
+  t_ = t1;
+  ++times_.steps;
+  times_.total += seconds_since(t_start);
+  if (!u_.allFinite() || !v_.allFinite()) {
+    std::ostringstream os;
+    os << "ns2d: the velocity became non-finite at t = " << t_ << " s (step " << times_.steps
+       << ", dt = " << dt << " s); the step probably exceeded the convective limit";
+    throw NumericalError(os.str());
+  }
+}
+
+double Solver::max_divergence() const {
+  return (op_.div_u * u_ + op_.div_v * v_).cwiseAbs().maxCoeff();
+}
+
+}  // namespace partita::ns2d

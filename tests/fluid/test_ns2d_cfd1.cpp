@@ -1,0 +1,51 @@
+// Verification: cases/turek_hron_cfd1 and cfd2 at the CI grid (250 x 41 cells, h = D/10), run
+// as real processes the way a user runs them. The expected values are the first rows of the
+// grid-convergence tables in the cases' READMEs (steady values, measured), not the reference:
+// at h = D/10 the diffuse immersed boundary is still 9.5 % (CFD1) and 5.5 % (CFD2) high in drag.
+// The runs stop early (CFD1 t = 8 s, CFD2 t = 4 s), where drag is within 0.01 % and lift within
+// 0.3 % of the steady values. Bounds: 1 % (drag) and 3 % (lift), for platform and round-off
+// differences; a regression in the numerics moves the forces far more than that.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "partita/common/config.hpp"
+
+namespace {
+
+partita::Config run_case(const std::string& name, const std::string& end) {
+  const std::filesystem::path out =
+      std::filesystem::path(PARTITA_BINARY_DIR) / "test-output" / name;
+  std::filesystem::remove_all(out);
+  const std::string cmd = std::string(PARTITA_BINARY_DIR) + "/bin/partita-fluid2d " +
+                          PARTITA_SOURCE_DIR + "/cases/" + name + "/case.toml" +
+                          " --cells 250x41 --end " + end + " --quiet --output " + out.string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return partita::Config::load(out / "summary.toml");
+}
+
+}  // namespace
+
+TEST(Ns2dVerification, TurekHronCfd1CoarseGrid) {
+  const auto s = run_case("turek_hron_cfd1", "8");
+  const double drag = s.number("drag");
+  const double lift = s.number("lift");
+  std::printf("CFD1 at 250 x 41: drag %.5f N/m, lift %.5f N/m, %.1f s cpu\n", drag, lift,
+              s.number("cpu_seconds"));
+  EXPECT_NEAR(drag, 15.648, 0.01 * 15.648);
+  EXPECT_NEAR(lift, 2.192, 0.03 * 2.192);
+  // The slip is solved exactly on the predictor; at a steady state it vanishes at the points.
+  EXPECT_LT(s.number("slip"), 1e-5);  // m/s, against a peak inflow of 0.3 m/s
+}
+
+TEST(Ns2dVerification, TurekHronCfd2CoarseGrid) {
+  const auto s = run_case("turek_hron_cfd2", "4");
+  const double drag = s.number("drag");
+  const double lift = s.number("lift");
+  std::printf("CFD2 at 250 x 41: drag %.4f N/m, lift %.4f N/m, %.1f s cpu\n", drag, lift,
+              s.number("cpu_seconds"));
+  EXPECT_NEAR(drag, 144.27, 0.01 * 144.27);
+  EXPECT_NEAR(lift, 69.72, 0.03 * 69.72);
+}
