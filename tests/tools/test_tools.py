@@ -291,6 +291,42 @@ class Integration(unittest.TestCase):
             self.assertIn("<img", dom)
 
 
+class SweepResume(unittest.TestCase):
+    """An interrupted sweep resumes: finished points are kept, the interrupted one is moved
+    aside (never mixed in) and run again; a different grid in the same folder is refused."""
+
+    def test_resume_after_interruption(self):
+        tmp = tempfile.mkdtemp(prefix="partita-tools-resume-")
+        setup_env(tmp)
+        try:
+            case = fixed_pressure_case(ARGS.source, os.path.join(tmp, "case.toml"))
+            out = os.path.join(tmp, "sweep")
+            cmd = [ARGS.fsi, "sweep", case, "--jobs", "2", "--out", out,
+                   "--vary", "participants.solid.settings.young_modulus=1e5,1e6,3e6",
+                   "--set", "run.end_time=0.02", "--set", "coupling.acceleration.kind=none",
+                   "--set", "coupling.on_max_iterations=continue"]
+            first = subprocess.run(cmd, capture_output=True, text=True, timeout=100)
+            self.assertEqual(first.returncode, 0, first.stdout + first.stderr)
+            before = {r["point"]: r["outcome"] for r in read_rows(os.path.join(out, "results.csv"))}
+            # Interrupt point 1 after the fact: its run folder without a summary is what a
+            # killed run leaves.
+            os.remove(os.path.join(out, "points", "0001", "summary.json"))
+            os.remove(os.path.join(out, "results.csv"))
+            again = subprocess.run(cmd, capture_output=True, text=True, timeout=100)
+            self.assertEqual(again.returncode, 0, again.stdout + again.stderr)
+            self.assertIn("3 points, 2 already done, 1 to run", again.stdout)
+            self.assertEqual(sum(1 for f in os.listdir(os.path.join(out, "points"))
+                                 if f.startswith("0001.interrupted-")), 1)
+            after = {r["point"]: r["outcome"] for r in read_rows(os.path.join(out, "results.csv"))}
+            self.assertEqual(after, before)
+            other = subprocess.run(cmd[:-8] + ["--vary", "run.window_size=0.01,0.02"],
+                                   capture_output=True, text=True, timeout=60)
+            self.assertNotEqual(other.returncode, 0)
+            self.assertIn("holds a different sweep", other.stdout + other.stderr)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 def main():
     global ARGS
     ap = argparse.ArgumentParser()
@@ -298,8 +334,12 @@ def main():
     ap.add_argument("--source", required=True)
     ap.add_argument("--fsi")
     ARGS, rest = ap.parse_known_args()
-    suite = unittest.TestLoader().loadTestsFromTestCase(Unit if ARGS.which == "unit"
-                                                        else Integration)
+    loader = unittest.TestLoader()
+    if ARGS.which == "unit":
+        suite = loader.loadTestsFromTestCase(Unit)
+    else:
+        suite = unittest.TestSuite([loader.loadTestsFromTestCase(Integration),
+                                    loader.loadTestsFromTestCase(SweepResume)])
     res = unittest.TextTestRunner(verbosity=2).run(suite)
     return 0 if res.wasSuccessful() else 1
 
