@@ -788,6 +788,57 @@ def chart_work_precision(sweep_dirs, reference, field="pressure", group="method"
 
 
 # ----------------------------------------------------------------------------- command line
+def chart_fluid2d(out_dir, charts_dir=None):
+    """Output folder of partita-fluid2d: force histories against the case's [reference] and the
+    vorticity of the last field file. Returns the files written."""
+    import glob
+    import h5py
+    charts_dir = charts_dir or os.path.join(out_dir, "charts")
+    os.makedirs(charts_dir, exist_ok=True)
+    summary = load_toml(os.path.join(out_dir, "summary.toml"))
+    case = load_toml(summary["case"]) if os.path.exists(summary.get("case", "")) else {}
+    ref = case.get("reference", {})
+    name = os.path.basename(os.path.dirname(summary.get("case", out_dir)))
+    rows = read_csv(os.path.join(out_dir, "forces.csv"))
+    t = np.array([num(r["time"]) for r in rows])
+    written = []
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for ax, key, unit in ((axes[0], "drag", "N/m"), (axes[1], "lift", "N/m")):
+        ax.plot(t, [num(r[key]) for r in rows], color="C0", label=f"{key}, {summary.get('cells')}")
+        if key in ref:
+            ax.axhline(ref[key], color="k", ls="--", lw=1,
+                       label=f"reference {ref[key]:g} ({ref.get('source', '')[:40]})")
+        ax.set_ylabel(f"{key} [{unit}]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[1].set_xlabel("time [s]")
+    axes[0].set_title(f"{name}: forces on the body, h = {summary.get('h')} m", fontsize=10)
+    written += [_save(fig, os.path.join(charts_dir, "forces.png")),
+                write_csv(os.path.join(charts_dir, "forces.csv"), ["time_s", "drag", "lift"],
+                          [(r["time"], r["drag"], r["lift"]) for r in rows])]
+    fields = sorted(glob.glob(os.path.join(out_dir, "fields_*.h5")))
+    if fields:
+        with h5py.File(fields[-1], "r") as f:
+            w = np.asarray(f["vorticity"][...])
+        ny, nx = w.shape
+        lx, ly = case.get("grid", {}).get("size", [nx, ny])
+        fig, ax = plt.subplots(figsize=(10, 10 * ly / lx + 1.2))
+        lim = np.nanpercentile(np.abs(w), 99) or 1.0
+        im = ax.imshow(w, origin="lower", extent=[0, lx, 0, ly], cmap="RdBu_r", vmin=-lim,
+                       vmax=lim, aspect="equal")
+        fig.colorbar(im, ax=ax, orientation="horizontal", label="vorticity [1/s]", shrink=0.6,
+                     pad=0.3)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"{name}: vorticity at t = {summary.get('time', 0):.3g} s "
+                     f"({os.path.basename(fields[-1])})", fontsize=10)
+        written.append(_save(fig, os.path.join(charts_dir, "vorticity.png")))
+        np.savetxt(os.path.join(charts_dir, "vorticity.csv"), w, delimiter=",",
+                   header=f"vorticity [1/s], {ny} rows (y) x {nx} columns (x), domain {lx} x {ly} m")
+        written.append(os.path.join(charts_dir, "vorticity.csv"))
+    return written
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="fsi chart", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -806,6 +857,9 @@ def main(argv):
     a.add_argument("--boundary", default="tube",
                    choices=["tube", "tube-gs", "tube-explicit", "none"])
     a.add_argument("--out", help="PNG file (default SWEEP_DIR/charts/stability.png)")
+    a = sub.add_parser("fluid2d", help="forces and vorticity of a partita-fluid2d output")
+    a.add_argument("out_dir")
+    a.add_argument("--out", help="folder (default OUT_DIR/charts)")
     a = sub.add_parser("work-precision", help="error against wall time")
     a.add_argument("sweep_dirs", nargs="+")
     a.add_argument("--reference", required=True, help="run folder of a fine reference run")
@@ -819,6 +873,8 @@ def main(argv):
         files = chart_run(args.run_dir, args.out, args.reference)
     elif args.what == "sweep":
         files = chart_sweep(args.sweep_dir, args.out)
+    elif args.what == "fluid2d":
+        files = chart_fluid2d(args.out_dir, args.out)
     elif args.what == "stability":
         files = chart_stability(args.sweep_dirs, args.x, args.y,
                                 None if args.panel in ("", "none") else args.panel,

@@ -101,6 +101,30 @@ class Unit(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.tmp, ignore_errors=True)
 
+    def test_fluid2d_charts(self):
+        # A partita-fluid2d output folder in miniature: forces against the case's reference,
+        # vorticity of the last field file.
+        import h5py
+        import numpy as np
+        out = os.path.join(self.tmp, "cfd")
+        os.makedirs(out)
+        case = os.path.join(self.tmp, "case.toml")
+        with open(case, "w") as f:
+            f.write('[grid]\nsize = [2.5, 0.41]\n[reference]\ndrag = 14.2929\nlift = 1.11905\n')
+        with open(os.path.join(out, "summary.toml"), "w") as f:
+            f.write(f'case = "{case}"\ncells = [20, 4]\nh = 0.1\ntime = 1.0\n')
+        with open(os.path.join(out, "forces.csv"), "w") as f:
+            f.write("time,dt,drag,lift\n0.5,0.5,15.0,1.0\n1.0,0.5,14.5,1.1\n")
+        with h5py.File(os.path.join(out, "fields_000002.h5"), "w") as f:
+            f["vorticity"] = np.arange(80.0).reshape(4, 20)
+        files = self.chart.chart_fluid2d(out)
+        names = sorted(os.path.basename(p) for p in files)
+        self.assertEqual(names, ["forces.csv", "forces.png", "vorticity.csv", "vorticity.png"])
+        rows = read_rows(os.path.join(out, "charts", "forces.csv"))
+        self.assertEqual([r["drag"] for r in rows], ["15.0", "14.5"])
+        w = np.loadtxt(os.path.join(out, "charts", "vorticity.csv"), delimiter=",")
+        self.assertEqual(w.shape, (4, 20))
+
     def test_boundary_matches_docs(self):
         # docs/tube_stability.md section 6: E* = 4.573e5 Pa at dt = 0.01 (fixed-pressure outlet)
         r0 = 0.5641895835477563
