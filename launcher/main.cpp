@@ -265,6 +265,7 @@ int run(const Args& args) {
   // A participant that exits 0 while the coupler still runs is fine if the coupler follows
   // within a grace period (it is finishing); otherwise it left early.
   std::optional<std::chrono::steady_clock::time_point> early_exit_deadline;
+  bool finishing = false;  // the coupler has sent the last Step and is saying goodbye
   std::string failure;
   int code = 0;
   bool pipe_open = true;
@@ -291,7 +292,17 @@ int run(const Args& args) {
             const std::string l = buffer.substr(0, nl);
             buffer.erase(0, nl + 1);
             if (l.rfind("endpoint ", 0) == 0 && !participants_started) {
-              start_participants(l.substr(9));
+              try {
+                start_participants(l.substr(9));
+              } catch (const std::exception& e) {
+                // One that cannot start leaves none running: the others would wait for it.
+                stop_all(children, 5.0);
+                std::cerr << "fsi: run failed: " << e.what() << "\nfsi: output so far is in "
+                          << rf.dir.string() << std::endl;
+                return 4;
+              }
+            } else if (l == "finishing") {
+              finishing = true;  // participants now leave one by one, as they should
             } else {
               progress.line(l);
             }
@@ -303,6 +314,7 @@ int run(const Args& args) {
     }
     reap(children);
     const Child& coupler = children[0];
+    if (!coupler.running && pipe_open) continue;  // drain its last lines first (EOF follows)
     if (!coupler.running) {
       progress.clear();
       if (!exited_ok(coupler.status)) {
@@ -327,6 +339,7 @@ int run(const Args& args) {
     for (std::size_t i = 1; i < children.size(); ++i) {
       const Child& c = children[i];
       if (c.running) continue;
+      if (finishing && exited_ok(c.status)) continue;  // a normal goodbye
       // Either way the coupler normally follows within moments (it is told, or times out):
       // its account names the cause, so it gets a short grace period to give it.
       if (!early_exit_deadline) {

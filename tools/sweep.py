@@ -45,7 +45,9 @@ def outcome_of(summary, code):
     err = summary.get("error", "")
     if "did not converge" in err:
         return "not-converged"  # on_max_iterations = "stop": the window ran out of iterations
-    if code == 3 or "diverged" in err or "range" in err:
+    # fsi exit 3: the coupler stopped the run numerically (diverged, non-finite values); a
+    # participant leaving its model's range under a diverging iteration says so in its text.
+    if code == 3 or "diverged" in err or "exceeds the tube law's range" in err:
         return "diverged"
     return "failed"
 
@@ -171,6 +173,8 @@ def main(argv):
                     proc.wait()
                 log.close()
                 codes[i] = proc.returncode
+                with open(run_dir + ".code", "w") as f:  # kept for resumed sweeps' results
+                    f.write(f"{proc.returncode}\n")
                 done += 1
                 s = read_summary(run_dir)
                 label = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in p.items())
@@ -195,7 +199,11 @@ def write_results(out, keys, points):
     for i, p in enumerate(points):
         run_dir = os.path.join(out, "points", f"{i:04d}")
         s = read_summary(run_dir) or {}
-        code = 0 if s.get("status") == "completed" else 3 if "diverged" in s.get("error", "") else 1
+        try:
+            with open(run_dir + ".code") as f:
+                code = int(f.read().strip())
+        except (OSError, ValueError):
+            code = 0 if s.get("status") == "completed" else 1
         rows.append({**{k: p[k] for k in keys},
                      "point": f"{i:04d}", "outcome": outcome_of(s or None, code),
                      "mean_iterations": s.get("mean_iterations", ""),

@@ -3,7 +3,10 @@
 // with PARTITA_ENDPOINT, PARTITA_TOKEN and optionally PARTITA_PROGRESS_FD in the environment.
 // Exit status: 0 success, 2 bad case, 3 coupling failed numerically, 4 communication failure,
 // 1 anything else. Whatever happens, <run>/summary.json says how the run ended.
+#include <signal.h>
 #include <unistd.h>
+
+#include <cstring>
 
 #include <chrono>
 #include <cmath>
@@ -24,6 +27,9 @@ using namespace partita;
 using namespace partita::coupler;
 
 namespace {
+
+volatile sig_atomic_t g_signal = 0;
+void on_signal(int s) { g_signal = s; }
 
 std::string env_or_throw(const char* name) {
   const char* v = std::getenv(name);
@@ -51,6 +57,15 @@ std::string json_escape(const std::string& s) {
   return out;
 }
 
+// JSON has no NaN or infinity: such values (a participant's bad timing report) become null.
+struct Num {
+  double v;
+};
+std::ostream& operator<<(std::ostream& os, Num n) {
+  if (std::isfinite(n.v)) return os << n.v;
+  return os << "null";
+}
+
 struct Summary {
   std::string status = "failed";
   std::string error;
@@ -73,7 +88,7 @@ struct Summary {
     os << "  \"error\": \"" << json_escape(error) << "\",\n";
     os << "  \"case\": \"" << json_escape(case_name) << "\",\n";
     os << "  \"scheme\": \"" << scheme << "\",\n";
-    os << "  \"window_size\": " << window_size << ",\n";
+    os << "  \"window_size\": " << Num{window_size} << ",\n";
     os << "  \"windows_planned\": " << windows_planned << ",\n";
     os << "  \"acceleration\": \"" << acceleration << "\",\n";
     os << "  \"windows\": " << totals.windows << ",\n";
@@ -82,7 +97,7 @@ struct Summary {
        << (totals.windows ? static_cast<double>(totals.iterations) / totals.windows : 0.0) << ",\n";
     os << "  \"max_iterations_in_a_window\": " << totals.max_iterations_in_a_window << ",\n";
     os << "  \"windows_not_converged\": " << totals.windows_not_converged << ",\n";
-    os << "  \"probe_amplification\": " << totals.probe_amplification << ",\n";
+    os << "  \"probe_amplification\": " << Num{totals.probe_amplification} << ",\n";
     // Wall time split. Participants report the time they spent solving; the coupler measures
     // how long it waited for them. For serial schemes waiting = solving + communication.
     double compute = 0;
@@ -90,7 +105,7 @@ struct Summary {
     bool first = true;
     for (const auto& [name, p] : totals.participants) {
       os << (first ? "" : ",") << "\n    \"" << name << "\": {\"compute_seconds\": "
-         << p.compute_seconds << ", \"solves\": " << p.solves << "}";
+         << Num{p.compute_seconds} << ", \"solves\": " << p.solves << "}";
       compute += p.compute_seconds;
       first = false;
     }
@@ -99,14 +114,15 @@ struct Summary {
     // apart, since it does not grow with the run.
     const double coupler = loop_seconds - loop_wait_seconds;
     const double comm = std::max(0.0, loop_wait_seconds - compute);
-    os << "  \"wall_seconds\": " << wall_seconds << ",\n";
-    os << "  \"startup_seconds\": " << startup_seconds << ",\n";
-    os << "  \"loop_seconds\": " << loop_seconds << ",\n";
-    os << "  \"coupler_seconds\": " << coupler << ",\n";
-    os << "  \"wait_seconds\": " << loop_wait_seconds << ",\n";
-    os << "  \"communication_seconds\": " << comm << ",\n";
+    os << "  \"wall_seconds\": " << Num{wall_seconds} << ",\n";
+    os << "  \"startup_seconds\": " << Num{startup_seconds} << ",\n";
+    os << "  \"loop_seconds\": " << Num{loop_seconds} << ",\n";
+    os << "  \"coupler_seconds\": " << Num{coupler} << ",\n";
+    os << "  \"wait_seconds\": " << Num{loop_wait_seconds} << ",\n";
+    os << "  \"communication_seconds\": " << Num{comm} << ",\n";
     os << "  \"outside_solvers_fraction\": "
-       << (loop_seconds > 0 ? std::max(0.0, loop_seconds - compute) / loop_seconds : 0.0) << ",\n";
+       << Num{loop_seconds > 0 ? std::max(0.0, loop_seconds - compute) / loop_seconds : 0.0}
+       << ",\n";
     os << "  \"messages\": " << hub.messages_sent + hub.messages_received << ",\n";
     os << "  \"bytes\": " << hub.bytes_sent + hub.bytes_received << "\n";
     os << "}\n";
@@ -130,6 +146,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
   ho.token = env_or_throw("PARTITA_TOKEN");
   ho.join_timeout_seconds = spec.join_timeout;
   ho.response_timeout_seconds = spec.response_timeout;
+  ho.interrupted = [] { return g_signal != 0; };
   ho.log = [&](const std::string& line) {
     std::cerr << "hub: " << line << std::endl;
     events << "hub: " << line << std::endl;
@@ -158,6 +175,10 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
         throw ConfigError(spec.file.string() + ": `participants." + name + ".mesh` = \"" + p.mesh +
                           "\", but participant `" + name + "` declared " +
                           (have.empty() ? "no mesh" : "the meshes " + have) + ".");
+      }
+      if (m->coords.empty()) {
+        throw ConfigError("participant `" + name + "` declared mesh `" + p.mesh +
+                          "` with no points: an interface needs at least one.");
       }
       meshes[name] = {static_cast<int>(m->dim), m->coords};
     }
@@ -259,6 +280,9 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
       throw;
     }
     loop_done();
+    if (progress_fd >= 0) {
+      [[maybe_unused]] auto n = ::write(progress_fd, "finishing\n", 10);
+    }
     scheme.finish();
     hub.finish();
     summary.status = "completed";
@@ -278,6 +302,15 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
 }  // namespace
 
 int main(int argc, char** argv) {
+  // SIGTERM/SIGINT (the launcher stopping the run) interrupt the blocking poll; the error path
+  // then writes summary.json like any other ending. A vanished launcher must not kill us on
+  // the next progress line: SIGPIPE is ignored and the write's EPIPE too.
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
   if (argc != 3) {
     std::cerr << "usage: partita-coupler <case.toml> <run folder>  (normally started by `fsi run`)\n";
     return 2;
@@ -299,6 +332,12 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     summary.error = e.what();
     code = 1;
+  }
+  if (g_signal != 0) {
+    summary.status = "interrupted";
+    summary.error = std::string("stopped by signal ") + strsignal(g_signal) +
+                    (summary.error.empty() ? "" : " (" + summary.error + ")");
+    code = 128 + g_signal;
   }
   if (code != 0) std::cerr << "partita-coupler: error: " << summary.error << std::endl;
   summary.write(run_dir / "summary.json");

@@ -48,6 +48,9 @@ void parse_run(const Config& root, CaseSpec& spec) {
   spec.window_size = run.number("window_size", {.min = 0.0, .min_exclusive = true});
   spec.end_time = run.number("end_time", {.min = 0.0, .min_exclusive = true});
   const double n = spec.end_time / spec.window_size;
+  if (!(n <= 1e12)) {
+    run.fail("end_time", "gives " + std::to_string(n) + " windows of window_size; at most 1e12.");
+  }
   if (std::abs(n - std::round(n)) > 1e-9 * n) {
     run.fail("end_time", "must be a whole number of windows: end_time / window_size = " +
                              std::to_string(n) + ". Change end_time or window_size.");
@@ -117,17 +120,24 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
                                  std::string(is_serial(spec.scheme) ? "serial" : "parallel") +
                                  "-implicit\" to iterate.");
   }
-  spec.on_max_iterations = c.choice("on_max_iterations", {"continue", "stop"}, "continue") ==
+  // "stop" by default: a window accepted unconverged is a result the user did not ask for.
+  spec.on_max_iterations = c.choice("on_max_iterations", {"continue", "stop"}, "stop") ==
                                    "stop"
                                ? OnMaxIterations::Stop
                                : OnMaxIterations::Continue;
+  // A growth factor: at or below 1 every non-monotone iteration (IQN-ILS takes such steps)
+  // would count as divergence.
   spec.divergence_limit =
-      c.number("divergence_limit", 1e3, {.min = 0.0, .min_exclusive = true});
+      c.number("divergence_limit", 1e3, {.min = 1.0, .min_exclusive = true});
   spec.predictor = c.choice("predictor", {"constant", "linear"}, "linear") == "linear"
                        ? PredictorKind::Linear
                        : PredictorKind::Constant;
   spec.stability_probe =
       static_cast<int>(c.integer("stability_probe", implicit ? 0 : 3, {.min = 0.0, .max = 50.0}));
+  if (implicit && spec.stability_probe > 0) {
+    c.fail("stability_probe", "applies to explicit schemes only; implicit schemes estimate the "
+                              "amplification from their own iterations (coupling.csv). Remove it.");
+  }
 
   for (const auto& e : c.tables("exchange")) {
     e.check_keys({"field", "from", "to", "components"});

@@ -75,7 +75,7 @@ struct CaseSpec {
   std::string first, second;
   int max_iterations = 50;
   int min_iterations = 1;
-  OnMaxIterations on_max_iterations = OnMaxIterations::Continue;
+  OnMaxIterations on_max_iterations = OnMaxIterations::Stop;
   double divergence_limit = 1e3;  // growth of the residual within a window that means divergence
   PredictorKind predictor = PredictorKind::Linear;
   int stability_probe = 3;  // extra Gauss-Seidel iterations in window 0 of explicit schemes

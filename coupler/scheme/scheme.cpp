@@ -94,11 +94,17 @@ void CouplingScheme::post_to(const std::string& who, std::uint64_t window,
 FieldMap CouplingScheme::collect_from(const std::string& who, std::uint64_t window,
                                       std::uint32_t iteration) {
   wire::Advance adv = links_.at(who)->collect();
+  if (!std::isfinite(adv.compute_seconds) || adv.compute_seconds < 0) {
+    throw CommunicationError("participant `" + who + "` reported compute_seconds = " +
+                             std::to_string(adv.compute_seconds) + " in window " +
+                             std::to_string(window) +
+                             ": it must be the finite, non-negative wall time of its solve.");
+  }
   auto& tot = totals_.participants[who];
   tot.compute_seconds += adv.compute_seconds;
   tot.solves += 1;
 
-  if (std::abs(adv.dt - spec_.window_size) > 1e-9 * spec_.window_size) {
+  if (!(std::abs(adv.dt - spec_.window_size) <= 1e-9 * spec_.window_size)) {  // NaN fails too
     throw CommunicationError("participant `" + who + "` advanced by dt = " + std::to_string(adv.dt) +
                              " s in window " + std::to_string(window) +
                              ", but the coupling window is " + std::to_string(spec_.window_size) +
@@ -230,7 +236,8 @@ void CouplingScheme::probe_stability() {
   os.precision(3);
   if (amp > 0.25) {
     os << "WARNING: stability probe: one coupling pass amplifies interface perturbations by "
-       << amp << (amp > 1 ? " > 1" : " > 1/4") << ". Explicit coupling ("
+       << amp << (amp > 1 ? " > 1" : " > 1/4 (the bound derived for the tube)")
+       << ". Explicit coupling ("
        << to_string(spec_.scheme) << ") is unstable for this case (added-mass effect): its "
        << "results will be wrong or diverge. Use scheme = \"serial-implicit\" with acceleration "
        << "kind = \"iqn-ils\".";
@@ -321,6 +328,11 @@ void CouplingScheme::run_implicit_window(std::uint64_t n) {
     x_prev = x;
     h_prev = h;
     x = acc_ ? acc_->accelerate(x, h) : h;
+    if (!x.allFinite()) {
+      diverged("coupling diverged in window " + std::to_string(n) + ", iteration " +
+                   std::to_string(k) + ": the acceleration produced a non-finite interface value.",
+               rec);
+    }
   }
 }
 

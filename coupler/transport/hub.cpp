@@ -160,6 +160,9 @@ struct Hub::Impl {
   bool pump(Clock::time_point deadline, bool nowait = false) {
     zmq_pollitem_t item{sock.handle(), 0, ZMQ_POLLIN, 0};
     for (;;) {
+      if (opt.interrupted && opt.interrupted()) {  // a signal that came between two waits
+        throw CommunicationError("coupler: interrupted by a signal while waiting for participants");
+      }
       auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - Clock::now());
       if (nowait) left = std::chrono::milliseconds(0);
       if (left.count() <= 0 && !nowait) return false;
@@ -167,7 +170,13 @@ struct Hub::Impl {
       try {
         rc = zmq::poll(&item, 1, left);
       } catch (const zmq::error_t& e) {
-        if (e.num() == EINTR) continue;
+        if (e.num() == EINTR) {
+          if (opt.interrupted && opt.interrupted()) {
+            throw CommunicationError("coupler: interrupted by a signal while waiting for "
+                                     "participants");
+          }
+          continue;
+        }
         throw CommunicationError(std::string("coupler: polling the hub socket failed: ") +
                                  e.what());
       }

@@ -45,6 +45,9 @@ class Hub {
     double response_timeout_seconds = 600;  // longest a participant may take for one request
     std::size_t max_message_bytes = wire::kDefaultMaxMessageBytes;
     std::function<void(const std::string&)> log;  // diagnostics (refused peers, garbage)
+    // Asked when a signal interrupts a wait: true stops the wait with a CommunicationError
+    // (the coupler's SIGTERM handler sets what it reads), false goes on waiting.
+    std::function<bool()> interrupted;
   };
   Hub(Options options, std::vector<std::string> participants);
   ~Hub();

@@ -221,7 +221,7 @@ TEST(SerialImplicit, NonFiniteValueNamesParticipantFieldAndWindow) {
 }
 
 TEST(SerialImplicit, MaxIterationsStopsOrContinuesAsTheCaseSays) {
-  Fixture stop("serial-implicit", 0.5, -0.8, "max_iterations = 3\non_max_iterations = \"stop\"");
+  Fixture stop("serial-implicit", 0.5, -0.8, "max_iterations = 3");  // "stop" is the default
   try {
     stop.run();
     FAIL() << "expected an error";
@@ -230,7 +230,8 @@ TEST(SerialImplicit, MaxIterationsStopsOrContinuesAsTheCaseSays) {
               std::string::npos)
         << e.what();
   }
-  Fixture go("serial-implicit", 0.5, -0.8, "max_iterations = 3");
+  Fixture go("serial-implicit", 0.5, -0.8,
+             "max_iterations = 3\non_max_iterations = \"continue\"");
   go.run();
   EXPECT_EQ(go.totals.windows_not_converged, 5u);
   EXPECT_EQ(go.totals.windows, 5u);

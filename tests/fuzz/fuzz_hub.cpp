@@ -21,6 +21,7 @@ namespace {
 zmq::context_t* g_ctx = nullptr;
 zmq::socket_t* g_dealer = nullptr;
 std::uint64_t g_inputs = 0;
+std::string g_endpoint;
 
 bool await_reply(int ms) {
   zmq::pollitem_t item{g_dealer->handle(), 0, ZMQ_POLLIN, 0};
@@ -38,6 +39,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   char tmpl[] = "/tmp/partita-fuzz-hub-XXXXXX";
   if (!mkdtemp(tmpl)) std::abort();
   const std::string endpoint = std::string("ipc://") + tmpl + "/hub.sock";
+  g_endpoint = endpoint;
   std::thread([endpoint] {
     try {
       partita::coupler::Hub::Options o;
@@ -62,6 +64,17 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
+  // The token is compared in constant time, so the fuzzer cannot learn it: with bit 7 of byte 0
+  // set, a fresh peer first joins properly as `fluid`, and the input then exercises what comes
+  // after the handshake (order of messages, field checks, early Finalize).
+  if (data[0] & 0x80) {
+    delete g_dealer;
+    g_dealer = new zmq::socket_t(*g_ctx, zmq::socket_type::dealer);
+    g_dealer->set(zmq::sockopt::linger, 0);
+    g_dealer->connect(g_endpoint);
+    const auto hello = w::encode(w::Hello{"fluid", "the-right-token", {{"tube", 1, {0.0, 1.0}}}});
+    g_dealer->send(zmq::buffer(hello.data(), hello.size()), zmq::send_flags::none);
+  }
   const int frames = 1 + data[0] % 4;
   std::size_t offset = 1;
   const std::size_t rest = size - 1;

@@ -111,6 +111,9 @@ TEST(Faults, CtrlCStopsEverythingCleanly) {
   EXPECT_LT(s, 10.0);
   EXPECT_TRUE(no_process_left(run_dir));
   expect_readable_history(run_dir, 2);
+  // The coupler, stopped by SIGTERM, still says how the run ended.
+  const std::string summary = slurp(run_dir / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"interrupted\""), std::string::npos) << summary;
 }
 
 TEST(Faults, BadCaseFileNamesFileKeyValueAndFix) {

@@ -113,10 +113,10 @@ TEST(TubeCoupled, ExplicitCouplingIsFlaggedByTheStabilityProbe) {
   EXPECT_NEAR(summary_number(r.dir, "probe_amplification"), 54.68, 0.02 * 54.68);
   const auto warning = r.output.find("WARNING: stability probe");
   ASSERT_NE(warning, std::string::npos) << r.output;
-  if (r.code != 0) {
-    EXPECT_LT(warning, r.output.find("run failed")) << r.output;
-    EXPECT_NE(r.output.find("tube law's range"), std::string::npos) << r.output;
-  }
+  // Deterministic: the solid reports the range error, so the coupler stops the run (exit 4).
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_LT(warning, r.output.find("run failed")) << r.output;
+  EXPECT_NE(r.output.find("tube law's range"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("is not used"), std::string::npos) << r.output;  // the acceleration
 }
 
