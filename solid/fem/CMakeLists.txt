@@ -13,13 +13,15 @@ add_library(partita_fem STATIC
   src/linear_solver.cpp
   src/static_solver.cpp
   src/dynamic_solver.cpp
+  src/ida_integrator.cpp
+  src/sundials_ida.cpp
   src/case_setup.cpp
   src/point_output.cpp
   src/field_output.cpp)
 target_include_directories(partita_fem PUBLIC include)
 target_link_libraries(partita_fem
   PUBLIC partita_common partita_eigen
-  PRIVATE partita_gmsh partita_suitesparse partita_hdf5 partita_warnings)
+  PRIVATE partita_gmsh partita_suitesparse partita_hdf5 partita_sundials partita_warnings)
 
 add_executable(partita-solid main.cpp)
 target_link_libraries(partita-solid PRIVATE partita_fem partita_common partita_warnings)

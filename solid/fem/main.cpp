@@ -14,6 +14,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "partita/common/error.hpp"
 #include "partita/fem/case_setup.hpp"
 #include "partita/fem/field_output.hpp"
+#include "partita/fem/ida_integrator.hpp"
 
 namespace {
 
@@ -102,38 +104,76 @@ int run(int argc, char** argv) {
   if (!sc.fields.empty()) fields = std::make_unique<FieldWriter>(model, output / sc.fields);
   int analyses = 0, factorizations = 0;
   LinearSolverKind used = LinearSolverKind::cholmod;
+  std::string ida_summary;
   if (dynamic) {
-    GeneralizedAlpha ga(model, sc.loads.force, sc.dynamics);
-    ga.start(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs())),
-             Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs())));
+    // generalized-alpha: one step per time_step; IDA: adaptive steps, state interpolated at the
+    // output times n * time_step (IDA stops exactly at end_time).
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()));
+    std::unique_ptr<GeneralizedAlpha> ga_ptr;
+    std::unique_ptr<IdaIntegrator> ida;
+    if (sc.integrator == DynamicIntegrator::ida) {
+      ida = std::make_unique<IdaIntegrator>(model, sc.loads.force, sc.ida);
+      ida->start(zero, zero);
+      ida->set_stop_time(sc.end_time);
+    } else {
+      ga_ptr = std::make_unique<GeneralizedAlpha>(model, sc.loads.force, sc.dynamics);
+      ga_ptr->start(zero, zero);
+    }
+    auto U = [&]() -> const Eigen::VectorXd& { return ida ? ida->u() : ga_ptr->u(); };
+    auto V = [&]() -> const Eigen::VectorXd& { return ida ? ida->v() : ga_ptr->v(); };
+    auto T = [&]() { return ida ? ida->time() : ga_ptr->time(); };
     csv << 0.0 << "," << 0;
-    write_points(ga.u(), false);
-    if (fields) fields->write(0.0, {{"displacement", &ga.u()}, {"velocity", &ga.v()}});
+    write_points(U(), false);
+    if (fields) fields->write(0.0, {{"displacement", &U()}, {"velocity", &V()}});
     const auto steps = static_cast<long>(std::llround(sc.end_time / sc.dynamics.time_step));
     std::vector<double> history_t{0.0};
     std::vector<std::vector<double>> history(sc.probes.size() * static_cast<std::size_t>(d),
                                              std::vector<double>{0.0});
+    long newton_total = 0;
     for (long n = 1; n <= steps; ++n) {
-      const StepReport rep = ga.step();
-      history_t.push_back(ga.time());
+      long iterations = 0;  // Newton iterations of this step (IDA: since the last output time)
+      if (ida) {
+        ida->advance_to(n == steps ? sc.end_time : static_cast<double>(n) * sc.dynamics.time_step);
+        iterations = ida->stats().nonlinear_iterations - newton_total;
+        newton_total += iterations;
+      } else {
+        iterations = static_cast<long>(ga_ptr->step().residuals.size()) - 1;
+      }
+      history_t.push_back(T());
       for (std::size_t p = 0; p < sc.probes.size(); ++p)
         for (int k = 0; k < d; ++k)
-          history[p * d + k].push_back(
-              ga.u()(static_cast<Eigen::Index>(sc.probes[p].node) * d + k));
+          history[p * d + k].push_back(U()(static_cast<Eigen::Index>(sc.probes[p].node) * d + k));
       if (n % sc.output_every == 0 || n == steps) {
-        csv << ga.time() << "," << rep.residuals.size() - 1;
+        csv << T() << "," << iterations;
         const bool echo = n == steps || n % (100L * sc.output_every) == 0;
-        if (echo)
-          std::cout << "t = " << ga.time() << " s, " << rep.residuals.size() - 1
-                    << " Newton iterations\n";
-        write_points(ga.u(), echo);
+        if (echo) {
+          std::cout << "t = " << T() << " s, " << iterations << " Newton iterations";
+          if (ida) {
+            const IdaStatistics st = ida->stats();
+            std::cout << " (IDA: " << st.steps << " steps so far, order " << st.last_order
+                      << ", step " << st.last_step << " s)";
+          }
+          std::cout << "\n";
+        }
+        write_points(U(), echo);
       }
       if (fields && (n % sc.fields_every == 0 || n == steps)) {
-        fields->write(ga.time(), {{"displacement", &ga.u()}, {"velocity", &ga.v()}});
+        fields->write(T(), {{"displacement", &U()}, {"velocity", &V()}});
       }
     }
-    analyses = ga.symbolic_analyses();
-    factorizations = ga.factorizations();
+    if (ida) {
+      const IdaStatistics st = ida->stats();
+      std::ostringstream os;
+      os << "IDA: " << st.steps << " steps, " << st.residual_evals << " residuals, "
+         << st.jacobian_evals << " Jacobians (KLU), " << st.nonlinear_iterations
+         << " Newton iterations, " << st.error_test_failures << " error-test failures, "
+         << st.nonlinear_failures << " Newton failures, last order " << st.last_order
+         << ", last step " << st.last_step << " s\n";
+      ida_summary = os.str();
+    } else {
+      analyses = ga_ptr->symbolic_analyses();
+      factorizations = ga_ptr->factorizations();
+    }
     // Periodic statistics of each output point over the last period of its y component
     // (Turek-Hron convention; u_x oscillates at twice the frequency).
     for (std::size_t p = 0; p < sc.probes.size(); ++p) {
@@ -171,9 +211,14 @@ int run(int argc, char** argv) {
     used = res.linear_solver;
   }
   const auto t2 = std::chrono::steady_clock::now();
-  std::cout << "linear solver: " << (used == LinearSolverKind::umfpack ? "UMFPACK" : "CHOLMOD")
-            << ", " << analyses << " symbolic analysis, " << factorizations << " factorizations\n"
-            << "wall time: setup " << std::chrono::duration<double>(t1 - t0).count() << " s, solve "
+  if (!ida_summary.empty()) {
+    std::cout << ida_summary;
+  } else {
+    std::cout << "linear solver: " << (used == LinearSolverKind::umfpack ? "UMFPACK" : "CHOLMOD")
+              << ", " << analyses << " symbolic analysis, " << factorizations
+              << " factorizations\n";
+  }
+  std::cout << "wall time: setup " << std::chrono::duration<double>(t1 - t0).count() << " s, solve "
             << std::chrono::duration<double>(t2 - t1).count() << " s\n";
   return 0;
 }

@@ -20,4 +20,17 @@ std::filesystem::path write_file(const std::filesystem::path& dir, const std::st
   return p;
 }
 
+Mesh bar_mesh() {
+  Mesh m;
+  m.dim = 2;
+  m.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 0.1, 0}, {0, 0.1, 0}};
+  m.node_ids = {1, 2, 3, 4};
+  m.groups["body"] =
+      PhysicalGroup{"body", 2, {ElementBlock{ElementType::quad4, {1}, {0, 1, 2, 3}}}, {0, 1, 2, 3}};
+  m.groups["clamp"] =
+      PhysicalGroup{"clamp", 1, {ElementBlock{ElementType::line2, {2}, {3, 0}}}, {0, 3}};
+  m.groups["all"] = PhysicalGroup{"all", 2, {}, {0, 1, 2, 3}};
+  return m;
+}
+
 }  // namespace partita::fem::test

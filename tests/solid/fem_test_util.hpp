@@ -4,11 +4,19 @@
 #include <filesystem>
 #include <string>
 
+#include "partita/fem/mesh.hpp"
+
 namespace partita::fem::test {
 
 // A fresh folder under the build tree; also sets HOME to it (gmsh may write ~/.fltk etc.).
 std::filesystem::path scratch_dir(const std::string& name);
 std::filesystem::path write_file(const std::filesystem::path& dir, const std::string& name,
                                  const std::string& text);
+
+// One quad4 element, 1 m x 0.1 m: groups "body" (the element), "clamp" (the edge X = 0) and
+// "all" (every node). Clamped in x on "clamp" and held in y on "all", its two free DOFs (u_x
+// at X = 1, DOFs 2 and 4) move together as one mode with an exact solution (test_dynamics.cpp,
+// test_ida.cpp).
+Mesh bar_mesh();
 
 }  // namespace partita::fem::test

@@ -53,6 +53,52 @@ std::string error_of(const std::string& name, const std::string& text) {
   return "no error";
 }
 
+const char* kDynamicStrip = R"(
+[solid]
+analysis = "dynamic"
+[solid.mesh]
+file = "strip.geo"
+order = 1
+[[solid.materials]]
+group = "body"
+model = "neo-hookean"
+density = 1000.0
+youngs_modulus = 1e6
+poisson_ratio = 0.3
+[[solid.dirichlet]]
+group = "clamp"
+[solid.dynamic]
+time_step = 0.01
+end_time = 0.1
+)";
+
+TEST(CaseErrors, IdaSettingsBelongToTheIdaIntegrator) {
+  const std::string base = kDynamicStrip;
+  std::string msg = error_of("ida_key", base + "rtol = 1e-6\n");
+  EXPECT_NE(msg.find("rtol"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("needs integrator = \"ida\""), std::string::npos) << msg;
+  msg = error_of("ga_key", base + "integrator = \"ida\"\nrho_inf = 0.5\n");
+  EXPECT_NE(msg.find("generalized-alpha setting"), std::string::npos) << msg;
+  msg = error_of("ida_order", base + "integrator = \"ida\"\nmax_order = 6\n");
+  EXPECT_NE(msg.find("max_order"), std::string::npos) << msg;
+}
+
+TEST(CaseErrors, IdaIntegratorIsRead) {
+  const auto dir = test::scratch_dir("ida_case");
+  test::write_file(dir, "strip.geo", kStrip);
+  const auto file = test::write_file(
+      dir, "case.toml",
+      std::string(kDynamicStrip) +
+          "integrator = \"ida\"\nrtol = 1e-5\natol = 1e-9\nmax_order = 2\ninitial_step = 1e-4\n");
+  const SolidCase sc = setup_solid_case(Config::load(file).table("solid"));
+  EXPECT_EQ(sc.integrator, DynamicIntegrator::ida);
+  EXPECT_DOUBLE_EQ(sc.ida.rtol, 1e-5);
+  EXPECT_DOUBLE_EQ(sc.ida.atol, 1e-9);
+  EXPECT_EQ(sc.ida.max_order, 2);
+  EXPECT_DOUBLE_EQ(sc.ida.initial_step, 1e-4);
+  EXPECT_DOUBLE_EQ(sc.dynamics.time_step, 0.01);  // the output interval
+}
+
 TEST(CaseErrors, UnknownGroupListsTheMeshGroups) {
   const std::string msg = error_of("group", settings("bdy", "neo-hookean", R"(["x", "y"])"));
   EXPECT_NE(msg.find("no physical group `bdy`"), std::string::npos) << msg;

@@ -10,30 +10,18 @@
 #include <cmath>
 #include <iostream>
 
+#include "fem_test_util.hpp"
 #include "partita/fem/dynamic_solver.hpp"
 
 namespace partita::fem {
 namespace {
-
-Mesh bar() {
-  Mesh m;
-  m.dim = 2;
-  m.nodes = {{0, 0, 0}, {1, 0, 0}, {1, 0.1, 0}, {0, 0.1, 0}};
-  m.node_ids = {1, 2, 3, 4};
-  m.groups["body"] =
-      PhysicalGroup{"body", 2, {ElementBlock{ElementType::quad4, {1}, {0, 1, 2, 3}}}, {0, 1, 2, 3}};
-  m.groups["clamp"] =
-      PhysicalGroup{"clamp", 1, {ElementBlock{ElementType::line2, {2}, {3, 0}}}, {0, 3}};
-  m.groups["all"] = PhysicalGroup{"all", 2, {}, {0, 1, 2, 3}};
-  return m;
-}
 
 // eta: Kelvin-Voigt viscosity (Pa s). With lambda = 0 the viscous force is (eta/mu) K v, so the
 // mode is m q'' + c q' + k q = f with c = (eta/mu) k, and for zeta = c/(2 m omega) < 1
 //   q = (f/k) (1 - exp(-zeta omega t) (cos(wd t) + zeta omega / wd sin(wd t))),
 //   wd = omega sqrt(1 - zeta^2).
 double error_at_end(double rho_inf, int steps_per_period, double eta = 0.0) {
-  Model model(bar());
+  Model model(test::bar_mesh());
   const double mu = 5e5;
   model.add_region("body", make_linear_elastic(0.0, mu), 1000.0, eta);
   model.constrain("clamp", {true, false, false}, {0, 0, 0});
@@ -93,7 +81,7 @@ TEST(GeneralizedAlpha, SecondOrderWithKelvinVoigtDamping) {
 }
 
 TEST(GeneralizedAlpha, ReusesTheSymbolicAnalysis) {
-  Model model(bar());
+  Model model(test::bar_mesh());
   model.add_region("body", make_saint_venant_kirchhoff(0.0, 5e5), 1000.0);
   model.constrain("clamp", {true, false, false}, {0, 0, 0});
   model.constrain("all", {false, true, false}, {0, 0, 0});

@@ -191,8 +191,31 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   if (out.analysis == Analysis::dynamic) {
     const Config dy = s.table("dynamic");
     dy.check_keys({"integrator", "time_step", "end_time", "rho_inf", "max_iterations", "tolerance",
-                   "linear_solver", "output_every"});
-    dy.choice("integrator", {"generalized-alpha"}, "generalized-alpha");
+                   "linear_solver", "output_every", "rtol", "atol", "max_order", "initial_step",
+                   "max_step", "max_steps"});
+    out.integrator =
+        dy.choice("integrator", {"generalized-alpha", "ida"}, "generalized-alpha") == "ida"
+            ? DynamicIntegrator::ida
+            : DynamicIntegrator::generalized_alpha;
+    const std::vector<std::string> ida_keys = {"rtol",         "atol",     "max_order",
+                                               "initial_step", "max_step", "max_steps"};
+    const std::vector<std::string> ga_keys = {"rho_inf", "max_iterations", "tolerance",
+                                              "linear_solver"};
+    const bool ida = out.integrator == DynamicIntegrator::ida;
+    for (const auto& key : ida ? ga_keys : ida_keys) {
+      if (dy.has(key))
+        dy.fail(key, ida ? "is a generalized-alpha setting; IDA chooses its own steps (rtol, "
+                           "atol, max_order, initial_step, max_step, max_steps)"
+                         : "is an IDA setting; it needs integrator = \"ida\"");
+    }
+    const Range positive{.min = 0.0, .min_exclusive = true};
+    out.ida.rtol = dy.number("rtol", out.ida.rtol, positive);
+    out.ida.atol = dy.number("atol", out.ida.atol, positive);
+    out.ida.max_order =
+        static_cast<int>(dy.integer("max_order", out.ida.max_order, {.min = 1, .max = 5}));
+    out.ida.initial_step = dy.number("initial_step", 0.0, {.min = 0.0});
+    out.ida.max_step = dy.number("max_step", 0.0, {.min = 0.0});
+    out.ida.max_steps = static_cast<long>(dy.integer("max_steps", out.ida.max_steps, {.min = 1}));
     out.dynamics.time_step = over.time_step
                                  ? *over.time_step
                                  : dy.number("time_step", {.min = 0.0, .min_exclusive = true});

@@ -12,12 +12,15 @@
 #include "partita/common/config.hpp"
 #include "partita/fem/dynamic_solver.hpp"
 #include "partita/fem/gmsh_reader.hpp"
+#include "partita/fem/ida_integrator.hpp"
 #include "partita/fem/model.hpp"
 #include "partita/fem/static_solver.hpp"
 
 namespace partita::fem {
 
 enum class Analysis { static_equilibrium, dynamic };
+// dynamic.integrator: fixed-step generalized-alpha, or adaptive SUNDIALS IDA (BDF).
+enum class DynamicIntegrator { generalized_alpha, ida };
 
 struct Probe {
   std::string name;
@@ -32,8 +35,10 @@ struct SolidCase {
   StaticLoads loads;
   StaticOptions statics;
   DynamicOptions dynamics;  // analysis = "dynamic": from rest, undeformed, loads on at t = 0
-  double end_time = 0.0;    // s
-  int output_every = 1;     // write the output points every this many time steps
+  DynamicIntegrator integrator = DynamicIntegrator::generalized_alpha;
+  IdaOptions ida;         // integrator = "ida"; then dynamics.time_step is the output interval
+  double end_time = 0.0;  // s
+  int output_every = 1;   // write the output points every this many time steps
   std::vector<Probe> probes;
   std::string points_csv = "points.csv";  // file name in the output folder
   std::string fields;                     // HDF5+XDMF stem in the output folder, "" = none
