@@ -189,6 +189,14 @@ int run(const Args& args) {
 
   const RunFolder rf = make_run_folder(spec, text, args.run_dir);
   std::string endpoint;
+  fs::path socket_dir;  // a private folder in /tmp when the run folder's path is too long
+  struct RemoveOnExit {
+    fs::path& dir;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      if (!dir.empty()) fs::remove_all(dir, ec);
+    }
+  } remove_socket_dir{socket_dir};
   if (spec.transport == coupler::TransportKind::Tcp) {
     endpoint = "tcp://" + spec.address + ":" + (spec.port ? std::to_string(spec.port) : "*");
   } else {
@@ -197,6 +205,7 @@ int run(const Args& args) {
       char tmpl[] = "/tmp/partita-XXXXXX";
       if (!::mkdtemp(tmpl)) throw Error("cannot create a folder for the coupler socket in /tmp");
       sock = fs::path(tmpl) / "coupler.sock";
+      socket_dir = tmpl;
     }
     endpoint = "ipc://" + sock.string();
   }

@@ -48,7 +48,10 @@ Child spawn(const ProcessSpec& spec) {
     ::dup2(log_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
     const int devnull = ::open("/dev/null", O_RDONLY);
-    if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+    if (devnull >= 0) {
+      ::dup2(devnull, STDIN_FILENO);
+      ::close(devnull);
+    }
     if (spec.inherit_fd >= 0) {
       const int flags = ::fcntl(spec.inherit_fd, F_GETFD);
       ::fcntl(spec.inherit_fd, F_SETFD, flags & ~FD_CLOEXEC);
@@ -56,7 +59,11 @@ Child spawn(const ProcessSpec& spec) {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     signal(SIGPIPE, SIG_DFL);
-    if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) _exit(127);
+    if (!spec.cwd.empty() && ::chdir(spec.cwd.c_str()) != 0) {
+      const int err = errno;
+      [[maybe_unused]] auto n = ::write(status_pipe[1], &err, sizeof err);
+      _exit(127);
+    }
     ::execve(argv[0], argv.data(), envp.data());
     const int err = errno;
     [[maybe_unused]] auto n = ::write(status_pipe[1], &err, sizeof err);

@@ -54,7 +54,9 @@ void check_one(const Eigen::VectorXd& v, const char* what, const std::vector<Fie
     for (Eigen::Index i = b.offset; i < b.offset + b.size; ++i) {
       if (!std::isfinite(v[i])) {
         std::ostringstream os;
-        os << method << " acceleration, window " << window << ", iteration " << iteration << ": "
+        // The accelerators count windows from 1; logs and coupling.csv from 0.
+        os << method << " acceleration, window " << window - 1 << ", iteration " << iteration
+           << ": "
            << what << " holds " << v[i] << " in field `" << b.name << "` at entry " << i - b.offset
            << ". A participant diverged or failed; look at its log for the first "
            << "non-finite value, and at the residual history of the previous iterations (a "

@@ -127,6 +127,10 @@ void RunRecorder::on_window(const WindowRecord& r, const FieldMap& fields) {
     iterations_ << "\n";
   }
   iterations_.flush();
+  if (!csv_ || !iterations_) {
+    throw Error("cannot write coupling.csv or iterations.csv in " + options_.run_dir.string() +
+                " (disk full, or the folder removed?)");
+  }
   const bool last = r.window + 1 == options_.windows;
   if (history_ && ((r.window + 1) % options_.output_interval == 0 || last)) {
     history_->append(r.time, fields);

@@ -560,7 +560,8 @@ TEST(IqnIls, NonFiniteInputIsAnErrorWithDiagnostics) {
   } catch (const NumericalError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("`displacement` at entry 1"), std::string::npos) << what;
-    EXPECT_NE(what.find("window 1, iteration 0"), std::string::npos) << what;
+    // The first window is window 0, as in coupling.csv and the scheme's messages.
+    EXPECT_NE(what.find("window 0, iteration 0"), std::string::npos) << what;
   }
 }
 
