@@ -1,6 +1,7 @@
 #include "partita/common/strings.hpp"
 
 #include <algorithm>
+#include <sstream>
 
 namespace partita {
 
@@ -39,6 +40,14 @@ std::string nearest_name(std::string_view word, const std::vector<std::string>& 
   // A typo changes a few characters; beyond half the word it is a different word.
   const std::size_t limit = std::max<std::size_t>(2, word.size() / 2);
   return best_d <= limit ? best : std::string{};
+}
+
+std::string backticked(std::string_view name) { return "`" + std::string(name) + "`"; }
+
+std::string format_seconds(double seconds) {
+  std::ostringstream o;
+  o << seconds;
+  return o.str();
 }
 
 std::string join_quoted(const std::vector<std::string>& items) {

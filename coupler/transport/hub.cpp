@@ -28,14 +28,6 @@ using wire::Type;
 
 constexpr int kLingerMs = 1000;  // time the last Bye/Error may take to leave at close
 
-std::string backticked(const std::string& s) { return "`" + s + "`"; }
-
-std::string format_seconds(double s) {
-  std::ostringstream o;
-  o << s;
-  return o.str();
-}
-
 // A peer's routing id for logs: ZeroMQ's generated ids are 5 binary bytes.
 std::string peer_label(const std::string& id) {
   static const char* digits = "0123456789abcdef";

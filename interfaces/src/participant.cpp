@@ -25,14 +25,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kLingerMs = 1000;  // time a final Error/Finalize may take to leave at close
 
-std::string backticked(const std::string& s) { return "`" + s + "`"; }
-
-std::string format_seconds(double s) {
-  std::ostringstream o;
-  o << s;
-  return o.str();
-}
-
 std::vector<std::string> names_of(const std::vector<wire::FieldSpec>& specs) {
   std::vector<std::string> out;
   for (const auto& s : specs) out.push_back(s.name);
