@@ -14,16 +14,6 @@
 
 namespace {
 
-std::string settings_path() {
-  const char* path = std::getenv("PARTITA_SETTINGS");
-  if (!path || !*path) {
-    throw partita::ConfigError(
-        "partita-tube-fluid: the environment variable PARTITA_SETTINGS is not set; it names the "
-        "fluid's settings file (set by `fsi run`).");
-  }
-  return path;
-}
-
 int run(partita::Participant& participant, const partita::tube::FluidOptions& options) {
   using Eigen::VectorXd;
   partita::tube::TubeFluid fluid(options);
@@ -57,21 +47,9 @@ int run(partita::Participant& participant, const partita::tube::FluidOptions& op
 }  // namespace
 
 int main() {
-  std::unique_ptr<partita::Participant> participant;
-  try {
-    // The participant first, so that a bad settings file is reported to the coupler too.
-    participant =
-        std::make_unique<partita::Participant>(partita::Participant::from_environment("fluid"));
-    const auto options = partita::tube::read_fluid_options(partita::Config::load(settings_path()));
-    return run(*participant, options);
-  } catch (const partita::Error& e) {
-    std::cerr << "partita-tube-fluid: " << e.what() << "\n";
-    if (participant) participant->report_error(e.what());
-    return 1;
-  } catch (const std::exception& e) {  // a bug, not a user error: still stop the run cleanly
-    const std::string what = std::string("internal error: ") + e.what();
-    std::cerr << "partita-tube-fluid: " << what << "\n";
-    if (participant) participant->report_error(what);
-    return 1;
-  }
+  return partita::run_participant(
+      "fluid", "partita-tube-fluid", [](partita::Participant& participant) {
+        return run(participant,
+                   partita::tube::read_fluid_options(partita::Config::load_settings()));
+      });
 }

@@ -10,6 +10,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -529,6 +530,24 @@ void Participant::report_error(const std::string& what) noexcept {
     d.failure = "report_error(): " + what;
   } catch (...) {
     // Out of memory while recording the reason: the state alone still blocks further calls.
+  }
+}
+
+int run_participant(const std::string& name, const std::string& program,
+                    const std::function<int(Participant&)>& body) {
+  std::unique_ptr<Participant> participant;
+  auto fail = [&](const std::string& what) {
+    std::cerr << program << ": " << what << "\n";
+    if (participant) participant->report_error(what);
+    return 1;
+  };
+  try {
+    participant = std::make_unique<Participant>(Participant::from_environment(name));
+    return body(*participant);
+  } catch (const Error& e) {
+    return fail(e.what());
+  } catch (const std::exception& e) {  // a bug, not a user error: still stop the run cleanly
+    return fail(std::string("internal error: ") + e.what());
   }
 }
 

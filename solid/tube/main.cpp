@@ -15,16 +15,6 @@
 
 namespace {
 
-std::string settings_path() {
-  const char* path = std::getenv("PARTITA_SETTINGS");
-  if (!path || !*path) {
-    throw partita::ConfigError(
-        "partita-tube-solid: the environment variable PARTITA_SETTINGS is not set; it names the "
-        "solid's settings file (set by `fsi run`).");
-  }
-  return path;
-}
-
 int run(partita::Participant& participant, const partita::tube::WallSettings& settings) {
   using Eigen::VectorXd;
   auto wall = partita::tube::make_wall(settings);
@@ -62,21 +52,9 @@ int run(partita::Participant& participant, const partita::tube::WallSettings& se
 }  // namespace
 
 int main() {
-  std::unique_ptr<partita::Participant> participant;
-  try {
-    // The participant first, so that a bad settings file is reported to the coupler too.
-    participant =
-        std::make_unique<partita::Participant>(partita::Participant::from_environment("solid"));
-    const auto settings = partita::tube::read_wall_settings(partita::Config::load(settings_path()));
-    return run(*participant, settings);
-  } catch (const partita::Error& e) {
-    std::cerr << "partita-tube-solid: " << e.what() << "\n";
-    if (participant) participant->report_error(e.what());
-    return 1;
-  } catch (const std::exception& e) {  // a bug, not a user error: still stop the run cleanly
-    const std::string what = std::string("internal error: ") + e.what();
-    std::cerr << "partita-tube-solid: " << what << "\n";
-    if (participant) participant->report_error(what);
-    return 1;
-  }
+  return partita::run_participant(
+      "solid", "partita-tube-solid", [](partita::Participant& participant) {
+        return run(participant,
+                   partita::tube::read_wall_settings(partita::Config::load_settings()));
+      });
 }

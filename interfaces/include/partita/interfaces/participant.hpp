@@ -26,6 +26,7 @@
 // read() returns the values of the last Step; add_mesh() and the initial write() calls come
 // before initialize(), whose Welcome is what write() names and sizes are checked against.
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <span>
@@ -81,5 +82,13 @@ class Participant {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The main() of a participant program, with the error handling every one needs: connects as
+// `name` from the environment `fsi run` sets, runs `body`, and on any exception prints it as
+// "<program>: <what>" to stderr, tells the coupler (so the run stops at once with that reason)
+// and returns 1. A partita::Error is a user error; anything else is reported as an internal
+// error. The participant is created first, so a bad settings file reaches the coupler too.
+int run_participant(const std::string& name, const std::string& program,
+                    const std::function<int(Participant&)>& body);
 
 }  // namespace partita
