@@ -33,4 +33,18 @@ Mesh bar_mesh() {
   return m;
 }
 
+std::unique_ptr<Material> material_by_index(int i, double young_modulus) {
+  const double lambda = lame_lambda(young_modulus, 0.4), mu = lame_mu(young_modulus, 0.4);
+  switch (i) {
+    case 0:
+      return make_linear_elastic(lambda, mu);
+    case 1:
+      return make_saint_venant_kirchhoff(lambda, mu);
+    case 2:
+      return make_neo_hookean(lambda, mu);
+    default:
+      return make_mooney_rivlin(0.3 * mu, 0.2 * mu, lambda);
+  }
+}
+
 }  // namespace partita::fem::test

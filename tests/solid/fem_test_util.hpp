@@ -2,8 +2,10 @@
 // Helpers shared by the solid FE tests: a scratch folder (gmsh writes into HOME, so HOME points
 // there) and writing a .geo file from text.
 #include <filesystem>
+#include <memory>
 #include <string>
 
+#include "partita/fem/material.hpp"
 #include "partita/fem/mesh.hpp"
 
 namespace partita::fem::test {
@@ -18,5 +20,9 @@ std::filesystem::path write_file(const std::filesystem::path& dir, const std::st
 // at X = 1, DOFs 2 and 4) move together as one mode with an exact solution (test_dynamics.cpp,
 // test_ida.cpp).
 Mesh bar_mesh();
+
+// The four materials by index (0 linear elastic, 1 St. Venant-Kirchhoff, 2 neo-Hookean,
+// 3 Mooney-Rivlin with c1 = 0.3 mu, c2 = 0.2 mu), from Young's modulus E [Pa] and nu = 0.4.
+std::unique_ptr<Material> material_by_index(int i, double young_modulus);
 
 }  // namespace partita::fem::test

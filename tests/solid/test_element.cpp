@@ -132,19 +132,7 @@ Eigen::MatrixXd distorted_nodes(ElementType t) {
   return X;
 }
 
-std::unique_ptr<Material> material(int i) {
-  const double lambda = lame_lambda(5.6e6, 0.4), mu = lame_mu(5.6e6, 0.4);
-  switch (i) {
-    case 0:
-      return make_linear_elastic(lambda, mu);
-    case 1:
-      return make_saint_venant_kirchhoff(lambda, mu);
-    case 2:
-      return make_neo_hookean(lambda, mu);
-    default:
-      return make_mooney_rivlin(0.3 * mu, 0.2 * mu, lambda);
-  }
-}
+std::unique_ptr<Material> material(int i) { return test::material_by_index(i, 5.6e6); }
 
 TEST(ElementTangent, MatchesFiniteDifferencesOfInternalForce) {
   for (ElementType t : kSolids) {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include "fem_test_util.hpp"
 #include "partita/common/error.hpp"
 #include "partita/fem/material.hpp"
 
@@ -51,19 +52,7 @@ Mat3 test_strain() {
 
 class MaterialTangent : public ::testing::TestWithParam<int> {};
 
-std::unique_ptr<Material> by_index(int i) {
-  const double lambda = lame_lambda(1.4e6, 0.4), mu = lame_mu(1.4e6, 0.4);
-  switch (i) {
-    case 0:
-      return make_linear_elastic(lambda, mu);
-    case 1:
-      return make_saint_venant_kirchhoff(lambda, mu);
-    case 2:
-      return make_neo_hookean(lambda, mu);
-    default:
-      return make_mooney_rivlin(0.3 * mu, 0.2 * mu, lambda);
-  }
-}
+std::unique_ptr<Material> by_index(int i) { return test::material_by_index(i, 1.4e6); }
 
 TEST_P(MaterialTangent, MatchesFiniteDifferencesAtFiniteStrain) {
   const auto m = by_index(GetParam());
