@@ -16,7 +16,8 @@ function(partita_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${A_LABELS}")
 endfunction()
 
-foreach(d deps common interfaces coupler tube integration solid fluid tools fuzz)
+foreach(d deps common interfaces coupler tube integration restart solid solid_participant fluid
+          fluid_participant tools fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt AND NOT "${d}" IN_LIST FSI_SKIP)
     add_subdirectory(${d})
   endif()

@@ -1,0 +1,1 @@
+# Tests of fluid_participant (filled in by the work on it).

@@ -1,0 +1,1 @@
+# Tests of restart (filled in by the work on it).

@@ -1,0 +1,1 @@
+# Tests of solid_participant (filled in by the work on it).
