@@ -33,8 +33,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
+from run_history import GROWTH_LIMIT, OUTCOMES, explicit_growth, read_fields  # noqa: E402,F401
 
-OUTCOMES = ("converged", "not-converged", "diverged", "failed")
 # How each outcome is drawn on a stability map. "stable" is a completed explicit run.
 STYLE = {
     "stable": dict(marker="o", color="#1a9850", label="stable (explicit: completed, not growing)"),
@@ -156,24 +156,12 @@ def read_coupling(run_dir):
     return {k: np.array([num(r[k]) for r in rows]) for k in rows[0]}
 
 
-def read_fields(run_dir):
-    """interface.h5: (times, {field: windows x values}, {mesh: coordinates})."""
-    import h5py
-    path = os.path.join(run_dir, "interface.h5")
-    with h5py.File(path, "r") as f:
-        times = np.asarray(f["time"][...]).reshape(-1)
-        fields = {k: np.asarray(v[...]) for k, v in f["fields"].items()}
-        meshes = {k: np.asarray(v[...]) for k, v in f["mesh"].items()} if "mesh" in f else {}
-    n = min([len(times)] + [len(v) for v in fields.values()])
-    return times[:n], {k: v[:n] for k, v in fields.items()}, meshes
-
-
-def outcome_of(summary):
-    """The outcome as tools/sweep.py records it (converged | not-converged | diverged | failed)."""
+def outcome_of(summary, run_dir=None):
+    """The outcome as tools/sweep.py records it (one of OUTCOMES)."""
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import sweep
     code = 0 if summary and summary.get("status") == "completed" else 1
-    return sweep.outcome_of(summary, code)
+    return sweep.outcome_of(summary, code, run_dir)
 
 
 def load_sweep(sweep_dir):
@@ -196,7 +184,7 @@ def load_sweep(sweep_dir):
         run_dir = os.path.join(sweep_dir, "points", f"{i:04d}")
         summary = read_summary(run_dir)
         r = results.get(f"{i:04d}")
-        outcome = r["outcome"] if r else outcome_of(summary)
+        outcome = r["outcome"] if r else outcome_of(summary, run_dir)
         points.append({"index": i, "values": p, "doc": doc, "run_dir": run_dir,
                        "summary": summary or {}, "outcome": outcome})
     return spec, base, points
@@ -507,34 +495,11 @@ def chart_sweep(sweep_dir, out_dir=None):
 
 
 # ----------------------------------------------------------------------------- stability map
-GROWTH_LIMIT = 1.005  # per window: above it a completed explicit run counts as unstable
-
-
-def explicit_growth(run_dir, last=20):
-    """Growth per window of ||d^n||, d^n the window-to-window second difference of the first
-    exchanged field, over the last `last` windows: below 1 (or d decayed to round-off) for a
-    stable explicit run that relaxes after a kick, above 1 for the growing sign-flip mode of an
-    unstable one that has not yet left the tube law's range. Meant for runs without periodic
-    forcing (a forced run's d does not decay). NaN when the run is shorter than last + 3."""
-    try:
-        _, fields, _ = read_fields(run_dir)
-    except (OSError, KeyError):
-        return float("nan")
-    f = fields["pressure"] if "pressure" in fields else fields[sorted(fields)[0]]
-    if len(f) < last + 3:
-        return float("nan")
-    d = np.linalg.norm(f[2:] - 2 * f[1:-1] + f[:-2], axis=1)
-    if not np.all(np.isfinite(d)):
-        return float("inf")
-    if d[-1] <= 1e-9 * max(np.max(d), 1e-300):
-        return 0.0  # decayed to round-off
-    a, b = np.mean(d[-last - 3:-last]), np.mean(d[-3:])
-    return float((b / a) ** (1.0 / last)) if a > 0 else float("inf")
-
-
 def point_mark(p):
     """stable | growing | converged | not-converged | diverged | failed for one point."""
     o = p["outcome"]
+    # Sweeps since session 2 classify explicit runs themselves (stable / growing); older sweeps
+    # recorded them as "converged", so the growth is computed here for those.
     if o == "converged" and method_of(p["doc"]) == "explicit":
         if "growth" not in p:
             p["growth"] = explicit_growth(p["run_dir"])

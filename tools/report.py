@@ -194,7 +194,7 @@ def sweep_report(folder, charts=True):
     body = [f"<p>Sweep folder: <code>{e(os.path.abspath(folder))}</code>; case "
             f"<code>{e(spec['case'])}</code> ({e(chart.case_title(base))})</p>",
             "<h2>Verdict</h2>",
-            f'<div class="verdict {"ok" if counts["converged"] == len(points) else "warn"}">'
+            f'<div class="verdict {"ok" if counts["converged"] + counts["stable"] == len(points) else "warn"}">'
             + e(", ".join(f"{n} {o}" for o, n in counts.items() if n) + f" of {len(points)} points")
             + "</div>",
             "<h2>Grid</h2>",

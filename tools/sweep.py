@@ -10,7 +10,8 @@ must change together, e.g. a wall's stiffness and the fluid's matching outlet wa
 --jobs processes (default: the number of cores). The sweep folder holds sweep.json (the grid),
 points/<index>/ (each point's run folder) and results.csv (one row per point). Running the same
 command again resumes: points with a summary.json are kept, interrupted ones are run again.
-A failed or diverged point is an outcome, recorded like any other.
+A failed or diverged point is an outcome, recorded like any other; a completed explicit run is
+"stable" or "growing" (run_history.py), never "converged": explicit schemes do not iterate.
 """
 import argparse
 import csv
@@ -22,7 +23,7 @@ import subprocess
 import sys
 import time
 
-OUTCOMES = ("converged", "not-converged", "diverged", "failed")
+from run_history import GROWTH_LIMIT, OUTCOMES, explicit_growth  # noqa: E402,F401
 
 
 def parse_vary(text):
@@ -36,11 +37,16 @@ def parse_vary(text):
     return key, vals
 
 
-def outcome_of(summary, code):
-    """converged | not-converged | diverged | failed, from what the coupler recorded."""
+def outcome_of(summary, code, run_dir=None):
+    """One of OUTCOMES, from what the coupler recorded (and, for a completed explicit run, from
+    the growth of its interface history in run_dir)."""
     if summary is None:
         return "failed"
     if summary.get("status") == "completed":
+        if "explicit" in str(summary.get("scheme", "")):
+            if run_dir is None:
+                return "stable"
+            return "growing" if explicit_growth(run_dir) > GROWTH_LIMIT else "stable"
         return "not-converged" if summary.get("windows_not_converged", 0) > 0 else "converged"
     err = summary.get("error", "")
     if "did not converge" in err:
@@ -50,6 +56,14 @@ def outcome_of(summary, code):
     if code == 3 or "diverged" in err or "exceeds the tube law's range" in err:
         return "diverged"
     return "failed"
+
+
+def growth_of(summary, run_dir):
+    """An explicit run's growth per window (see run_history.explicit_growth), else empty."""
+    if summary and summary.get("status") == "completed" and \
+            "explicit" in str(summary.get("scheme", "")):
+        return f"{explicit_growth(run_dir):.6g}"
+    return ""
 
 
 def read_summary(run_dir):
@@ -179,7 +193,7 @@ def main(argv):
                 s = read_summary(run_dir)
                 label = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in p.items())
                 el = time.time() - start
-                print(f"[{done}/{total}] {label}: {outcome_of(s, proc.returncode)}"
+                print(f"[{done}/{total}] {label}: {outcome_of(s, proc.returncode, run_dir)}"
                       f"  (elapsed {el:.0f} s)", flush=True)
                 del running[i]
     except KeyboardInterrupt:
@@ -205,12 +219,13 @@ def write_results(out, keys, points):
         except (OSError, ValueError):
             code = 0 if s.get("status") == "completed" else 1
         rows.append({**{k: p[k] for k in keys},
-                     "point": f"{i:04d}", "outcome": outcome_of(s or None, code),
+                     "point": f"{i:04d}", "outcome": outcome_of(s or None, code, run_dir),
                      "mean_iterations": s.get("mean_iterations", ""),
                      "max_iterations": s.get("max_iterations_in_a_window", ""),
                      "windows": s.get("windows", ""),
                      "wall_seconds": s.get("wall_seconds", ""),
                      "probe_amplification": s.get("probe_amplification", ""),
+                     "growth_per_window": growth_of(s, run_dir),
                      "error": s.get("error", "")[:300]})
     tmp = os.path.join(out, "results.csv.tmp")
     with open(tmp, "w", newline="") as f:

@@ -351,6 +351,38 @@ class SweepResume(unittest.TestCase):
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+class ExplicitOutcomes(unittest.TestCase):
+    """A completed explicit run is not "converged": the sweep records it as stable or growing.
+    Explicit coupling of the fixed-pressure tube is stable for E above 4 (0.01/dt)^2 E_GS,
+    1.83e6 Pa at dt = 0.01 (docs/tube_stability.md); the stability map measured a growth of
+    1.014 per window at 1.778e6 (cases/tube_stability_map/stability_map.csv) and a decaying
+    history at 5.62e6. Same kick and 60 windows as cases/tube_stability_map/make.sh."""
+
+    def test_stable_and_growing(self):
+        tmp = tempfile.mkdtemp(prefix="partita-tools-explicit-")
+        setup_env(tmp)
+        try:
+            case = fixed_pressure_case(ARGS.source, os.path.join(tmp, "case.toml"))
+            out = os.path.join(tmp, "sweep")
+            cmd = [ARGS.fsi, "sweep", case, "--jobs", "2", "--out", out,
+                   "--vary", "participants.solid.settings.young_modulus=1.778e6,5.623e6",
+                   "--set", "run.window_size=0.01", "--set", "run.end_time=0.6",
+                   "--set", "coupling.scheme=serial-explicit",
+                   "--set", "coupling.max_iterations=1",
+                   "--set", "participants.fluid.settings.inlet_velocity_amplitude=0",
+                   "--set", "participants.fluid.settings.initial_pressure=100"]
+            r = subprocess.run(cmd, capture_output=True, text=True, timeout=100)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            rows = {r_["participants.solid.settings.young_modulus"]: r_
+                    for r_ in read_rows(os.path.join(out, "results.csv"))}
+            self.assertEqual(rows["1.778e6"]["outcome"], "growing")
+            self.assertEqual(rows["5.623e6"]["outcome"], "stable")
+            self.assertGreater(float(rows["1.778e6"]["growth_per_window"]), 1.005)
+            self.assertLess(float(rows["5.623e6"]["growth_per_window"]), 1.0)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 def main():
     global ARGS
     ap = argparse.ArgumentParser()
@@ -363,7 +395,8 @@ def main():
         suite = loader.loadTestsFromTestCase(Unit)
     else:
         suite = unittest.TestSuite([loader.loadTestsFromTestCase(Integration),
-                                    loader.loadTestsFromTestCase(SweepResume)])
+                                    loader.loadTestsFromTestCase(SweepResume),
+                                    loader.loadTestsFromTestCase(ExplicitOutcomes)])
     res = unittest.TextTestRunner(verbosity=2).run(suite)
     return 0 if res.wasSuccessful() else 1
 
