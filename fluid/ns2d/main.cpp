@@ -1,6 +1,7 @@
 // partita-fluid2d: the MAC / immersed-boundary fluid program, standalone from a TOML case.
 //
-//   partita-fluid2d CASE.toml [--cells NXxNY] [--end SECONDS] [--output DIR] [--quiet]
+//   partita-fluid2d CASE.toml [--cells NXxNY | --spacing H] [--end SECONDS] [--output DIR]
+//                   [--quiet]
 //
 // Writes DIR/forces.csv (t, dt, drag, lift per unit depth in N/m, Courant number, slip, max
 // divergence), DIR/fields_*.h5 + DIR/fields.xmf (velocity, pressure, vorticity for ParaView;
@@ -29,6 +30,7 @@ using partita::ns2d::Solver;
 struct Args {
   std::string case_file;
   std::string cells;
+  std::string spacing;
   double end = 0.0;
   std::string output;
   bool quiet = false;
@@ -36,8 +38,8 @@ struct Args {
 
 int usage(const std::string& why) {
   std::cerr << "partita-fluid2d: " << why
-            << "\nusage: partita-fluid2d CASE.toml [--cells NXxNY] [--end SECONDS] [--output DIR]"
-               " [--quiet]\n";
+            << "\nusage: partita-fluid2d CASE.toml [--cells NXxNY | --spacing H] [--end SECONDS]"
+               " [--output DIR] [--quiet]\n";
   return 2;
 }
 
@@ -67,6 +69,7 @@ double peak_memory_mb() {
 int run(const Args& a) {
   auto spec = partita::ns2d::read_case(partita::Config::load(a.case_file));
   if (!a.cells.empty()) partita::ns2d::override_cells(spec, a.cells);
+  if (!a.spacing.empty()) partita::ns2d::override_spacing(spec, a.spacing);
   if (a.end > 0.0) spec.end_time = a.end;
   if (!a.output.empty()) spec.output = a.output;
   std::filesystem::create_directories(spec.output);
@@ -134,7 +137,10 @@ int run(const Args& a) {
   sum.precision(8);
   sum << "case = \"" << spec.file.string() << "\"\n"
       << "cells = [" << spec.nx << ", " << spec.ny << "]\n"
-      << "h = " << s.layout().grid().dx() << "  # m\n"
+      << "h = " << partita::ns2d::body_spacing(spec) << "  # m, at the bodies\n"
+      << "stretched = " << (spec.stretch_x ? "true" : "false") << "\n"
+      << "max_spacing = [" << s.layout().grid().max_hx() << ", " << s.layout().grid().max_hy()
+      << "]  # m\n"
       << "dt = " << dt << "  # s, last step\n"
       << "steps = " << s.steps() << "\n"
       << "time = " << s.time() << "  # s\n"
@@ -183,6 +189,8 @@ int main(int argc, char** argv) {
     try {
       if (s == "--cells") {
         a.cells = value("--cells");
+      } else if (s == "--spacing") {
+        a.spacing = value("--spacing");
       } else if (s == "--end") {
         a.end = std::stod(value("--end"));
       } else if (s == "--output") {

@@ -71,3 +71,46 @@ TEST(Ns2dCase, BadCellOverrideIsAnError) {
   override_cells(spec, "100x20");
   EXPECT_EQ(spec.ny, 20);
 }
+
+namespace {
+std::string stretched_text(const std::string& grid_lines) {
+  std::string s = case_text("outflow");
+  s.replace(s.find("cells = [50, 10]"), 16, grid_lines);
+  return s;
+}
+}  // namespace
+
+TEST(Ns2dCase, StretchedGridKeysBuildAUniformBlock) {
+  auto spec = read_case(partita::Config::parse(
+      stretched_text("spacing = 0.01\nblock_x = [0.1, 0.7]\nblock_y = [0.1, 0.3]\n"
+                     "growth = 1.05\nmax_spacing = 0.04"),
+      "case.toml"));
+  ASSERT_TRUE(spec.stretch_x.has_value());
+  const auto g = make_grid(spec);
+  EXPECT_EQ(g.nx(), spec.nx);
+  EXPECT_NEAR(g.min_hx(), 0.01, 1e-12);
+  EXPECT_NEAR(g.max_hx(), 0.04, 1e-9);
+  EXPECT_LT(spec.nx, 250);  // fewer than the uniform 250 cells of spacing 0.01
+  EXPECT_DOUBLE_EQ(body_spacing(spec), 0.01);
+  override_spacing(spec, "0.005");
+  EXPECT_DOUBLE_EQ(body_spacing(spec), 0.005);
+  EXPECT_GT(make_grid(spec).nx(), g.nx());
+  override_cells(spec, "100x20");  // a uniform grid replaces the stretched one
+  EXPECT_FALSE(spec.stretch_x.has_value());
+  EXPECT_THROW(override_spacing(spec, "0.01"), partita::ConfigError);
+}
+
+TEST(Ns2dCase, StretchedGridErrorsNameTheKeyAndTheFix) {
+  std::string msg = error_of(stretched_text("cells = [50, 10]\nspacing = 0.01"));
+  EXPECT_NE(msg.find("`grid.spacing`"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not both"), std::string::npos) << msg;
+  msg = error_of(stretched_text("spacing = 0.01\nblock_x = [0.1, 0.7]\nblock_y = [0.1, 0.5]"));
+  EXPECT_NE(msg.find("`grid.block_y`"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("inside the domain"), std::string::npos) << msg;
+  msg = error_of(stretched_text("spacing = 0.01\nblock_x = [0.1, 0.7]\nblock_y = [0.1, 0.3]\n"
+                                "growth = 2.0"));
+  EXPECT_NE(msg.find("`grid.growth`"), std::string::npos) << msg;
+  msg = error_of(stretched_text("cells = [50, 10]\ngrowth = 1.1"));
+  EXPECT_NE(msg.find("`grid.growth`"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stretched"), std::string::npos) << msg;
+}

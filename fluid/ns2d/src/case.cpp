@@ -55,20 +55,53 @@ CaseSpec read_case(const Config& root) {
   s.viscosity = fl.number("kinematic_viscosity", kPositive);
 
   const auto gr = root.table("grid");
-  gr.check_keys({"origin", "size", "cells"});
+  gr.check_keys({"origin", "size", "cells", "spacing", "block_x", "block_y", "growth",
+                 "max_spacing"});
   const auto o = pair(gr, "origin");
   const auto l = pair(gr, "size");
-  const auto n = pair(gr, "cells");
   s.x0 = o[0];
   s.y0 = o[1];
   s.lx = l[0];
   s.ly = l[1];
   if (!(s.lx > 0 && s.ly > 0)) gr.fail("size", "lengths must be positive (m)");
-  if (n[0] < 2 || n[1] < 2 || n[0] != std::floor(n[0]) || n[1] != std::floor(n[1])) {
-    gr.fail("cells", "needs two integers >= 2");
+  if (gr.has("cells") == gr.has("spacing")) {
+    gr.fail(gr.has("cells") ? "spacing" : "cells",
+            "give either `cells = [nx, ny]` (a uniform grid) or `spacing` with `block_x` and "
+            "`block_y` (a grid stretched toward the bodies), not both and not neither");
   }
-  s.nx = static_cast<int>(n[0]);
-  s.ny = static_cast<int>(n[1]);
+  if (gr.has("cells")) {
+    for (const char* k : {"block_x", "block_y", "growth", "max_spacing"}) {
+      if (gr.has(k)) gr.fail(k, "belongs to a stretched grid (`spacing`); remove it or `cells`");
+    }
+    const auto n = pair(gr, "cells");
+    if (n[0] < 2 || n[1] < 2 || n[0] != std::floor(n[0]) || n[1] != std::floor(n[1])) {
+      gr.fail("cells", "needs two integers >= 2");
+    }
+    s.nx = static_cast<int>(n[0]);
+    s.ny = static_cast<int>(n[1]);
+  } else {
+    Stretch sx, sy;
+    sx.h = sy.h = gr.number("spacing", kPositive);
+    sx.growth = sy.growth = gr.number("growth", 1.05, between(1.0, 1.5, false));
+    sx.max_spacing = sy.max_spacing =
+        gr.number("max_spacing", std::max(s.lx, s.ly), at_least(sx.h));
+    const auto bx = pair(gr, "block_x");
+    const auto by = pair(gr, "block_y");
+    sx.block_lo = bx[0];
+    sx.block_hi = bx[1];
+    sy.block_lo = by[0];
+    sy.block_hi = by[1];
+    s.stretch_x = sx;
+    s.stretch_y = sy;
+    try {
+      const auto g = make_grid(s);
+      s.nx = g.nx();
+      s.ny = g.ny();
+    } catch (const ConfigError& e) {
+      const std::string m = e.what();
+      gr.fail(m.find(", y:") != std::string::npos ? "block_y" : "block_x", m);
+    }
+  }
 
   const auto bd = root.table("boundary");
   bd.check_keys({"west", "east", "south", "north"});
@@ -145,17 +178,51 @@ void override_cells(CaseSpec& spec, const std::string& text) {
     if (nx < 2 || ny < 2) throw std::invalid_argument("small");
     spec.nx = nx;
     spec.ny = ny;
+    spec.stretch_x.reset();  // a uniform grid replaces a stretched one
+    spec.stretch_y.reset();
   } catch (const std::exception&) {
     throw ConfigError("--cells `" + text + "`: expected NXxNY with integers >= 2, e.g. 500x82");
   }
 }
 
+void override_spacing(CaseSpec& spec, const std::string& text) {
+  if (!spec.stretch_x) {
+    throw ConfigError("--spacing `" + text + "`: " + spec.file.string() +
+                      " has a uniform grid (`[grid] cells`); use --cells, or give the case "
+                      "`[grid] spacing`, `block_x` and `block_y`");
+  }
+  double h = 0.0;
+  try {
+    std::size_t used = 0;
+    h = std::stod(text, &used);
+    if (used != text.size() || !(h > 0.0)) throw std::invalid_argument("bad");
+  } catch (const std::exception&) {
+    throw ConfigError("--spacing `" + text + "`: expected a positive length in m, e.g. 0.0025");
+  }
+  spec.stretch_x->h = spec.stretch_y->h = h;
+  spec.stretch_x->max_spacing = std::max(spec.stretch_x->max_spacing, h);
+  spec.stretch_y->max_spacing = std::max(spec.stretch_y->max_spacing, h);
+  const auto g = make_grid(spec);
+  spec.nx = g.nx();
+  spec.ny = g.ny();
+}
+
+Grid make_grid(const CaseSpec& spec) {
+  if (!spec.stretch_x) return Grid::uniform(spec.nx, spec.ny, spec.x0, spec.y0, spec.lx, spec.ly);
+  return Grid::from_faces(stretched_faces(spec.x0, spec.lx, *spec.stretch_x, "x"),
+                          stretched_faces(spec.y0, spec.ly, *spec.stretch_y, "y"));
+}
+
+double body_spacing(const CaseSpec& spec) {
+  if (spec.stretch_x) return spec.stretch_x->h;
+  return std::min(spec.lx / spec.nx, spec.ly / spec.ny);
+}
+
 std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
-  auto layout =
-      MacLayout(Grid::uniform(spec.nx, spec.ny, spec.x0, spec.y0, spec.lx, spec.ly), spec.bc);
+  auto layout = MacLayout(make_grid(spec), spec.bc);
   auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity);
   s->set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
-  const double h = std::min(s->layout().grid().dx(), s->layout().grid().dy());
+  const double h = body_spacing(spec);
   for (const auto& b : spec.bodies) {
     // dV = arc length x h (the forcing shell is one cell thick), whatever the point spacing.
     if (b.flag_length > 0.0) {

@@ -96,35 +96,49 @@ void convection(const MacLayout& m, const Vec& u, const Vec& v, double t, Vec& n
   apply_dirichlet(m, t, uu, vv);
   const Padded U = pad_u(m, uu);
   const Padded V = pad_v(m, vv);
-  const double hx = m.grid().dx();
-  const double hy = m.grid().dy();
+  const Widths X(m.grid(), true, m.bc().periodic_x());
+  const Widths Y(m.grid(), false, m.bc().periodic_y());
   nu = Vec::Zero(m.n_u());
   nv = Vec::Zero(m.n_v());
-  // u momentum at x-face (i, j): d(uu)/dx at cell centres, d(uv)/dy at the cell corners.
-  // The v faces left/right of x-face i are cells i-1 and i.
+  // u momentum on the control volume of x-face (i, j), [xc_{i-1}, xc_i] x [yf_j, yf_{j+1}]:
+  // u u through the cell centres (the mean of two faces is exact there), u v through the
+  // corners. The transporting v is the mean over the volume's top (bottom) side, weighted by
+  // the cell widths, so the volume's mass fluxes sum to the divergences of cells i-1 and i;
+  // the transported u is interpolated linearly in y. The v faces left/right of x-face i are
+  // cells i-1 and i.
   for (int j = 0; j < m.nuy(); ++j) {
+    const double dyj = Y.cell(j);
+    const double gn = Y.cell(j + 1) / (dyj + Y.cell(j + 1));  // weight of u_j at yf_{j+1}
+    const double gs = Y.cell(j - 1) / (Y.cell(j - 1) + dyj);  // weight of u_j at yf_j
     for (int i = 0; i < m.nux(); ++i) {
       if (m.u_dirichlet(i)) continue;
+      const double wl = X.cell(i - 1) / (X.cell(i - 1) + X.cell(i));
       const double ue = 0.5 * (U(i, j) + U(i + 1, j));
       const double uw = 0.5 * (U(i - 1, j) + U(i, j));
-      const double un = 0.5 * (U(i, j) + U(i, j + 1));
-      const double us = 0.5 * (U(i, j - 1) + U(i, j));
-      const double vn = 0.5 * (V(i - 1, j + 1) + V(i, j + 1));
-      const double vs = 0.5 * (V(i - 1, j) + V(i, j));
-      nu[m.u_index(i, j)] = (ue * ue - uw * uw) / hx + (un * vn - us * vs) / hy;
+      const double un = gn * U(i, j) + (1.0 - gn) * U(i, j + 1);
+      const double us = gs * U(i, j) + (1.0 - gs) * U(i, j - 1);
+      const double vn = wl * V(i - 1, j + 1) + (1.0 - wl) * V(i, j + 1);
+      const double vs = wl * V(i - 1, j) + (1.0 - wl) * V(i, j);
+      nu[m.u_index(i, j)] = (ue * ue - uw * uw) / X.face(i) + (un * vn - us * vs) / dyj;
     }
   }
-  // v momentum at y-face (i, j): the u faces below/above are rows j-1 and j.
+  // v momentum on the control volume of y-face (i, j), [xf_i, xf_{i+1}] x [yc_{j-1}, yc_j]:
+  // the same construction with x and y exchanged. The u faces below/above are rows j-1, j.
   for (int j = 0; j < m.nvy(); ++j) {
     if (m.v_dirichlet(j)) continue;
+    const double wb = Y.cell(j - 1) / (Y.cell(j - 1) + Y.cell(j));
+    const double dyf = Y.face(j);
     for (int i = 0; i < m.nvx(); ++i) {
+      const double dxi = X.cell(i);
+      const double ge = X.cell(i + 1) / (dxi + X.cell(i + 1));  // weight of v_i at xf_{i+1}
+      const double gw = X.cell(i - 1) / (X.cell(i - 1) + dxi);  // weight of v_i at xf_i
       const double vn = 0.5 * (V(i, j) + V(i, j + 1));
       const double vs = 0.5 * (V(i, j - 1) + V(i, j));
-      const double ve = 0.5 * (V(i, j) + V(i + 1, j));
-      const double vw = 0.5 * (V(i - 1, j) + V(i, j));
-      const double ue = 0.5 * (U(i + 1, j - 1) + U(i + 1, j));
-      const double uw = 0.5 * (U(i, j - 1) + U(i, j));
-      nv[m.v_index(i, j)] = (ue * ve - uw * vw) / hx + (vn * vn - vs * vs) / hy;
+      const double ve = ge * V(i, j) + (1.0 - ge) * V(i + 1, j);
+      const double vw = gw * V(i, j) + (1.0 - gw) * V(i - 1, j);
+      const double ue = wb * U(i + 1, j - 1) + (1.0 - wb) * U(i + 1, j);
+      const double uw = wb * U(i, j - 1) + (1.0 - wb) * U(i, j);
+      nv[m.v_index(i, j)] = (ue * ve - uw * vw) / dxi + (vn * vn - vs * vs) / dyf;
     }
   }
 }

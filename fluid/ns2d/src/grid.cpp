@@ -1,7 +1,9 @@
 #include "partita/ns2d/grid.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "partita/common/error.hpp"
 
@@ -21,6 +23,143 @@ Grid Grid::uniform(int nx, int ny, double x0, double y0, double lx, double ly) {
   for (int i = 0; i <= nx; ++i) g.xf_[static_cast<std::size_t>(i)] = x0 + lx * i / nx;
   for (int j = 0; j <= ny; ++j) g.yf_[static_cast<std::size_t>(j)] = y0 + ly * j / ny;
   return g;
+}
+
+Grid Grid::from_faces(std::vector<double> xf, std::vector<double> yf) {
+  auto check = [](const std::vector<double>& f, const char* axis) {
+    if (f.size() < 3) {
+      throw ConfigError(std::string("ns2d grid: need at least 2 cells along ") + axis);
+    }
+    for (std::size_t k = 1; k < f.size(); ++k) {
+      if (!(f[k] > f[k - 1])) {
+        std::ostringstream os;
+        os << "ns2d grid: " << axis << " face coordinates must increase strictly, but face " << k
+           << " is at " << f[k] << " m after " << f[k - 1] << " m";
+        throw ConfigError(os.str());
+      }
+    }
+  };
+  check(xf, "x");
+  check(yf, "y");
+  Grid g;
+  g.nx_ = static_cast<int>(xf.size()) - 1;
+  g.ny_ = static_cast<int>(yf.size()) - 1;
+  g.xf_ = std::move(xf);
+  g.yf_ = std::move(yf);
+  return g;
+}
+
+namespace {
+
+// Sum of n spacings h min(q^k, cap), k = 1..n.
+double geometric_sum(double h, double q, double cap, int n) {
+  double s = 0.0;
+  double f = 1.0;
+  for (int k = 1; k <= n; ++k) {
+    f *= q;
+    s += h * std::min(f, cap);
+  }
+  return s;
+}
+
+// Spacings (k = 1..n) growing away from the block that fill exactly `length` m.
+std::vector<double> growing_spacings(double length, double h, double growth, double cap) {
+  std::vector<double> out;
+  if (length <= 1e-12 * h) return out;
+  int n = 1;
+  while (geometric_sum(h, growth, cap, n) < length) ++n;
+  if (n * h > length) n = std::max(1, static_cast<int>(std::floor(length / h)));
+  // Ratio q with geometric_sum(q) = length: the sum increases with q; bisection.
+  double lo = 0.5, hi = std::max(growth, 1.0) * 2.0;
+  while (geometric_sum(h, hi, cap, n) < length) hi *= 2.0;
+  for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (geometric_sum(h, mid, cap, n) < length ? lo : hi) = mid;
+  }
+  const double q = 0.5 * (lo + hi);
+  double f = 1.0;
+  for (int k = 1; k <= n; ++k) {
+    f *= q;
+    out.push_back(h * std::min(f, cap));
+  }
+  // Round-off: the last spacing absorbs the remainder so the faces end on the boundary.
+  double sum = 0.0;
+  for (double d : out) sum += d;
+  out.back() += length - sum;
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> stretched_faces(double x0, double length, const Stretch& s,
+                                    const std::string& axis) {
+  const double x1 = x0 + length;
+  auto fail = [&](const std::string& m) {
+    throw ConfigError("ns2d stretched grid, " + axis + ": " + m);
+  };
+  if (!(s.h > 0.0)) fail("the block spacing must be positive");
+  if (!(s.growth >= 1.0 && s.growth <= 1.5)) {
+    fail("growth " + std::to_string(s.growth) +
+         " is outside [1, 1.5]; a larger ratio makes the operators' local truncation error O(1)");
+  }
+  if (!(s.max_spacing >= s.h)) fail("max_spacing must be at least the block spacing");
+  if (!(s.block_lo >= x0 && s.block_hi > s.block_lo && s.block_hi <= x1)) {
+    std::ostringstream os;
+    os << "the block [" << s.block_lo << ", " << s.block_hi << "] m must lie inside the domain ["
+       << x0 << ", " << x1 << "] m with block_lo < block_hi";
+    fail(os.str());
+  }
+  const int nb = static_cast<int>(std::ceil((s.block_hi - s.block_lo) / s.h - 1e-9));
+  const double hi = s.block_lo + nb * s.h;
+  if (hi > x1 + 1e-9 * s.h) {
+    std::ostringstream os;
+    os << "the block from " << s.block_lo << " m with " << nb << " cells of " << s.h
+       << " m ends at " << hi << " m, beyond the domain end " << x1
+       << " m; move block_lo down or choose a spacing that divides the block";
+    fail(os.str());
+  }
+  const double cap = s.max_spacing / s.h;
+  const auto left = growing_spacings(s.block_lo - x0, s.h, s.growth, cap);
+  const auto right = growing_spacings(x1 - std::min(hi, x1), s.h, s.growth, cap);
+  std::vector<double> f;
+  f.push_back(x0);
+  double x = x0;
+  for (auto it = left.rbegin(); it != left.rend(); ++it) {
+    x += *it;
+    f.push_back(x);
+  }
+  f.back() = s.block_lo;
+  if (left.empty()) f.back() = x0;
+  for (int k = 1; k <= nb; ++k) f.push_back(s.block_lo + k * s.h);
+  if (hi > x1) f.back() = x1;
+  x = f.back();
+  for (double d : right) {
+    x += d;
+    f.push_back(x);
+  }
+  if (!right.empty()) f.back() = x1;
+  return f;
+}
+
+double Grid::min_hx() const {
+  double m = hx(0);
+  for (int i = 1; i < nx_; ++i) m = std::min(m, hx(i));
+  return m;
+}
+double Grid::min_hy() const {
+  double m = hy(0);
+  for (int j = 1; j < ny_; ++j) m = std::min(m, hy(j));
+  return m;
+}
+double Grid::max_hx() const {
+  double m = hx(0);
+  for (int i = 1; i < nx_; ++i) m = std::max(m, hx(i));
+  return m;
+}
+double Grid::max_hy() const {
+  double m = hy(0);
+  for (int j = 1; j < ny_; ++j) m = std::max(m, hy(j));
+  return m;
 }
 
 bool Grid::is_uniform() const {

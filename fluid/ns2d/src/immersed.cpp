@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "partita/common/error.hpp"
 
@@ -102,62 +103,125 @@ double polygon_area(const std::vector<std::array<double, 2>>& poly) {
 
 namespace {
 
-// Stencil along one direction: face/centre coordinates x0 + (i + shift) h, n stored entries,
-// periodic or not. Appends (index, weight) for the point at X.
-void stencil_1d(double X, double x0, double h, double shift, int n_stored, int n_positions,
-                bool periodic, DeltaKernel k, std::vector<std::pair<int, double>>& out,
-                const char* what) {
-  const double s = (X - x0) / h - shift;  // position in index units
+// One direction of the grid for the kernel: faces xf_0..xf_n, periodic or not. Positions of
+// faces (shift 0) or centres (shift 1/2) of any index, wrapped by whole periods if periodic.
+struct Axis {
+  const Grid& g;
+  bool along_x;
+  bool periodic;
+  int n() const { return along_x ? g.nx() : g.ny(); }
+  double face(int i) const {
+    const int nn = n();
+    const double len = along_x ? g.lx() : g.ly();
+    int k = 0;
+    if (periodic) {
+      k = (i >= 0) ? i / nn : -((-i + nn - 1) / nn);
+      i -= k * nn;
+    }
+    return (along_x ? g.xf(i) : g.yf(i)) + k * len;
+  }
+};
+
+// Stencil along one direction: positions of the stored values are faces (shift 0) or centres
+// (shift 1/2) of `ax`, `n_stored` entries, `n_positions` valid indices if not periodic.
+// The kernel needs uniform spacing under it: the width h of the cell holding X must be the
+// width of every cell the stencil touches, and of one more each side (so the faces' control
+// volumes are h x h too); otherwise a partita::Error names the point and the spacings.
+// Appends (index, weight) for the point at X; returns h.
+double stencil_1d(double X, const Axis& ax, double shift, int n_stored, int n_positions,
+                  DeltaKernel k, std::vector<std::pair<int, double>>& out, const char* what) {
+  const int n = ax.n();
   const double w = kernel_half_width(k);
+  auto fail_boundary = [&]() {
+    throw Error(std::string("ns2d immersed boundary: a point at ") + what + " = " +
+                std::to_string(X) + " m is closer than the delta-function half width (" +
+                std::to_string(w) + " cells) to a non-periodic boundary");
+  };
+  // Cell c holding X (faces c, c+1), by bisection over the stored faces.
+  int c = 0;
+  if (ax.periodic) {
+    const double len = ax.face(n) - ax.face(0);
+    double xr = X - ax.face(0);
+    xr -= std::floor(xr / len) * len;
+    int lo = 0, hi = n;
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      (ax.face(mid) - ax.face(0) <= xr ? lo : hi) = mid;
+    }
+    c = lo + static_cast<int>(std::floor((X - ax.face(0)) / len)) * n;
+  } else {
+    if (X < ax.face(0) || X > ax.face(n)) fail_boundary();
+    int lo = 0, hi = n;
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      (ax.face(mid) <= X ? lo : hi) = mid;
+    }
+    c = lo;
+  }
+  const double h = ax.face(c + 1) - ax.face(c);
+  const double s = (X - ax.face(c)) / h + c - shift;  // position in index units
   const int lo = static_cast<int>(std::ceil(s - w));
   const int hi = static_cast<int>(std::floor(s + w));
+  // Cells touched: those between position lo and hi, with one more each side.
+  for (int i = lo - 1; i <= hi + 1; ++i) {
+    if (!ax.periodic && (i < 0 || i >= n)) continue;  // the boundary check below reports it
+    const double hi_w = ax.face(i + 1) - ax.face(i);
+    if (std::abs(hi_w - h) > 1e-9 * h) {
+      std::ostringstream os;
+      os << "ns2d immersed boundary: the point at " << what << " = " << X
+         << " m needs uniform spacing under its delta kernel, but the cell widths there are "
+         << h << " m and " << hi_w << " m (cell " << i
+         << "); a stretched grid must keep the uniform block (`[grid] block_x`, `block_y`) at "
+            "least "
+         << w + 2.0 << " cells beyond every body point";
+      throw Error(os.str());
+    }
+  }
   out.clear();
   for (int i = lo; i <= hi; ++i) {
     const double phi = delta_kernel(k, s - i);
     if (phi == 0.0) continue;
     int idx = i;
-    if (periodic) {
+    if (ax.periodic) {
       idx = ((i % n_stored) + n_stored) % n_stored;
     } else if (i < 0 || i >= n_positions) {
-      throw Error(std::string("ns2d immersed boundary: a point at ") + what + " = " +
-                  std::to_string(X) + " m is closer than the delta-function half width (" +
-                  std::to_string(w) + " cells) to a non-periodic boundary");
+      fail_boundary();
     }
     out.emplace_back(idx, phi);
   }
+  return h;
 }
 
 }  // namespace
 
-Transfer::Transfer(const MacLayout& m, const LagrangianPoints& p, DeltaKernel kernel)
-    : dv_(Eigen::Map<const Vec>(p.dv.data(), static_cast<Eigen::Index>(p.dv.size()))) {
+Transfer::Transfer(const MacLayout& m, const LagrangianPoints& p, DeltaKernel kernel) {
   const auto& g = m.grid();
-  g.require_uniform("the immersed-boundary transfer");
-  const double hx = g.dx();
-  const double hy = g.dy();
-  cell_area_ = hx * hy;
   const bool px = m.bc().periodic_x();
   const bool py = m.bc().periodic_y();
+  const Axis ax{g, true, px};
+  const Axis ay{g, false, py};
   const auto n = static_cast<Eigen::Index>(p.size());
+  weight_.resize(n);
   std::vector<Eigen::Triplet<double>> tu, tv;
   std::vector<std::pair<int, double>> sx, sy;
   for (Eigen::Index k = 0; k < n; ++k) {
     const double X = p.x[static_cast<std::size_t>(k)];
     const double Y = p.y[static_cast<std::size_t>(k)];
-    // u faces: x = x0 + i hx (i = 0..nux-1 stored), y = y0 + (j + 1/2) hy.
-    stencil_1d(X, g.x0(), hx, 0.0, m.nux(), m.nx() + 1, px, kernel, sx, "x");
-    stencil_1d(Y, g.y0(), hy, 0.5, m.ny(), m.ny(), py, kernel, sy, "y");
+    // u faces: x = xf_i (i = 0..nux-1 stored), y = yc_j.
+    const double hx = stencil_1d(X, ax, 0.0, m.nux(), m.nx() + 1, kernel, sx, "x");
+    const double hy = stencil_1d(Y, ay, 0.5, m.ny(), m.ny(), kernel, sy, "y");
     for (auto [i, wx] : sx) {
       if (m.u_dirichlet(i)) throw Error("ns2d immersed boundary: a stencil touches a wall face");
       for (auto [j, wy] : sy) tu.emplace_back(k, m.u_index(i, j), wx * wy);
     }
-    // v faces: x = x0 + (i + 1/2) hx, y = y0 + j hy.
-    stencil_1d(X, g.x0(), hx, 0.5, m.nx(), m.nx(), px, kernel, sx, "x");
-    stencil_1d(Y, g.y0(), hy, 0.0, m.nvy(), m.ny() + 1, py, kernel, sy, "y");
+    // v faces: x = xc_i, y = yf_j.
+    stencil_1d(X, ax, 0.5, m.nx(), m.nx(), kernel, sx, "x");
+    stencil_1d(Y, ay, 0.0, m.nvy(), m.ny() + 1, kernel, sy, "y");
     for (auto [j, wy] : sy) {
       if (m.v_dirichlet(j)) throw Error("ns2d immersed boundary: a stencil touches a wall face");
       for (auto [i, wx] : sx) tv.emplace_back(k, m.v_index(i, j), wx * wy);
     }
+    weight_[k] = p.dv[static_cast<std::size_t>(k)] / (hx * hy);
   }
   ju_.resize(n, m.n_u());
   ju_.setFromTriplets(tu.begin(), tu.end());
@@ -171,8 +235,8 @@ void Transfer::interpolate(const Vec& u, const Vec& v, Vec& ux, Vec& uy) const {
 }
 
 void Transfer::spread(const Vec& fx, const Vec& fy, Vec& gu, Vec& gv) const {
-  gu = ju_.transpose() * (fx.cwiseProduct(dv_)) / cell_area_;
-  gv = jv_.transpose() * (fy.cwiseProduct(dv_)) / cell_area_;
+  gu = ju_.transpose() * fx.cwiseProduct(weight_);
+  gv = jv_.transpose() * fy.cwiseProduct(weight_);
 }
 
 DirectForcing::DirectForcing(const MacLayout& layout, LagrangianPoints points, DeltaKernel kernel,
@@ -185,10 +249,9 @@ DirectForcing::DirectForcing(const MacLayout& layout, LagrangianPoints points, D
   const auto n = static_cast<Eigen::Index>(points_.size());
   if (iterations_ == 0) {
     // Columns of J S: response at all points to a unit force density at one point.
-    const double area = layout.grid().dx() * layout.grid().dy();
-    const Eigen::Map<const Vec> dv(points_.dv.data(), n);
-    mxx_ = Eigen::MatrixXd(transfer_.ju() * transfer_.ju().transpose()) * dv.asDiagonal() / area;
-    myy_ = Eigen::MatrixXd(transfer_.jv() * transfer_.jv().transpose()) * dv.asDiagonal() / area;
+    const Vec& w = transfer_.point_weight();
+    mxx_ = Eigen::MatrixXd(transfer_.ju() * transfer_.ju().transpose()) * w.asDiagonal();
+    myy_ = Eigen::MatrixXd(transfer_.jv() * transfer_.jv().transpose()) * w.asDiagonal();
     lux_.compute(mxx_);
     luy_.compute(myy_);
   }

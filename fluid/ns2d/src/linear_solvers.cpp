@@ -12,10 +12,18 @@ struct PressureSolver::Impl {
   Eigen::CholmodSimplicialLLT<SpMat, Eigen::Lower> llt;  // copies what it needs into CHOLMOD
 };
 
-PressureSolver::PressureSolver(const SpMat& laplacian, bool singular)
-    : impl_(std::make_unique<Impl>()), singular_(singular) {
+PressureSolver::PressureSolver(const SpMat& laplacian, const Vec& cell_weight, bool singular)
+    : impl_(std::make_unique<Impl>()), weight_(cell_weight / cell_weight.maxCoeff()),
+      singular_(singular) {
   const auto t0 = std::chrono::steady_clock::now();
-  SpMat m = -laplacian;
+  SpMat m = -(weight_.asDiagonal() * laplacian);
+  const double asym = SpMat(m - SpMat(m.transpose())).norm();
+  if (asym > 1e-12 * m.norm()) {
+    throw NumericalError(
+        "ns2d: internal error, the weighted pressure matrix W_c D G is not symmetric "
+        "(|K - K^T| = " +
+        std::to_string(asym) + ")");
+  }
   if (singular_) {
     // Pin cell 0: zero its row and column, unit diagonal (the diagonal entry exists).
     for (int k = 0; k < m.outerSize(); ++k) {
@@ -38,7 +46,7 @@ PressureSolver::PressureSolver(const SpMat& laplacian, bool singular)
 PressureSolver::~PressureSolver() = default;
 
 void PressureSolver::solve(const Vec& rhs, Vec& phi) const {
-  Vec r = -rhs;
+  Vec r = -rhs.cwiseProduct(weight_);
   if (singular_) r[0] = 0.0;
   phi = impl_->llt.solve(r);
   if (impl_->llt.info() != Eigen::Success || !phi.allFinite()) {

@@ -3,18 +3,26 @@
 #include <vector>
 
 namespace partita::ns2d {
+
+Widths::Widths(const Grid& g, bool along_x, bool periodic)
+    : n_(along_x ? g.nx() : g.ny()), periodic_(periodic) {
+  w_.resize(static_cast<std::size_t>(n_) + 2);
+  for (int i = 0; i < n_; ++i) w_[static_cast<std::size_t>(i) + 1] = along_x ? g.hx(i) : g.hy(i);
+  w_.front() = periodic ? w_[static_cast<std::size_t>(n_)] : w_[1];
+  w_.back() = periodic ? w_[1] : w_[static_cast<std::size_t>(n_)];
+}
+
+double Widths::cell(int i) const { return w_[static_cast<std::size_t>(i + 1)]; }
+
 namespace {
 
 using Triplets = std::vector<Eigen::Triplet<double>>;
 
 int wrap(int i, int n) { return (i % n + n) % n; }
 
-// Velocity Laplacian for u (x-faces) with the ghost rules of the header.
-void laplacian_u(const MacLayout& m, Triplets& t, Vec& b) {
-  const auto& g = m.grid();
+// Velocity Laplacian for u (x-faces), flux form, with the ghost rules of the header.
+void laplacian_u(const MacLayout& m, const Widths& X, const Widths& Y, Triplets& t, Vec& b) {
   const auto& bc = m.bc();
-  const double ax = 1.0 / (g.dx() * g.dx());
-  const double ay = 1.0 / (g.dy() * g.dy());
   const int nx = m.nx();
   const int ny = m.ny();
   const bool px = bc.periodic_x();
@@ -24,34 +32,38 @@ void laplacian_u(const MacLayout& m, Triplets& t, Vec& b) {
       if (m.u_dirichlet(i)) continue;
       const int r = m.u_index(i, j);
       double diag = 0.0;
-      // x direction
+      // x direction: fluxes through the centres of cells i-1 and i, over dxf_i.
+      const double cw = 1.0 / (X.cell(i - 1) * X.face(i));
+      const double ce = 1.0 / (X.cell(i) * X.face(i));
       if (px) {
-        t.emplace_back(r, m.u_index(wrap(i - 1, nx), j), ax);
-        t.emplace_back(r, m.u_index(wrap(i + 1, nx), j), ax);
+        t.emplace_back(r, m.u_index(wrap(i - 1, nx), j), cw);
+        t.emplace_back(r, m.u_index(wrap(i + 1, nx), j), ce);
       } else if (i == nx) {  // outflow face: mirrored ghost u_{nx+1} = u_{nx-1}
-        t.emplace_back(r, m.u_index(i - 1, j), 2.0 * ax);
+        t.emplace_back(r, m.u_index(i - 1, j), cw + ce);
       } else {
-        t.emplace_back(r, m.u_index(i - 1, j), ax);
-        t.emplace_back(r, m.u_index(i + 1, j), ax);
+        t.emplace_back(r, m.u_index(i - 1, j), cw);
+        t.emplace_back(r, m.u_index(i + 1, j), ce);
       }
-      diag -= 2.0 * ax;
-      // y direction
-      diag -= 2.0 * ay;
+      diag -= cw + ce;
+      // y direction: fluxes through the cell corners yf_j and yf_{j+1}, over dy_j.
+      const double cs = 1.0 / (Y.face(j) * Y.cell(j));
+      const double cn = 1.0 / (Y.face(j + 1) * Y.cell(j));
+      diag -= cs + cn;
       if (py) {
-        t.emplace_back(r, m.u_index(i, wrap(j - 1, ny)), ay);
-        t.emplace_back(r, m.u_index(i, wrap(j + 1, ny)), ay);
+        t.emplace_back(r, m.u_index(i, wrap(j - 1, ny)), cs);
+        t.emplace_back(r, m.u_index(i, wrap(j + 1, ny)), cn);
       } else {
         if (j > 0) {
-          t.emplace_back(r, m.u_index(i, j - 1), ay);
-        } else {  // south wall ghost 2 U_s - u_0
-          diag -= ay;
-          b[r] += 2.0 * ay * bc.wall_speed[static_cast<std::size_t>(Side::south)];
+          t.emplace_back(r, m.u_index(i, j - 1), cs);
+        } else {  // south wall ghost 2 U_s - u_0 at the mirrored centre
+          diag -= cs;
+          b[r] += 2.0 * cs * bc.wall_speed[static_cast<std::size_t>(Side::south)];
         }
         if (j < ny - 1) {
-          t.emplace_back(r, m.u_index(i, j + 1), ay);
+          t.emplace_back(r, m.u_index(i, j + 1), cn);
         } else {
-          diag -= ay;
-          b[r] += 2.0 * ay * bc.wall_speed[static_cast<std::size_t>(Side::north)];
+          diag -= cn;
+          b[r] += 2.0 * cn * bc.wall_speed[static_cast<std::size_t>(Side::north)];
         }
       }
       t.emplace_back(r, r, diag);
@@ -59,11 +71,8 @@ void laplacian_u(const MacLayout& m, Triplets& t, Vec& b) {
   }
 }
 
-void laplacian_v(const MacLayout& m, Triplets& t, Vec& b) {
-  const auto& g = m.grid();
+void laplacian_v(const MacLayout& m, const Widths& X, const Widths& Y, Triplets& t, Vec& b) {
   const auto& bc = m.bc();
-  const double ax = 1.0 / (g.dx() * g.dx());
-  const double ay = 1.0 / (g.dy() * g.dy());
   const int nx = m.nx();
   const int ny = m.ny();
   const bool px = bc.periodic_x();
@@ -72,33 +81,37 @@ void laplacian_v(const MacLayout& m, Triplets& t, Vec& b) {
     if (m.v_dirichlet(j)) continue;
     for (int i = 0; i < nx; ++i) {
       const int r = m.v_index(i, j);
-      double diag = -2.0 * ax - 2.0 * ay;
+      const double cs = 1.0 / (Y.cell(j - 1) * Y.face(j));
+      const double cn = 1.0 / (Y.cell(j) * Y.face(j));
+      const double cw = 1.0 / (X.face(i) * X.cell(i));
+      const double ce = 1.0 / (X.face(i + 1) * X.cell(i));
+      double diag = -cs - cn - cw - ce;
       if (py) {
-        t.emplace_back(r, m.v_index(i, wrap(j - 1, ny)), ay);
-        t.emplace_back(r, m.v_index(i, wrap(j + 1, ny)), ay);
+        t.emplace_back(r, m.v_index(i, wrap(j - 1, ny)), cs);
+        t.emplace_back(r, m.v_index(i, wrap(j + 1, ny)), cn);
       } else {
-        t.emplace_back(r, m.v_index(i, j - 1), ay);
-        t.emplace_back(r, m.v_index(i, j + 1), ay);
+        t.emplace_back(r, m.v_index(i, j - 1), cs);
+        t.emplace_back(r, m.v_index(i, j + 1), cn);
       }
       if (px) {
-        t.emplace_back(r, m.v_index(wrap(i - 1, nx), j), ax);
-        t.emplace_back(r, m.v_index(wrap(i + 1, nx), j), ax);
+        t.emplace_back(r, m.v_index(wrap(i - 1, nx), j), cw);
+        t.emplace_back(r, m.v_index(wrap(i + 1, nx), j), ce);
       } else {
         if (i > 0) {
-          t.emplace_back(r, m.v_index(i - 1, j), ax);
+          t.emplace_back(r, m.v_index(i - 1, j), cw);
         } else {  // west wall or inflow: ghost 2 V_w - v_0 (V_w = 0 on an inflow)
-          diag -= ax;
+          diag -= cw;
           if (bc[Side::west] == BoundaryKind::wall) {
-            b[r] += 2.0 * ax * bc.wall_speed[static_cast<std::size_t>(Side::west)];
+            b[r] += 2.0 * cw * bc.wall_speed[static_cast<std::size_t>(Side::west)];
           }
         }
         if (i < nx - 1) {
-          t.emplace_back(r, m.v_index(i + 1, j), ax);
+          t.emplace_back(r, m.v_index(i + 1, j), ce);
         } else if (bc[Side::east] == BoundaryKind::outflow) {
-          diag += ax;  // dv/dx = 0: ghost v_nx = v_{nx-1}
+          diag += ce;  // dv/dx = 0: ghost v_nx = v_{nx-1}, no flux
         } else {
-          diag -= ax;
-          b[r] += 2.0 * ax * bc.wall_speed[static_cast<std::size_t>(Side::east)];
+          diag -= ce;
+          b[r] += 2.0 * ce * bc.wall_speed[static_cast<std::size_t>(Side::east)];
         }
       }
       t.emplace_back(r, r, diag);
@@ -109,23 +122,40 @@ void laplacian_v(const MacLayout& m, Triplets& t, Vec& b) {
 }  // namespace
 
 Operators build_operators(const MacLayout& m) {
-  m.grid().require_uniform("the MAC operators");
   const int nx = m.nx();
   const int ny = m.ny();
-  const double hx = m.grid().dx();
-  const double hy = m.grid().dy();
   const bool px = m.bc().periodic_x();
   const bool py = m.bc().periodic_y();
+  const Widths X(m.grid(), true, px);
+  const Widths Y(m.grid(), false, py);
+  const bool outflow = m.bc()[Side::east] == BoundaryKind::outflow;
   Operators op;
+
+  // Control volumes.
+  op.vol_u.resize(m.n_u());
+  for (int j = 0; j < m.nuy(); ++j) {
+    for (int i = 0; i < m.nux(); ++i) {
+      const double wx = (outflow && i == nx) ? 0.5 * X.cell(nx - 1) : X.face(i);
+      op.vol_u[m.u_index(i, j)] = wx * Y.cell(j);
+    }
+  }
+  op.vol_v.resize(m.n_v());
+  for (int j = 0; j < m.nvy(); ++j) {
+    for (int i = 0; i < m.nvx(); ++i) op.vol_v[m.v_index(i, j)] = X.cell(i) * Y.face(j);
+  }
+  op.vol_p.resize(m.n_p());
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) op.vol_p[m.p_index(i, j)] = X.cell(i) * Y.cell(j);
+  }
 
   Triplets t;
   op.bc_u = Vec::Zero(m.n_u());
-  laplacian_u(m, t, op.bc_u);
+  laplacian_u(m, X, Y, t, op.bc_u);
   op.lap_u.resize(m.n_u(), m.n_u());
   op.lap_u.setFromTriplets(t.begin(), t.end());
   t.clear();
   op.bc_v = Vec::Zero(m.n_v());
-  laplacian_v(m, t, op.bc_v);
+  laplacian_v(m, X, Y, t, op.bc_v);
   op.lap_v.resize(m.n_v(), m.n_v());
   op.lap_v.setFromTriplets(t.begin(), t.end());
 
@@ -134,10 +164,12 @@ Operators build_operators(const MacLayout& m) {
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const int c = m.p_index(i, j);
-      du.emplace_back(c, m.u_index(i, j), -1.0 / hx);
-      du.emplace_back(c, m.u_index(px ? wrap(i + 1, nx) : i + 1, j), 1.0 / hx);
-      dv.emplace_back(c, m.v_index(i, j), -1.0 / hy);
-      dv.emplace_back(c, m.v_index(i, py ? wrap(j + 1, ny) : j + 1), 1.0 / hy);
+      const double ax = 1.0 / X.cell(i);
+      const double ay = 1.0 / Y.cell(j);
+      du.emplace_back(c, m.u_index(i, j), -ax);
+      du.emplace_back(c, m.u_index(px ? wrap(i + 1, nx) : i + 1, j), ax);
+      dv.emplace_back(c, m.v_index(i, j), -ay);
+      dv.emplace_back(c, m.v_index(i, py ? wrap(j + 1, ny) : j + 1), ay);
     }
   }
   op.div_u.resize(m.n_p(), m.n_u());
@@ -145,29 +177,32 @@ Operators build_operators(const MacLayout& m) {
   op.div_v.resize(m.n_p(), m.n_v());
   op.div_v.setFromTriplets(dv.begin(), dv.end());
 
-  // Gradient.
+  // Gradient, G = -W_f^{-1} D^T W_c on the free faces.
   Triplets gx, gy;
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < m.nux(); ++i) {
       if (m.u_dirichlet(i)) continue;
       const int r = m.u_index(i, j);
       if (px) {
-        gx.emplace_back(r, m.p_index(i, j), 1.0 / hx);
-        gx.emplace_back(r, m.p_index(wrap(i - 1, nx), j), -1.0 / hx);
-      } else if (i == nx) {  // outflow: p = 0 on the face
-        gx.emplace_back(r, m.p_index(i - 1, j), -2.0 / hx);
+        const double a = 1.0 / X.face(i);
+        gx.emplace_back(r, m.p_index(i, j), a);
+        gx.emplace_back(r, m.p_index(wrap(i - 1, nx), j), -a);
+      } else if (i == nx) {  // outflow: p = 0 on the face, half a cell beyond the centre
+        gx.emplace_back(r, m.p_index(i - 1, j), -2.0 / X.cell(nx - 1));
       } else {
-        gx.emplace_back(r, m.p_index(i, j), 1.0 / hx);
-        gx.emplace_back(r, m.p_index(i - 1, j), -1.0 / hx);
+        const double a = 1.0 / X.face(i);
+        gx.emplace_back(r, m.p_index(i, j), a);
+        gx.emplace_back(r, m.p_index(i - 1, j), -a);
       }
     }
   }
   for (int j = 0; j < m.nvy(); ++j) {
     if (m.v_dirichlet(j)) continue;
+    const double a = 1.0 / Y.face(j);
     for (int i = 0; i < nx; ++i) {
       const int r = m.v_index(i, j);
-      gy.emplace_back(r, m.p_index(i, py ? wrap(j, ny) : j), 1.0 / hy);
-      gy.emplace_back(r, m.p_index(i, py ? wrap(j - 1, ny) : j - 1), -1.0 / hy);
+      gy.emplace_back(r, m.p_index(i, py ? wrap(j, ny) : j), a);
+      gy.emplace_back(r, m.p_index(i, py ? wrap(j - 1, ny) : j - 1), -a);
     }
   }
   op.grad_x.resize(m.n_u(), m.n_p());

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include "partita/common/error.hpp"
 
@@ -74,13 +75,17 @@ CellFields cell_fields(const Solver& s, double density) {
         jl = (jl + ny) % ny;
         jr %= ny;
       }
-      double sx = 2.0, sy = 2.0;
-      if (il < 0) il = i, sx = 1.0;
-      if (ir >= nx) ir = i, sx = 1.0;
-      if (jl < 0) jl = j, sy = 1.0;
-      if (jr >= ny) jr = j, sy = 1.0;
-      f.vorticity[c(i, j)] = (f.v[c(ir, j)] - f.v[c(il, j)]) / (sx * g.dx()) -
-                             (f.u[c(i, jr)] - f.u[c(i, jl)]) / (sy * g.dy());
+      if (il < 0) il = i;
+      if (ir >= nx) ir = i;
+      if (jl < 0) jl = j;
+      if (jr >= ny) jr = j;
+      // Distances between the centres (a wrapped neighbour lies one period away).
+      double sx = g.xc(ir) - g.xc(il);
+      double sy = g.yc(jr) - g.yc(jl);
+      if (sx <= 0.0) sx += g.lx();
+      if (sy <= 0.0) sy += g.ly();
+      f.vorticity[c(i, j)] = (f.v[c(ir, j)] - f.v[c(il, j)]) / sx -
+                             (f.u[c(i, jr)] - f.u[c(i, jl)]) / sy;
     }
   }
   return f;
@@ -107,7 +112,26 @@ void FieldWriter::write(const Solver& s) {
   }
   snapshots_.emplace_back(s.time(), name);
 
-  // XDMF 2: cell data on a CoRect mesh given by its node counts (ny+1, nx+1).
+  // XDMF 2: cell data on a CoRect mesh given by its node counts (ny+1, nx+1) and spacing, or
+  // on a Rect mesh given by its node coordinates when the grid is stretched.
+  const bool uniform = g.is_uniform();
+  std::ostringstream geometry;
+  geometry.precision(12);
+  if (uniform) {
+    geometry << "<Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << m.ny() + 1 << ' '
+             << m.nx() + 1 << "\"/>\n<Geometry GeometryType=\"ORIGIN_DXDY\">\n"
+             << "<DataItem Dimensions=\"2\" Format=\"XML\">" << g.y0() << ' ' << g.x0()
+             << "</DataItem>\n<DataItem Dimensions=\"2\" Format=\"XML\">" << g.dy() << ' '
+             << g.dx() << "</DataItem>\n</Geometry>\n";
+  } else {
+    geometry << "<Topology TopologyType=\"2DRectMesh\" Dimensions=\"" << m.ny() + 1 << ' '
+             << m.nx() + 1 << "\"/>\n<Geometry GeometryType=\"VXVY\">\n"
+             << "<DataItem Dimensions=\"" << m.nx() + 1 << "\" Format=\"XML\">";
+    for (int i = 0; i <= m.nx(); ++i) geometry << g.xf(i) << ' ';
+    geometry << "</DataItem>\n<DataItem Dimensions=\"" << m.ny() + 1 << "\" Format=\"XML\">";
+    for (int j = 0; j <= m.ny(); ++j) geometry << g.yf(j) << ' ';
+    geometry << "</DataItem>\n</Geometry>\n";
+  }
   std::ofstream x(folder_ / "fields.xmf");
   x.precision(12);
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n<Domain>\n"
@@ -115,11 +139,7 @@ void FieldWriter::write(const Solver& s) {
   const char* fields[] = {"velocity_x", "velocity_y", "pressure", "vorticity"};
   for (const auto& [t, file] : snapshots_) {
     x << "<Grid Name=\"t\" GridType=\"Uniform\">\n<Time Value=\"" << t << "\"/>\n"
-      << "<Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << m.ny() + 1 << ' ' << m.nx() + 1
-      << "\"/>\n<Geometry GeometryType=\"ORIGIN_DXDY\">\n"
-      << "<DataItem Dimensions=\"2\" Format=\"XML\">" << g.y0() << ' ' << g.x0()
-      << "</DataItem>\n<DataItem Dimensions=\"2\" Format=\"XML\">" << g.dy() << ' ' << g.dx()
-      << "</DataItem>\n</Geometry>\n";
+      << geometry.str();
     for (const char* a : fields) {
       x << "<Attribute Name=\"" << a << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
         << "<DataItem Dimensions=\"" << m.ny() << ' ' << m.nx()

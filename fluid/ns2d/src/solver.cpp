@@ -19,7 +19,8 @@ Solver::Solver(MacLayout layout, double viscosity)
     throw ConfigError("ns2d: the kinematic viscosity must be positive, got " +
                       std::to_string(viscosity) + " m^2/s");
   }
-  pressure_ = std::make_unique<PressureSolver>(op_.pressure, layout_.bc().pressure_singular());
+  pressure_ = std::make_unique<PressureSolver>(op_.pressure, op_.vol_p,
+                                               layout_.bc().pressure_singular());
   const auto& m = layout_;
   fixed_u_.assign(static_cast<std::size_t>(m.n_u()), false);
   fixed_v_.assign(static_cast<std::size_t>(m.n_v()), false);
@@ -33,10 +34,29 @@ Solver::Solver(MacLayout layout, double viscosity)
       fixed_v_[static_cast<std::size_t>(m.v_index(i, j))] = m.v_dirichlet(j);
     }
   }
-  weight_u_ = Vec::Ones(m.n_u());
-  weight_v_ = Vec::Ones(m.n_v());
-  if (m.bc()[Side::east] == BoundaryKind::outflow) {
-    for (int j = 0; j < m.nuy(); ++j) weight_u_[m.u_index(m.nx(), j)] = 0.5;
+  // Row weights of the Helmholtz systems: the face volumes, scaled so that the largest
+  // interior volume is 1 (exactly 1, and 1/2 on outflow faces, on a uniform grid).
+  const auto& g = m.grid();
+  const double ref = g.max_hx() * g.max_hy();
+  weight_u_ = op_.vol_u / ref;
+  weight_v_ = op_.vol_v / ref;
+  // Local spacing of each face along its own direction, for the Courant number: the narrower
+  // of the two cells the face's value is carried across.
+  const Widths wx(g, true, m.bc().periodic_x());
+  const Widths wy(g, false, m.bc().periodic_y());
+  inv_hu_.resize(m.n_u());
+  for (int j = 0; j < m.nuy(); ++j) {
+    for (int i = 0; i < m.nux(); ++i) {
+      const double lo = (i == 0 && !m.bc().periodic_x()) ? wx.cell(0) : wx.cell(i - 1);
+      const double hi = (i == m.nx()) ? wx.cell(m.nx() - 1) : wx.cell(i);
+      inv_hu_[m.u_index(i, j)] = 1.0 / std::min(lo, hi);
+    }
+  }
+  inv_hv_.resize(m.n_v());
+  for (int j = 0; j < m.nvy(); ++j) {
+    const double lo = (j == 0 && !m.bc().periodic_y()) ? wy.cell(0) : wy.cell(j - 1);
+    const double hi = (j == m.ny()) ? wy.cell(m.ny() - 1) : wy.cell(j);
+    for (int i = 0; i < m.nvx(); ++i) inv_hv_[m.v_index(i, j)] = 1.0 / std::min(lo, hi);
   }
   u_ = Vec::Zero(m.n_u());
   v_ = Vec::Zero(m.n_v());
@@ -83,15 +103,22 @@ ForcedPoints& Solver::add_forced_points(const LagrangianPoints& points, DeltaKer
 }
 
 double Solver::courant(double dt) const {
-  const auto& g = layout_.grid();
-  return dt * (u_.cwiseAbs().maxCoeff() / g.dx() + v_.cwiseAbs().maxCoeff() / g.dy());
+  return dt * (u_.cwiseAbs().cwiseProduct(inv_hu_).maxCoeff() +
+               v_.cwiseAbs().cwiseProduct(inv_hv_).maxCoeff());
 }
 
 double Solver::stable_dt(double cfl, double speed_floor) const {
   const auto& g = layout_.grid();
-  const double rate = std::max(u_.cwiseAbs().maxCoeff(), speed_floor) / g.dx() +
-                      std::max(v_.cwiseAbs().maxCoeff(), 0.0) / g.dy();
-  return cfl / rate;
+  const double rate =
+      std::max(u_.cwiseAbs().cwiseProduct(inv_hu_).maxCoeff(), speed_floor / g.min_hx()) +
+      v_.cwiseAbs().cwiseProduct(inv_hv_).maxCoeff();
+  double dt = cfl / rate;
+  if (viscous_number_ > 0.0) {
+    const double hx = g.min_hx();
+    const double hy = g.min_hy();
+    dt = std::min(dt, viscous_number_ / (nu_ * (1.0 / (hx * hx) + 1.0 / (hy * hy))));
+  }
+  return dt;
 }
 
 void Solver::check_dt(double dt, double cfl_max) const {

@@ -30,7 +30,10 @@ struct CaseSpec {
   double density = 1.0;                           // kg/m^3
   double viscosity = 0.0;                         // kinematic, m^2/s
   double x0 = 0.0, y0 = 0.0, lx = 0.0, ly = 0.0;  // m
-  int nx = 0, ny = 0;
+  int nx = 0, ny = 0;  // cells (uniform grid), or the counts the stretched grid came out with
+  // Stretched grid ([grid] spacing, block_x, block_y, growth, max_spacing): when set, the
+  // grid is uniform with this spacing over the block and grows geometrically outside it.
+  std::optional<Stretch> stretch_x, stretch_y;
   BoundaryConditions bc;
   double mean_inflow = 0.0;        // m/s
   double ramp_time = 0.0;          // s
@@ -48,8 +51,16 @@ struct CaseSpec {
 };
 
 CaseSpec read_case(const Config& root);
-// Grid size override "NXxNY" (command line); throws ConfigError on a malformed value.
+// Grid size override "NXxNY" (command line): a uniform grid of that many cells, replacing the
+// case's grid (stretched or not); throws ConfigError on a malformed value.
 void override_cells(CaseSpec& spec, const std::string& text);
+// Block spacing override (command line, m) for a stretched case; throws ConfigError on a
+// uniform case or a bad value.
+void override_spacing(CaseSpec& spec, const std::string& text);
+// The grid the case describes (uniform, or stretched toward the bodies).
+Grid make_grid(const CaseSpec& spec);
+// Spacing under the bodies, m: the block spacing, or min(dx, dy) on a uniform grid.
+double body_spacing(const CaseSpec& spec);
 
 // Builds the solver, the initial field (at rest) and the bodies.
 std::unique_ptr<Solver> make_solver(const CaseSpec& spec);

@@ -7,8 +7,10 @@
 //   y-face (i,j), j = 0..ny:               v(i,j) at (xc_i, yf_j)
 //
 // The grid is a tensor product: face coordinates xf (nx+1 values) and yf (ny+1 values) are
-// stored, so a grid stretched toward a body only changes these two arrays. The operators in this
-// library currently require uniform spacing and say so (Grid::require_uniform).
+// stored, uniform or not. `Grid::stretched` builds the grid used for bodies: a uniform block of
+// spacing h around the body, geometric growth outside (docs/fluid_ns2d.md, "Stretched grid").
+// The MAC operators take the spacings into account (operators.hpp); the immersed-boundary
+// transfer needs uniform spacing under each point's kernel and refuses points elsewhere.
 //
 // Storage of fields: one Eigen vector per component, x fastest. With periodic x the face i = nx
 // is face 0 and is not stored (likewise for v with periodic y), so every stored face is a
@@ -20,10 +22,27 @@
 
 namespace partita::ns2d {
 
+// One direction of a stretched grid: faces lo + k h cover at least [block_lo, block_hi]
+// (k = 0..nb, nb = ceil((block_hi - block_lo)/h)); outside, spacings h q^k (k = 1, 2, ...),
+// capped at max_spacing, with the count n the smallest that reaches the boundary at ratio
+// `growth` and q <= growth then solved so the cells end exactly on it (q is slightly above
+// `growth` only when a side is a few cells long). Lengths in m.
+struct Stretch {
+  double block_lo = 0.0, block_hi = 0.0;  // m, inside [origin, origin + length]
+  double h = 0.0;                         // m, spacing in the block
+  double growth = 1.05;                   // ratio of neighbouring spacings outside, >= 1
+  double max_spacing = 0.0;               // m, >= h
+};
+// Face coordinates on [x0, x0 + length]; throws ConfigError naming `axis` on bad values.
+std::vector<double> stretched_faces(double x0, double length, const Stretch& s,
+                                    const std::string& axis);
+
 class Grid {
  public:
   // Uniform grid of nx x ny cells on [x0, x0+lx] x [y0, y0+ly]; lengths in m.
   static Grid uniform(int nx, int ny, double x0, double y0, double lx, double ly);
+  // Any tensor-product grid; face coordinates strictly increasing (throws ConfigError).
+  static Grid from_faces(std::vector<double> xf, std::vector<double> yf);
 
   int nx() const { return nx_; }
   int ny() const { return ny_; }
@@ -38,6 +57,13 @@ class Grid {
   // Uniform spacing, m (valid after require_uniform()).
   double dx() const { return lx() / nx_; }
   double dy() const { return ly() / ny_; }
+  // Cell widths, m (i = 0..nx-1, j = 0..ny-1).
+  double hx(int i) const { return xf(i + 1) - xf(i); }
+  double hy(int j) const { return yf(j + 1) - yf(j); }
+  double min_hx() const;
+  double min_hy() const;
+  double max_hx() const;
+  double max_hy() const;
   bool is_uniform() const;
   // Throws partita::Error naming `what` when the spacing is not uniform.
   void require_uniform(const std::string& what) const;

@@ -14,6 +14,9 @@
 // Spreading (conservative, forces):      f_f = sum_k F_k phi phi dV_k/(hx hy)  (= S F)
 // so S = (hx hy)^-1 J^T W with W = diag(dV_k): <S F, u>_grid = <F, J u>_points with grid
 // weights hx hy and point weights dV_k (m^2 in 2D: arc length times h for a surface point).
+// On a stretched grid every kernel must sit where the spacing is uniform (the cells it touches
+// and one more each side, so the faces' control volumes there are hx hy); hx, hy are then the
+// local spacings, and the Transfer constructor refuses a point anywhere else.
 #include <Eigen/Dense>
 #include <array>
 #include <string>
@@ -55,18 +58,20 @@ double polygon_area(const std::vector<std::array<double, 2>>& polyline);
 
 class Transfer {
  public:
-  // Throws partita::Error when a stencil leaves the domain or touches a prescribed face.
+  // Throws partita::Error when a stencil leaves the domain, touches a prescribed face or
+  // lies where the spacing is not uniform.
   Transfer(const MacLayout& layout, const LagrangianPoints& points, DeltaKernel kernel);
 
   void interpolate(const Vec& u, const Vec& v, Vec& ux, Vec& uy) const;  // J u
   void spread(const Vec& fx, const Vec& fy, Vec& gu, Vec& gv) const;     // S F
   const SpMat& ju() const { return ju_; }
   const SpMat& jv() const { return jv_; }
+  // dV_k / (hx hy)_k, the spreading weight of each point (hx, hy: the spacing under its kernel).
+  const Vec& point_weight() const { return weight_; }
 
  private:
   SpMat ju_, jv_;  // n_points x n_u, n_points x n_v; entries phi(.)phi(.)
-  Vec dv_;
-  double cell_area_;
+  Vec weight_;
 };
 
 // Velocity-driven (direct forcing) rigid boundary: the points carry a prescribed velocity.

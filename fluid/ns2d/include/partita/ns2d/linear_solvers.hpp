@@ -1,19 +1,22 @@
 #pragma once
 // The two fixed linear systems of a time step, each factorized once and reused every step.
 //
-// PressureSolver: A phi = r with A = D G the MAC pressure Laplacian (operators.hpp). -A is
-//   symmetric positive semi-definite; it is factorized once with CHOLMOD's supernodal Cholesky
-//   (Chen, Davis, Hager, Rajamanickam 2008, doi:10.1145/1391989.1391995). When A is singular
-//   (no outflow: periodic or closed box) the constant null space is removed by PINNING: cell 0
-//   gets phi_0 = 0 (its row and column replaced by the identity). This is exact for a
-//   compatible right-hand side (sum r = 0, true for r = D u* because D telescopes to the
-//   boundary flux, which is zero without outflow): the dropped equation is the negative sum of
-//   the others.
+// PressureSolver: A phi = r with A = D G the MAC pressure Laplacian (operators.hpp). With W_c
+//   the cell volumes, -W_c A = (W_c D) W_f^{-1} (W_c D)^T is symmetric positive semi-definite
+//   (G = -W_f^{-1} D^T W_c); it is factorized once with CHOLMOD's simplicial Cholesky
+//   (Chen, Davis, Hager, Rajamanickam 2008, doi:10.1145/1391989.1391995) and each solve
+//   multiplies the right-hand side by W_c (on a uniform grid W_c is a constant and this is the
+//   plain -A). When A is singular (no outflow: periodic or closed box) the constant null space
+//   is removed by PINNING: cell 0 gets phi_0 = 0 (its row and column replaced by the identity).
+//   This is exact for a compatible right-hand side (sum W_c r = 0, true for r = D u* because
+//   W_c D telescopes to the boundary flux, which is zero without outflow): the dropped equation
+//   is the negative sum of the others, because the rows of W_c A sum to -(G 1)^T W_f G = 0.
 //
 // HelmholtzSolver: (I - a L) x = r for one velocity component (Crank-Nicolson diffusion,
 //   a = nu dt / 2). Prescribed faces keep x = r. Their columns are moved to the right-hand side,
-//   and the rows of outflow faces (a half control volume, mirrored ghost) are weighted by 1/2;
-//   the remaining matrix is symmetric positive definite and is factorized once per dt with
+//   and every row is weighted by its face's control volume (W_f L is symmetric; on a uniform
+//   grid the weights are 1, and 1/2 on outflow faces, which carry half a volume); the
+//   remaining matrix is symmetric positive definite and is factorized once per dt with
 //   CHOLMOD (the constructor checks the symmetry).
 #include <memory>
 
@@ -23,7 +26,8 @@ namespace partita::ns2d {
 
 class PressureSolver {
  public:
-  PressureSolver(const SpMat& laplacian, bool singular);
+  // `cell_weight`: the cell volumes W_c (any positive multiple).
+  PressureSolver(const SpMat& laplacian, const Vec& cell_weight, bool singular);
   ~PressureSolver();
   PressureSolver(const PressureSolver&) = delete;
   PressureSolver& operator=(const PressureSolver&) = delete;
@@ -35,6 +39,7 @@ class PressureSolver {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  Vec weight_;
   bool singular_;
   double factorize_seconds_ = 0.0;
 };
@@ -42,7 +47,7 @@ class PressureSolver {
 class HelmholtzSolver {
  public:
   // Factorizes I - a L; `prescribed` marks faces with a given value, `row_weight` the weight
-  // that symmetrizes each row (1, or 1/2 on outflow faces).
+  // that symmetrizes each row (the face volumes, any positive multiple).
   HelmholtzSolver(const SpMat& laplacian, double a, const std::vector<bool>& prescribed,
                   const Vec& row_weight);
   ~HelmholtzSolver();

@@ -1,18 +1,29 @@
 #pragma once
-// Second-order finite-difference operators on the MAC grid, as sparse matrices acting on the
-// stored face vectors (see grid.hpp). Built once per grid; all spacings uniform for now.
+// Second-order finite-volume operators on the MAC grid, as sparse matrices acting on the stored
+// face vectors (see grid.hpp). Built once per grid; spacings may vary (tensor-product grid).
 //
-//   Laplacian L_u, L_v (1/m^2): five-point, boundary faces with a prescribed value have an
-//     empty row. Tangential no-slip uses the ghost value u_g = 2 u_wall - u_1 (second order
-//     globally, first order local truncation at the wall row); outflow uses du/dn = 0 through
-//     a mirrored ghost, u_{n+1} = u_{n-1}. Ghost contributions of wall speeds go to b_u, b_v:
-//     (L u)_exact = L_u u + b_u.
-//   Divergence D (1/m): cell (i,j) -> (u_{i+1,j}-u_{i,j})/dx + (v_{i,j+1}-v_{i,j})/dy.
-//   Gradient G (1/m): face -> difference of the two adjacent cell pressures; empty rows at
-//     prescribed faces (their velocity is not corrected, i.e. dp/dn = 0 there); at the outflow
-//     face the pressure p = 0 sits half a cell beyond the last centre: (0 - p_{nx-1})/(dx/2).
-//   Pressure Laplacian A = D G (n_p x n_p): symmetric, negative semi-definite; singular (constant
-//     null space) unless there is an outflow side.
+// Notation along x (y alike): cell widths dx_i = xf_{i+1} - xf_i; the distance between the
+// centres either side of x-face i is dxf_i = (dx_{i-1} + dx_i)/2. Ghost cells beyond a wall,
+// an inflow or an outflow mirror the last cell (width dx_0 or dx_{nx-1}); periodic ones wrap.
+// Control volumes: cell dx_i dy_j; x-face dxf_i dy_j (half, dx_{nx-1}/2 dy_j, on an outflow
+// face); y-face dx_i dyf_j.
+//
+//   Laplacian L_u, L_v (1/m^2): flux form, e.g. for u at x-face (i,j)
+//       [(u_{i+1}-u_i)/dx_i - (u_i-u_{i-1})/dx_{i-1}] / dxf_i
+//     + [(u_{j+1}-u_j)/dyf_{j+1} - (u_j-u_{j-1})/dyf_j] / dy_j,
+//     boundary faces with a prescribed value have an empty row. Tangential no-slip: the wall
+//     flux is (u_0 - U_wall)/(dy_0/2) (the ghost 2 U_wall - u_0 at the mirrored centre); outflow
+//     uses du/dn = 0 through a mirrored ghost, u_{nx+1} = u_{nx-1}. Ghost contributions of wall
+//     speeds go to b_u, b_v: (L u)_exact = L_u u + b_u. Weighted by the control volumes, L_u and
+//     L_v are symmetric (tested). The truncation error is O(h^2) where the spacing varies
+//     smoothly (|dx_i - dx_{i-1}| = O(h^2)); at a fixed growth ratio q it is O((q-1) h) locally.
+//   Divergence D (1/m): cell (i,j) -> (u_{i+1,j}-u_{i,j})/dx_i + (v_{i,j+1}-v_{i,j})/dy_j.
+//   Gradient G (1/m): x-face -> (p_i - p_{i-1})/dxf_i; empty rows at prescribed faces (their
+//     velocity is not corrected, i.e. dp/dn = 0 there); at the outflow face the pressure p = 0
+//     sits half a cell beyond the last centre: (0 - p_{nx-1})/(dx_{nx-1}/2).
+//     G = -W_f^{-1} D^T W_c (W_f, W_c the face and cell volumes), the discrete adjoint.
+//   Pressure Laplacian A = D G (n_p x n_p): W_c A is symmetric negative semi-definite; singular
+//     (constant null space) unless there is an outflow side.
 #include <Eigen/Sparse>
 
 #include "partita/ns2d/grid.hpp"
@@ -22,20 +33,36 @@ namespace partita::ns2d {
 using SpMat = Eigen::SparseMatrix<double>;
 using Vec = Eigen::VectorXd;
 
+// Cell widths along one direction with one ghost each side: mirrored, or wrapped if periodic.
+class Widths {
+ public:
+  Widths(const Grid& g, bool along_x, bool periodic);
+  double cell(int i) const;  // width of cell i, i = -1..n, m
+  double face(int i) const { return 0.5 * (cell(i - 1) + cell(i)); }  // centre distance, m
+  int n() const { return n_; }
+
+ private:
+  std::vector<double> w_;
+  int n_;
+  bool periodic_;
+};
+
 struct Operators {
-  SpMat lap_u, lap_v;    // n_u x n_u, n_v x n_v
-  Vec bc_u, bc_v;        // ghost contributions of the wall speeds to L u, 1/(m s)
-  SpMat div_u, div_v;    // n_p x n_u, n_p x n_v
-  SpMat grad_x, grad_y;  // n_u x n_p, n_v x n_p
-  SpMat pressure;        // D G, n_p x n_p
+  SpMat lap_u, lap_v;         // n_u x n_u, n_v x n_v
+  Vec bc_u, bc_v;             // ghost contributions of the wall speeds to L u, 1/(m s)
+  SpMat div_u, div_v;         // n_p x n_u, n_p x n_v
+  SpMat grad_x, grad_y;       // n_u x n_p, n_v x n_p
+  SpMat pressure;             // D G, n_p x n_p
+  Vec vol_u, vol_v, vol_p;    // control volumes of x-faces, y-faces, cells, m^2 (per depth)
 };
 
 Operators build_operators(const MacLayout& layout);
 
 // Explicit convection N(u) = div(u u) in conservative (divergence) form on the MAC grid
 // (Harlow & Welch 1965; Morinishi et al. 1998, doi:10.1006/jcph.1998.5962, "Div." scheme),
-// second order on uniform grids. Ghost values follow the boundary conditions at time t.
-// Rows of prescribed faces are zero. Units m/s^2.
+// with linear interpolation to the flux points where the spacing varies (second order on
+// smoothly varying grids; identical to the uniform scheme in the uniform block). Ghost values
+// follow the boundary conditions at time t. Rows of prescribed faces are zero. Units m/s^2.
 void convection(const MacLayout& layout, const Vec& u, const Vec& v, double t, Vec& nu, Vec& nv);
 
 // Values of every stored face at time t for prescribed faces; others untouched.

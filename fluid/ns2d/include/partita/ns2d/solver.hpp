@@ -62,11 +62,15 @@ class Solver {
   ForcedPoints& add_forced_points(const LagrangianPoints& points, DeltaKernel kernel,
                                   double density);
 
-  // Largest dt with (|u|max/dx + |v|max/dy) dt <= cfl (convective limit of AB2 with central
-  // differences; Crank-Nicolson diffusion imposes no viscous limit). Uses `speed_floor` (m/s)
-  // when the field is still at rest.
+  // Largest dt with max_f(|u_f|/dx_f) + max_f(|v_f|/dy_f) <= cfl/dt, dx_f the narrower cell
+  // either side of face f (convective limit of AB2 with central differences; on a uniform grid
+  // (|u|max/dx + |v|max/dy) dt <= cfl). Uses `speed_floor` (m/s) on the smallest cell when the
+  // field is still at rest. Crank-Nicolson diffusion is unconditionally stable; an optional
+  // viscous limit nu dt (1/dx_min^2 + 1/dy_min^2) <= viscous_number (set_viscous_number, off by
+  // default) bounds the damping error of its high-wavenumber modes.
   double stable_dt(double cfl, double speed_floor) const;
-  // Courant number of the current field for step dt.
+  void set_viscous_number(double d) { viscous_number_ = d; }
+  // Courant number of the current field for step dt (local spacings, as in stable_dt).
   double courant(double dt) const;
   // Throws NumericalError when a fixed dt exceeds the limit cfl_max, naming both.
   void check_dt(double dt, double cfl_max) const;
@@ -94,7 +98,9 @@ class Solver {
   std::unique_ptr<PressureSolver> pressure_;
   std::unique_ptr<HelmholtzSolver> helm_u_, helm_v_;
   std::vector<bool> fixed_u_, fixed_v_;
-  Vec weight_u_, weight_v_;  // Helmholtz row weights (1/2 on outflow faces)
+  Vec weight_u_, weight_v_;  // Helmholtz row weights (face volumes, scaled)
+  Vec inv_hu_, inv_hv_;      // 1 / local spacing of each face along its direction, 1/m
+  double viscous_number_ = 0.0;
   TimeField fx_, fy_;
   std::vector<std::unique_ptr<DirectForcing>> bodies_;
   std::vector<std::unique_ptr<ForcedPoints>> forced_;
