@@ -8,6 +8,9 @@ namespace partita::fem {
 
 namespace {
 
+constexpr double kArmijo = 1e-4;
+constexpr std::size_t kMemory = 5;
+
 std::string history(const std::vector<double>& r) {
   std::ostringstream s;
   s.precision(3);
@@ -51,6 +54,10 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
     Eigen::VectorXd r = residual(out.u, f_int, &K);
     const double scale = std::max(lam * f_ext_free.norm(), r.norm());
     bool converged = false;
+    Eigen::VectorXd cp_u, cp_du;  // watchdog checkpoint: state and its Newton step
+    double cp_r = 0.0, cp_R0 = 0.0;  // |r| there, and du . r
+    int watched = 0;              // full steps taken since the checkpoint
+    std::vector<double> recent{r.norm()};  // |r| of the accepted states of this load step
     for (int it = 0;; ++it) {
       const double rn = r.norm();
       rep.residuals.push_back(rn);
@@ -78,36 +85,84 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
         break;
       }
 
-      // Line search on the energy derivative R(alpha) = du . r(u + alpha du), R(0) = -du.K du
-      // (Bonet & Wood, 2nd ed., sec. 9.5.3): keep the full step when |R(1)| <= 0.5 |R(0)|,
-      // otherwise take the zero of the interpolant R(a) ~ R0 (1 - a) + R1 a^2. An inverted
-      // element at the trial state halves alpha instead.
-      const double R0 = du.dot(r);
-      double alpha = 1.0;
+      // Watchdog (Chamberlain et al. 1982; Nocedal & Wright, 2nd ed., sec. 15.6) with a
+      // non-monotone reference (Grippo, Lampariello & Lucidi 1986): the full Newton step is
+      // taken, even when it raises the merit |r|, for up to watchdog_steps iterations after
+      // the last state that decreased it sufficiently (the checkpoint). Sufficient decrease:
+      // |r_trial|^2 <= (1 - 2c alpha) ref^2, Armijo on |r|^2/2 (whose slope along a Newton
+      // step is -|r|^2) with c = 1e-4 and ref the largest |r| of the last kMemory accepted
+      // states. Only if none of the watched steps passes, or one is not finite, does the
+      // iteration go back to the checkpoint and take the energy line search there. Why
+      // non-monotone: from the undeformed flag the first full step raises |r| by 10^3-10^4
+      // and the energy too (CSM1, h = 0.01: dPi = +20 against a predicted R0/2 = -0.19),
+      // and is still the step that converges in 7 iterations; a monotone test cut it (16
+      // iterations in one load step, 36 in four).
+      if (opt.line_search != LineSearch::none && watched == 0) {
+        cp_u = out.u;
+        cp_du = du;
+        cp_r = rn;
+        cp_R0 = du.dot(r);
+      }
       Eigen::VectorXd u_trial;
       Eigen::VectorXd r_trial;
-      int tries = 0;
-      for (;; ++tries) {
-        u_trial = out.u;
-        model.add_free(du, alpha, u_trial);
-        try {
-          r_trial = residual(u_trial, f_trial, nullptr);
-        } catch (const InvertedElementError&) {
-          if (opt.line_search == LineSearch::none || tries >= opt.max_backtracks) throw;
-          alpha *= 0.5;
-          continue;
+      auto trial_step = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& dir,
+                            double alpha) {
+        // An inverted element at the trial state halves alpha (line search on only).
+        for (int tries = 0;; ++tries) {
+          u_trial = from;
+          model.add_free(dir, alpha, u_trial);
+          try {
+            r_trial = residual(u_trial, f_trial, nullptr);
+            return alpha;
+          } catch (const InvertedElementError&) {
+            if (opt.line_search == LineSearch::none || tries >= opt.max_backtracks) throw;
+            alpha *= 0.5;
+            ++rep.backtracks;
+          }
         }
-        if (opt.line_search == LineSearch::none || tries > 0 || R0 >= 0.0) break;
-        const double ratio = du.dot(r_trial) / R0;  // R(1)/R(0)
-        if (std::abs(ratio) <= 0.5) break;
-        double a = ratio < 0.0 ? (1.0 - std::sqrt(1.0 - 4.0 * ratio)) / (2.0 * ratio) : 0.5 / ratio;
-        a = std::clamp(a, 0.1, 1.0);
-        if (a == 1.0) break;
-        alpha = a;
+      };
+      const double alpha_full = trial_step(out.u, du, 1.0);
+      if (opt.line_search != LineSearch::none) {
+        const double rt = r_trial.norm();
+        const bool finite = std::isfinite(rt);
+        // Reference: the largest |r| of the last kMemory accepted states (Grippo, Lampariello &
+        // Lucidi 1986), the checkpoint's if none is larger.
+        double ref = cp_r;
+        for (std::size_t j = recent.size() > kMemory ? recent.size() - kMemory : 0;
+             j < recent.size(); ++j)
+          ref = std::max(ref, recent[j]);
+        // A watched step whose full length inverts an element is not trusted either.
+        const bool usable = finite && !(watched > 0 && alpha_full < 1.0);
+        if (usable && rt * rt <= (1.0 - 2.0 * kArmijo * alpha_full) * ref * ref) {
+          watched = 0;
+        } else if (usable && ++watched < opt.watchdog_steps) {
+          // non-monotone: keep the full step
+        } else {
+          // Back to the checkpoint; energy line search along its Newton step
+          // R(alpha) = du . r(u + alpha du), R(0) = -du.K du (Bonet & Wood, 2nd ed., sec.
+          // 9.5.3): alpha = zero of the interpolant R0 (1 - a) + R1 a^2, in [0.1, 1].
+          ++rep.watchdog_reverts;
+          watched = 0;
+          recent.clear();  // the states since the checkpoint are discarded
+          const double R0 = cp_R0;
+          double alpha = trial_step(cp_u, cp_du, 1.0);
+          if (R0 < 0.0 && std::isfinite(r_trial.norm())) {
+            const double ratio = cp_du.dot(r_trial) / R0;  // R(1)/R(0)
+            if (std::abs(ratio) > 0.5) {
+              double a = ratio < 0.0 ? (1.0 - std::sqrt(1.0 - 4.0 * ratio)) / (2.0 * ratio)
+                                     : 0.5 / ratio;
+              a = std::clamp(a, 0.1, 1.0) * alpha;
+              if (a < alpha) trial_step(cp_u, cp_du, a);
+            }
+          } else if (!std::isfinite(r_trial.norm())) {
+            trial_step(cp_u, cp_du, 0.1 * alpha);
+          }
+          ++rep.backtracks;
+        }
       }
-      rep.backtracks += tries;
       out.u = u_trial;
       r = residual(out.u, f_int, &K);
+      recent.push_back(r.norm());
     }
     if (!converged) {
       std::ostringstream msg;

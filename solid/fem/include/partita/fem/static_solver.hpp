@@ -2,10 +2,13 @@
 // Static equilibrium  f_int(u) = lambda f_ext,  u = lambda u_bar on prescribed DOFs, for load
 // factors lambda = k / n, k = 1..n (load stepping), each solved by Newton's method
 //   K_ff(u^i) du = -r_f(u^i),   u^{i+1} = u^i + alpha du,
-// with alpha from a line search on the energy derivative R(alpha) = du . r(u + alpha du)
-// (Bonet & Wood sec. 9.5.3; one interpolation step, alpha in [0.1, 1]); a trial state with an
-// inverted element halves alpha (up to max_backtracks times). A residual-norm (Armijo) search
-// was tried first and stalls in beam bending, where the good full Newton step raises |r|.
+// globalized by a watchdog (non-monotone) line search: full steps alpha = 1 as long as |r|
+// falls sufficiently below its value at the last checkpoint within watchdog_steps steps;
+// otherwise back to the checkpoint and one energy line search step there, alpha from
+// R(alpha) = du . r(u + alpha du) (Bonet & Wood sec. 9.5.3; one interpolation, alpha in
+// [0.1, 1]). A trial state with an inverted element halves alpha (up to max_backtracks times).
+// Monotone tests (|r| or energy decrease at every step) were tried first: in beam bending the
+// good full Newton step raises both, and they cut it (CSM1: 36 iterations instead of 7).
 //
 // Converged when |r_f| <= tolerance * max(|lambda f_ext,f|, |r_f at the step's start|), or
 // (from the second iteration on) when |du| <= displacement_tolerance * |u|.
@@ -28,6 +31,7 @@ struct StaticOptions {
   double displacement_tolerance = 1e-10;  // |du| / |u|, for residuals at round-off
   LineSearch line_search = LineSearch::backtracking;
   int max_backtracks = 10;
+  int watchdog_steps = 5;  // full steps allowed without sufficient decrease of |r| (see .cpp)
   LinearSolverKind linear_solver = LinearSolverKind::automatic;
 };
 
@@ -39,7 +43,8 @@ struct StaticLoads {
 struct StepReport {
   double load_factor = 0.0;
   std::vector<double> residuals;  // |r_f| per Newton iteration
-  int backtracks = 0;
+  int backtracks = 0;        // reduced steps (line search, inverted trial state)
+  int watchdog_reverts = 0;  // returns to the watchdog checkpoint
 };
 
 struct StaticResult {
