@@ -10,6 +10,7 @@
 //   repeat: x = accelerate(x, H(x));      // each non-converged iteration
 //   end_window();                         // after the window converged (or was accepted)
 #include <Eigen/Dense>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,12 @@ class Config;
 }
 
 namespace partita::coupler {
+
+// The memory an acceleration carries from window to window, as named arrays of doubles
+// (integers stored exactly, |n| < 2^53), for restart checkpoints. Saved between windows (after
+// end_window(), before start_window()); loading it into a fresh object of the same kind and
+// options, initialized with the same blocks, continues bit for bit as the saved object would.
+using SavedState = std::map<std::string, std::vector<double>>;
 
 struct FieldBlock {
   std::string name;
@@ -39,6 +46,11 @@ class Acceleration {
   virtual double relaxation() const = 0;
   virtual int columns() const { return 0; }
   virtual std::string name() const = 0;
+  // Restart: the memory between windows, and its restoration. load() throws partita::Error
+  // naming the entry that is missing or has the wrong size (a checkpoint of another kind,
+  // case or version).
+  virtual SavedState save() const = 0;
+  virtual void load(const SavedState& state) = 0;
 
  protected:
   std::vector<FieldBlock> blocks_;

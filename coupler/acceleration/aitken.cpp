@@ -63,4 +63,21 @@ void AitkenRelaxation::end_window() {
   if (std::isfinite(omega_)) omega_last_window_ = omega_;
 }
 
+SavedState AitkenRelaxation::save() const {
+  return {{"omega", {omega_}},
+          {"omega_last_window", {omega_last_window_}},
+          {"window", {static_cast<double>(window_)}},
+          {"safeguard_activations", {static_cast<double>(clipped_)}}};
+}
+
+void AitkenRelaxation::load(const SavedState& state) {
+  const std::string n = name();
+  omega_ = detail::saved_entry(state, "omega", 1, n)[0];
+  omega_last_window_ = detail::saved_entry(state, "omega_last_window", 1, n)[0];
+  window_ = static_cast<int>(detail::saved_integer(state, "window", 0, 1LL << 31, n));
+  clipped_ = static_cast<int>(detail::saved_integer(state, "safeguard_activations", 0, 1LL << 31, n));
+  iteration_ = 0;
+  r_prev_.resize(0);
+}
+
 }  // namespace partita::coupler

@@ -49,6 +49,10 @@ class AitkenRelaxation final : public Acceleration {
   void end_window() override;
   double relaxation() const override { return omega_; }
   std::string name() const override { return "aitken"; }
+  // omega (reported until the next accelerate()), the last window's final omega (reuse_last),
+  // the window and safeguard counters.
+  SavedState save() const override;
+  void load(const SavedState& state) override;
   // How often the safeguard changed omega since the start (for logs and tests).
   int safeguard_activations() const { return clipped_; }
 

@@ -34,4 +34,14 @@ Eigen::VectorXd ConstantRelaxation::accelerate(const Eigen::VectorXd& x_in,
   return x_in + omega_ * (x_out - x_in);
 }
 
+SavedState ConstantRelaxation::save() const {
+  // Only the window count (for messages): constant relaxation has no memory.
+  return {{"window", {static_cast<double>(window_)}}};
+}
+
+void ConstantRelaxation::load(const SavedState& state) {
+  window_ = static_cast<int>(detail::saved_integer(state, "window", 0, 1LL << 31, name_));
+  iteration_ = 0;
+}
+
 }  // namespace partita::coupler

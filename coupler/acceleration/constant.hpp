@@ -21,6 +21,8 @@ class ConstantRelaxation final : public Acceleration {
   Eigen::VectorXd accelerate(const Eigen::VectorXd& x_in, const Eigen::VectorXd& x_out) override;
   double relaxation() const override { return omega_; }
   std::string name() const override { return name_; }
+  SavedState save() const override;
+  void load(const SavedState& state) override;
 
  private:
   double omega_;

@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "partita/common/error.hpp"
 #include "support.hpp"
 
 namespace partita::coupler {
@@ -231,6 +232,72 @@ void IqnIls::end_window() {
     while (history_.size() > static_cast<std::size_t>(opt_.reused_windows)) history_.pop_back();
   }
   current_.clear();
+}
+
+SavedState IqnIls::save() const {
+  SavedState s;
+  s["size"] = {static_cast<double>(size_)};
+  s["scale"] = scale_;
+  s["scale_set"].reserve(scale_set_.size());
+  for (bool b : scale_set_) s["scale_set"].push_back(b ? 1.0 : 0.0);
+  s["omega_used"] = {omega_used_};
+  s["columns_used"] = {static_cast<double>(columns_used_)};
+  s["filtered_columns"] = {static_cast<double>(filtered_)};
+  s["window"] = {static_cast<double>(window_)};
+  s["reused_windows"] = {static_cast<double>(history_.size())};
+  for (std::size_t h = 0; h < history_.size(); ++h) {
+    const std::string key = "history." + std::to_string(h);
+    auto& v = s[key + ".v"];
+    auto& w = s[key + ".w"];
+    for (const auto& col : history_[h]) {
+      v.insert(v.end(), col.v.data(), col.v.data() + col.v.size());
+      w.insert(w.end(), col.w.data(), col.w.data() + col.w.size());
+    }
+    s[key + ".columns"] = {static_cast<double>(history_[h].size())};
+  }
+  return s;
+}
+
+void IqnIls::load(const SavedState& state) {
+  const std::string n = name();
+  const auto size = detail::saved_integer(state, "size", -1, 1LL << 40, n);
+  size_ = static_cast<Eigen::Index>(size);
+  resolved_.clear();
+  scale_.clear();
+  scale_set_.clear();
+  current_.clear();
+  history_.clear();
+  if (size_ >= 0) {
+    resolved_ = detail::resolve_blocks(blocks_, size_, n);
+    scale_ = detail::saved_entry(state, "scale", static_cast<std::ptrdiff_t>(resolved_.size()), n);
+    for (double b : detail::saved_entry(state, "scale_set", static_cast<std::ptrdiff_t>(resolved_.size()), n)) {
+      scale_set_.push_back(b != 0.0);
+    }
+  }
+  omega_used_ = detail::saved_entry(state, "omega_used", 1, n)[0];
+  columns_used_ = static_cast<int>(detail::saved_integer(state, "columns_used", 0, 1LL << 31, n));
+  filtered_ = static_cast<int>(detail::saved_integer(state, "filtered_columns", 0, 1LL << 31, n));
+  window_ = static_cast<int>(detail::saved_integer(state, "window", 0, 1LL << 31, n));
+  iteration_ = 0;
+  const auto windows = detail::saved_integer(state, "reused_windows", 0, opt_.reused_windows, n);
+  if (windows > 0 && size_ < 0) {
+    throw Error(n + " acceleration state: " + std::to_string(windows) +
+                " reused windows but no vector size (a damaged checkpoint)");
+  }
+  for (long long h = 0; h < windows; ++h) {
+    const std::string key = "history." + std::to_string(h);
+    const auto k = detail::saved_integer(state, key + ".columns", 1, opt_.max_columns, n);
+    const auto len = static_cast<std::ptrdiff_t>(k * size_);
+    const auto& v = detail::saved_entry(state, key + ".v", len, n);
+    const auto& w = detail::saved_entry(state, key + ".w", len, n);
+    std::vector<Column> block;
+    for (long long j = 0; j < k; ++j) {
+      const auto at = static_cast<std::size_t>(j * size_);
+      block.push_back({Eigen::Map<const Eigen::VectorXd>(v.data() + at, size_),
+                       Eigen::Map<const Eigen::VectorXd>(w.data() + at, size_)});
+    }
+    history_.push_back(std::move(block));
+  }
 }
 
 }  // namespace partita::coupler

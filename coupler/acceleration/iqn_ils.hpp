@@ -82,6 +82,12 @@ class IqnIls final : public Acceleration {
   double relaxation() const override { return omega_used_; }
   int columns() const override { return columns_used_; }
   std::string name() const override { return "iqn-ils"; }
+  // The reused windows' columns V, W (scaled, newest window first, each m x k column-major),
+  // the block scaling factors and which are fixed, the last step's relaxation and column count
+  // (reported until the next accelerate()), and the counters. Between windows only: the current
+  // window's iterates are not part of it.
+  SavedState save() const override;
+  void load(const SavedState& state) override;
   // Columns removed by the filter since the start (for logs and tests).
   int filtered_columns() const { return filtered_; }
   // The scaling factor of each block (1 where not yet set or scaling = "none").

@@ -76,3 +76,33 @@ void require_finite(const Eigen::VectorXd& x_in, const Eigen::VectorXd& x_out,
 }
 
 }  // namespace partita::coupler::detail
+
+namespace partita::coupler::detail {
+
+const std::vector<double>& saved_entry(const SavedState& state, const std::string& key,
+                                       std::ptrdiff_t size, const std::string& method) {
+  const auto it = state.find(key);
+  if (it == state.end()) {
+    throw Error(method + " acceleration state: entry `" + key +
+                "` is missing (a checkpoint written by another acceleration kind or version)");
+  }
+  if (size >= 0 && it->second.size() != static_cast<std::size_t>(size)) {
+    throw Error(method + " acceleration state: entry `" + key + "` has " +
+                std::to_string(it->second.size()) + " values, expected " + std::to_string(size) +
+                " (a checkpoint of another case or version)");
+  }
+  return it->second;
+}
+
+long long saved_integer(const SavedState& state, const std::string& key, long long lo,
+                        long long hi, const std::string& method) {
+  const double v = saved_entry(state, key, 1, method)[0];
+  if (!(v >= static_cast<double>(lo) && v <= static_cast<double>(hi)) || v != std::floor(v)) {
+    throw Error(method + " acceleration state: entry `" + key + "` = " + std::to_string(v) +
+                " is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                "] (a damaged checkpoint)");
+  }
+  return static_cast<long long>(v);
+}
+
+}  // namespace partita::coupler::detail
