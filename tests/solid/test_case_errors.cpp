@@ -107,6 +107,90 @@ TEST(CaseErrors, UnknownGroupListsTheMeshGroups) {
   EXPECT_NE(msg.find("solid.materials"), std::string::npos) << msg;
 }
 
+// A .msh file is read as is (no meshing): a 2 m x 0.5 m strip of two quad4 elements in the
+// MSH 2.2 ASCII format, with its physical names.
+const char* kStripMsh = R"($MeshFormat
+2.2 0 8
+$EndMeshFormat
+$PhysicalNames
+3
+1 2 "clamp"
+1 3 "tip"
+2 1 "body"
+$EndPhysicalNames
+$Nodes
+6
+1 0 0 0
+2 1 0 0
+3 2 0 0
+4 0 0.5 0
+5 1 0.5 0
+6 2 0.5 0
+$EndNodes
+$Elements
+4
+1 1 2 2 1 4 1
+2 1 2 3 2 3 6
+3 3 2 1 3 1 2 5 4
+4 3 2 1 3 2 3 6 5
+$EndElements
+)";
+
+std::string msh_settings(const std::string& clamp_group) {
+  return R"(
+[solid]
+[solid.mesh]
+file = "strip.msh"
+[[solid.materials]]
+group = "body"
+model = "linear-elastic"
+youngs_modulus = 1e6
+poisson_ratio = 0.0
+[[solid.dirichlet]]
+group = ")" + clamp_group + R"("
+[[solid.traction]]
+group = "tip"
+value = [1000.0, 0.0]
+)";
+}
+
+TEST(CaseErrors, MshFileIsRead) {
+  const auto dir = test::scratch_dir("msh_read");
+  test::write_file(dir, "strip.msh", kStripMsh);
+  const auto file = test::write_file(dir, "case.toml", msh_settings("clamp"));
+  SolidCase sc = setup_solid_case(Config::load(file).table("solid"));
+  const Mesh& m = sc.model->mesh();
+  EXPECT_EQ(m.dim, 2);
+  EXPECT_EQ(m.nodes.size(), 6u);
+  EXPECT_EQ(sc.model->num_elements(), 2u);
+  EXPECT_EQ(m.group_list(), "`body` (surface), `clamp` (curve), `tip` (curve)");
+  EXPECT_EQ(m.group("tip").nodes.size(), 2u);
+  // nu = 0, clamped in x and y at X = 0, 1000 Pa tension on X = 2 m: the two quad4 stretch by
+  // t L / E = 2 mm exactly (uniaxial stress, no contraction to hold back).
+  const StaticResult r = solve_static(*sc.model, sc.loads, sc.statics);
+  for (std::size_t n : m.group("tip").nodes) {
+    EXPECT_NEAR(r.u(static_cast<Eigen::Index>(2 * n)), 2e-3, 1e-12);
+    EXPECT_NEAR(r.u(static_cast<Eigen::Index>(2 * n + 1)), 0.0, 1e-12);
+  }
+}
+
+TEST(CaseErrors, UnknownGroupOfAMshFileListsItsGroups) {
+  const auto dir = test::scratch_dir("msh_group");
+  test::write_file(dir, "strip.msh", kStripMsh);
+  const auto file = test::write_file(dir, "case.toml", msh_settings("interface"));
+  std::string msg = "no error";
+  try {
+    setup_solid_case(Config::load(file).table("solid"));
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("no physical group `interface`"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("`body` (surface), `clamp` (curve), `tip` (curve)"), std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("solid.dirichlet"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("case.toml"), std::string::npos) << msg;
+}
+
 TEST(CaseErrors, UnknownMaterialModelSuggestsTheNearest) {
   const std::string msg = error_of("model", settings("body", "neo-hooke", R"(["x", "y"])"));
   EXPECT_NE(msg.find("neo-hookean"), std::string::npos) << msg;

@@ -80,6 +80,8 @@ const PhysicalGroup& Mesh::group(const std::string& name) const {
   std::string msg = "the mesh has no physical group `" + name + "`; it has " + group_list() + ".";
   const std::string near = nearest_name(name, names);
   if (!near.empty()) msg += " Did you mean `" + near + "`?";
+  msg += " Use one of these names, or add the group to the mesh (Physical Curve(\"" + name +
+         "\") = {...}; or Physical Surface/Volume in the .geo).";
   throw Error(msg);
 }
 
