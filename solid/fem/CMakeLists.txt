@@ -17,11 +17,18 @@ add_library(partita_fem STATIC
   src/sundials_ida.cpp
   src/case_setup.cpp
   src/point_output.cpp
-  src/field_output.cpp)
+  src/field_output.cpp
+  src/participant.cpp)
 target_include_directories(partita_fem PUBLIC include)
 target_link_libraries(partita_fem
   PUBLIC partita_common partita_eigen
   PRIVATE partita_gmsh partita_suitesparse partita_hdf5 partita_sundials partita_warnings)
 
+# The coupled loop (participant modes) is apart so that partita_fem does not need the transport.
+add_library(partita_fem_participant STATIC src/participant_run.cpp)
+target_link_libraries(partita_fem_participant
+  PUBLIC partita_fem partita_interfaces PRIVATE partita_warnings)
+
 add_executable(partita-solid main.cpp)
-target_link_libraries(partita-solid PRIVATE partita_fem partita_common partita_warnings)
+target_link_libraries(partita-solid PRIVATE partita_fem partita_fem_participant partita_common
+  partita_warnings)

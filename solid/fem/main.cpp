@@ -23,6 +23,8 @@
 #include "partita/fem/case_setup.hpp"
 #include "partita/fem/field_output.hpp"
 #include "partita/fem/ida_integrator.hpp"
+#include "partita/fem/participant.hpp"
+#include "partita/interfaces/participant.hpp"
 
 namespace {
 
@@ -226,6 +228,16 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under `fsi run` (PARTITA_ENDPOINT set by the launcher): a participant of the coupled run,
+  // in the mode of the settings' [participant] table (partita/fem/participant.hpp).
+  if (const char* endpoint = std::getenv("PARTITA_ENDPOINT"); endpoint && *endpoint) {
+    const char* name = std::getenv("PARTITA_NAME");
+    return partita::run_participant(
+        name && *name ? name : "solid", "partita-solid", [](partita::Participant& participant) {
+          return partita::fem::run_solid_participant(participant,
+                                                     partita::Config::load_settings());
+        });
+  }
   try {
     return run(argc, argv);
   } catch (const partita::Error& e) {

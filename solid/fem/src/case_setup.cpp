@@ -67,8 +67,11 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
 }  // namespace
 
 SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
-  s.check_keys({"analysis", "mesh", "materials", "dirichlet", "traction", "pressure", "body_force",
-                "static", "dynamic", "output"});
+  std::vector<std::string> keys = {"analysis", "mesh",       "materials", "dirichlet",
+                                   "traction", "pressure",   "body_force", "static",
+                                   "dynamic",  "output"};
+  keys.insert(keys.end(), over.extra_keys.begin(), over.extra_keys.end());
+  s.check_keys(keys);
   SolidCase out;
   out.analysis = s.choice("analysis", {"static", "dynamic"}, "static") == "static"
                      ? Analysis::static_equilibrium
@@ -152,7 +155,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     }
   }
   try {
-    model.finalize();
+    model.finalize(over.rigid_modes);
   } catch (const NumericalError& e) {
     s.fail("dirichlet", e.what());
   }

@@ -3,8 +3,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <sstream>
+#include <unordered_map>
 
 #include "partita/common/error.hpp"
+#include "partita/fem/element.hpp"
 
 namespace partita::fem {
 
@@ -64,7 +66,7 @@ Eigen::MatrixXd Model::coordinates(const std::vector<std::size_t>& nodes) const 
   return X;
 }
 
-void Model::finalize() {
+void Model::finalize(RigidModes rigid_modes) {
   if (elements_.empty()) throw Error("the solid has no elements: name at least one body group");
   const int d = dim();
   std::vector<bool> active(num_dofs(), false);
@@ -79,43 +81,46 @@ void Model::finalize() {
   // Rigid-body modes (2D: 2 translations + 1 rotation; 3D: 3 + 3) evaluated on the prescribed
   // DOFs; a mode that vanishes on all of them is not restrained and K_ff is singular.
   const int nmodes = d == 2 ? 3 : 6;
-  std::vector<std::size_t> fixed_dofs;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < num_dofs(); ++i)
-    if (fixed_[i] && active[i]) fixed_dofs.push_back(i);
-  for (const auto& x : mesh_.nodes) c += Eigen::Vector3d(x[0], x[1], x[2]);
-  c /= static_cast<double>(std::max<std::size_t>(1, mesh_.nodes.size()));
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(fixed_dofs.size()), nmodes);
-  for (std::size_t r = 0; r < fixed_dofs.size(); ++r) {
-    const std::size_t node = fixed_dofs[r] / static_cast<std::size_t>(d);
-    const int comp = static_cast<int>(fixed_dofs[r] % static_cast<std::size_t>(d));
-    const auto& x = mesh_.nodes[node];
-    const Eigen::Vector3d X = Eigen::Vector3d(x[0], x[1], x[2]) - c;
-    const auto row = static_cast<Eigen::Index>(r);
-    R(row, comp) = 1.0;  // translations
-    if (d == 2) {
-      R(row, 2) = comp == 0 ? -X(1) : X(0);  // rotation about z: (-Y, X)
-    } else {
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d w = Eigen::Vector3d::Unit(k).cross(X);
-        R(row, 3 + k) = w(comp);
+  // Rigid modes allowed (an immersed solid): no prescribed DOF is needed.
+  if (rigid_modes == RigidModes::must_be_restrained) {
+    std::vector<std::size_t> fixed_dofs;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < num_dofs(); ++i)
+      if (fixed_[i] && active[i]) fixed_dofs.push_back(i);
+    for (const auto& x : mesh_.nodes) c += Eigen::Vector3d(x[0], x[1], x[2]);
+    c /= static_cast<double>(std::max<std::size_t>(1, mesh_.nodes.size()));
+    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(fixed_dofs.size()), nmodes);
+    for (std::size_t r = 0; r < fixed_dofs.size(); ++r) {
+      const std::size_t node = fixed_dofs[r] / static_cast<std::size_t>(d);
+      const int comp = static_cast<int>(fixed_dofs[r] % static_cast<std::size_t>(d));
+      const auto& x = mesh_.nodes[node];
+      const Eigen::Vector3d X = Eigen::Vector3d(x[0], x[1], x[2]) - c;
+      const auto row = static_cast<Eigen::Index>(r);
+      R(row, comp) = 1.0;  // translations
+      if (d == 2) {
+        R(row, 2) = comp == 0 ? -X(1) : X(0);  // rotation about z: (-Y, X)
+      } else {
+        for (int k = 0; k < 3; ++k) {
+          const Eigen::Vector3d w = Eigen::Vector3d::Unit(k).cross(X);
+          R(row, 3 + k) = w(comp);
+        }
       }
     }
-  }
-  const double scale = R.cwiseAbs().maxCoeff() + 1.0;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R.transpose() * R, Eigen::ComputeFullV);
-  if (fixed_dofs.empty() || svd.singularValues()(nmodes - 1) < 1e-12 * scale * scale) {
-    const Eigen::VectorXd v = svd.matrixV().col(nmodes - 1);
-    static const char* names[6] = {"translation x", "translation y", "rotation", "", "", ""};
-    static const char* names3[6] = {"translation x", "translation y", "translation z",
-                                    "rotation x",    "rotation y",    "rotation z"};
-    std::ostringstream msg;
-    msg << "singular stiffness: the Dirichlet conditions leave a rigid-body mode free (";
-    Eigen::Index k = 0;
-    v.cwiseAbs().maxCoeff(&k);
-    msg << (d == 2 ? names[k] : names3[k])
-        << " dominates it); constrain more components or more points of a clamp group";
-    throw NumericalError(msg.str());
+    const double scale = R.cwiseAbs().maxCoeff() + 1.0;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(R.transpose() * R, Eigen::ComputeFullV);
+    if (fixed_dofs.empty() || svd.singularValues()(nmodes - 1) < 1e-12 * scale * scale) {
+      const Eigen::VectorXd v = svd.matrixV().col(nmodes - 1);
+      static const char* names[6] = {"translation x", "translation y", "rotation", "", "", ""};
+      static const char* names3[6] = {"translation x", "translation y", "translation z",
+                                      "rotation x",    "rotation y",    "rotation z"};
+      std::ostringstream msg;
+      msg << "singular stiffness: the Dirichlet conditions leave a rigid-body mode free (";
+      Eigen::Index k = 0;
+      v.cwiseAbs().maxCoeff(&k);
+      msg << (d == 2 ? names[k] : names3[k])
+          << " dominates it); constrain more components or more points of a clamp group";
+      throw NumericalError(msg.str());
+    }
   }
 
   std::vector<Eigen::Triplet<double>> trip;
@@ -198,11 +203,11 @@ void Model::assemble(const Eigen::VectorXd& u, Eigen::VectorXd& f_int, SparseMat
   if (!pressures_.empty()) assemble_pressure(u, f_int, K, load_factor);
 }
 
-Eigen::VectorXd Model::gravity_load(const Eigen::Vector3d& g) const {
+Eigen::VectorXd Model::gravity_load(const Eigen::Vector3d& g, double density_offset) const {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(num_dofs()));
   Eigen::VectorXd fe;
   for (const auto& e : elements_) {
-    volume_load(e.type, coordinates(e.nodes), e.density * g, fe);
+    volume_load(e.type, coordinates(e.nodes), (e.density - density_offset) * g, fe);
     const auto dofs = element_dofs(e);
     for (std::size_t i = 0; i < dofs.size(); ++i) f(dofs[i]) += fe(static_cast<Eigen::Index>(i));
   }
@@ -235,6 +240,145 @@ Eigen::VectorXd Model::traction_load(const std::string& group, const Eigen::Vect
   return f;
 }
 
+namespace {
+
+// The facets of a boundary group: type and node lists, in the group's block order.
+struct Facet {
+  ElementType type;
+  std::size_t id;
+  std::vector<std::size_t> nodes;
+};
+
+std::vector<Facet> facets_of(const PhysicalGroup& g) {
+  std::vector<Facet> out;
+  for (const auto& blk : g.blocks) {
+    const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
+    for (std::size_t e = 0; e < blk.ids.size(); ++e) {
+      Facet f{blk.type, blk.ids[e], {}};
+      f.nodes.assign(blk.connectivity.begin() + static_cast<std::ptrdiff_t>(e * npe),
+                     blk.connectivity.begin() + static_cast<std::ptrdiff_t>((e + 1) * npe));
+      out.push_back(std::move(f));
+    }
+  }
+  return out;
+}
+
+// Area vector per unit reference measure at a quadrature point (length = dA/dxi): 2D
+// (t_y, -t_x), 3D t_1 x t_2, from the tangents T = X^T dN (d x rd).
+Eigen::Vector3d area_vector(const Eigen::MatrixXd& T) {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  if (T.rows() == 2) {
+    a << T(1, 0), -T(0, 0), 0.0;
+  } else {
+    a = Eigen::Vector3d(T.col(0)).cross(Eigen::Vector3d(T.col(1)));
+  }
+  return a;
+}
+
+}  // namespace
+
+Eigen::VectorXd Model::nodal_traction_load(const std::string& group,
+                                           const Eigen::VectorXd& t) const {
+  const PhysicalGroup& g = mesh_.group(group);
+  const int d = dim();
+  if (g.dim != d - 1)
+    throw Error("traction group `" + group + "` must be a boundary (" +
+                (d == 2 ? "curve" : "surface") + ") group, it has dimension " +
+                std::to_string(g.dim));
+  if (t.size() != static_cast<Eigen::Index>(num_dofs()))
+    throw Error("internal: nodal_traction_load needs " + std::to_string(num_dofs()) +
+                " values (all DOFs), got " + std::to_string(t.size()));
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(num_dofs()));
+  for (const Facet& fa : facets_of(g)) {
+    const int n = static_cast<int>(fa.nodes.size());
+    const int rd = reference_dim(fa.type);
+    const Eigen::MatrixXd X = coordinates(fa.nodes);
+    Eigen::VectorXd N(n);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> dN(n, rd);
+    for (const auto& qp : quadrature(fa.type, quadrature_degree(fa.type, Integrand::mass))) {
+      shape_functions(fa.type, qp.xi, N.data(), dN.data());
+      const Eigen::MatrixXd T = X.transpose() * dN;
+      const double dA = (rd == 1 ? T.col(0).norm() : area_vector(T).norm()) * qp.weight;
+      for (int c = 0; c < d; ++c) {
+        double tq = 0.0;  // traction component c at the quadrature point
+        for (int b = 0; b < n; ++b)
+          tq += N(b) * t(static_cast<Eigen::Index>(fa.nodes[static_cast<std::size_t>(b)]) * d + c);
+        for (int a = 0; a < n; ++a)
+          f(static_cast<Eigen::Index>(fa.nodes[static_cast<std::size_t>(a)]) * d + c) +=
+              N(a) * tq * dA;
+      }
+    }
+  }
+  return f;
+}
+
+Model::BoundaryNodes Model::boundary_nodes(const std::string& group) const {
+  const PhysicalGroup& g = mesh_.group(group);
+  const int d = dim();
+  if (g.dim != d - 1)
+    throw Error("group `" + group + "` must be a boundary (" + (d == 2 ? "curve" : "surface") +
+                ") group, it has dimension " + std::to_string(g.dim) + "; the mesh has " +
+                mesh_.group_list());
+  BoundaryNodes out;
+  out.nodes = g.nodes;
+  std::unordered_map<std::size_t, Eigen::Index> row;
+  for (std::size_t i = 0; i < g.nodes.size(); ++i) row[g.nodes[i]] = static_cast<Eigen::Index>(i);
+  const auto nn = static_cast<Eigen::Index>(g.nodes.size());
+  Eigen::MatrixXd area = Eigen::MatrixXd::Zero(nn, d);
+  out.weights = Eigen::VectorXd::Zero(nn);
+  std::unordered_map<std::size_t, std::vector<std::size_t>> elements_of;  // node -> elements
+  for (std::size_t e = 0; e < elements_.size(); ++e)
+    for (std::size_t n : elements_[e].nodes) elements_of[n].push_back(e);
+  for (const Facet& fa : facets_of(g)) {
+    // The body element holding the facet's corner nodes (2 in 2D, 3 in 3D).
+    const Element* owner = nullptr;
+    for (std::size_t e : elements_of[fa.nodes[0]]) {
+      const auto& en = elements_[e].nodes;
+      bool all = true;
+      for (int k = 1; k < d; ++k)
+        all = all &&
+              std::find(en.begin(), en.end(), fa.nodes[static_cast<std::size_t>(k)]) != en.end();
+      if (all) owner = &elements_[e];
+    }
+    if (!owner)
+      throw Error("group `" + group + "`: facet " + std::to_string(fa.id) +
+                  " is not on the boundary of any material region");
+    const int n = static_cast<int>(fa.nodes.size());
+    const int rd = reference_dim(fa.type);
+    const Eigen::MatrixXd X = coordinates(fa.nodes);
+    Eigen::VectorXd N(n);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> dN(n, rd);
+    Eigen::MatrixXd fe = Eigen::MatrixXd::Zero(n, d);
+    Eigen::VectorXd we = Eigen::VectorXd::Zero(n);
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    for (const auto& qp : quadrature(fa.type, quadrature_degree(fa.type, Integrand::mass))) {
+      shape_functions(fa.type, qp.xi, N.data(), dN.data());
+      const Eigen::Vector3d a = area_vector(X.transpose() * dN) * qp.weight;
+      total += a;
+      for (int k = 0; k < n; ++k) {
+        fe.row(k) += N(k) * a.head(d).transpose();
+        we(k) += N(k) * a.norm();
+      }
+    }
+    // Outward: the area vector points away from the owner's centroid.
+    Eigen::Vector3d out_dir = Eigen::Vector3d::Zero();
+    out_dir.head(d) =
+        X.colwise().mean().transpose() - coordinates(owner->nodes).colwise().mean().transpose();
+    const double sign = total.dot(out_dir) >= 0.0 ? 1.0 : -1.0;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Index r = row.at(fa.nodes[static_cast<std::size_t>(k)]);
+      area.row(r) += sign * fe.row(k);
+      out.weights(r) += we(k);
+    }
+  }
+  out.normals = area;
+  for (Eigen::Index r = 0; r < nn; ++r) {
+    const double len = area.row(r).norm();
+    if (len > 0.0) out.normals.row(r) /= len;
+  }
+  return out;
+}
+
 SparseMatrix Model::mass() const {
   SparseMatrix M = pattern_;
   std::fill(M.valuePtr(), M.valuePtr() + M.nonZeros(), 0.0);
@@ -249,6 +393,33 @@ SparseMatrix Model::mass() const {
       }
   }
   return M;
+}
+
+Eigen::VectorXd Model::mass_action(const Eigen::VectorXd& a, double density_offset) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(num_dofs()));
+  Eigen::MatrixXd Me;
+  Eigen::VectorXd ae;
+  for (const auto& e : elements_) {
+    consistent_mass(e.type, coordinates(e.nodes), e.density - density_offset, Me);
+    const auto dofs = element_dofs(e);
+    ae.resize(static_cast<Eigen::Index>(dofs.size()));
+    for (std::size_t i = 0; i < dofs.size(); ++i) ae(static_cast<Eigen::Index>(i)) = a(dofs[i]);
+    const Eigen::VectorXd fe = Me * ae;
+    for (std::size_t i = 0; i < dofs.size(); ++i) f(dofs[i]) += fe(static_cast<Eigen::Index>(i));
+  }
+  return f;
+}
+
+Eigen::VectorXd Model::nodal_volumes() const {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mesh_.nodes.size()));
+  Eigen::VectorXd fe;
+  const int d = dim();
+  for (const auto& e : elements_) {
+    volume_load(e.type, coordinates(e.nodes), Eigen::Vector3d::UnitX(), fe);
+    for (std::size_t a = 0; a < e.nodes.size(); ++a)
+      w(static_cast<Eigen::Index>(e.nodes[a])) += fe(static_cast<Eigen::Index>(a) * d);
+  }
+  return w;
 }
 
 Eigen::VectorXd Model::restrict_free(const Eigen::VectorXd& full) const {

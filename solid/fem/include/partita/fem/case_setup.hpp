@@ -51,6 +51,10 @@ struct CaseOverrides {
   std::optional<int> order;         // mesh.order
   std::optional<double> time_step;  // dynamic.time_step, s
   std::optional<double> end_time;   // dynamic.end_time, s
+  // An immersed (IFEM) participant moves with the fluid and may have no Dirichlet condition.
+  Model::RigidModes rigid_modes = Model::RigidModes::must_be_restrained;
+  // Extra top-level keys a caller reads itself (the participant's `participant` table).
+  std::vector<std::string> extra_keys;
 };
 
 SolidCase setup_solid_case(const Config& settings, const CaseOverrides& overrides = {});

@@ -43,6 +43,25 @@ class GeneralizedAlpha {
   // Advances one time step; throws NewtonError with the residual history on failure.
   StepReport step();
 
+  // Coupled runs (partita/fem/participant.hpp): the external force of the following steps (all
+  // DOFs), already evaluated at t_{n+1-af}; and the whole state, for implicit-coupling
+  // checkpoints. A restored state continues exactly as the saved one did.
+  void set_external_force(const Eigen::VectorXd& f_ext) { f_ext_ = model_.restrict_free(f_ext); }
+  double alpha_f() const { return af_; }
+  struct State {
+    Eigen::VectorXd u, v, a;  // all DOFs
+    double t = 0.0;
+    int step = 0;
+  };
+  State state() const { return {u_, v_, a_, t_, step_}; }
+  void restore(const State& s) {
+    u_ = s.u;
+    v_ = s.v;
+    a_ = s.a;
+    t_ = s.t;
+    step_ = s.step;
+  }
+
   double time() const { return t_; }
   const Eigen::VectorXd& u() const { return u_; }
   const Eigen::VectorXd& v() const { return v_; }

@@ -50,8 +50,11 @@ class Model {
   bool symmetric() const { return pressures_.empty() && !viscous_; }
   bool has_follower_pressure() const { return !pressures_.empty(); }
   bool viscous() const { return viscous_; }
-  // Throws NumericalError when the constraints leave a rigid-body mode.
-  void finalize();
+  // Throws NumericalError when the constraints leave a rigid-body mode, unless `rigid_modes`
+  // allows them (an immersed solid, IFEM, moves with the fluid's velocities and never solves
+  // with K_ff alone).
+  enum class RigidModes { must_be_restrained, allowed };
+  void finalize(RigidModes rigid_modes = RigidModes::must_be_restrained);
 
   const Mesh& mesh() const { return mesh_; }
   int dim() const { return mesh_.dim; }
@@ -71,10 +74,31 @@ class Model {
   void assemble(const Eigen::VectorXd& u, Eigen::VectorXd& f_int, SparseMatrix* K,
                 double load_factor = 1.0, const Eigen::VectorXd* velocity = nullptr,
                 double dv_du = 0.0) const;
-  // Dead body force rho0 * g (g in m/s^2) on every region, all DOFs.
-  Eigen::VectorXd gravity_load(const Eigen::Vector3d& g) const;
+  // Dead body force (rho0 - density_offset) * g (g in m/s^2) on every region, all DOFs
+  // (density_offset = rho_f gives IFEM's buoyancy-corrected body term).
+  Eigen::VectorXd gravity_load(const Eigen::Vector3d& g, double density_offset = 0.0) const;
+  // Consistent-mass action over all DOFs, sum_e (rho_e - density_offset) int N N dV a (N/m in
+  // 2D), prescribed DOFs included: the inertia term of IFEM's interaction force.
+  Eigen::VectorXd mass_action(const Eigen::VectorXd& a, double density_offset = 0.0) const;
+  // int N_a dV per node (m^2 in 2D): the lumped volume each node stands for.
+  Eigen::VectorXd nodal_volumes() const;
   // Dead traction t (Pa) on the facets of a boundary group, all DOFs.
   Eigen::VectorXd traction_load(const std::string& group, const Eigen::Vector3d& t) const;
+  // Dead traction given per node (Pa; all DOFs, node-major, only the group's nodes are used),
+  // interpolated by the facet shape functions and integrated consistently over the reference
+  // facets: f_a = sum_b int N_a N_b dA t_b (exact quadrature, degree 2p). For a uniform t this
+  // is traction_load(group, t).
+  Eigen::VectorXd nodal_traction_load(const std::string& group, const Eigen::VectorXd& t) const;
+  // The nodes of a boundary group (2D: a curve group) with their outward unit normals (away from
+  // the adjacent body element) and weights w_a = int N_a dA (m in 2D) on the reference
+  // boundary, so that sum_a w_a t_a approximates int t dA and the normals those of the area
+  // vectors int N_a n dA. Throws an Error naming the group when a facet is not on a body.
+  struct BoundaryNodes {
+    std::vector<std::size_t> nodes;  // the group's nodes, sorted (PhysicalGroup::nodes)
+    Eigen::MatrixXd normals;         // nodes x dim
+    Eigen::VectorXd weights;         // m (2D), m^2 (3D)
+  };
+  BoundaryNodes boundary_nodes(const std::string& group) const;
   // Consistent mass over free DOFs (same pattern as K).
   SparseMatrix mass() const;
 

@@ -1,0 +1,322 @@
+// The solid's two participant modes without the transport (partita/fem/participant.hpp):
+// settings, the Dirichlet-Neumann window solve and the IFEM force evaluation. The coupled loop
+// is in participant_run.cpp.
+#include "partita/fem/participant.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "partita/common/error.hpp"
+
+namespace partita::fem {
+
+namespace {
+
+const char* mode_name(CouplingMode m) {
+  switch (m) {
+    case CouplingMode::dirichlet_neumann:
+      return "dirichlet-neumann";
+    case CouplingMode::ifem:
+      return "ifem";
+    case CouplingMode::ifem_semi_implicit:
+      return "ifem-semi-implicit";
+  }
+  return "?";
+}
+
+std::vector<double> at_nodes(const Eigen::VectorXd& full, const std::vector<std::size_t>& nodes,
+                             int d) {
+  std::vector<double> out;
+  out.reserve(nodes.size() * static_cast<std::size_t>(d));
+  for (std::size_t n : nodes)
+    for (int c = 0; c < d; ++c) out.push_back(full(static_cast<Eigen::Index>(n) * d + c));
+  return out;
+}
+
+void require_size(std::span<const double> values, std::size_t points, const char* field,
+                  const char* unit) {
+  if (values.size() != 2 * points)
+    throw Error("field `" + std::string(field) + "`: got " + std::to_string(values.size()) +
+                " values, the solid needs 2 per interface point (" + std::to_string(points) +
+                " points, " + unit +
+                ", point-major x0 y0 x1 y1 ...): declare it with "
+                "components = 2 in its [[coupling.exchange]]");
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]))
+      throw Error("field `" + std::string(field) + "`: value " + std::to_string(i) + " (point " +
+                  std::to_string(i / 2) + ") is not finite (" + std::to_string(values[i]) +
+                  "); the partner's solution broke down");
+}
+
+}  // namespace
+
+ParticipantSettings read_participant_settings(const Config& settings) {
+  ParticipantSettings ps;
+  const auto t = settings.optional_table("participant");
+  if (!t) return ps;
+  t->check_keys({"mode", "interface", "substeps", "geometry_fields", "fluid_density"});
+  const std::string mode =
+      t->choice("mode", {"dirichlet-neumann", "ifem", "ifem-semi-implicit"}, "dirichlet-neumann");
+  ps.mode = mode == "ifem"                 ? CouplingMode::ifem
+            : mode == "ifem-semi-implicit" ? CouplingMode::ifem_semi_implicit
+                                           : CouplingMode::dirichlet_neumann;
+  const bool dn = ps.mode == CouplingMode::dirichlet_neumann;
+  auto only = [&](const char* key, bool allowed, const char* why) {
+    if (t->has(key) && !allowed)
+      t->fail(key, std::string("is not used with mode = \"") + mode_name(ps.mode) + "\" (" + why +
+                       "); remove it");
+  };
+  only("interface", dn, "an immersed solid couples at all of its nodes");
+  only("substeps", dn, "an immersed solid integrates the fluid's velocity once per window");
+  only("fluid_density", ps.mode == CouplingMode::ifem,
+       "only the original IFEM subtracts the fluid's inertia; the semi-implicit variant leaves "
+       "inertia and gravity to the fluid's mixture density, Dirichlet-Neumann has no fluid inside");
+  ps.interface_group = t->string("interface", ps.interface_group);
+  ps.substeps = static_cast<int>(t->integer("substeps", 1, {.min = 1, .max = 100000}));
+  ps.geometry_fields = t->boolean("geometry_fields", false);
+  ps.fluid_density = t->number("fluid_density", 0.0, {.min = 0.0});
+  return ps;
+}
+
+SolidCase setup_participant_case(const Config& settings, const ParticipantSettings& ps) {
+  if (const auto dy = settings.optional_table("dynamic")) {
+    for (const char* key : {"time_step", "end_time"})
+      if (dy->has(key))
+        dy->fail(key, ps.mode == CouplingMode::dirichlet_neumann
+                          ? "is set by the coupler in a coupled run: the time step is "
+                            "run.window_size / participant.substeps and the run ends at "
+                            "run.end_time; remove it"
+                          : "is set by the coupler in a coupled run (run.window_size, "
+                            "run.end_time); remove it");
+  }
+  CaseOverrides over;
+  over.time_step = 1.0;  // placeholder: start() sets window_size / substeps
+  over.end_time = 1.0;   // unused: the coupler ends the run
+  over.extra_keys = {"participant"};
+  if (ps.mode != CouplingMode::dirichlet_neumann) over.rigid_modes = Model::RigidModes::allowed;
+  SolidCase sc = setup_solid_case(settings, over);
+  if (ps.mode == CouplingMode::dirichlet_neumann) {
+    if (sc.analysis != Analysis::dynamic)
+      settings.fail("analysis",
+                    "a Dirichlet-Neumann participant integrates in time: set analysis = "
+                    "\"dynamic\" (generalized-alpha options in [dynamic])");
+    if (sc.integrator != DynamicIntegrator::generalized_alpha)
+      settings.table("dynamic").fail(
+          "integrator",
+          "a coupled solid must save and restore its state for implicit coupling; "
+          "use \"generalized-alpha\" (IDA's multistep history is not checkpointed)");
+    if (sc.model->dim() != 2)
+      settings.table("mesh").fail("file",
+                                  "coupled runs take 2D solid meshes (so far); this one is " +
+                                      std::to_string(sc.model->dim()) + "D");
+  }
+  return sc;
+}
+
+// --- Dirichlet-Neumann ----------------------------------------------------------------------
+
+DirichletNeumannSolid::DirichletNeumannSolid(SolidCase& sc, const ParticipantSettings& ps,
+                                             const Config& settings)
+    : sc_(sc), model_(*sc.model), group_(ps.interface_group), substeps_(ps.substeps) {
+  const Config t = settings.has("participant") ? settings.table("participant") : settings;
+  const std::string key = settings.has("participant") ? "interface" : "participant";
+  const Mesh& mesh = model_.mesh();
+  if (!mesh.has_group(group_)) {
+    try {
+      mesh.group(group_);
+    } catch (const Error& e) {
+      t.fail(key, std::string("the coupled boundary: ") + e.what() +
+                      " Name the wetted curve `interface` in the mesh, or set "
+                      "participant.interface to the group that is");
+    }
+  }
+  try {
+    nodes_ = model_.boundary_nodes(group_);
+  } catch (const Error& e) {
+    t.fail(key, e.what());
+  }
+  for (std::size_t n : nodes_.nodes) {
+    coords_.push_back(mesh.nodes[n][0]);
+    coords_.push_back(mesh.nodes[n][1]);
+  }
+  last_load_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
+}
+
+std::vector<double> DirichletNeumannSolid::normals() const {
+  std::vector<double> out;
+  for (Eigen::Index r = 0; r < nodes_.normals.rows(); ++r)
+    for (int c = 0; c < 2; ++c) out.push_back(nodes_.normals(r, c));
+  return out;
+}
+
+std::vector<double> DirichletNeumannSolid::weights() const {
+  return {nodes_.weights.data(), nodes_.weights.data() + nodes_.weights.size()};
+}
+
+std::vector<double> DirichletNeumannSolid::displacement() const {
+  if (!ga_) return std::vector<double>(2 * points(), 0.0);
+  return at_nodes(ga_->u(), nodes_.nodes, 2);
+}
+
+std::vector<double> DirichletNeumannSolid::velocity() const {
+  if (!ga_) return std::vector<double>(2 * points(), 0.0);
+  return at_nodes(ga_->v(), nodes_.nodes, 2);
+}
+
+void DirichletNeumannSolid::start(double window_size) {
+  if (!(window_size > 0.0)) throw Error("internal: window size must be > 0");
+  sc_.dynamics.time_step = window_size / substeps_;
+  ga_ = std::make_unique<GeneralizedAlpha>(model_, sc_.loads.force, sc_.dynamics);
+  started_ = false;
+  have_load_ = false;
+}
+
+Eigen::VectorXd DirichletNeumannSolid::load_of(std::span<const double> traction) const {
+  Eigen::VectorXd t = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
+  for (std::size_t i = 0; i < nodes_.nodes.size(); ++i)
+    for (int c = 0; c < 2; ++c)
+      t(static_cast<Eigen::Index>(nodes_.nodes[i]) * 2 + c) =
+          traction[2 * i + static_cast<std::size_t>(c)];
+  return model_.nodal_traction_load(group_, t);
+}
+
+void DirichletNeumannSolid::solve_window(std::span<const double> traction) {
+  if (!ga_) throw Error("internal: DirichletNeumannSolid::solve_window before start()");
+  require_size(traction, points(), "traction", "Pa");
+  const Eigen::VectorXd f1 = load_of(traction);
+  // From rest with the first window's load already on at t = 0 (as the standalone program's
+  // "loads on at t = 0"): the initial acceleration balances it.
+  if (!have_load_) {
+    last_load_ = f1;
+    have_load_ = true;
+  }
+  if (!started_) {
+    ga_->set_external_force(sc_.loads.force + f1);
+    const Eigen::VectorXd zero =
+        Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
+    ga_->start(zero, zero);
+    started_ = true;
+  }
+  const double af = ga_->alpha_f();
+  const Eigen::VectorXd f0 = last_load_;
+  for (int k = 0; k < substeps_; ++k) {
+    // Load at t_{k+1-af} within the window, linear between the window's end values.
+    const double s0 = static_cast<double>(k) / substeps_,
+                 s1 = static_cast<double>(k + 1) / substeps_;
+    const double s = (1.0 - af) * s1 + af * s0;
+    ga_->set_external_force(sc_.loads.force + (1.0 - s) * f0 + s * f1);
+    ga_->step();
+  }
+  last_load_ = f1;
+}
+
+void DirichletNeumannSolid::save_checkpoint() {
+  if (!ga_) throw Error("internal: checkpoint before start()");
+  if (!started_) {
+    // Nothing solved yet: the checkpoint is "not started", so a restore starts from rest again.
+    checkpoint_.reset();
+    checkpoint_ = std::make_unique<Checkpoint>();
+    checkpoint_->have_load = false;
+    checkpoint_->state.step = -1;
+    return;
+  }
+  checkpoint_ = std::make_unique<Checkpoint>(Checkpoint{ga_->state(), last_load_, have_load_});
+}
+
+void DirichletNeumannSolid::restore_checkpoint() {
+  if (!checkpoint_)
+    throw Error("the coupler asked to read a checkpoint that was never written (protocol error)");
+  if (checkpoint_->state.step < 0) {
+    started_ = false;
+    have_load_ = false;
+    return;
+  }
+  ga_->restore(checkpoint_->state);
+  last_load_ = checkpoint_->last_load;
+  have_load_ = checkpoint_->have_load;
+}
+
+// --- IFEM -----------------------------------------------------------------------------------
+
+ImmersedSolid::ImmersedSolid(SolidCase& sc, const ParticipantSettings& ps, const Config& settings)
+    : model_(*sc.model), mode_(ps.mode), rho_f_(ps.fluid_density) {
+  for (const char* key : {"dirichlet", "traction", "pressure"})
+    if (!settings.tables(key).empty())
+      settings.fail(key, std::string("an immersed (IFEM) solid moves with the fluid's velocity at "
+                                     "all of its nodes: it takes no [[") +
+                             key + "]] condition (hold or load it through the fluid); remove it");
+  const int d = model_.dim();
+  if (d != 2)
+    settings.table("mesh").fail("file", "coupled runs take 2D solid meshes (so far); this one is " +
+                                            std::to_string(d) + "D");
+  const Eigen::VectorXd vol = model_.nodal_volumes();
+  const Mesh& mesh = model_.mesh();
+  for (std::size_t n = 0; n < mesh.nodes.size(); ++n) {
+    if (!(vol(static_cast<Eigen::Index>(n)) > 0.0)) continue;  // not a node of the body
+    nodes_.push_back(n);
+    coords_.push_back(mesh.nodes[n][0]);
+    coords_.push_back(mesh.nodes[n][1]);
+  }
+  const auto nd = static_cast<Eigen::Index>(model_.num_dofs());
+  u_ = v_ = Eigen::VectorXd::Zero(nd);
+  gravity_ = Eigen::VectorXd::Zero(nd);
+  if (mode_ == CouplingMode::ifem) {
+    if (const auto bf = settings.optional_table("body_force")) {
+      const std::vector<double> g = bf->numbers("gravity");
+      gravity_ = model_.gravity_load(Eigen::Vector3d(g[0], g[1], 0.0), rho_f_);
+    }
+  }
+  evaluate(Eigen::VectorXd::Zero(nd));
+}
+
+std::vector<double> ImmersedSolid::weights() const {
+  const Eigen::VectorXd vol = model_.nodal_volumes();
+  std::vector<double> w;
+  for (std::size_t n : nodes_) w.push_back(vol(static_cast<Eigen::Index>(n)));
+  return w;
+}
+
+void ImmersedSolid::evaluate(const Eigen::VectorXd& a) {
+  model_.assemble(u_, f_int_, nullptr, 1.0, model_.viscous() ? &v_ : nullptr);
+  const bool full = mode_ == CouplingMode::ifem;
+  inertia_ = full ? model_.mass_action(a, rho_f_) : Eigen::VectorXd::Zero(a.size());
+  const Eigen::VectorXd f =
+      -(f_int_ + inertia_) + (full ? gravity_ : Eigen::VectorXd::Zero(a.size()));
+  force_ = at_nodes(f, nodes_, 2);
+}
+
+void ImmersedSolid::solve_window(std::span<const double> velocity, double dt) {
+  require_size(velocity, points(), "velocity", "m/s");
+  if (!(dt > 0.0)) throw Error("internal: window size must be > 0");
+  Eigen::VectorXd v1 = v_;
+  for (std::size_t i = 0; i < nodes_.size(); ++i)
+    for (int c = 0; c < 2; ++c)
+      v1(static_cast<Eigen::Index>(nodes_[i]) * 2 + c) =
+          velocity[2 * i + static_cast<std::size_t>(c)];
+  const Eigen::VectorXd a = (v1 - v_) / dt;
+  u_ += 0.5 * dt * (v_ + v1);
+  v_ = v1;
+  t_ += dt;
+  try {
+    evaluate(a);
+  } catch (const NumericalError& e) {
+    throw NumericalError(std::string(e.what()) + " at t = " + std::to_string(t_) +
+                         " s: the fluid's velocities turned an element inside out (window too "
+                         "large for the motion, or the solid too soft for its mesh)");
+  }
+}
+
+void ImmersedSolid::save_checkpoint() {
+  checkpoint_ = std::make_unique<Checkpoint>(Checkpoint{u_, v_, t_, force_});
+}
+
+void ImmersedSolid::restore_checkpoint() {
+  if (!checkpoint_)
+    throw Error("the coupler asked to read a checkpoint that was never written (protocol error)");
+  u_ = checkpoint_->u;
+  v_ = checkpoint_->v;
+  t_ = checkpoint_->t;
+  force_ = checkpoint_->force;
+}
+
+}  // namespace partita::fem

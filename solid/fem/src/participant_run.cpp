@@ -1,0 +1,102 @@
+// partita-solid's coupled loop (partita/fem/participant.hpp): declares the interface points,
+// exchanges the fields of its mode window by window, and saves or restores its state when the
+// coupler asks (implicit coupling).
+#include <iostream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "partita/common/error.hpp"
+#include "partita/fem/participant.hpp"
+#include "partita/interfaces/participant.hpp"
+
+namespace partita::fem {
+
+namespace {
+
+std::span<const double> span_of(const std::vector<double>& v) { return {v.data(), v.size()}; }
+
+// The Welcome's spec of `field` must have `components` per point; otherwise an error saying
+// which [[coupling.exchange]] to change.
+void check_components(const std::vector<wire::FieldSpec>& specs, const std::string& field,
+                      std::uint32_t components, const char* direction) {
+  for (const auto& s : specs) {
+    if (s.name != field) continue;
+    if (s.components != components)
+      throw Error("field `" + field + "` (" + direction + " by the solid) has " +
+                  std::to_string(s.components) + " component(s) per point in the case, the solid " +
+                  (std::string(direction) == "read" ? "needs " : "writes ") +
+                  std::to_string(components) + ": set components = " + std::to_string(components) +
+                  " in its [[coupling.exchange]]");
+  }
+}
+
+int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
+                          const Config& settings) {
+  DirichletNeumannSolid solid(sc, ps, settings);
+  std::cout << "partita-solid: Dirichlet-Neumann participant, " << solid.points()
+            << " interface nodes on `" << ps.interface_group << "`, " << sc.model->num_free()
+            << " free DOFs" << std::endl;
+  p.add_mesh("interface", 2, span_of(solid.coordinates()));
+  p.write("displacement", span_of(solid.displacement()));
+  p.write("velocity", span_of(solid.velocity()));
+  if (ps.geometry_fields) {
+    p.write("normal", span_of(solid.normals()));
+    p.write("weight", span_of(solid.weights()));
+  }
+  p.initialize();
+  check_components(p.reads(), "traction", 2, "read");
+  for (const char* f : {"displacement", "velocity", "normal"})
+    check_components(p.writes(), f, 2, "written");
+  check_components(p.writes(), "weight", 1, "written");
+  solid.start(p.window_size());
+  while (p.ongoing()) {
+    if (p.requires_writing_checkpoint()) solid.save_checkpoint();
+    const auto t = p.read("traction");
+    solid.solve_window(t);
+    p.write("displacement", span_of(solid.displacement()));
+    p.write("velocity", span_of(solid.velocity()));
+    p.advance(p.window_size());
+    if (p.requires_reading_checkpoint()) solid.restore_checkpoint();
+  }
+  p.finalize();
+  std::cout << "partita-solid: done at t = " << solid.integrator().time() << " s" << std::endl;
+  return 0;
+}
+
+int run_immersed(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
+                 const Config& settings) {
+  ImmersedSolid solid(sc, ps, settings);
+  std::cout << "partita-solid: IFEM participant ("
+            << (ps.mode == CouplingMode::ifem ? "interaction force" : "internal force only")
+            << "), " << solid.points() << " nodes" << std::endl;
+  p.add_mesh("solid", 2, span_of(solid.coordinates()));
+  p.write("force", span_of(solid.force()));
+  if (ps.geometry_fields) p.write("weight", span_of(solid.weights()));
+  p.initialize();
+  check_components(p.reads(), "velocity", 2, "read");
+  check_components(p.writes(), "force", 2, "written");
+  check_components(p.writes(), "weight", 1, "written");
+  while (p.ongoing()) {
+    if (p.requires_writing_checkpoint()) solid.save_checkpoint();
+    solid.solve_window(p.read("velocity"), p.window_size());
+    p.write("force", span_of(solid.force()));
+    p.advance(p.window_size());
+    if (p.requires_reading_checkpoint()) solid.restore_checkpoint();
+  }
+  p.finalize();
+  std::cout << "partita-solid: done at t = " << solid.time() << " s" << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int run_solid_participant(Participant& participant, const Config& settings) {
+  const ParticipantSettings ps = read_participant_settings(settings);
+  SolidCase sc = setup_participant_case(settings, ps);
+  if (ps.mode == CouplingMode::dirichlet_neumann)
+    return run_dirichlet_neumann(participant, sc, ps, settings);
+  return run_immersed(participant, sc, ps, settings);
+}
+
+}  // namespace partita::fem

@@ -1,0 +1,406 @@
+// partita-solid as a participant (solid/fem/include/partita/fem/participant.hpp).
+//
+// Dirichlet-Neumann, real processes (`fsi run` of case_dn.toml with traction_fluid.py as the
+// "fluid"): a constant traction gives the standalone solid's response to round-off (explicit
+// coupling); a traction that depends on the received displacement (implicit coupling, the
+// fixed point being the standalone response) converges to it within the coupling tolerance;
+// a missing interface group and a traction of the wrong size are refused with errors naming them.
+// IFEM, in process: a rigid translation with constant acceleration gives zero internal force and
+// the analytic excess inertia; a uniform stretch gives the internal force of the static solve.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+
+#include "integration/run_support.hpp"
+#include "partita/common/config.hpp"
+#include "partita/common/error.hpp"
+#include "partita/fem/case_setup.hpp"
+#include "partita/fem/dynamic_solver.hpp"
+#include "partita/fem/gmsh_reader.hpp"
+#include "partita/fem/participant.hpp"
+#include "partita/fem/static_solver.hpp"
+
+namespace partita::fem {
+namespace {
+
+namespace fs = std::filesystem;
+using partita::testing::fresh_dir;
+using partita::testing::fsi;
+using partita::testing::interface_field;
+using partita::testing::source;
+
+const fs::path kDir = source("tests/solid_participant");
+const fs::path kCase = kDir / "case_dn.toml";
+constexpr int kWindows = 20;    // case_dn.toml: end_time / window_size
+constexpr double kDt = 0.01;    // s
+constexpr double kTy = -200.0;  // Pa, participants.fluid.settings.traction
+
+// The solid's settings of case_dn.toml as `fsi run` hands them over (relative paths against
+// the case folder), optionally with extra TOML text appended at the root.
+Config participant_settings() {
+  const Config root = Config::load(kCase);
+  return root.table("participants").table("solid").table("settings");
+}
+
+// The same solid standalone: [[traction]] on `interface`, generalized-alpha from rest, the
+// library calls partita-solid makes. Returns u at the interface nodes after each step.
+Eigen::MatrixXd standalone_response(std::vector<std::size_t>& nodes) {
+  const fs::path dir = fresh_dir("fem-standalone");
+  std::ofstream(dir / "solid.toml") << R"(
+analysis = "dynamic"
+[mesh]
+file = "beam.geo"
+size = 0.05
+order = 2
+cells = "quad"
+[[materials]]
+group = "beam"
+model = "saint-venant-kirchhoff"
+density = 1000.0
+youngs_modulus = 1.0e6
+poisson_ratio = 0.3
+[[dirichlet]]
+group = "clamp"
+[[traction]]
+group = "interface"
+value = [0.0, -200.0]
+[dynamic]
+time_step = 0.01
+end_time = 0.2
+rho_inf = 0.8
+)";
+  SolidCase sc = setup_solid_case(Config::load(dir / "solid.toml", kDir));
+  nodes = sc.model->boundary_nodes("interface").nodes;
+  GeneralizedAlpha ga(*sc.model, sc.loads.force, sc.dynamics);
+  const Eigen::VectorXd zero =
+      Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.model->num_dofs()));
+  ga.start(zero, zero);
+  Eigen::MatrixXd out(kWindows, static_cast<Eigen::Index>(2 * nodes.size()));
+  for (int n = 0; n < kWindows; ++n) {
+    ga.step();
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      for (int c = 0; c < 2; ++c)
+        out(n, static_cast<Eigen::Index>(2 * i) + c) =
+            ga.u()(static_cast<Eigen::Index>(nodes[i]) * 2 + c);
+  }
+  return out;
+}
+
+// Interface points of the participant (same mesh, same order) for the Python fluid.
+fs::path write_points(const fs::path& dir) {
+  const Config s = participant_settings();
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  DirichletNeumannSolid solid(sc, ps, s);
+  const fs::path file = dir / "points.csv";
+  std::ofstream os(file);
+  os << std::setprecision(17);
+  const auto& x = solid.coordinates();
+  for (std::size_t i = 0; i < solid.points(); ++i) os << x[2 * i] << "," << x[2 * i + 1] << "\n";
+  return file;
+}
+
+class DirichletNeumann : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fresh_dir("fem-dn"));
+    points_ = new fs::path(write_points(*dir_));
+    reference_ = new Eigen::MatrixXd(standalone_response(nodes_));
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete points_;
+    delete reference_;
+  }
+  static std::vector<std::string> sets(std::vector<std::string> extra) {
+    extra.push_back("participants.fluid.settings.points_file=\"" + points_->string() + "\"");
+    return extra;
+  }
+  static fs::path* dir_;
+  static fs::path* points_;
+  static Eigen::MatrixXd* reference_;
+  static std::vector<std::size_t> nodes_;
+};
+fs::path* DirichletNeumann::dir_ = nullptr;
+fs::path* DirichletNeumann::points_ = nullptr;
+Eigen::MatrixXd* DirichletNeumann::reference_ = nullptr;
+std::vector<std::size_t> DirichletNeumann::nodes_;
+
+TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
+  const auto r = fsi("run", kCase, sets({}), "fem-dn-explicit");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Eigen::MatrixXd u = interface_field(r.dir, "displacement");
+  ASSERT_EQ(u.rows(), kWindows);
+  ASSERT_EQ(u.cols(), reference_->cols());
+  const double scale = reference_->cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 1e-4);  // the beam moved: a real comparison
+  const double err = (u - *reference_).cwiseAbs().maxCoeff() / scale;
+  // Round-off: the same generalized-alpha steps; the loads differ only in summation order
+  // (nodal interpolation of a uniform traction, sum N_b = 1 to 1e-16), Newton's stopping
+  // tolerance is 1e-10, so 1e-12 leaves room for one ulp-level difference per step to grow.
+  RecordProperty("relative_difference", std::to_string(err));
+  std::cout << "explicit, constant traction: max |u - u_standalone| / max |u| = " << err
+            << " (max |u| = " << scale << " m)\n";
+  EXPECT_LT(err, 1e-12);
+  // The velocity written is the integrator's: its first row is consistent with the displacement.
+  const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
+  ASSERT_EQ(v.rows(), kWindows);
+  EXPECT_GT(v.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST_F(DirichletNeumann, DisplacementDependentTractionConvergesToStandalone) {
+  // u_ref rows for the fluid: the fixed point of t = t0 - k (u - u_ref) is then u = u_ref.
+  const fs::path ref = *dir_ / "reference.csv";
+  {
+    std::ofstream os(ref);
+    os << std::setprecision(17);
+    for (Eigen::Index n = 0; n < reference_->rows(); ++n) {
+      for (Eigen::Index j = 0; j < reference_->cols(); ++j)
+        os << (j ? "," : "") << (*reference_)(n, j);
+      os << "\n";
+    }
+  }
+  const auto r =
+      fsi("run", kCase,
+          sets({"coupling.scheme=\"serial-implicit\"", "coupling.max_iterations=50",
+                "coupling.convergence=[{field=\"displacement\",kind=\"relative\",limit=1e-9}]",
+                "coupling.acceleration={kind=\"iqn-ils\",initial_relaxation=0.5}",
+                "participants.fluid.settings.mode=\"spring\"",
+                "participants.fluid.settings.stiffness=2.0e4",
+                "participants.fluid.settings.reference_file=\"" + ref.string() + "\""}),
+          "fem-dn-implicit");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const double iterations = testing::summary_number(r.dir, "iterations");
+  std::cout << "implicit: " << iterations << " coupling iterations in " << kWindows << " windows\n";
+  EXPECT_GT(iterations, 2.0 * kWindows);  // it did iterate: checkpoints were restored
+  const Eigen::MatrixXd u = interface_field(r.dir, "displacement");
+  ASSERT_EQ(u.rows(), kWindows);
+  const double scale = reference_->cwiseAbs().maxCoeff();
+  const double err = (u - *reference_).cwiseAbs().maxCoeff() / scale;
+  std::cout << "implicit, spring traction: max |u - u_standalone| / max |u| = " << err << "\n";
+  // Coupling tolerance: relative 1e-9 per window on the displacement (measured 2.5e-11: IQN-ILS
+  // overshoots the limit in its last iteration); an error left in one window is carried by the
+  // dynamics into the next ones, so the bound is 10x the limit. A solid that did not restore
+  // its checkpoint would advance twice per window (error O(1)).
+  EXPECT_LT(err, 1e-8);
+}
+
+TEST_F(DirichletNeumann, MissingInterfaceGroupListsTheMeshGroups) {
+  const auto r =
+      fsi("run", kCase, sets({"participants.solid.settings.participant.interface=\"wet\""}),
+          "fem-dn-nogroup");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("no physical group `wet`"), std::string::npos) << r.output;
+  for (const char* g : {"`beam` (surface)", "`clamp` (curve)", "`interface` (curve)"})
+    EXPECT_NE(r.output.find(g), std::string::npos) << g << "\n" << r.output;
+  EXPECT_NE(r.output.find("participant.interface"), std::string::npos) << r.output;
+}
+
+TEST_F(DirichletNeumann, TractionWithOneComponentIsRefused) {
+  const auto r =
+      fsi("run", kCase,
+          sets({"coupling.exchange=[{field=\"traction\",from=\"fluid\",to=\"solid\",components=1},"
+                "{field=\"displacement\",from=\"solid\",to=\"fluid\",components=2},"
+                "{field=\"velocity\",from=\"solid\",to=\"fluid\",components=2}]",
+            "participants.fluid.settings.components=1"}),
+          "fem-dn-components");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("field `traction` (read by the solid) has 1 component(s)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("components = 2"), std::string::npos) << r.output;
+}
+
+TEST_F(DirichletNeumann, WrongTractionSizeAndNonFiniteValuesAreRefused) {
+  const Config s = participant_settings();
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  DirichletNeumannSolid solid(sc, ps, s);
+  solid.start(kDt);
+  std::vector<double> t(solid.points(), 0.0);  // one value per point instead of two
+  try {
+    solid.solve_window(t);
+    FAIL() << "a traction of " << t.size() << " values was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("field `traction`: got " + std::to_string(t.size())),
+              std::string::npos)
+        << e.what();
+  }
+  t.assign(2 * solid.points(), 0.0);
+  t[3] = std::nan("");
+  try {
+    solid.solve_window(t);
+    FAIL() << "a NaN traction was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DirichletNeumann, NormalsAndWeightsOfTheTopEdge) {
+  const Config s = participant_settings();
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  DirichletNeumannSolid solid(sc, ps, s);
+  const auto n = solid.normals();
+  const auto w = solid.weights();
+  double total = 0.0;
+  for (std::size_t i = 0; i < solid.points(); ++i) {
+    EXPECT_NEAR(n[2 * i], 0.0, 1e-14);  // the top edge y = 0.1: outward normal (0, 1)
+    EXPECT_NEAR(n[2 * i + 1], 1.0, 1e-14);
+    total += w[i];
+  }
+  EXPECT_NEAR(total, 1.0, 1e-13);  // the edge's length, m
+}
+
+// --- IFEM ------------------------------------------------------------------------------------
+
+Config ifem_settings(const std::string& mode, const std::string& extra = "") {
+  const fs::path dir = fresh_dir("fem-ifem");
+  std::ofstream(dir / "solid.toml") << "[participant]\nmode = \"" << mode << "\"\n"
+                                    << (mode == "ifem" ? "fluid_density = 400.0\n" : "") << R"(
+[mesh]
+file = "beam.geo"
+size = 0.05
+order = 2
+cells = "quad"
+[[materials]]
+group = "beam"
+model = "saint-venant-kirchhoff"
+density = 1000.0
+youngs_modulus = 1.0e6
+poisson_ratio = 0.3
+)" << extra;
+  return Config::load(dir / "solid.toml", kDir);
+}
+
+TEST(Ifem, RigidTranslationWithConstantAccelerationGivesTheExcessInertia) {
+  const Config s = ifem_settings("ifem");
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  ImmersedSolid solid(sc, ps, s);
+  const Eigen::Vector2d a0(0.3, -1.2);  // m/s^2
+  const double dt = 0.01, area = 1.0 * 0.1, rho_s = 1000.0, rho_f = 400.0;
+  std::vector<double> v(2 * solid.points());
+  for (int n = 1; n <= 5; ++n) {
+    for (std::size_t i = 0; i < solid.points(); ++i)
+      for (int c = 0; c < 2; ++c) v[2 * i + static_cast<std::size_t>(c)] = a0(c) * n * dt;
+    solid.solve_window(v, dt);
+  }
+  // Trapezoidal displacement of v = a0 t: exact, u = a0 t^2 / 2.
+  const double t = 5 * dt;
+  for (Eigen::Index i = 0; i < solid.u().size(); i += 2)
+    ASSERT_NEAR(solid.u()(i), 0.5 * a0(0) * t * t, 1e-15);
+  // No strain, no internal force (round-off of F = I + grad(constant) relative to E = 1e6 Pa:
+  // grad of a constant field is ~1e-16 u / h, stress ~E 1e-16 u/h, times area).
+  EXPECT_LT(solid.internal_force().cwiseAbs().maxCoeff(), 1e-9);
+  // Excess inertia: sum over the nodes of each component = (rho_s - rho_f) area a0 (the
+  // consistent mass of a rigid acceleration sums to the body's mass), and every node
+  // F_a = -(rho_s - rho_f) int N_a dV a0 (rows of the consistent mass sum to the lumped mass).
+  const auto F = solid.force();
+  const auto w = solid.weights();
+  Eigen::Vector2d total = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < solid.points(); ++i)
+    for (int c = 0; c < 2; ++c) {
+      const double f = F[2 * i + static_cast<std::size_t>(c)];
+      total(c) += f;
+      EXPECT_NEAR(f, -(rho_s - rho_f) * w[i] * a0(c), 1e-12 * (rho_s - rho_f) * area * a0.norm());
+    }
+  for (int c = 0; c < 2; ++c)
+    EXPECT_NEAR(total(c), -(rho_s - rho_f) * area * a0(c), 1e-12 * (rho_s - rho_f) * area);
+}
+
+TEST(Ifem, BuoyantGravityAtRest) {
+  const Config s = ifem_settings("ifem", "[body_force]\ngravity = [0.0, -9.81]\n");
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  ImmersedSolid solid(sc, ps, s);
+  double fy = 0.0, fx = 0.0;
+  for (std::size_t i = 0; i < solid.points(); ++i) {
+    fx += solid.force()[2 * i];
+    fy += solid.force()[2 * i + 1];
+  }
+  // The solid's weight less its buoyancy pushes the fluid down: (rho_s - rho_f) A g.
+  EXPECT_NEAR(fy, (1000.0 - 400.0) * 0.1 * -9.81, 1e-10);
+  EXPECT_NEAR(fx, 0.0, 1e-12);
+}
+
+TEST(Ifem, UniformStretchGivesTheStaticInternalForce) {
+  // Semi-implicit: force = -f_int(u) only. A velocity field v = B X for one window of dt moves
+  // the nodes to u = dt (v_0 + v_1)/2 = dt/2 B X from rest; compare with f_int at that u from a
+  // standalone static solve with the same displacement prescribed on every node.
+  const Config s = ifem_settings("ifem-semi-implicit");
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  ImmersedSolid solid(sc, ps, s);
+  const double dt = 0.01, exx = 0.02, eyy = -0.01;  // 1/s: stretch rates
+  const auto& X = solid.coordinates();
+  std::vector<double> v(X.size());
+  for (std::size_t i = 0; i < solid.points(); ++i) {
+    v[2 * i] = 2.0 * exx / dt * X[2 * i];  // u = dt/2 v = exx X: 2 % stretch
+    v[2 * i + 1] = 2.0 * eyy / dt * X[2 * i + 1];
+  }
+  solid.solve_window(v, dt);
+
+  // Standalone static solve: the same displacement prescribed on the whole boundary (the
+  // solver's own Dirichlet path), no load; a uniform stretch is a patch-test solution, so the
+  // interior nodes follow it and f_int at the solution holds the boundary reactions.
+  Mesh mesh = read_mesh(sc.mesh_source);
+  Model ref(std::move(mesh));
+  ref.add_region("beam", make_saint_venant_kirchhoff(lame_lambda(1.0e6, 0.3), lame_mu(1.0e6, 0.3)),
+                 1000.0);
+  for (const char* g : {"clamp", "interface", "bottom", "right"})
+    ref.constrain(g, {true, true, false}, [&](const std::array<double, 3>& P) {
+      return std::array<double, 3>{exx * P[0], eyy * P[1], 0.0};
+    });
+  ref.finalize();
+  StaticLoads loads{Eigen::VectorXd::Zero(static_cast<Eigen::Index>(ref.num_dofs()))};
+  StaticOptions opt;
+  opt.load_steps = 2;
+  const StaticResult res = solve_static(ref, loads, opt);
+  Eigen::VectorXd f_ref;
+  ref.assemble(res.u, f_ref, nullptr);
+  const Eigen::VectorXd& u = res.u;
+  ASSERT_EQ(f_ref.size(), solid.internal_force().size());
+  const double scale = f_ref.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 1.0);  // N/m: a real stress (E 2 % ~ 2e4 Pa over ~1e-3 m^2 per node)
+  // Round-off: the static solution's interior nodes sit on the affine field to Newton's
+  // tolerance (1e-10 relative residual; measured below), and f_int is the same function.
+  const double du = (solid.u() - u).cwiseAbs().maxCoeff() / u.cwiseAbs().maxCoeff();
+  const double df = (solid.internal_force() - f_ref).cwiseAbs().maxCoeff() / scale;
+  std::cout << "uniform stretch: |u_ifem - u_static| / |u| = " << du
+            << ", |f_int,ifem - f_int,static| / |f| = " << df << "\n";
+  EXPECT_LT(du, 1e-10);
+  EXPECT_LT(df, 1e-9);
+  // The force written is -f_int (semi-implicit: no inertia, no gravity).
+  for (std::size_t i = 0; i < solid.points(); ++i)
+    EXPECT_DOUBLE_EQ(solid.force()[2 * i],
+                     -solid.internal_force()(static_cast<Eigen::Index>(2 * i)));
+}
+
+TEST(Ifem, SettingsItDoesNotTakeAreRefused) {
+  {
+    const Config s = ifem_settings("ifem", "[[dirichlet]]\ngroup = \"clamp\"\n");
+    const ParticipantSettings ps = read_participant_settings(s);
+    SolidCase sc = setup_participant_case(s, ps);
+    try {
+      ImmersedSolid solid(sc, ps, s);
+      FAIL() << "a Dirichlet condition on an immersed solid was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("no [[dirichlet]] condition"), std::string::npos)
+          << e.what();
+    }
+  }
+  {
+    const Config s = ifem_settings("ifem-semi-implicit", "");
+    // fluid_density belongs to the original IFEM only.
+    const Config bad = Config::parse(
+        "[participant]\nmode = \"ifem-semi-implicit\"\nfluid_density = 1.0\n", "inline");
+    EXPECT_THROW(read_participant_settings(bad), ConfigError);
+  }
+}
+
+}  // namespace
+}  // namespace partita::fem
