@@ -6,8 +6,11 @@ arrays), otherwise plain lists. Same call order as the C++ partita::Participant:
     p = Participant.from_environment("solid")      # PARTITA_ENDPOINT, PARTITA_TOKEN, PARTITA_TIMEOUT
     p.add_mesh("tube", 1, coords)                  # each interface point set, point-major
     p.write("displacement", d0)                    # initial values of every written field
+    p.declare_restartable()                        # optional: this program can save/restore
     p.initialize()                                 # handshake; first Step arrives
+    if p.restarted(): deserialize(p.restored_state())   # continue from a checkpoint
     while p.ongoing():
+        if p.requires_saving_state(): p.save_state(serialize())  # bytes, state at window start
         if p.requires_writing_checkpoint(): save_state()
         f = p.read("force"); d = solve(p.window_size(), f); p.write("displacement", d)
         p.advance(p.window_size())
@@ -17,6 +20,9 @@ arrays), otherwise plain lists. Same call order as the C++ partita::Participant:
 
 On a solver failure call p.report_error("why") before exiting; using the participant as a context
 manager (`with Participant(...) as p:`) does that for any exception leaving the block.
+
+StateWriter / StateReader write and check the same blob format as the C++ state.hpp ("PSB1"), so a
+Python participant's restart state is as well checked as a C++ one's.
 """
 
 import array
@@ -34,7 +40,7 @@ except ImportError:  # numpy is optional
     _np = None
 
 MAGIC = 0x41545250  # bytes "PRTA"
-VERSION = 1
+VERSION = 2
 HEADER_BYTES = 16
 DEFAULT_MAX_MESSAGE_BYTES = 1 << 30  # 1 GiB, as the C++ side
 LINGER_MS = 1000  # time a last Error/Finalize may take to leave at close
@@ -43,8 +49,9 @@ HELLO, WELCOME, INITIAL, ADVANCE, STEP, FINALIZE, BYE, ERROR = range(1, 9)
 TYPE_NAMES = {1: "Hello", 2: "Welcome", 3: "Initial", 4: "Advance", 5: "Step", 6: "Finalize",
               7: "Bye", 8: "Error"}
 
-ONGOING, WINDOW_COMPLETE, WRITE_CHECKPOINT, READ_CHECKPOINT = 1, 2, 4, 8
-KNOWN_FLAGS = ONGOING | WINDOW_COMPLETE | WRITE_CHECKPOINT | READ_CHECKPOINT
+ONGOING, WINDOW_COMPLETE, WRITE_CHECKPOINT, READ_CHECKPOINT, SAVE_STATE = 1, 2, 4, 8, 16
+KNOWN_FLAGS = ONGOING | WINDOW_COMPLETE | WRITE_CHECKPOINT | READ_CHECKPOINT | SAVE_STATE
+CAN_SAVE_STATE = 1  # Hello capability bit: this participant answers SAVE_STATE (restartable)
 
 ERROR_CODES = {1: "BadMagic", 2: "VersionMismatch", 3: "BadToken", 4: "UnknownType",
                5: "Truncated", 6: "Oversized", 7: "Unexpected", 8: "FieldMismatch",
@@ -86,6 +93,15 @@ def _pack_field(name, components, values):
     data = _pack_f64s(values)
     count = len(data) // 8
     return _pack_str(name) + struct.pack("<IQ", components, count) + data
+
+
+def _pack_state(flag, state):
+    """The u32 flag | u64 byte count | bytes section ending Welcome and Advance (protocol 2)."""
+    state = bytes(state)
+    if flag not in (0, 1) or (flag == 0 and state):
+        raise ValueError("state flag %r with %d bytes: the flag is 0 or 1, and 0 carries no state"
+                         % (flag, len(state)))
+    return struct.pack("<IQ", flag, len(state)) + state
 
 
 def encode(mtype, body):
@@ -139,6 +155,21 @@ class _Reader:
             return raw.decode("utf-8")
         except UnicodeDecodeError:
             self.fail(CODE["Malformed"], "%s is not valid UTF-8" % what)
+
+    def blob(self, what):
+        n = self.u64(what)
+        self.claim(n, 1, what, "bytes")
+        return bytes(self.take(n, what))
+
+    def state(self, what):
+        flag = self.u32(what)
+        if flag > 1:
+            self.fail(CODE["Malformed"], "%s is %d (accepted: 0, 1)" % (what, flag))
+        state = self.blob("state byte count")
+        if flag == 0 and state:
+            self.fail(CODE["Malformed"], "%s is 0 but a state of %d bytes follows"
+                      % (what, len(state)))
+        return flag, state
 
     def count(self, min_bytes, what):
         n = self.u32(what)
@@ -215,6 +246,7 @@ def decode(frame, max_message_bytes=DEFAULT_MAX_MESSAGE_BYTES):
              "windows": r.u64("window count"), "implicit": r.u32("implicit flag")}
         m["reads"] = r.specs("read")
         m["writes"] = r.specs("write")
+        m["restarted"], m["state"] = r.state("restarted flag")
     elif mtype == STEP:
         m = {"flags": r.u32("flags"), "window": r.u64("window"),
              "iteration": r.u32("iteration"), "time": r.f64("time"), "fields": r.fields()}
@@ -232,10 +264,12 @@ def decode(frame, max_message_bytes=DEFAULT_MAX_MESSAGE_BYTES):
             if dim not in (1, 2, 3) or n % dim:
                 r.fail(CODE["Malformed"], "mesh `%s`: dim %d with %d coordinates" % (name, dim, n))
             m["meshes"].append((name, dim, r.f64s(n, "mesh `%s` coordinates" % name)))
+        m["capabilities"] = r.u32("capabilities")
     elif mtype == INITIAL:
         m = {"fields": r.fields()}
     else:  # ADVANCE
         m = {"dt": r.f64("dt"), "compute_seconds": r.f64("compute seconds"), "fields": r.fields()}
+        m["has_state"], m["state"] = r.state("has_state flag")
     if r.pos != len(frame):
         r.fail(CODE["Malformed"], "%d trailing bytes after the last element" % (len(frame) - r.pos))
     return mtype, m
@@ -280,6 +314,8 @@ class Participant:
         self._written, self._received = {}, {}
         self._step = {"flags": 0, "window": 0, "iteration": 0, "time": 0.0}
         self._step_arrived = _time.monotonic()
+        self._restartable = False
+        self._saved = None  # save_state() bytes for the next Advance
 
     @classmethod
     def from_environment(cls, name):
@@ -418,6 +454,14 @@ class Participant:
         problem = ""
         if s["flags"] & ~KNOWN_FLAGS:
             problem = "reserved Step flag bits set (flags %d)" % s["flags"]
+        elif s["flags"] & SAVE_STATE and not self._restartable:
+            problem = "SaveState flag to a participant that did not declare itself restartable"
+        elif s["flags"] & SAVE_STATE and not s["flags"] & ONGOING:
+            problem = "SaveState flag on a Step without Ongoing (no Advance follows to carry it)"
+        elif s["flags"] & SAVE_STATE and (s["iteration"] != 0 or s["flags"] & READ_CHECKPOINT):
+            problem = ("SaveState flag on iteration %d of window %d; it belongs on a window's first "
+                       "Step (iteration 0, no ReadCheckpoint), where the participant holds the "
+                       "state at the start of the window" % (s["iteration"], s["window"]))
         elif s["flags"] & (WRITE_CHECKPOINT | READ_CHECKPOINT) and not w["implicit"]:
             problem = "checkpoint flags in an explicit coupling (the Welcome said implicit = 0)"
         elif s["flags"] & READ_CHECKPOINT and s["flags"] & WINDOW_COMPLETE:
@@ -493,6 +537,7 @@ class Participant:
         for name in self._mesh_order:
             dim, coords = self._meshes[name]
             body.append(_pack_str(name) + struct.pack("<IQ", dim, len(coords)) + _pack_f64s(coords))
+        body.append(struct.pack("<I", CAN_SAVE_STATE if self._restartable else 0))
         self._send(encode(HELLO, b"".join(body)))
         self._state = self.JOINING
         w = self._receive("Hello", "Welcome")
@@ -505,6 +550,9 @@ class Participant:
                 problems.append("field `%s` lives on mesh `%s`, which this participant did not "
                                 "declare (declared: %s)%s" % (name, mesh, _quoted(self._mesh_order),
                                                               _did_you_mean(mesh, self._mesh_order)))
+        if w["restarted"] and not self._restartable:
+            problems.append("it restarts this participant from a checkpoint, but the participant "
+                            "did not call declare_restartable()")
         if problems:
             self._fail(PartitaError, "%s: the coupler's Welcome does not fit this participant: %s"
                        % (self._who(), "; ".join(problems)), True, CODE["FieldMismatch"])
@@ -585,11 +633,56 @@ class Participant:
         w = self._welcome["window_size"]
         if not math.isfinite(dt) or abs(dt - w) > 1e-9 * w:
             raise PartitaError("%s: advance(%g s) but the coupling window is %g s; advance by "
-                               "window_size() (no subcycling in protocol v1)"
+                               "window_size() (the protocol has no subcycling)"
                                % (self._who(), dt, w))
+        state = b""
+        if self._step["flags"] & SAVE_STATE:
+            if self._saved is None:
+                self._fail(PartitaError, "%s: advance() in window %d without save_state(): the "
+                           "coupler asked for a restart checkpoint (requires_saving_state()); call "
+                           "save_state(blob) first" % (self._who(), self._step["window"]), True,
+                           CODE["ParticipantFailed"])
+            state, self._saved = self._saved, None
         compute = _time.monotonic() - self._step_arrived
-        self._send(encode(ADVANCE, struct.pack("<dd", dt, compute) + self._fields_body()))
+        self._send(encode(ADVANCE, struct.pack("<dd", dt, compute) + self._fields_body()
+                          + _pack_state(1 if self._step["flags"] & SAVE_STATE else 0, state)))
         self._apply_step(self._receive("Advance", "Step"))
+
+    # -- restart (protocol 2) --
+
+    def declare_restartable(self):
+        """Before initialize(): this program can save and restore its state (Hello capability)."""
+        self._require_usable("declare_restartable")
+        if self._state != self.CREATED:
+            raise PartitaError("%s: declare_restartable() after initialize(); call it before"
+                               % self._who())
+        self._restartable = True
+
+    def requires_saving_state(self):
+        """The coupler wants a restart checkpoint: call save_state() before the next advance()."""
+        return self._state == self.RUNNING and bool(self._step["flags"] & SAVE_STATE)
+
+    def save_state(self, blob):
+        """Hands the state at the START of window window() (bytes-like) to the next Advance."""
+        self._require_running("save_state")
+        if not self._step["flags"] & SAVE_STATE:
+            raise PartitaError("%s: save_state() in window %d, iteration %d but the coupler did not "
+                               "ask for it; call it only when requires_saving_state()"
+                               % (self._who(), self._step["window"], self._step["iteration"]))
+        self._saved = bytes(blob)
+
+    def restarted(self):
+        """After initialize(): this run continues from a checkpoint (see restored_state())."""
+        return self._state != self.CREATED and self._welcome is not None and \
+            bool(self._welcome["restarted"])
+
+    def restored_state(self):
+        """The bytes this participant saved at the checkpoint the run restarts from."""
+        self._require_running("restored_state")
+        if not self._welcome["restarted"]:
+            raise PartitaError("%s: restored_state() in a run that did not restart (restarted() is "
+                               "false); there is no saved state" % self._who())
+        return self._welcome["state"]
 
     def finalize(self):
         self._require_running("finalize")
@@ -611,8 +704,132 @@ class Participant:
             # ourselves first (no meshes), then report.
             try:
                 self._send(encode(HELLO, _pack_str(self.name) + _pack_str(self.token)
-                                  + struct.pack("<I", 0)))
+                                  + struct.pack("<II", 0, 0)))  # no meshes, no capabilities
             except Exception:
                 pass
         self._send_error_quietly(CODE["ParticipantFailed"], str(text))
         self._state, self._failure = self.FAILED, "report_error(): %s" % text
+
+
+# --- restart state blobs (the format of the C++ partita/interfaces/state.hpp) ----------------
+
+_STATE_MAGIC = b"PSB1"
+_TAG_NAMES = {ord("d"): "a double", ord("u"): "an unsigned integer", ord("v"): "a list of doubles",
+              ord("s"): "a string"}
+
+
+class StateWriter:
+    """Entries in order: put_double, put_u64, put_doubles, put_string; bytes() is the blob."""
+
+    def __init__(self):
+        self._parts = [_STATE_MAGIC]
+
+    def put_double(self, v):
+        self._parts.append(b"d" + struct.pack("<d", float(v)))
+
+    def put_u64(self, v):
+        self._parts.append(b"u" + struct.pack("<Q", int(v)))
+
+    def put_doubles(self, values):
+        data = _pack_f64s(values)
+        self._parts.append(b"v" + struct.pack("<Q", len(data) // 8) + data)
+
+    def put_string(self, s):
+        b = s.encode("utf-8")
+        self._parts.append(b"s" + struct.pack("<Q", len(b)) + b)
+
+    def bytes(self):
+        return b"".join(self._parts)
+
+
+class StateReader:
+    """Reads a StateWriter blob back; any mismatch raises PartitaError naming the entry."""
+
+    def __init__(self, blob, what):
+        self._b, self._what, self._pos, self._entry = bytes(blob), what, 0, 0
+        if self._b[:4] != _STATE_MAGIC:
+            self._fail("expected the state blob to start with the magic \"PSB1\"; found %s (not a "
+                       "blob written by partita::StateWriter)"
+                       % ("%d bytes in all" % len(self._b) if len(self._b) < 4 else "other bytes"))
+        self._pos = 4
+
+    def _fail(self, why):
+        raise PartitaError("%s: entry #%d at byte %d: %s" % (self._what, self._entry, self._pos, why))
+
+    def _tag(self, want):
+        if self._pos >= len(self._b):
+            self._fail("expected %s; the blob ends here (truncated, or saved by another version of "
+                       "the program)" % _TAG_NAMES[want])
+        got = self._b[self._pos]
+        if got != want:
+            self._fail("expected %s; found %s (garbled, or saved by another version of the "
+                       "program)" % (_TAG_NAMES[want], _TAG_NAMES.get(got, "an unknown tag")))
+        self._pos += 1
+
+    def _raw(self, n, what):
+        left = len(self._b) - self._pos
+        if left < n:
+            self._fail("expected %s (%d bytes); only %d are left (truncated blob)" % (what, n, left))
+        out = self._b[self._pos:self._pos + n]
+        self._pos += n
+        return out
+
+    def _count(self, unit, unit_name):
+        n = struct.unpack("<Q", self._raw(8, "the length"))[0]
+        left = len(self._b) - self._pos
+        if n > left // unit:
+            self._fail("a length of %d %s but only %d bytes are left (truncated or garbled blob)"
+                       % (n, unit_name, left))
+        return n
+
+    def get_double(self):
+        self._tag(ord("d"))
+        v = struct.unpack("<d", self._raw(8, "the double's 8 bytes"))[0]
+        self._entry += 1
+        return v
+
+    def get_u64(self):
+        self._tag(ord("u"))
+        v = struct.unpack("<Q", self._raw(8, "the integer's 8 bytes"))[0]
+        self._entry += 1
+        return v
+
+    def get_doubles(self, expected_count=None):
+        """A list of doubles; with expected_count, a list of another length is refused."""
+        at = self._pos
+        self._tag(ord("v"))
+        if expected_count is not None:
+            n = struct.unpack("<Q", self._raw(8, "the list's length"))[0]
+            if n != expected_count:
+                self._pos = at
+                self._fail("expected a list of %d doubles; found %d (saved by a run with another "
+                           "size?)" % (expected_count, n))
+            raw = self._raw(8 * n, "the list's values")
+        else:
+            n = self._count(8, "doubles")
+            raw = self._raw(8 * n, "the list's values")
+        a = array.array("d")
+        a.frombytes(raw)
+        if sys.byteorder == "big":
+            a.byteswap()
+        self._entry += 1
+        return a.tolist()
+
+    def get_string(self):
+        self._tag(ord("s"))
+        n = self._count(1, "bytes of text")
+        raw = self._raw(n, "the string's bytes")
+        self._entry += 1
+        try:
+            return raw.decode("utf-8")
+        except UnicodeDecodeError:
+            self._entry -= 1
+            self._fail("the string is not valid UTF-8 (garbled blob)")
+
+    def at_end(self):
+        return self._pos == len(self._b)
+
+    def expect_end(self):
+        if not self.at_end():
+            self._fail("expected the end of the blob; %d bytes are left (written by another "
+                       "version of the program?)" % (len(self._b) - self._pos))

@@ -70,6 +70,8 @@ struct Participant::Impl {
   std::map<std::string, std::vector<double>> written;   // latest values of written fields
   std::map<std::string, std::vector<double>> received;  // read fields of the last Step
   wire::Step step;                                      // last Step (fields moved to received)
+  bool restartable = false;                             // declare_restartable() was called
+  std::optional<std::vector<std::uint8_t>> saved;       // save_state() for the next Advance
   Clock::time_point step_arrived{};
 
   std::string who() const { return "participant " + backticked(opt.name); }
@@ -212,6 +214,10 @@ struct Participant::Impl {
               "field " + backticked(s.name) + " lives on mesh " + backticked(s.mesh) +
               ", which this participant did not declare (declared: " + accepted(mesh_order) + ")" +
               did_you_mean(s.mesh, mesh_order));
+    if (welcome.restarted && !restartable)
+      problems.push_back(
+          "it restarts this participant from a checkpoint, but the participant did not call "
+          "declare_restartable()");
     if (!problems.empty()) {
       std::string text = who() + ": the coupler's Welcome does not fit this participant: ";
       for (std::size_t i = 0; i < problems.size(); ++i) text += (i ? "; " : "") + problems[i];
@@ -259,11 +265,22 @@ struct Participant::Impl {
 
   // Checks a Step against the read fields and flags, then makes it current.
   void apply_step(wire::Step s) {
-    constexpr std::uint32_t known =
-        wire::kOngoing | wire::kWindowComplete | wire::kWriteCheckpoint | wire::kReadCheckpoint;
+    constexpr std::uint32_t known = wire::kOngoing | wire::kWindowComplete |
+                                    wire::kWriteCheckpoint | wire::kReadCheckpoint |
+                                    wire::kSaveState;
     std::string problem;
     if (s.flags & ~known) {
       problem = "reserved Step flag bits set (flags " + std::to_string(s.flags) + ")";
+    } else if ((s.flags & wire::kSaveState) && !restartable) {
+      problem = "SaveState flag to a participant that did not declare itself restartable";
+    } else if ((s.flags & wire::kSaveState) && !(s.flags & wire::kOngoing)) {
+      problem = "SaveState flag on a Step without Ongoing (no Advance follows to carry it)";
+    } else if ((s.flags & wire::kSaveState) &&
+               (s.iteration != 0 || (s.flags & wire::kReadCheckpoint))) {
+      problem = "SaveState flag on iteration " + std::to_string(s.iteration) + " of window " +
+                std::to_string(s.window) +
+                "; it belongs on a window's first Step (iteration 0, no ReadCheckpoint), where "
+                "the participant holds the state at the start of the window";
     } else if ((s.flags & (wire::kWriteCheckpoint | wire::kReadCheckpoint)) && !welcome.implicit) {
       problem = "checkpoint flags in an explicit coupling (the Welcome said implicit = 0)";
     } else if ((s.flags & wire::kReadCheckpoint) && (s.flags & wire::kWindowComplete)) {
@@ -400,7 +417,7 @@ void Participant::initialize() {
   if (d.meshes.empty())
     throw Error(d.who() + ": initialize() before any add_mesh(); declare the interface meshes");
 
-  wire::Hello hello{d.opt.name, d.opt.token, {}};
+  wire::Hello hello{d.opt.name, d.opt.token, {}, d.restartable ? wire::kCanSaveState : 0u};
   for (const auto& name : d.mesh_order) {
     const auto& m = d.meshes.at(name);
     hello.meshes.push_back({name, static_cast<std::uint32_t>(m.dim), m.coords});
@@ -491,12 +508,57 @@ void Participant::advance(double dt) {
   const double w = d.welcome.window_size;
   if (!std::isfinite(dt) || std::abs(dt - w) > 1e-9 * w)
     throw Error(d.who() + ": advance(" + format_seconds(dt) + " s) but the coupling window is " +
-                format_seconds(w) + " s; advance by window_size() (no subcycling in protocol v1)");
+                format_seconds(w) + " s; advance by window_size() (the protocol has no subcycling)");
   wire::Advance a;
+  if (d.step.flags & wire::kSaveState) {
+    if (!d.saved)
+      d.fail_user(wire::ErrorCode::ParticipantFailed,
+                  d.who() + ": advance() in window " + std::to_string(d.step.window) +
+                      " without save_state(): the coupler asked for a restart checkpoint "
+                      "(requires_saving_state()); call save_state(blob) first");
+    a.has_state = 1;
+    a.state = std::move(*d.saved);
+    d.saved.reset();
+  }
   a.dt = dt;
   a.compute_seconds = std::chrono::duration<double>(Clock::now() - d.step_arrived).count();
   d.send_with_fields(std::move(a));
   d.wait_step("Advance");
+}
+
+void Participant::declare_restartable() {
+  Impl& d = *impl_;
+  d.require_usable("declare_restartable");
+  if (d.state != Impl::State::Created)
+    throw Error(d.who() + ": declare_restartable() after initialize(); call it before");
+  d.restartable = true;
+}
+
+bool Participant::requires_saving_state() const {
+  return impl_->state == Impl::State::Running && (impl_->step.flags & wire::kSaveState);
+}
+
+void Participant::save_state(std::span<const std::uint8_t> blob) {
+  Impl& d = *impl_;
+  d.require_running("save_state");
+  if (!(d.step.flags & wire::kSaveState))
+    throw Error(d.who() + ": save_state() in window " + std::to_string(d.step.window) +
+                ", iteration " + std::to_string(d.step.iteration) +
+                " but the coupler did not ask for it; call it only when requires_saving_state()");
+  d.saved.emplace(blob.begin(), blob.end());
+}
+
+bool Participant::restarted() const {
+  return impl_->state != Impl::State::Created && impl_->welcome.restarted != 0;
+}
+
+std::span<const std::uint8_t> Participant::restored_state() const {
+  const Impl& d = *impl_;
+  d.require_running("restored_state");
+  if (!d.welcome.restarted)
+    throw Error(d.who() + ": restored_state() in a run that did not restart (restarted() is "
+                          "false); there is no saved state");
+  return d.welcome.state;
 }
 
 void Participant::finalize() {

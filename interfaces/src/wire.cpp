@@ -51,6 +51,7 @@ class Sizer {
     n_ += 4 + s.size();
   }
   void f64s(const std::vector<double>& v) { n_ += 8 * v.size(); }
+  void blob(const std::vector<std::uint8_t>& b) { n_ += 8 + b.size(); }
   template <class C>
   void count(const C& c) {
     if (c.size() > std::numeric_limits<std::uint32_t>::max())
@@ -84,6 +85,10 @@ class Writer {
       for (std::size_t i = 0; i < v.size(); ++i)
         store_le(dst + 8 * i, std::bit_cast<std::uint64_t>(v[i]));
     }
+  }
+  void blob(const std::vector<std::uint8_t>& b) {
+    u64(b.size());
+    if (!b.empty()) std::memcpy(take(b.size()), b.data(), b.size());
   }
   template <class C>
   void count(const C& c) {
@@ -148,6 +153,20 @@ void layout(S& s, const Hello& m) {
   s.str(m.participant);
   s.str(m.token);
   layout_list(s, m.meshes);
+  s.u32(m.capabilities);
+}
+// A state blob travels with a flag; decode() requires flag 0 to come with an empty blob.
+template <class S>
+void layout_state(S& s, std::uint32_t flag, const std::vector<std::uint8_t>& state,
+                  const char* what) {
+  if constexpr (S::kChecks) {
+    if (flag > 1) encode_fail(std::string(what) + " is " + std::to_string(flag) + " (0 or 1)");
+    if (flag == 0 && !state.empty())
+      encode_fail(std::string(what) + " is 0 but a state of " + std::to_string(state.size()) +
+                  " bytes is attached");
+  }
+  s.u32(flag);
+  s.blob(state);
 }
 template <class S>
 void layout(S& s, const Welcome& m) {
@@ -157,6 +176,7 @@ void layout(S& s, const Welcome& m) {
   s.u32(m.implicit);
   layout_list(s, m.reads);
   layout_list(s, m.writes);
+  layout_state(s, m.restarted, m.state, "Welcome restarted flag");
 }
 template <class S>
 void layout(S& s, const Initial& m) {
@@ -167,6 +187,7 @@ void layout(S& s, const Advance& m) {
   s.f64(m.dt);
   s.f64(m.compute_seconds);
   layout_list(s, m.fields);
+  layout_state(s, m.has_state, m.state, "Advance has_state flag");
 }
 template <class S>
 void layout(S& s, const Step& m) {
@@ -256,6 +277,16 @@ class Reader {
         v[i] = std::bit_cast<double>(load_le<std::uint64_t>(src + 8 * i));
     }
     return v;
+  }
+
+  // A u64-counted byte blob.
+  std::vector<std::uint8_t> blob(const char* what) {
+    const std::uint64_t n = u64(what);
+    check_claim(n, 1, what, "bytes");
+    const std::byte* p = take(static_cast<std::size_t>(n), what);
+    std::vector<std::uint8_t> out(static_cast<std::size_t>(n));
+    if (n) std::memcpy(out.data(), p, static_cast<std::size_t>(n));
+    return out;
   }
 
   // A u32 element count; each element takes at least min_bytes, which bounds the count by the
@@ -385,6 +416,18 @@ std::vector<FieldSpec> read_specs(Reader& r, const char* list) {
   return out;
 }
 
+void read_state(Reader& r, std::uint32_t& flag, std::vector<std::uint8_t>& state,
+                const char* what) {
+  flag = r.u32(what);
+  if (flag > 1)
+    r.fail(ErrorCode::Malformed, std::string(what) + " is " + std::to_string(flag) +
+                                     " (accepted: 0, 1)");
+  state = r.blob("state byte count");
+  if (flag == 0 && !state.empty())
+    r.fail(ErrorCode::Malformed, std::string(what) + " is 0 but a state of " +
+                                     std::to_string(state.size()) + " bytes follows");
+}
+
 Message read_body(Reader& r, Type t) {
   switch (t) {
     case Type::Hello: {
@@ -394,6 +437,8 @@ Message read_body(Reader& r, Type t) {
       const std::uint32_t n = r.count(kMinMeshBytes, "mesh count");
       m.meshes.reserve(n);
       for (std::uint32_t i = 0; i < n; ++i) m.meshes.push_back(read_mesh(r, i + 1));
+      r.set_where("");
+      m.capabilities = r.u32("capabilities");
       return m;
     }
     case Type::Welcome: {
@@ -404,6 +449,8 @@ Message read_body(Reader& r, Type t) {
       m.implicit = r.u32("implicit flag");
       m.reads = read_specs(r, "read");
       m.writes = read_specs(r, "write");
+      r.set_where("");
+      read_state(r, m.restarted, m.state, "restarted flag");
       return m;
     }
     case Type::Initial:
@@ -413,6 +460,8 @@ Message read_body(Reader& r, Type t) {
       m.dt = r.f64("dt");
       m.compute_seconds = r.f64("compute seconds");
       m.fields = read_fields(r);
+      r.set_where("");
+      read_state(r, m.has_state, m.state, "has_state flag");
       return m;
     }
     case Type::Step: {

@@ -98,11 +98,11 @@ TEST(HubFaults, GarbageGetsAClearErrorAndTheRunStillCompletes) {
   raw.send_bytes(hello);
   check("two frames", w::ErrorCode::Malformed, "expected one frame per message, got 2");
 
-  auto v2 = hello;
-  put_u16(v2, 4, 2);
-  raw.send_bytes(v2);
-  check("version 2", w::ErrorCode::VersionMismatch,
-        "peer speaks Partita wire version 2, this side speaks version 1");
+  auto v1 = hello;
+  put_u16(v1, 4, 1);  // a participant built against protocol 1
+  raw.send_bytes(v1);
+  check("version 1", w::ErrorCode::VersionMismatch,
+        "peer speaks Partita wire version 1, this side speaks version 2");
 
   raw.send(w::Hello{"solid", "guessed", {{"tube", 1, kTube}}});
   check("wrong token", w::ErrorCode::BadToken, "token refused");

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "coupler/transport/hub.hpp"
+#include "partita/interfaces/state.hpp"
 #include "test_support.hpp"
 
 namespace w = partita::wire;
@@ -148,4 +149,155 @@ TEST(PythonParticipant, DecoderRaisesOnlyProtocolErrorOnHostileFrames) {
   const std::string cmd = "PYTHONPATH='" + src + "/interfaces/python' " + kPython + " '" + src +
                           "/tests/interfaces/python_participant_case.py' fuzz >/dev/null 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << "run: " << cmd;
+}
+
+// Protocol 2 from Python: the capability, the state answering SaveState (in the C++ StateWriter's
+// format, byte for byte), and a restart handing it back.
+TEST(PythonParticipant, SavesAndRestoresStateAsTheCppParticipantDoes) {
+  if (!python_has_zmq()) GTEST_SKIP() << kPython << " cannot import zmq (install python3-zmq)";
+  const w::Welcome explicit_welcome{
+      0.1, 0.3, 3, 0, {{"force", "tube", 1}}, {{"displacement", "tube", 1}}};
+  auto force = [](double f) { return w::FieldData{"force", 1, {f, f, f, f}}; };
+  partita::StateWriter saved;  // what the Python solid must send in window 1
+  saved.put(std::uint64_t{1});
+  saved.put(1.0);
+  {
+    TempDir dir;
+    LogSink log;
+    Hub hub(options(dir, log), {"solid"});
+    PythonProcess py(hub, dir, "restart");
+    EXPECT_EQ(hub.join().at("solid").capabilities, w::kCanSaveState);
+    hub.welcome("solid", explicit_welcome);
+    hub.collect_initial("solid");
+    hub.post("solid", w::Step{w::kOngoing, 0, 0, 0.0, {force(5)}});
+    auto a = hub.collect("solid");
+    EXPECT_EQ(a.has_state, 0u);
+    EXPECT_EQ(a.fields.at(0).values, std::vector<double>(4, 5.0));
+    hub.post("solid",
+             w::Step{w::kOngoing | w::kWindowComplete | w::kSaveState, 1, 0, 0.1, {force(5)}});
+    a = hub.collect("solid");
+    EXPECT_EQ(a.has_state, 1u);
+    EXPECT_EQ(a.state, saved.bytes());
+    EXPECT_EQ(a.fields.at(0).values, std::vector<double>(4, 6.0));
+    hub.post("solid", w::Step{w::kOngoing | w::kWindowComplete, 2, 0, 0.2, {force(5)}});
+    EXPECT_EQ(hub.collect("solid").has_state, 0u);
+    hub.post("solid", w::Step{w::kWindowComplete, 3, 0, 0.3, {}});
+    hub.finish();
+    EXPECT_EQ(py.exit_code(), 0) << py.output();
+  }
+  {
+    TempDir dir;
+    LogSink log;
+    Hub hub(options(dir, log), {"solid"});
+    PythonProcess py(hub, dir, "restart");
+    hub.join();
+    auto restarted = explicit_welcome;
+    restarted.restarted = 1;
+    restarted.state = saved.bytes();
+    hub.welcome("solid", restarted);
+    hub.collect_initial("solid");
+    hub.post("solid", w::Step{w::kOngoing | w::kWindowComplete, 1, 0, 0.1, {force(5)}});
+    EXPECT_EQ(hub.collect("solid").fields.at(0).values, std::vector<double>(4, 6.0))
+        << "the restored count of solved windows continues";
+    hub.post("solid", w::Step{w::kOngoing | w::kWindowComplete, 2, 0, 0.2, {force(5)}});
+    EXPECT_EQ(hub.collect("solid").fields.at(0).values, std::vector<double>(4, 7.0));
+    hub.post("solid", w::Step{w::kWindowComplete, 3, 0, 0.3, {}});
+    hub.finish();
+    EXPECT_EQ(py.exit_code(), 0) << py.output();
+    EXPECT_NE(py.output().find("restored window=1 solved=1"), std::string::npos) << py.output();
+  }
+}
+
+TEST(PythonParticipant, StateMisuseIsRefusedWithTheCppMessages) {
+  if (!python_has_zmq()) GTEST_SKIP() << kPython << " cannot import zmq (install python3-zmq)";
+  const w::Welcome explicit_welcome{
+      0.1, 0.3, 3, 0, {{"force", "tube", 1}}, {{"displacement", "tube", 1}}};
+  {
+    TempDir dir;
+    LogSink log;
+    Hub hub(options(dir, log), {"solid"});
+    PythonProcess py(hub, dir, "misuse");
+    hub.join();
+    hub.welcome("solid", explicit_welcome);
+    hub.collect_initial("solid");
+    hub.post("solid", w::Step{w::kOngoing, 0, 0, 0.0, {{"force", 1, {1, 1, 1, 1}}}});
+    hub.collect("solid");
+    hub.post("solid", w::Step{w::kOngoing | w::kWindowComplete | w::kSaveState, 1, 0, 0.1,
+                              {{"force", 1, {1, 1, 1, 1}}}});
+    try {
+      hub.collect("solid");
+      ADD_FAILURE() << "an Advance without the asked-for state was accepted";
+    } catch (const partita::CommunicationError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "coupler: participant `solid` failed (ParticipantFailed): participant `solid`: "
+                "advance() in window 1 without save_state(): the coupler asked for a restart "
+                "checkpoint (requires_saving_state()); call save_state(blob) first");
+    }
+    EXPECT_EQ(py.exit_code(), 0) << py.output();
+    EXPECT_NE(py.output().find("participant `solid`: save_state() in window 0, iteration 0 but the "
+                               "coupler did not ask for it; call it only when "
+                               "requires_saving_state()"),
+              std::string::npos)
+        << py.output();
+  }
+  {
+    TempDir dir;
+    LogSink log;
+    Hub hub(options(dir, log), {"solid"});
+    PythonProcess py(hub, dir, "norestart");
+    EXPECT_EQ(hub.join().at("solid").capabilities, 0u);
+    auto restarted = explicit_welcome;
+    restarted.restarted = 1;
+    hub.welcome("solid", restarted);
+    try {
+      hub.collect_initial("solid");
+      ADD_FAILURE() << "a participant that cannot restore accepted a restart";
+    } catch (const partita::CommunicationError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "coupler: participant `solid` failed (FieldMismatch): participant `solid`: the "
+                "coupler's Welcome does not fit this participant: it restarts this participant "
+                "from a checkpoint, but the participant did not call declare_restartable()");
+    }
+    EXPECT_EQ(py.exit_code(), 0) << py.output();
+  }
+}
+
+TEST(PythonParticipant, StateBlobsAreByteForByteThoseOfStateWriter) {
+  if (!python_has_zmq()) GTEST_SKIP() << kPython << " cannot import zmq (install python3-zmq)";
+  partita::StateWriter cpp;
+  cpp.put(std::uint64_t{42});
+  cpp.put(0.1 + 0.2);
+  const std::vector<double> v = {1.0, -0.0, 5e-324, 1.0000000000000002};
+  cpp.put(std::span<const double>(v));
+  cpp.put(std::string("partita-tube-fluid"));
+  std::string hex;
+  for (const auto b : cpp.bytes()) {
+    const char* digits = "0123456789abcdef";
+    hex += digits[b >> 4];
+    hex += digits[b & 15];
+  }
+  TempDir dir;
+  const std::string src = PARTITA_SOURCE_DIR;
+  const std::string out = dir.path() + "/state.txt";
+  const std::string cmd = "PYTHONPATH='" + src + "/interfaces/python' " + kPython + " '" + src +
+                          "/tests/interfaces/python_participant_case.py' state >'" + out + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "run: " << cmd;
+  std::ifstream in(out);
+  std::string py_hex, py_error;
+  std::getline(in, py_hex);
+  std::getline(in, py_error);
+  EXPECT_EQ(py_hex, hex);
+  // The same truncated blob gives the C++ reader's message.
+  std::string cpp_error;
+  try {
+    const std::vector<std::uint8_t> cut(cpp.bytes().begin(), cpp.bytes().begin() + 40);
+    partita::StateReader r(cut, "participant `fluid` state");
+    r.get_u64();
+    r.get_double();
+    std::vector<double> four(4);
+    r.get_doubles(four);
+  } catch (const partita::Error& e) {
+    cpp_error = e.what();
+  }
+  EXPECT_EQ(py_error, cpp_error);
 }

@@ -26,6 +26,12 @@ std::vector<w::Message> samples() {
       w::Bye{},
       w::ErrorMsg{w::ErrorCode::CouplingFailed, "diverged in window 3 (residual 1e+12) \xc3\xa9"},
       w::Advance{nan, 0, {}},  // non-finite values pass the codec: the coupler judges them
+      // Protocol 2: capabilities, a restart Welcome with its state, an Advance carrying state.
+      w::Hello{"solid", "t", {{"tube", 1, {0.5}}}, w::kCanSaveState},
+      w::Welcome{0.01, 1.0, 100, 0, {}, {{"area", "tube", 1}}, 1, {'P', 'S', 0, 255, 7}},
+      w::Welcome{0.01, 1.0, 100, 0, {}, {}, 1, {}},  // restarted with an empty state
+      w::Advance{0.01, 0.5, {{"area", 1, {1.0}}}, 1, std::vector<std::uint8_t>(300, 0xab)},
+      w::Step{w::kOngoing | w::kWindowComplete | w::kSaveState, 20, 0, 0.2, {}},
   };
 }
 
@@ -83,9 +89,9 @@ TEST(Wire, EveryMessageTypeRoundTrips) {
 
 TEST(Wire, HeaderLayoutIsLittleEndianAsDocumented) {
   const auto f = w::encode(w::ErrorMsg{w::ErrorCode::BadToken, "no"});
-  // "PRTA", version 1, type 8, body 4 (code) + 4 (length) + 2 (text) = 10 bytes.
+  // "PRTA", version 2, type 8, body 4 (code) + 4 (length) + 2 (text) = 10 bytes.
   const auto expected = bytes(
-      {'P', 'R', 'T', 'A', 1, 0, 8, 0, 10, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 2, 0, 0, 0, 'n', 'o'});
+      {'P', 'R', 'T', 'A', 2, 0, 8, 0, 10, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 2, 0, 0, 0, 'n', 'o'});
   EXPECT_EQ(f, expected);
 }
 
@@ -116,9 +122,68 @@ TEST(Wire, ShortFrameIsTruncated) {
 
 TEST(Wire, VersionMismatchNamesBothVersions) {
   auto f = w::encode(w::Bye{});
-  put_u16(f, 4, 2);
+  put_u16(f, 4, 1);  // a peer built before restart support
   EXPECT_WIRE_ERROR(f, VersionMismatch,
-                    "peer speaks Partita wire version 2, this side speaks version 1");
+                    "peer speaks Partita wire version 1, this side speaks version 2");
+  put_u16(f, 4, 3);
+  EXPECT_WIRE_ERROR(f, VersionMismatch,
+                    "peer speaks Partita wire version 3, this side speaks version 2");
+}
+
+// Version 2's body layouts, byte by byte: Hello ends with its capabilities, Welcome with
+// restarted | state, Advance with has_state | state.
+TEST(Wire, Version2BodyLayouts) {
+  const auto h = w::encode(w::Hello{"a", "b", {}, w::kCanSaveState});
+  // u32 1 'a' | u32 1 'b' | u32 0 meshes | u32 capabilities
+  EXPECT_EQ(std::vector<std::byte>(h.begin() + 16, h.end()),
+            bytes({1, 0, 0, 0, 'a', 1, 0, 0, 0, 'b', 0, 0, 0, 0, 1, 0, 0, 0}));
+  const auto a = w::encode(w::Advance{0.5, 0.25, {}, 1, {9, 8}});
+  // f64 dt | f64 compute | u32 0 fields | u32 has_state 1 | u64 2 | 9 8
+  ASSERT_EQ(a.size(), 16u + 8 + 8 + 4 + 4 + 8 + 2);
+  EXPECT_EQ(std::vector<std::byte>(a.begin() + 32, a.end()),
+            bytes({0, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 9, 8}));
+  const auto wl = w::encode(w::Welcome{0.1, 1, 10, 0, {}, {}, 0, {}});
+  // 8 + 8 + 8 + 4 + 4 (reads) + 4 (writes) | u32 restarted 0 | u64 0
+  ASSERT_EQ(wl.size(), 16u + 36 + 4 + 8);
+  EXPECT_EQ(std::vector<std::byte>(wl.end() - 12, wl.end()), bytes({0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
+}
+
+TEST(Wire, StateFlagsMustBeZeroOrOneAndZeroMeansNoState) {
+  // Advance{dt, compute, no fields, has_state, state}: has_state at byte 36, the count at 40.
+  const auto good = w::encode(w::Advance{0.01, 0, {}, 1, {1, 2, 3}});
+  auto f = good;
+  put_u32(f, 36, 2);
+  EXPECT_WIRE_ERROR(f, Malformed, "Advance message: has_state flag is 2 (accepted: 0, 1)");
+  f = good;
+  put_u32(f, 36, 0);
+  EXPECT_WIRE_ERROR(f, Malformed, "has_state flag is 0 but a state of 3 bytes follows");
+  // Welcome: the restarted flag, just before the state's u64 count.
+  const auto wgood = w::encode(w::Welcome{0.1, 1, 10, 0, {}, {}, 1, {5}});
+  auto g = wgood;
+  put_u32(g, g.size() - 13, 7);
+  EXPECT_WIRE_ERROR(g, Malformed, "Welcome message: restarted flag is 7 (accepted: 0, 1)");
+  put_u32(g, g.size() - 13, 0);
+  EXPECT_WIRE_ERROR(g, Malformed, "restarted flag is 0 but a state of 1 bytes follows");
+  // The encoder refuses what the decoder would.
+  EXPECT_THROW(w::encode(w::Advance{0.01, 0, {}, 2, {}}), w::ProtocolError);
+  EXPECT_THROW(w::encode(w::Advance{0.01, 0, {}, 0, {1}}), w::ProtocolError);
+  EXPECT_THROW(w::encode(w::Welcome{0.1, 1, 10, 0, {}, {}, 0, {1}}), w::ProtocolError);
+  // A v1-shaped Advance (no state section) is now short by 12 bytes: Truncated, not misread.
+  auto v1 = w::encode(w::Advance{0.01, 0, {}});
+  v1.resize(v1.size() - 12);
+  put_u64(v1, 8, v1.size() - 16);
+  EXPECT_WIRE_ERROR(v1, Truncated, "has_state flag needs 4 bytes");
+}
+
+TEST(Wire, HostileStateLengthIsCheckedBeforeAllocating) {
+  const auto good = w::encode(w::Advance{0.01, 0, {}, 1, {1, 2, 3}});
+  auto f = good;
+  put_u64(f, 40, std::uint64_t{1} << 62);
+  EXPECT_WIRE_ERROR(f, Oversized, "state byte count claims 4611686018427387904 bytes, more than");
+  put_u64(f, 40, 4);
+  EXPECT_WIRE_ERROR(f, Truncated, "state byte count claims 4 bytes (at least 4 bytes) but only 3");
+  put_u64(f, 40, 2);
+  EXPECT_WIRE_ERROR(f, Malformed, "1 trailing bytes after the last element");
 }
 
 TEST(Wire, UnknownTypeListsTheKnownOnes) {
@@ -162,17 +227,17 @@ TEST(Wire, TrailingBytesInsideTheBody) {
 TEST(Wire, HostileCountsAreCheckedBeforeAllocating) {
   // Hello "f" "t" with a mesh count of 2^32-1: bounded by the size limit.
   auto f = w::encode(w::Hello{"f", "t", {}});
-  put_u32(f, f.size() - 4, 0xffffffffu);
+  put_u32(f, f.size() - 8, 0xffffffffu);  // before the u32 capabilities
   EXPECT_WIRE_ERROR(f, Oversized, "mesh count claims 4294967295 elements");
   // A coordinate count of 2^60 doubles inside a small frame.
   auto g = w::encode(w::Hello{"f", "t", {{"m", 1, {1.0}}}});
-  const std::size_t count_at = g.size() - 16;  // u64 count, then one double
+  const std::size_t count_at = g.size() - 20;  // u64 count, one double, u32 capabilities
   put_u64(g, count_at, std::uint64_t{1} << 60);
   EXPECT_WIRE_ERROR(g, Oversized,
                     "mesh #1 `m`: coordinate count claims 1152921504606846976 doubles");
   // A count below the limit but beyond the frame is Truncated, and says how much is left.
   put_u64(g, count_at, 1000);
-  EXPECT_WIRE_ERROR(g, Truncated, "claims 1000 doubles (at least 8000 bytes) but only 8 bytes");
+  EXPECT_WIRE_ERROR(g, Truncated, "claims 1000 doubles (at least 8000 bytes) but only 12 bytes");
   // A string longer than the frame.
   auto s = w::encode(w::ErrorMsg{w::ErrorCode::Unexpected, "abc"});
   put_u32(s, 20, 4000);
@@ -188,7 +253,7 @@ TEST(Wire, InconsistentCountsAreMalformed) {
   put_u32(f, components_at, 0);
   EXPECT_WIRE_ERROR(f, Malformed, "components is 0");
   auto m = w::encode(w::Hello{"f", "t", {{"m", 1, {1.0}}}});
-  put_u32(m, m.size() - 20, 5);  // dim
+  put_u32(m, m.size() - 24, 5);  // dim (then u64 count, one double, u32 capabilities)
   EXPECT_WIRE_ERROR(m, Malformed, "dim is 5 (accepted: 1, 2, 3)");
 }
 

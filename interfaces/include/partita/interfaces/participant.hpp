@@ -5,8 +5,10 @@
 //   1. Participant p(Participant::from_environment("fluid"));   // endpoint, token from launcher
 //   2. p.add_mesh("tube", 1, coords);                           // each interface point set
 //   3. p.write("pressure", p0);                                 // initial values of written fields
-//   4. p.initialize();                                          // handshake; first data arrives
+//   4. p.declare_restartable();  p.initialize();                // handshake; first data arrives
+//      if (p.restarted()) deserialize(p.restored_state());       // continue from a checkpoint
 //   5. while (p.ongoing()) {
+//        if (p.requires_saving_state()) p.save_state(serialize());  // restart (state.hpp)
 //        if (p.requires_writing_checkpoint()) save_state();
 //        p.read("area", a);  solve(p.window_size(), a);  p.write("pressure", p);
 //        p.advance(p.window_size());                          // exchange; blocks for coupler
@@ -26,6 +28,7 @@
 // read() returns the values of the last Step; add_mesh() and the initial write() calls come
 // before initialize(), whose Welcome is what write() names and sizes are checked against.
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -73,6 +76,19 @@ class Participant {
   std::span<const double> read(const std::string& field) const;
   const std::vector<wire::FieldSpec>& reads() const;
   const std::vector<wire::FieldSpec>& writes() const;
+
+  // Restart support (protocol 2). Call before initialize(): this program can save and restore its
+  // state. Without it the coupler refuses a case with run.checkpoint_interval > 0, naming us.
+  void declare_restartable();
+  // The coupler wants a restart checkpoint: call save_state() before the next advance(), with the
+  // state at the START of window window() (call it at the top of the loop, next to
+  // requires_writing_checkpoint()).
+  bool requires_saving_state() const;
+  void save_state(std::span<const std::uint8_t> blob);
+  // After initialize(): this run continues from a checkpoint; restore restored_state() before
+  // solving window window().
+  bool restarted() const;
+  std::span<const std::uint8_t> restored_state() const;
 
   void advance(double dt);
   void finalize();

@@ -9,19 +9,22 @@
 //           (count = points * components, point-major: x0 y0 x1 y1 ...)
 //   mesh:   string name | u32 dim | u64 coordinate count | f64 coords[count] (point-major)
 //   list:   u32 element count | elements
-//   Bodies (in order): Hello    string participant | string token | list<mesh>
+//   bytes:  u64 byte count | bytes (an opaque participant state blob)
+//   Bodies (in order): Hello    string participant | string token | list<mesh> | u32 capabilities
 //                      Welcome  f64 window | f64 end | u64 windows | u32 implicit |
-//                               list<spec reads> | list<spec writes>
+//                               list<spec reads> | list<spec writes> | u32 restarted | bytes state
 //                               (spec: string name | string mesh | u32 components)
 //                      Initial  list<field>
-//                      Advance  f64 dt | f64 compute_seconds | list<field>
+//                      Advance  f64 dt | f64 compute_seconds | list<field> | u32 has_state |
+//                               bytes state
 //                      Step     u32 flags | u64 window | u32 iteration | f64 time | list<field>
 //                      Finalize, Bye: empty          Error  u32 code | string text
 //
 // Structural rules decode() enforces (semantic ones, such as which fields a participant may
 // write, belong to Participant and Hub): strings are valid UTF-8; components >= 1 and the value
 // count a multiple of it; mesh dim 1..3 and the coordinate count a multiple of it; no bytes
-// after the last element. Non-finite doubles pass: the coupler judges them, with diagnostics.
+// after the last element; restarted and has_state are 0 or 1, and 0 comes with an empty state.
+// Non-finite doubles pass: the coupler judges them, with diagnostics.
 //
 // decode() never trusts a length: it checks every count against the bytes left and against the
 // size limit, and throws ProtocolError naming what was wrong (never crashes, never over-reads).
@@ -37,7 +40,7 @@
 namespace partita::wire {
 
 inline constexpr std::uint32_t kMagic = 0x41545250u;  // bytes 'P' 'R' 'T' 'A'
-inline constexpr std::uint16_t kVersion = 1;
+inline constexpr std::uint16_t kVersion = 2;
 inline constexpr std::size_t kHeaderBytes = 16;
 inline constexpr std::size_t kDefaultMaxMessageBytes = std::size_t{1} << 30;  // 1 GiB
 
@@ -57,6 +60,10 @@ inline constexpr std::uint32_t kOngoing = 1u << 0;          // more windows foll
 inline constexpr std::uint32_t kWindowComplete = 1u << 1;   // your last window was accepted
 inline constexpr std::uint32_t kWriteCheckpoint = 1u << 2;  // save your state now
 inline constexpr std::uint32_t kReadCheckpoint = 1u << 3;   // restore the saved state now
+inline constexpr std::uint32_t kSaveState = 1u << 4;  // send your state with the next Advance
+
+// Hello capabilities (bit set; other bits are reserved, sent as 0 and ignored).
+inline constexpr std::uint32_t kCanSaveState = 1u << 0;  // answers kSaveState (restartable)
 
 enum class ErrorCode : std::uint32_t {
   BadMagic = 1,
@@ -97,6 +104,7 @@ struct Hello {
   std::string participant;
   std::string token;
   std::vector<MeshDecl> meshes;
+  std::uint32_t capabilities = 0;  // kCanSaveState
   bool operator==(const Hello&) const = default;
 };
 struct Welcome {
@@ -106,6 +114,8 @@ struct Welcome {
   std::uint32_t implicit = 0;  // 1: expect checkpoint requests
   std::vector<FieldSpec> reads;
   std::vector<FieldSpec> writes;
+  std::uint32_t restarted = 0;      // 1: this run continues from a checkpoint
+  std::vector<std::uint8_t> state;  // the participant's saved state (restarted only)
   bool operator==(const Welcome&) const = default;
 };
 // Initial and Advance carry every field of the Welcome's writes exactly once; a Step with
@@ -119,6 +129,8 @@ struct Advance {
   double dt = 0;               // s, the step the participant took (must equal the window)
   double compute_seconds = 0;  // wall time spent solving since the last Step
   std::vector<FieldData> fields;
+  std::uint32_t has_state = 0;      // 1: answers a Step with kSaveState
+  std::vector<std::uint8_t> state;  // state at the start of this window (has_state only)
   bool operator==(const Advance&) const = default;
 };
 struct Step {
