@@ -8,9 +8,10 @@ partita_add_gtest(test_fem
   LABELS unit)
 # test_ida.cpp also tests the SUNDIALS adapter, whose header is private to partita_fem.
 target_include_directories(test_fem PRIVATE ${PROJECT_SOURCE_DIR}/solid/fem/src)
-# test_fem_verification: the Turek-Hron CSM case files at CI size against the references,
-# with bounds from the convergence table in docs/solid_fem.md (about 15 s, mostly CSM3).
+# test_fem_verification: the Turek-Hron CSM case files and cases/cantilever_3d at CI size against
+# the references,
+# with bounds from the convergence tables in BENCHMARKS.md (about 25 s, mostly CSM3).
 partita_add_gtest(test_fem_verification
-  SOURCES test_turek_hron_csm.cpp fem_test_util.cpp
+  SOURCES test_turek_hron_csm.cpp test_cantilever_3d.cpp fem_test_util.cpp
   LIBS partita_fem partita_common
   LABELS verification)

@@ -1,0 +1,139 @@
+// cases/cantilever_3d: a clamped block of 10-node tetrahedra against beam theory, statically
+// (tip deflection) and dynamically (first bending frequency; mean of the undamped step
+// response against the static deflection). References from cases/cantilever_3d/beam_theory.py
+// (L = 1 m, b = 0.1 m, E = 1e6 Pa, nu = 0.3, rho = 1000 kg/m^3, P = 0.025 N):
+//   tip deflection  Euler-Bernoulli 1.000000e-3 m, Timoshenko 1.007650e-3 m
+//   first bending   Euler-Bernoulli 0.510835 Hz,   Timoshenko 0.506874 Hz
+// Bounds from the convergence table in BENCHMARKS.md ("3D cantilever").
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "fem_test_util.hpp"
+#include "partita/common/config.hpp"
+#include "partita/fem/case_setup.hpp"
+
+namespace partita::fem {
+namespace {
+
+constexpr double kTimoshenko = 1.007650e-3;  // m
+constexpr double kFrequency = 0.506874;      // Hz, Timoshenko
+
+const std::filesystem::path kCase =
+    std::filesystem::path(PARTITA_SOURCE_DIR) / "cases" / "cantilever_3d";
+
+SolidCase load_case(const std::string& file, double size) {
+  test::scratch_dir("cantilever_3d");
+  return setup_solid_case(Config::load(kCase / file).table("solid"),
+                          {.size = size, .order = {}, .time_step = {}, .end_time = {}});
+}
+
+// -u_y at point A (centre of the tip face) of the static solution.
+double static_tip(SolidCase& sc) {
+  const StaticResult r = solve_static(*sc.model, sc.loads, sc.statics);
+  return -r.u(static_cast<Eigen::Index>(3 * sc.probes.at(0).node + 1));
+}
+
+// CI mesh h = 0.05 (480 tet10, 3000 free DOFs, about 1 s). Convergence table (BENCHMARKS.md,
+// "3D cantilever"), d / d_Timoshenko at h = 0.05, 0.025, 0.0167 (uniform refinement: 2, 4, 6
+// squares per side of the section, 20, 40, 60 layers): 0.98829, 0.99181, 0.99254; observed
+// order 1.8, extrapolated limit 0.99322. So the 3D block converges to 0.68 % below Timoshenko
+// (its clamped face also holds the Poisson contraction and the warping beam theory leaves
+// free), and the CI mesh is 0.50 % below that limit. Bounds: within 1 % of the limit (twice
+// the CI mesh's discretization error), within 1.5 % of Timoshenko (its measured 1.17 % plus a
+// margin), and below it (the discrete block is too stiff, never too soft).
+constexpr double kLimit = 0.99322 * kTimoshenko;
+
+TEST(Cantilever3D, StaticTipDeflectionMatchesBeamTheory) {
+  SolidCase sc = load_case("case.toml", 0.05);
+  EXPECT_EQ(sc.model->dim(), 3);
+  const double d = static_tip(sc);
+  EXPECT_NEAR(d / kLimit, 1.0, 0.01) << d;
+  EXPECT_NEAR(d / kTimoshenko, 1.0, 0.015) << d;
+  EXPECT_LT(d, kLimit);
+  std::cout << "h = 0.05: tip deflection " << d << " m, / Timoshenko " << d / kTimoshenko
+            << "\n";
+}
+
+// The dynamic case on the coarsest mesh, h = 0.1 (240 tet10, 1500 free DOFs), dt = 0.05 s
+// (40 steps per period), 5.5 s: load on at t = 0, rho_inf = 1. The tip then oscillates about
+// the static deflection d of the same mesh; the frequency is taken from the crossings of
+// u_y = -d (linear interpolation between steps), which the second mode (6.3 f1, ~3 % of the
+// amplitude) shifts far less than it shifts the extrema (peak spacing: +/- 3 %).
+// Expected: f / f_T - 1 = +0.97 % (this mesh's static deflection is 1.91 % below Timoshenko, f ~ sqrt(k))
+// - 0.21 % (the trapezoidal rule's period elongation (w dt)^2 / 12) = +0.75 %; measured
+// +0.82 % (BENCHMARKS.md). Bound 1.5 %, about twice that. The mean over whole periods is d within 0.5 %.
+TEST(Cantilever3D, DynamicFirstBendingFrequencyMatchesBeamTheory) {
+  SolidCase sc = load_case("case_dynamic.toml", 0.1);
+  sc.dynamics.time_step = 0.05;
+  const double end_time = 5.5;
+  const double d = static_tip(sc);
+  GeneralizedAlpha ga(*sc.model, sc.loads.force, sc.dynamics);
+  const Eigen::VectorXd zero =
+      Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.model->num_dofs()));
+  ga.start(zero, zero);
+  const auto a = static_cast<Eigen::Index>(3 * sc.probes.at(0).node + 1);
+  std::vector<double> t{0.0}, uy{0.0};
+  while (ga.time() < end_time - 1e-9) {
+    ga.step();
+    t.push_back(ga.time());
+    uy.push_back(ga.u()(a));
+  }
+  std::vector<double> crossings;
+  for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+    const double y0 = uy[i] + d, y1 = uy[i + 1] + d;
+    if (y0 * y1 < 0.0) crossings.push_back(t[i] - y0 * (t[i + 1] - t[i]) / (y1 - y0));
+  }
+  ASSERT_GE(crossings.size(), 5u);
+  const double f = 0.5 * static_cast<double>(crossings.size() - 1) /
+                   (crossings.back() - crossings.front());
+  // Mean over whole periods (an even number of half periods from the first crossing),
+  // trapezoidal in time.
+  const double t0 = crossings.front(), t1 = crossings[2 * ((crossings.size() - 1) / 2)];
+  double integral = 0.0, span = 0.0;
+  for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+    const double lo = std::max(t[i], t0), hi = std::min(t[i + 1], t1);
+    if (hi <= lo) continue;
+    auto at = [&](double s) {
+      return uy[i] + (uy[i + 1] - uy[i]) * (s - t[i]) / (t[i + 1] - t[i]);
+    };
+    integral += 0.5 * (at(lo) + at(hi)) * (hi - lo);
+    span += hi - lo;
+  }
+  const double mean = -integral / span;
+  std::cout << "h = 0.1, dt = 0.05: static " << d << " m, mean " << mean << " m, f " << f
+            << " Hz (/ Timoshenko " << f / kFrequency << ", / Euler-Bernoulli " << f / 0.510835
+            << ") from " << crossings.size() << " crossings\n";
+  EXPECT_NEAR(f / kFrequency, 1.0, 0.015);
+  EXPECT_NEAR(mean / d, 1.0, 0.005);
+  EXPECT_EQ(ga.symbolic_analyses(), 1);
+}
+
+// Convergence study for BENCHMARKS.md (not run in CI: the finest mesh takes minutes):
+//   test_fem_verification --gtest_also_run_disabled_tests
+//     --gtest_filter='Cantilever3D.DISABLED_ConvergenceStudy'
+// Sizes from PARTITA_CANTILEVER3D_SIZES (default "0.05 0.025 0.0166667": the cross-section
+// split into 2, 4, 6 squares per side, 20, 40, 60 layers).
+TEST(Cantilever3D, DISABLED_ConvergenceStudy) {
+  const char* env = std::getenv("PARTITA_CANTILEVER3D_SIZES");
+  std::istringstream in(env ? env : "0.05 0.025 0.0166667");
+  for (double h; in >> h;) {
+    const auto t0 = std::chrono::steady_clock::now();
+    SolidCase sc = load_case("case.toml", h);
+    const double d = static_tip(sc);
+    std::cout << "h = " << h << ": " << sc.model->num_elements() << " tet10, "
+              << sc.model->num_free() << " free DOFs, tip deflection " << std::setprecision(7)
+              << d << " m, / Timoshenko " << d / kTimoshenko << ", / Euler-Bernoulli "
+              << d / 1e-3 << ", "
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+              << " s" << std::endl;
+  }
+}
+
+}  // namespace
+}  // namespace partita::fem
