@@ -205,7 +205,7 @@ TEST_F(DirichletNeumann, TractionWithOneComponentIsRefused) {
           sets({"coupling.exchange=[{field=\"traction\",from=\"fluid\",to=\"solid\",components=1},"
                 "{field=\"displacement\",from=\"solid\",to=\"fluid\",components=2},"
                 "{field=\"velocity\",from=\"solid\",to=\"fluid\",components=2}]",
-            "participants.fluid.settings.components=1"}),
+                "participants.fluid.settings.components=1"}),
           "fem-dn-components");
   EXPECT_NE(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("field `traction` (read by the solid) has 1 component(s)"),
@@ -310,6 +310,44 @@ TEST(Ifem, RigidTranslationWithConstantAccelerationGivesTheExcessInertia) {
     }
   for (int c = 0; c < 2; ++c)
     EXPECT_NEAR(total(c), -(rho_s - rho_f) * area * a0(c), 1e-12 * (rho_s - rho_f) * area);
+}
+
+TEST(Ifem, CoupledRunThroughFsiReturnsTheExcessInertia) {
+  // The same rigid motion through `fsi run` (case_ifem.toml, velocity_fluid.py): the mode,
+  // mesh and field names as a fluid sees them, and the force of every window.
+  const Config s =
+      Config::load(kDir / "case_ifem.toml").table("participants").table("solid").table("settings");
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  ImmersedSolid solid(sc, ps, s);
+  const fs::path dir = fresh_dir("fem-ifem-run");
+  {
+    std::ofstream os(dir / "points.csv");
+    os << std::setprecision(17);
+    const auto& x = solid.coordinates();
+    for (std::size_t i = 0; i < solid.points(); ++i) os << x[2 * i] << "," << x[2 * i + 1] << "\n";
+  }
+  const auto r =
+      fsi("run", kDir / "case_ifem.toml",
+          {"participants.fluid.settings.points_file=\"" + (dir / "points.csv").string() + "\""},
+          "fem-ifem-run");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Eigen::MatrixXd F = interface_field(r.dir, "force");
+  const Eigen::MatrixXd W = interface_field(r.dir, "weight");
+  ASSERT_EQ(F.rows(), 5);
+  ASSERT_EQ(F.cols(), static_cast<Eigen::Index>(2 * solid.points()));
+  const auto w = solid.weights();
+  const double drho = 1000.0 - 400.0, a0[2] = {0.3, -1.2};
+  double err = 0.0;
+  for (Eigen::Index n = 0; n < F.rows(); ++n)
+    for (std::size_t i = 0; i < solid.points(); ++i) {
+      EXPECT_DOUBLE_EQ(W(n, static_cast<Eigen::Index>(i)), w[i]);
+      for (int c = 0; c < 2; ++c)
+        err = std::max(err,
+                       std::abs(F(n, static_cast<Eigen::Index>(2 * i) + c) + drho * w[i] * a0[c]));
+    }
+  // Round-off relative to the total force (rho_s - rho_f) A |a0| = 74 N/m.
+  EXPECT_LT(err, 1e-12 * drho * 0.1 * 1.24) << "max |F - F_exact| = " << err;
 }
 
 TEST(Ifem, BuoyantGravityAtRest) {
