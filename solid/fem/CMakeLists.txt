@@ -18,6 +18,7 @@ add_library(partita_fem STATIC
   src/case_setup.cpp
   src/point_output.cpp
   src/field_output.cpp
+  src/run_record.cpp
   src/participant.cpp)
 target_include_directories(partita_fem PUBLIC include)
 target_link_libraries(partita_fem
@@ -25,7 +26,7 @@ target_link_libraries(partita_fem
   PRIVATE partita_gmsh partita_suitesparse partita_hdf5 partita_sundials partita_warnings)
 
 # The coupled loop (participant modes) is apart so that partita_fem does not need the transport.
-add_library(partita_fem_participant STATIC src/participant_run.cpp)
+add_library(partita_fem_participant STATIC src/participant_run.cpp src/participant_state.cpp)
 target_link_libraries(partita_fem_participant
   PUBLIC partita_fem partita_interfaces PRIVATE partita_warnings)
 

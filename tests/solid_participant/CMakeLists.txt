@@ -3,7 +3,7 @@
 # (traction_fluid.py), and the IFEM mode in process (about 10 s).
 partita_add_gtest(test_solid_participant
   SOURCES test_solid_participant.cpp
-  LIBS partita_fem partita_common partita_hdf5 partita_eigen
+  LIBS partita_fem partita_fem_participant partita_common partita_hdf5 partita_eigen
   LABELS integration verification fault)
 target_include_directories(test_solid_participant PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_solid_participant fsi partita-coupler partita-solid)

@@ -255,6 +255,67 @@ TEST_F(DirichletNeumann, NormalsAndWeightsOfTheTopEdge) {
   EXPECT_NEAR(total, 1.0, 1e-13);  // the edge's length, m
 }
 
+TEST_F(DirichletNeumann, RestartStateContinuesBitForBit) {
+  // A solid saved at the start of window 10 and restored into a fresh one continues exactly as
+  // the original (the restart checkpoint's promise); a blob for another window, or a cut one,
+  // is refused with an error saying what did not match.
+  const Config s = participant_settings();
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sa = setup_participant_case(s, ps), sb = setup_participant_case(s, ps);
+  DirichletNeumannSolid a(sa, ps, s), b(sb, ps, s);
+  a.start(kDt);
+  b.start(kDt);
+  std::vector<double> t(2 * a.points());
+  auto traction = [&](int n) {  // a ramp, so the previous window's load matters
+    for (std::size_t i = 0; i < a.points(); ++i) t[2 * i + 1] = kTy * (n + 1) / kWindows;
+    return std::span<const double>(t);
+  };
+  std::vector<std::uint8_t> blob;
+  for (int n = 0; n < kWindows; ++n) {
+    if (n == 10) blob = a.save_state(10);
+    a.solve_window(traction(n));
+  }
+  b.restore_state(blob, 10);
+  for (int n = 10; n < kWindows; ++n) b.solve_window(traction(n));
+  EXPECT_EQ(a.displacement(), b.displacement());
+  EXPECT_EQ(a.velocity(), b.velocity());
+  EXPECT_GT(std::abs(a.displacement()[1]), 0.0);
+  try {
+    b.restore_state(blob, 11);
+    FAIL() << "a blob of window 10 was accepted for window 11";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("saved at the start of window 10"), std::string::npos)
+        << e.what();
+  }
+  const std::vector<std::uint8_t> cut(blob.begin(),
+                                      blob.begin() + static_cast<long>(blob.size() / 2));
+  EXPECT_THROW(b.restore_state(cut, 10), Error);
+}
+
+TEST_F(DirichletNeumann, FsiRestartContinuesTheInterfaceHistoryBitForBit) {
+  // serial-implicit with restart checkpoints every 5 windows; the last checkpoint is removed
+  // and the run restarted from window 10: the interface history must equal the uninterrupted
+  // one to the last bit (the solid's blob holds u, v, a, t and the previous window's load).
+  const auto help = fsi("--help", "", {}, "fem-dn-help");
+  if (help.output.find("--restart") == std::string::npos)
+    GTEST_SKIP() << "this fsi has no `run --restart` yet";
+  const std::vector<std::string> implicit = {
+      "coupling.scheme=\"serial-implicit\"", "run.checkpoint_interval=5",
+      "coupling.convergence=[{field=\"displacement\",kind=\"relative\",limit=1e-9}]"};
+  const auto r = fsi("run", kCase, sets(implicit), "fem-dn-restart");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Eigen::MatrixXd full = interface_field(r.dir, "displacement");
+  ASSERT_TRUE(fs::remove(r.dir / "checkpoints" / "w15.h5")) << "no checkpoint of window 15";
+  const std::string cmd = "'" + testing::binary("fsi").string() + "' run --restart '" +
+                          r.dir.string() + "' --quiet > '" + (r.dir / "restart.out").string() +
+                          "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << testing::slurp(r.dir / "restart.out");
+  EXPECT_NE(testing::slurp(r.dir / "solid.log").find("restarted at window 10"), std::string::npos);
+  const Eigen::MatrixXd again = interface_field(r.dir, "displacement");
+  ASSERT_EQ(again.rows(), full.rows());
+  EXPECT_EQ((again - full).cwiseAbs().maxCoeff(), 0.0);
+}
+
 // --- IFEM ------------------------------------------------------------------------------------
 
 Config ifem_settings(const std::string& mode, const std::string& extra = "") {
@@ -348,6 +409,41 @@ TEST(Ifem, CoupledRunThroughFsiReturnsTheExcessInertia) {
     }
   // Round-off relative to the total force (rho_s - rho_f) A |a0| = 74 N/m.
   EXPECT_LT(err, 1e-12 * drho * 0.1 * 1.24) << "max |F - F_exact| = " << err;
+}
+
+TEST(Ifem, RestartStateContinuesBitForBit) {
+  const Config s = ifem_settings("ifem");
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sa = setup_participant_case(s, ps), sb = setup_participant_case(s, ps);
+  ImmersedSolid a(sa, ps, s), b(sb, ps, s);
+  std::vector<double> v(2 * a.points());
+  auto velocity = [&](int n) {  // a shear that grows: strain and acceleration both nonzero
+    const auto& X = a.coordinates();
+    for (std::size_t i = 0; i < a.points(); ++i) v[2 * i + 1] = 0.01 * n * n * X[2 * i];
+    return std::span<const double>(v);
+  };
+  std::vector<std::uint8_t> blob;
+  for (int n = 0; n < 6; ++n) {
+    if (n == 3) blob = a.save_state(3);
+    a.solve_window(velocity(n), 0.01);
+  }
+  b.restore_state(blob, 3);
+  for (int n = 3; n < 6; ++n) b.solve_window(velocity(n), 0.01);
+  EXPECT_EQ(a.force(), b.force());
+  EXPECT_GT(std::abs(a.internal_force().maxCoeff()), 0.0);
+  // A Dirichlet-Neumann blob is not an IFEM state.
+  const Config sd = participant_settings();
+  const ParticipantSettings pd = read_participant_settings(sd);
+  SolidCase sc = setup_participant_case(sd, pd);
+  DirichletNeumannSolid dn(sc, pd, sd);
+  dn.start(0.01);
+  try {
+    b.restore_state(dn.save_state(3), 3);
+    FAIL() << "a Dirichlet-Neumann blob was accepted by an IFEM solid";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("participant.mode changed"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Ifem, BuoyantGravityAtRest) {

@@ -21,7 +21,7 @@ import tomllib
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
-from partita_participant import Participant  # noqa: E402
+from partita_participant import Participant, StateWriter  # noqa: E402
 
 KEYS = {"points_file", "mode", "traction", "stiffness", "reference_file", "components"}
 
@@ -49,8 +49,13 @@ def main():
         ref = read_rows(s["reference_file"]) if mode == "spring" else None
         p.add_mesh("interface", 2, coords)
         p.write("traction", base)
+        p.declare_restartable()  # stateless: its restart state is only the window it was saved at
         p.initialize()
         while p.ongoing():
+            if p.requires_saving_state():
+                w = StateWriter()
+                w.put_u64(p.window())
+                p.save_state(w.bytes())
             if mode == "spring":
                 u = p.read("displacement")
                 r = ref[p.window()]

@@ -44,13 +44,20 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
     p.write("normal", span_of(solid.normals()));
     p.write("weight", span_of(solid.weights()));
   }
+  p.declare_restartable();
   p.initialize();
   check_components(p.reads(), "traction", 2, "read");
   for (const char* f : {"displacement", "velocity", "normal"})
     check_components(p.writes(), f, 2, "written");
   check_components(p.writes(), "weight", 1, "written");
   solid.start(p.window_size());
+  if (p.restarted()) {
+    solid.restore_state(p.restored_state(), p.window());
+    std::cout << "partita-solid: restarted at window " << p.window() << ", t = " << p.time() << " s"
+              << std::endl;
+  }
   while (p.ongoing()) {
+    if (p.requires_saving_state()) p.save_state(solid.save_state(p.window()));
     if (p.requires_writing_checkpoint()) solid.save_checkpoint();
     const auto t = p.read("traction");
     solid.solve_window(t);
@@ -73,11 +80,18 @@ int run_immersed(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
   p.add_mesh("solid", 2, span_of(solid.coordinates()));
   p.write("force", span_of(solid.force()));
   if (ps.geometry_fields) p.write("weight", span_of(solid.weights()));
+  p.declare_restartable();
   p.initialize();
   check_components(p.reads(), "velocity", 2, "read");
   check_components(p.writes(), "force", 2, "written");
   check_components(p.writes(), "weight", 1, "written");
+  if (p.restarted()) {
+    solid.restore_state(p.restored_state(), p.window());
+    std::cout << "partita-solid: restarted at window " << p.window() << ", t = " << p.time() << " s"
+              << std::endl;
+  }
   while (p.ongoing()) {
+    if (p.requires_saving_state()) p.save_state(solid.save_state(p.window()));
     if (p.requires_writing_checkpoint()) solid.save_checkpoint();
     solid.solve_window(p.read("velocity"), p.window_size());
     p.write("force", span_of(solid.force()));

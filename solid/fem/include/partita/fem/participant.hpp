@@ -25,7 +25,11 @@
 //   trapezoidal rule u_{n+1} = u_n + dt (v_n + v_{n+1})/2 (second order) and a = (v_{n+1} - v_n)/dt
 //   (the acceleration at the window's midpoint). Optional constant field `weight` (lumped
 //   nodal area int N_a dV, m^2). Checkpoints: (u, v, t).
+//
+// Both modes declare themselves restartable (protocol 2): their state at the start of a window
+// goes to the coupler's restart checkpoints and comes back on `fsi run --restart`.
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -82,6 +86,11 @@ class DirichletNeumannSolid {
   void solve_window(std::span<const double> traction);
   void save_checkpoint();
   void restore_checkpoint();
+  // Restart (protocol 2; participant_state.cpp, partita_fem_participant): the state at the start
+  // of window `window` as a partita::StateWriter blob, and back (after start()). A blob of
+  // another mode, mesh size or window is refused with an Error naming what did not match.
+  std::vector<std::uint8_t> save_state(std::uint64_t window) const;
+  void restore_state(std::span<const std::uint8_t> blob, std::uint64_t window);
 
   const GeneralizedAlpha& integrator() const { return *ga_; }
   const Model& model() const { return model_; }
@@ -131,6 +140,9 @@ class ImmersedSolid {
 
   void save_checkpoint();
   void restore_checkpoint();
+  // Restart blobs, as for DirichletNeumannSolid.
+  std::vector<std::uint8_t> save_state(std::uint64_t window) const;
+  void restore_state(std::span<const std::uint8_t> blob, std::uint64_t window);
 
  private:
   void evaluate(const Eigen::VectorXd& a);
