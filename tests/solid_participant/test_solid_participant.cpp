@@ -145,10 +145,35 @@ TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
   std::cout << "explicit, constant traction: max |u - u_standalone| / max |u| = " << err
             << " (max |u| = " << scale << " m)\n";
   EXPECT_LT(err, 1e-12);
-  // The velocity written is the integrator's: its first row is consistent with the displacement.
   const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
   ASSERT_EQ(v.rows(), kWindows);
   EXPECT_GT(v.cwiseAbs().maxCoeff(), 0.0);
+  // The solid's own output: one row per accepted window with the tip probe (1, 0.1), which is
+  // an interface point: the same numbers as interface.h5 (12 digits written).
+  std::ifstream csv(r.dir / "solid.points.csv");
+  std::string line, last;
+  int rows = 0;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "window,time,tip_ux,tip_uy");
+  while (std::getline(csv, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_EQ(rows, kWindows);
+  std::size_t tip = nodes_.size();
+  const Config s = participant_settings();
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const auto& X = sc.model->mesh().nodes[nodes_[i]];
+    if (std::abs(X[0] - 1.0) < 1e-12 && std::abs(X[1] - 0.1) < 1e-12) tip = i;
+  }
+  ASSERT_LT(tip, nodes_.size());
+  double window = 0, time = 0, ux = 0, uy = 0;
+  ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf,%lf,%lf", &window, &time, &ux, &uy), 4) << last;
+  EXPECT_EQ(window, kWindows - 1);
+  EXPECT_NEAR(time, kWindows * kDt, 1e-12);
+  EXPECT_NEAR(uy, u(kWindows - 1, static_cast<Eigen::Index>(2 * tip) + 1), 1e-11 * scale);
 }
 
 TEST_F(DirichletNeumann, DisplacementDependentTractionConvergesToStandalone) {
@@ -314,6 +339,13 @@ TEST_F(DirichletNeumann, FsiRestartContinuesTheInterfaceHistoryBitForBit) {
   const Eigen::MatrixXd again = interface_field(r.dir, "displacement");
   ASSERT_EQ(again.rows(), full.rows());
   EXPECT_EQ((again - full).cwiseAbs().maxCoeff(), 0.0);
+  // The solid's points CSV keeps windows 0-9 and continues from 10: 0..19 once each.
+  std::ifstream csv(r.dir / "solid.points.csv");
+  std::string line;
+  std::getline(csv, line);
+  int expected = 0;
+  while (std::getline(csv, line)) EXPECT_EQ(std::atoi(line.c_str()), expected++) << line;
+  EXPECT_EQ(expected, kWindows);
 }
 
 // --- IFEM ------------------------------------------------------------------------------------

@@ -1,12 +1,19 @@
 // partita-solid's coupled loop (partita/fem/participant.hpp): declares the interface points,
 // exchanges the fields of its mode window by window, and saves or restores its state when the
 // coupler asks (implicit coupling).
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <memory>
 #include <span>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "partita/common/error.hpp"
+#include "partita/fem/field_output.hpp"
 #include "partita/fem/participant.hpp"
 #include "partita/interfaces/participant.hpp"
 
@@ -30,6 +37,60 @@ void check_components(const std::vector<wire::FieldSpec>& specs, const std::stri
                   " in its [[coupling.exchange]]");
   }
 }
+
+// The accepted windows' output in the run folder (PARTITA_RUN_DIR, else the working folder):
+// `<name>.<points_csv>` (window, time, u of each [[output.points]] probe) and, with
+// output.fields, `<name>.<fields>.h5/.xmf` every fields_every windows. A restart keeps the CSV
+// rows of the windows before it and writes its fields to `<name>.<fields>_from_w<N>`.
+class WindowOutput {
+ public:
+  WindowOutput(const SolidCase& sc, bool restarted, std::uint64_t window) : sc_(sc) {
+    const char* name = std::getenv("PARTITA_NAME");
+    const char* run = std::getenv("PARTITA_RUN_DIR");
+    const std::filesystem::path dir = run && *run ? run : ".";
+    const std::string prefix = std::string(name && *name ? name : "solid") + ".";
+    const std::filesystem::path csv = dir / (prefix + sc.points_csv);
+    std::vector<std::string> kept;
+    if (restarted) {  // rows of windows before the restart window
+      std::ifstream in(csv);
+      std::string line;
+      while (std::getline(in, line))
+        if (kept.empty() || std::strtoull(line.c_str(), nullptr, 10) < window) kept.push_back(line);
+    }
+    csv_.open(csv, std::ios::trunc);
+    if (!csv_) throw Error("cannot write " + csv.string());
+    csv_ << std::setprecision(12);
+    if (kept.empty()) {
+      const char* comp[2] = {"ux", "uy"};
+      csv_ << "window,time";
+      for (const auto& p : sc.probes)
+        for (int k = 0; k < 2; ++k) csv_ << "," << p.name << "_" << comp[k];
+      csv_ << "\n";
+    }
+    for (const auto& l : kept) csv_ << l << "\n";
+    csv_.flush();
+    if (!sc.fields.empty()) {
+      std::string stem = prefix + sc.fields;
+      if (restarted) stem += "_from_w" + std::to_string(window);
+      fields_ = std::make_unique<FieldWriter>(*sc.model, dir / stem);
+    }
+  }
+  void write(std::uint64_t window, double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+    csv_ << window << "," << t;
+    for (const auto& p : sc_.probes)
+      for (int k = 0; k < 2; ++k) csv_ << "," << u(static_cast<Eigen::Index>(p.node) * 2 + k);
+    csv_ << "\n";
+    csv_.flush();
+    if (!csv_) throw Error("writing the solid's points CSV failed (disk full?)");
+    if (fields_ && (window + 1) % static_cast<std::uint64_t>(sc_.fields_every) == 0)
+      fields_->write(t, {{"displacement", &u}, {"velocity", &v}});
+  }
+
+ private:
+  const SolidCase& sc_;
+  std::ofstream csv_;
+  std::unique_ptr<FieldWriter> fields_;
+};
 
 int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
                           const Config& settings) {
@@ -56,15 +117,22 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
     std::cout << "partita-solid: restarted at window " << p.window() << ", t = " << p.time() << " s"
               << std::endl;
   }
+  WindowOutput output(sc, p.restarted(), p.window());
   while (p.ongoing()) {
     if (p.requires_saving_state()) p.save_state(solid.save_state(p.window()));
     if (p.requires_writing_checkpoint()) solid.save_checkpoint();
+    const std::uint64_t window = p.window();
     const auto t = p.read("traction");
     solid.solve_window(t);
     p.write("displacement", span_of(solid.displacement()));
     p.write("velocity", span_of(solid.velocity()));
     p.advance(p.window_size());
-    if (p.requires_reading_checkpoint()) solid.restore_checkpoint();
+    if (p.requires_reading_checkpoint()) {
+      solid.restore_checkpoint();
+    } else if (p.window_complete()) {
+      const auto& ga = solid.integrator();
+      output.write(window, ga.time(), ga.u(), ga.v());
+    }
   }
   p.finalize();
   std::cout << "partita-solid: done at t = " << solid.integrator().time() << " s" << std::endl;
@@ -90,13 +158,19 @@ int run_immersed(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
     std::cout << "partita-solid: restarted at window " << p.window() << ", t = " << p.time() << " s"
               << std::endl;
   }
+  WindowOutput output(sc, p.restarted(), p.window());
   while (p.ongoing()) {
     if (p.requires_saving_state()) p.save_state(solid.save_state(p.window()));
     if (p.requires_writing_checkpoint()) solid.save_checkpoint();
+    const std::uint64_t window = p.window();
     solid.solve_window(p.read("velocity"), p.window_size());
     p.write("force", span_of(solid.force()));
     p.advance(p.window_size());
-    if (p.requires_reading_checkpoint()) solid.restore_checkpoint();
+    if (p.requires_reading_checkpoint()) {
+      solid.restore_checkpoint();
+    } else if (p.window_complete()) {
+      output.write(window, solid.time(), solid.u(), solid.v());
+    }
   }
   p.finalize();
   std::cout << "partita-solid: done at t = " << solid.time() << " s" << std::endl;

@@ -132,6 +132,7 @@ class ImmersedSolid {
   // the state at rest.
   std::vector<double> force() const { return force_; }
   const Eigen::VectorXd& u() const { return u_; }  // all DOFs
+  const Eigen::VectorXd& v() const { return v_; }  // all DOFs, the last velocity received
   // The parts of force() (all DOFs, N/m): f_int(u), (rho_s - rho_f) M a, buoyant gravity.
   const Eigen::VectorXd& internal_force() const { return f_int_; }
   const Eigen::VectorXd& excess_inertia() const { return inertia_; }
