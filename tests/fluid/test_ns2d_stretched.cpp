@@ -363,3 +363,72 @@ TEST(Ns2dStretched, CourantNumberUsesTheLocalSpacing) {
   const double hm = 0.02;
   EXPECT_NEAR(s.stable_dt(0.5, 0.0), 0.05 / (1e-3 * 2 / (hm * hm)), 1e-9);
 }
+
+namespace {
+// A discretely divergence-free field from a stream function at the cell corners,
+// u = (psi_{j+1} - psi_j)/dy_j, v = -(psi_{i+1} - psi_i)/dx_i, with psi = 0 on the west,
+// south and north sides (no flow through walls and inflow) and random elsewhere.
+void solenoidal_field(const MacLayout& m, unsigned seed, Vec& u, Vec& v) {
+  const auto& g = m.grid();
+  const int nx = m.nx(), ny = m.ny();
+  const bool px = m.bc().periodic_x(), py = m.bc().periodic_y();
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> d(-0.01, 0.01);
+  std::vector<double> psi(static_cast<std::size_t>((nx + 1) * (ny + 1)));
+  auto P = [&](int i, int j) -> double& {
+    if (px) i = (i % nx + nx) % nx;
+    if (py) j = (j % ny + ny) % ny;
+    return psi[static_cast<std::size_t>(i + (nx + 1) * j)];
+  };
+  for (int j = 0; j <= ny; ++j) {
+    for (int i = 0; i <= nx; ++i) {
+      const bool edge = !px && i == 0;
+      const bool wall = !py && (j == 0 || j == ny);
+      if (!(px && i == nx) && !(py && j == ny)) P(i, j) = (edge || wall) ? 0.0 : d(gen);
+    }
+  }
+  u = Vec::Zero(m.n_u());
+  v = Vec::Zero(m.n_v());
+  for (int j = 0; j < m.nuy(); ++j) {
+    for (int i = 0; i < m.nux(); ++i) u[m.u_index(i, j)] = (P(i, j + 1) - P(i, j)) / g.hy(j);
+  }
+  for (int j = 0; j < m.nvy(); ++j) {
+    for (int i = 0; i < m.nvx(); ++i) v[m.v_index(i, j)] = -(P(i + 1, j) - P(i, j)) / g.hx(i);
+  }
+}
+}  // namespace
+
+TEST(Ns2dStretched, ConvectionConservesKineticEnergyAndOutflowCarriesItOut) {
+  // For a divergence-free field the flux form with transported means is skew-symmetric in the
+  // volume weights (Verstappen & Veldman 2003, doi:10.1016/S0021-9991(03)00126-8):
+  // sum_a W_a u_a N_a = 1/2 sum over boundary faces of (mass flux) x (transported value)^2,
+  // zero in a periodic box; at an outflow it is the kinetic energy leaving,
+  // 1/2 sum_j dy_j u_nx^3 + 1/2 sum_j dyf_j ue_j v_{nx-1,j}^2.
+  for (const auto& m : stretched_layouts()) {
+    BoundaryConditions bc = m.bc();
+    bc.wall_speed = {0.0, 0.0, 0.0, 0.0};
+    if (bc[Side::west] == BoundaryKind::inflow) bc.inflow = [](double, double) { return 0.0; };
+    const MacLayout lay(m.grid(), bc);
+    const auto op = build_operators(lay);
+    Vec u, v, nu, nv;
+    solenoidal_field(lay, 11, u, v);
+    ASSERT_LT((op.div_u * u + op.div_v * v).cwiseAbs().maxCoeff(), 1e-12);
+    convection(lay, u, v, 0.0, nu, nv);
+    const double e = u.cwiseProduct(op.vol_u).dot(nu) + v.cwiseProduct(op.vol_v).dot(nv);
+    double expected = 0.0;
+    const auto& g = lay.grid();
+    if (bc[Side::east] == BoundaryKind::outflow) {
+      const int nx = lay.nx();
+      for (int j = 0; j < lay.ny(); ++j) expected += 0.5 * g.hy(j) * std::pow(u[lay.u_index(nx, j)], 3);
+      for (int j = 1; j < lay.ny(); ++j) {
+        const double wb = g.hy(j - 1) / (g.hy(j - 1) + g.hy(j));
+        const double ue = wb * u[lay.u_index(nx, j - 1)] + (1 - wb) * u[lay.u_index(nx, j)];
+        const double dyf = 0.5 * (g.hy(j - 1) + g.hy(j));
+        expected += 0.5 * dyf * ue * std::pow(v[lay.v_index(nx - 1, j)], 2);
+      }
+    }
+    const double scale = u.cwiseAbs2().cwiseProduct(op.vol_u).sum() * u.cwiseAbs().maxCoeff();
+    std::printf("energy production %.3e, expected %.3e (scale %.3e)\n", e, expected, scale);
+    EXPECT_NEAR(e, expected, 1e-12 * scale);
+  }
+}

@@ -98,6 +98,7 @@ void convection(const MacLayout& m, const Vec& u, const Vec& v, double t, Vec& n
   const Padded V = pad_v(m, vv);
   const Widths X(m.grid(), true, m.bc().periodic_x());
   const Widths Y(m.grid(), false, m.bc().periodic_y());
+  const bool outflow = m.bc()[Side::east] == BoundaryKind::outflow;
   nu = Vec::Zero(m.n_u());
   nv = Vec::Zero(m.n_v());
   // u momentum on the control volume of x-face (i, j), [xc_{i-1}, xc_i] x [yf_j, yf_{j+1}]:
@@ -108,8 +109,7 @@ void convection(const MacLayout& m, const Vec& u, const Vec& v, double t, Vec& n
   // cells i-1 and i.
   for (int j = 0; j < m.nuy(); ++j) {
     const double dyj = Y.cell(j);
-    const double gn = Y.cell(j + 1) / (dyj + Y.cell(j + 1));  // weight of u_j at yf_{j+1}
-    const double gs = Y.cell(j - 1) / (Y.cell(j - 1) + dyj);  // weight of u_j at yf_j
+    const double gn = 0.5, gs = 0.5;  // transported u at the corners: the plain mean
     for (int i = 0; i < m.nux(); ++i) {
       if (m.u_dirichlet(i)) continue;
       const double wl = X.cell(i - 1) / (X.cell(i - 1) + X.cell(i));
@@ -119,7 +119,15 @@ void convection(const MacLayout& m, const Vec& u, const Vec& v, double t, Vec& n
       const double us = gs * U(i, j) + (1.0 - gs) * U(i, j - 1);
       const double vn = wl * V(i - 1, j + 1) + (1.0 - wl) * V(i, j + 1);
       const double vs = wl * V(i - 1, j) + (1.0 - wl) * V(i, j);
-      nu[m.u_index(i, j)] = (ue * ue - uw * uw) / X.face(i) + (un * vn - us * vs) / dyj;
+      // The outflow face's volume is the half cell [xc_{nx-1}, xf_nx]: the momentum leaves
+      // through the boundary with the face's own velocity, u_nx u_nx. (The mirrored ghost
+      // would make this term vanish while the u v term does not, so that the volume's
+      // fluxes no longer sum to u div u = 0: an energy source u^2 du/dx at the boundary,
+      // amplified by dx/dy, that made runs with long outflow cells blow up.)
+      const double xflux = (i == m.nx() && outflow)
+                               ? (U(i, j) * U(i, j) - uw * uw) / (0.5 * X.cell(i - 1))
+                               : (ue * ue - uw * uw) / X.face(i);
+      nu[m.u_index(i, j)] = xflux + (un * vn - us * vs) / dyj;
     }
   }
   // v momentum on the control volume of y-face (i, j), [xf_i, xf_{i+1}] x [yc_{j-1}, yc_j]:
@@ -130,8 +138,7 @@ void convection(const MacLayout& m, const Vec& u, const Vec& v, double t, Vec& n
     const double dyf = Y.face(j);
     for (int i = 0; i < m.nvx(); ++i) {
       const double dxi = X.cell(i);
-      const double ge = X.cell(i + 1) / (dxi + X.cell(i + 1));  // weight of v_i at xf_{i+1}
-      const double gw = X.cell(i - 1) / (X.cell(i - 1) + dxi);  // weight of v_i at xf_i
+      const double ge = 0.5, gw = 0.5;  // transported v at the corners: the plain mean
       const double vn = 0.5 * (V(i, j) + V(i, j + 1));
       const double vs = 0.5 * (V(i, j - 1) + V(i, j));
       const double ve = ge * V(i, j) + (1.0 - ge) * V(i + 1, j);
