@@ -130,7 +130,15 @@ Eigen::MatrixXd* DirichletNeumann::reference_ = nullptr;
 std::vector<std::size_t> DirichletNeumann::nodes_;
 
 TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
-  const auto r = fsi("run", kCase, sets({}), "fem-dn-explicit");
+  const auto r =
+      fsi("run", kCase,
+          sets({"participants.solid.settings.participant.geometry_fields=true",
+                "coupling.exchange=[{field=\"traction\",from=\"fluid\",to=\"solid\",components=2},"
+                "{field=\"displacement\",from=\"solid\",to=\"fluid\",components=2},"
+                "{field=\"velocity\",from=\"solid\",to=\"fluid\",components=2},"
+                "{field=\"normal\",from=\"solid\",to=\"fluid\",components=2},"
+                "{field=\"weight\",from=\"solid\",to=\"fluid\"}]"}),
+          "fem-dn-explicit");
   ASSERT_EQ(r.code, 0) << r.output;
   const Eigen::MatrixXd u = interface_field(r.dir, "displacement");
   ASSERT_EQ(u.rows(), kWindows);
@@ -148,6 +156,16 @@ TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
   const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
   ASSERT_EQ(v.rows(), kWindows);
   EXPECT_GT(v.cwiseAbs().maxCoeff(), 0.0);
+  // geometry_fields: the constant normals (0, 1) of the top edge and weights summing to its
+  // length, in every window.
+  const Eigen::MatrixXd normal = interface_field(r.dir, "normal");
+  const Eigen::MatrixXd weight = interface_field(r.dir, "weight");
+  ASSERT_EQ(normal.rows(), kWindows);
+  for (Eigen::Index k = 0; k < normal.cols(); k += 2) {
+    EXPECT_NEAR(normal(kWindows - 1, k), 0.0, 1e-14);
+    EXPECT_NEAR(normal(kWindows - 1, k + 1), 1.0, 1e-14);
+  }
+  EXPECT_NEAR(weight.row(kWindows - 1).sum(), 1.0, 1e-13);
   // The solid's own output: one row per accepted window with the tip probe (1, 0.1), which is
   // an interface point: the same numbers as interface.h5 (12 digits written).
   std::ifstream csv(r.dir / "solid.points.csv");
@@ -278,6 +296,43 @@ TEST_F(DirichletNeumann, NormalsAndWeightsOfTheTopEdge) {
     total += w[i];
   }
   EXPECT_NEAR(total, 1.0, 1e-13);  // the edge's length, m
+}
+
+TEST_F(DirichletNeumann, SubstepsFollowTheTractionRampBetweenWindows) {
+  // participant.substeps = 2 with windows of 0.02 s against 1 substep with windows of 0.01 s
+  // under a traction that is constant up to t = 0.02 s (the first big window, whose load is on
+  // from t = 0) and then ramps linearly: the substep loads, interpolated linearly between the
+  // window ends at t_{k+1-af}, are the ramp's values there, so both runs take the same steps
+  // (to round-off: the interpolated loads are computed differently).
+  const Config s = participant_settings();
+  ParticipantSettings ps1 = read_participant_settings(s), ps2 = ps1;
+  ps2.substeps = 2;
+  SolidCase s1 = setup_participant_case(s, ps1), s2 = setup_participant_case(s, ps2);
+  DirichletNeumannSolid one(s1, ps1, s), two(s2, ps2, s);
+  one.start(kDt);
+  two.start(2 * kDt);
+  auto ramp = [&](double t) {
+    std::vector<double> tr(2 * one.points(), 0.0);
+    const double f = t <= 2 * kDt + 1e-12 ? 1.0 : 1.0 + (t - 2 * kDt) / 0.1;
+    for (std::size_t i = 0; i < one.points(); ++i) tr[2 * i + 1] = kTy * f;
+    return tr;
+  };
+  double worst = 0.0, scale = 0.0;
+  for (int n = 0; n < kWindows / 2; ++n) {
+    one.solve_window(ramp((2 * n + 1) * kDt));
+    one.solve_window(ramp((2 * n + 2) * kDt));
+    two.solve_window(ramp((2 * n + 2) * kDt));
+    const auto a = one.displacement(), b = two.displacement();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      worst = std::max(worst, std::abs(a[i] - b[i]));
+      scale = std::max(scale, std::abs(a[i]));
+    }
+  }
+  std::cout << "substeps: max |u_2x0.01 - u_1x0.01| / max |u| = " << worst / scale << "\n";
+  EXPECT_GT(scale, 1e-3);
+  EXPECT_LT(worst, 1e-12 * scale);  // round-off (as the standalone comparison)
+  // The integrator's time step is window / substeps.
+  EXPECT_NEAR(two.integrator().time(), kWindows * kDt, 1e-12);
 }
 
 TEST_F(DirichletNeumann, RestartStateContinuesBitForBit) {
