@@ -257,6 +257,19 @@ TEST_F(DirichletNeumann, TractionWithOneComponentIsRefused) {
   EXPECT_NE(r.output.find("components = 2"), std::string::npos) << r.output;
 }
 
+TEST_F(DirichletNeumann, ExchangesTheModeDoesNotHaveAreRefusedNamingItsFields) {
+  // The case asks the solid for `normal` without participant.geometry_fields.
+  const auto r =
+      fsi("run", kCase,
+          sets({"coupling.exchange=[{field=\"traction\",from=\"fluid\",to=\"solid\",components=2},"
+                "{field=\"displacement\",from=\"solid\",to=\"fluid\",components=2},"
+                "{field=\"velocity\",from=\"solid\",to=\"fluid\",components=2},"
+                "{field=\"normal\",from=\"solid\",to=\"fluid\",components=2}]"}),
+          "fem-dn-fields");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("participant.geometry_fields = true"), std::string::npos) << r.output;
+}
+
 TEST_F(DirichletNeumann, WrongTractionSizeAndNonFiniteValuesAreRefused) {
   const Config s = participant_settings();
   const ParticipantSettings ps = read_participant_settings(s);
@@ -615,7 +628,6 @@ TEST(Ifem, SettingsItDoesNotTakeAreRefused) {
     }
   }
   {
-    const Config s = ifem_settings("ifem-semi-implicit", "");
     // fluid_density belongs to the original IFEM only.
     const Config bad = Config::parse(
         "[participant]\nmode = \"ifem-semi-implicit\"\nfluid_density = 1.0\n", "inline");

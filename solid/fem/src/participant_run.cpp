@@ -92,6 +92,29 @@ class WindowOutput {
   std::unique_ptr<FieldWriter> fields_;
 };
 
+// initialize() with the fields of this mode named in any error about them; after it, every field
+// the case sends the solid must be one it reads.
+void initialize(Participant& p, const std::string& mode, const std::string& read,
+                const std::string& writes) {
+  const std::string fields = "partita-solid in participant.mode = \"" + mode + "\" reads `" + read +
+                             "` and writes " + writes +
+                             "; change the case's [[coupling.exchange]] entries to match";
+  try {
+    p.initialize();
+  } catch (const CommunicationError&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + ". " + fields);
+  }
+  for (const auto& s : p.reads())
+    if (s.name != read)
+      throw Error("the case sends the solid field `" + s.name + "`, which it does not read. " +
+                  fields);
+  bool found = false;
+  for (const auto& s : p.reads()) found = found || s.name == read;
+  if (!found) throw Error("the case sends the solid no `" + read + "`. " + fields);
+}
+
 int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
                           const Config& settings) {
   DirichletNeumannSolid solid(sc, ps, settings);
@@ -106,7 +129,10 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
     p.write("weight", span_of(solid.weights()));
   }
   p.declare_restartable();
-  p.initialize();
+  initialize(p, "dirichlet-neumann", "traction",
+             ps.geometry_fields ? "`displacement`, `velocity`, `normal` and `weight`"
+                                : "`displacement` and `velocity` (`normal` and `weight` too with "
+                                  "participant.geometry_fields = true)");
   check_components(p.reads(), "traction", 2, "read");
   for (const char* f : {"displacement", "velocity", "normal"})
     check_components(p.writes(), f, 2, "written");
@@ -149,7 +175,9 @@ int run_immersed(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
   p.write("force", span_of(solid.force()));
   if (ps.geometry_fields) p.write("weight", span_of(solid.weights()));
   p.declare_restartable();
-  p.initialize();
+  initialize(p, ps.mode == CouplingMode::ifem ? "ifem" : "ifem-semi-implicit", "velocity",
+             ps.geometry_fields ? "`force` and `weight`"
+                                : "`force` (`weight` too with participant.geometry_fields = true)");
   check_components(p.reads(), "velocity", 2, "read");
   check_components(p.writes(), "force", 2, "written");
   check_components(p.writes(), "weight", 1, "written");
