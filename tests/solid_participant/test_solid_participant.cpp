@@ -166,6 +166,24 @@ TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
     EXPECT_NEAR(normal(kWindows - 1, k + 1), 1.0, 1e-14);
   }
   EXPECT_NEAR(weight.row(kWindows - 1).sum(), 1.0, 1e-13);
+  // The declared points for a partner: same coordinates as the fluid's points file.
+  {
+    std::ifstream pts(r.dir / "solid.interface.csv"), ours(*points_);
+    std::string header, a, b;
+    std::getline(pts, header);
+    EXPECT_EQ(header, "x,y,weight,nx,ny");
+    int n = 0;
+    while (std::getline(ours, b)) {
+      ASSERT_TRUE(std::getline(pts, a)) << "row " << n;
+      double x1, y1, x2, y2;
+      ASSERT_EQ(std::sscanf(a.c_str(), "%lf,%lf", &x1, &y1), 2);
+      ASSERT_EQ(std::sscanf(b.c_str(), "%lf,%lf", &x2, &y2), 2);
+      EXPECT_EQ(x1, x2);
+      EXPECT_EQ(y1, y2);
+      ++n;
+    }
+    EXPECT_EQ(n, static_cast<int>(nodes_.size()));
+  }
   // The solid's own output: one row per accepted window with the tip probe (1, 0.1), which is
   // an interface point: the same numbers as interface.h5 (12 digits written).
   std::ifstream csv(r.dir / "solid.points.csv");
@@ -236,10 +254,14 @@ TEST_F(DirichletNeumann, MissingInterfaceGroupListsTheMeshGroups) {
       fsi("run", kCase, sets({"participants.solid.settings.participant.interface=\"wet\""}),
           "fem-dn-nogroup");
   EXPECT_NE(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("no physical group `wet`"), std::string::npos) << r.output;
+  // The solid's message (its log; fsi shows the log's tail unless the coupler stopped the run
+  // on the solid's mesh-less failure Hello first: a race in the coupler, see docs/solid_fem.md).
+  const std::string log = testing::slurp(r.dir / "solid.log");
+  EXPECT_NE(log.find("no physical group `wet`"), std::string::npos) << log;
   for (const char* g : {"`beam` (surface)", "`clamp` (curve)", "`interface` (curve)"})
-    EXPECT_NE(r.output.find(g), std::string::npos) << g << "\n" << r.output;
-  EXPECT_NE(r.output.find("participant.interface"), std::string::npos) << r.output;
+    EXPECT_NE(log.find(g), std::string::npos) << g << "\n" << log;
+  EXPECT_NE(log.find("participant.interface"), std::string::npos) << log;
+  EXPECT_NE(r.output.find("solid"), std::string::npos) << r.output;
 }
 
 TEST_F(DirichletNeumann, TractionWithOneComponentIsRefused) {
@@ -267,7 +289,12 @@ TEST_F(DirichletNeumann, ExchangesTheModeDoesNotHaveAreRefusedNamingItsFields) {
                 "{field=\"normal\",from=\"solid\",to=\"fluid\",components=2}]"}),
           "fem-dn-fields");
   EXPECT_NE(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("participant.geometry_fields = true"), std::string::npos) << r.output;
+  // The library's refusal reaches the coupler (and fsi's headline) at once; the solid's own
+  // message, with the mode's fields, is in its log (fsi may show the log's tail before the
+  // solid wrote it: the coupler already stopped the run).
+  EXPECT_NE(r.output.find("field `normal` has not been written"), std::string::npos) << r.output;
+  const std::string log = testing::slurp(r.dir / "solid.log");
+  EXPECT_NE(log.find("participant.geometry_fields = true"), std::string::npos) << log;
 }
 
 TEST_F(DirichletNeumann, WrongTractionSizeAndNonFiniteValuesAreRefused) {

@@ -23,6 +23,14 @@ namespace {
 
 std::span<const double> span_of(const std::vector<double>& v) { return {v.data(), v.size()}; }
 
+// A file of this participant in the run folder (PARTITA_RUN_DIR, else the working folder).
+std::filesystem::path run_file(const std::string& suffix) {
+  const char* name = std::getenv("PARTITA_NAME");
+  const char* run = std::getenv("PARTITA_RUN_DIR");
+  return std::filesystem::path(run && *run ? run : ".") /
+         (std::string(name && *name ? name : "solid") + "." + suffix);
+}
+
 // The Welcome's spec of `field` must have `components` per point; otherwise an error saying
 // which [[coupling.exchange]] to change.
 void check_components(const std::vector<wire::FieldSpec>& specs, const std::string& field,
@@ -45,11 +53,7 @@ void check_components(const std::vector<wire::FieldSpec>& specs, const std::stri
 class WindowOutput {
  public:
   WindowOutput(const SolidCase& sc, bool restarted, std::uint64_t window) : sc_(sc) {
-    const char* name = std::getenv("PARTITA_NAME");
-    const char* run = std::getenv("PARTITA_RUN_DIR");
-    const std::filesystem::path dir = run && *run ? run : ".";
-    const std::string prefix = std::string(name && *name ? name : "solid") + ".";
-    const std::filesystem::path csv = dir / (prefix + sc.points_csv);
+    const std::filesystem::path csv = run_file(sc.points_csv);
     std::vector<std::string> kept;
     if (restarted) {  // rows of windows before the restart window
       std::ifstream in(csv);
@@ -70,9 +74,9 @@ class WindowOutput {
     for (const auto& l : kept) csv_ << l << "\n";
     csv_.flush();
     if (!sc.fields.empty()) {
-      std::string stem = prefix + sc.fields;
+      std::string stem = sc.fields;
       if (restarted) stem += "_from_w" + std::to_string(window);
-      fields_ = std::make_unique<FieldWriter>(*sc.model, dir / stem);
+      fields_ = std::make_unique<FieldWriter>(*sc.model, run_file(stem));
     }
   }
   void write(std::uint64_t window, double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
@@ -91,6 +95,22 @@ class WindowOutput {
   std::ofstream csv_;
   std::unique_ptr<FieldWriter> fields_;
 };
+
+// The declared points, in the order of the mesh the solid declares, for a partner that must
+// declare identical points (the coupler has no mapping yet): `<name>.interface.csv` in the run
+// folder, x, y, weight and (Dirichlet-Neumann) the outward normal.
+void write_points(const std::vector<double>& xy, const std::vector<double>& weights,
+                  const std::vector<double>* normals) {
+  const std::filesystem::path file = run_file("interface.csv");
+  std::ofstream os(file);
+  os << std::setprecision(17) << "x,y,weight" << (normals ? ",nx,ny" : "") << "\n";
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    os << xy[2 * i] << "," << xy[2 * i + 1] << "," << weights[i];
+    if (normals) os << "," << (*normals)[2 * i] << "," << (*normals)[2 * i + 1];
+    os << "\n";
+  }
+  if (!os) throw Error("cannot write " + file.string());
+}
 
 // initialize() with the fields of this mode named in any error about them; after it, every field
 // the case sends the solid must be one it reads.
@@ -121,6 +141,8 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
   std::cout << "partita-solid: Dirichlet-Neumann participant, " << solid.points()
             << " interface nodes on `" << ps.interface_group << "`, " << sc.model->num_free()
             << " free DOFs" << std::endl;
+  const std::vector<double> normals = solid.normals();
+  write_points(solid.coordinates(), solid.weights(), &normals);
   p.add_mesh("interface", 2, span_of(solid.coordinates()));
   p.write("displacement", span_of(solid.displacement()));
   p.write("velocity", span_of(solid.velocity()));
@@ -171,6 +193,7 @@ int run_immersed(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
   std::cout << "partita-solid: IFEM participant ("
             << (ps.mode == CouplingMode::ifem ? "interaction force" : "internal force only")
             << "), " << solid.points() << " nodes" << std::endl;
+  write_points(solid.coordinates(), solid.weights(), nullptr);
   p.add_mesh("solid", 2, span_of(solid.coordinates()));
   p.write("force", span_of(solid.force()));
   if (ps.geometry_fields) p.write("weight", span_of(solid.weights()));
