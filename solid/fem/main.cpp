@@ -2,6 +2,10 @@
 //
 //   partita-solid <case.toml> [--table solid] [--output DIR]
 //
+// Standalone runs write a run folder laid out as `fsi run`'s (partita/fem/run_record.hpp):
+// <case dir>/runs/<name>-<UTC time>/ by default, or DIR; case.toml, solid.log, points.csv,
+// fields.h5 + fields.xmf, summary.json.
+//
 // Reads the settings table (`solid` by default; a dotted path such as
 // `participants.solid.settings` also works; under `fsi run`, PARTITA_SETTINGS names a file whose
 // root is the settings), meshes or reads the mesh, solves, prints the output points after each
@@ -24,9 +28,14 @@
 #include "partita/fem/field_output.hpp"
 #include "partita/fem/ida_integrator.hpp"
 #include "partita/fem/participant.hpp"
+#include "partita/fem/run_record.hpp"
 #include "partita/interfaces/participant.hpp"
 
 namespace {
+
+// The standalone run's folder record; it outlives run() so that main's error path can write
+// the error into summary.json.
+std::unique_ptr<partita::fem::RunRecord> g_record;
 
 partita::Config settings_table(const partita::Config& root, const std::string& dotted) {
   partita::Config c = root;
@@ -45,7 +54,7 @@ partita::Config settings_table(const partita::Config& root, const std::string& d
 int run(int argc, char** argv) {
   using namespace partita;
   using namespace partita::fem;
-  std::filesystem::path file, output = ".";
+  std::filesystem::path file, output;
   std::string table = "solid";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -71,6 +80,14 @@ int run(int argc, char** argv) {
     throw Error("usage: partita-solid <case.toml> [--table solid] [--output DIR]");
   const Config root = launched ? Config::load_settings(file) : Config::load(file);
   const Config settings = launched ? root : settings_table(root, table);
+  // Standalone: the run folder (under fsi without a coupler endpoint: --output or here).
+  std::unique_ptr<RunRecord>& record = g_record;
+  if (!launched) {
+    record = std::make_unique<RunRecord>(file, output);
+    output = record->dir();
+  } else if (output.empty()) {
+    output = ".";
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   SolidCase sc = setup_solid_case(settings);
@@ -79,8 +96,18 @@ int run(int argc, char** argv) {
   std::cout << "partita-solid: " << model.num_elements() << " elements, "
             << model.mesh().nodes.size() << " nodes, " << model.num_free() << " free DOFs"
             << std::endl;
+  if (record) {
+    std::cout << "partita-solid: run folder " << output.string() << std::endl;
+    record->set("analysis", sc.analysis == Analysis::dynamic ? "dynamic" : "static");
+    record->set("dimension", static_cast<long>(model.dim()));
+    record->set("elements", static_cast<long>(model.num_elements()));
+    record->set("nodes", static_cast<long>(model.mesh().nodes.size()));
+    record->set("free_dofs", static_cast<long>(model.num_free()));
+    record->set("setup_seconds", std::chrono::duration<double>(t1 - t0).count());
+  }
 
   std::filesystem::create_directories(output);
+  long history_steps = 0;  // dynamic: time steps taken
   std::ofstream csv(output / sc.points_csv);
   if (!csv) throw Error("cannot write " + (output / sc.points_csv).string());
   const int d = model.dim();
@@ -96,6 +123,7 @@ int run(int argc, char** argv) {
       for (int k = 0; k < d; ++k) {
         const double v = u(static_cast<Eigen::Index>(p.node) * d + k);
         csv << "," << v;
+        if (record) record->set(p.name + "_" + comp[k], v);  // the last values, m
         if (echo) std::cout << " " << comp[k] << " = " << std::setprecision(9) << v;
       }
       if (echo) std::cout << " m\n";
@@ -105,6 +133,7 @@ int run(int argc, char** argv) {
   std::unique_ptr<FieldWriter> fields;
   if (!sc.fields.empty()) fields = std::make_unique<FieldWriter>(model, output / sc.fields);
   int analyses = 0, factorizations = 0;
+  long newton_sum = 0;  // Newton iterations of the whole run
   LinearSolverKind used = LinearSolverKind::cholmod;
   std::string ida_summary;
   if (dynamic) {
@@ -141,7 +170,9 @@ int run(int argc, char** argv) {
       } else {
         iterations = static_cast<long>(ga_ptr->step().residuals.size()) - 1;
       }
+      newton_sum += iterations;
       history_t.push_back(T());
+      ++history_steps;
       for (std::size_t p = 0; p < sc.probes.size(); ++p)
         for (int k = 0; k < d; ++k)
           history[p * d + k].push_back(U()(static_cast<Eigen::Index>(sc.probes[p].node) * d + k));
@@ -199,6 +230,7 @@ int run(int argc, char** argv) {
     int step = 0;
     auto observer = [&](const StepReport& rep, const Eigen::VectorXd& u) {
       ++step;
+      newton_sum += static_cast<long>(rep.residuals.size()) - 1;
       csv << step << "," << rep.load_factor << "," << rep.residuals.size() - 1;
       std::cout << "step " << step << " load factor " << rep.load_factor << ": "
                 << rep.residuals.size() - 1 << " Newton iterations, |r| " << std::scientific
@@ -222,6 +254,15 @@ int run(int argc, char** argv) {
   }
   std::cout << "wall time: setup " << std::chrono::duration<double>(t1 - t0).count() << " s, solve "
             << std::chrono::duration<double>(t2 - t1).count() << " s\n";
+  if (record) {
+    record->set(dynamic ? "time_steps" : "load_steps",
+                dynamic ? history_steps : static_cast<long>(sc.statics.load_steps));
+    record->set("newton_iterations", newton_sum);
+    record->set("factorizations", static_cast<long>(factorizations));
+    record->set("solve_seconds", std::chrono::duration<double>(t2 - t1).count());
+    record->finish();
+    record.reset();
+  }
   return 0;
 }
 
@@ -242,9 +283,13 @@ int main(int argc, char** argv) {
     return run(argc, argv);
   } catch (const partita::Error& e) {
     std::cerr << "partita-solid: error: " << e.what() << "\n";
+    if (g_record) g_record->finish(e.what());
+    g_record.reset();
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "partita-solid: internal error: " << e.what() << "\n";
+    if (g_record) g_record->finish(std::string("internal error: ") + e.what());
+    g_record.reset();
     return 2;
   }
 }

@@ -15,3 +15,9 @@ partita_add_gtest(test_fem_verification
   SOURCES test_turek_hron_csm.cpp test_cantilever_3d.cpp fem_test_util.cpp
   LIBS partita_fem partita_common
   LABELS verification)
+# test_fem_program: partita-solid as a process: the run folder of a standalone run (about 2 s).
+partita_add_gtest(test_fem_program
+  SOURCES test_solid_program.cpp fem_test_util.cpp
+  LIBS partita_fem partita_common
+  LABELS integration)
+add_dependencies(test_fem_program partita-solid)
