@@ -573,6 +573,34 @@ TEST(Ifem, RestartStateContinuesBitForBit) {
   }
 }
 
+TEST(Ifem, CheckpointRestoreRepeatsTheWindow) {
+  // Implicit coupling (the semi-implicit variant iterates within the window): a window solved
+  // after restore_checkpoint() gives what it gave the first time, and a different velocity in
+  // between leaves no trace.
+  const Config s = ifem_settings("ifem-semi-implicit");
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  ImmersedSolid solid(sc, ps, s);
+  const auto& X = solid.coordinates();
+  std::vector<double> v(X.size()), w(X.size());
+  for (std::size_t i = 0; i < solid.points(); ++i) {
+    v[2 * i + 1] = 0.05 * X[2 * i];  // a bending-like shear
+    w[2 * i] = -0.03 * X[2 * i + 1];
+  }
+  solid.solve_window(v, 0.01);
+  solid.save_checkpoint();
+  solid.solve_window(w, 0.01);
+  const auto first = solid.force();
+  const Eigen::VectorXd u_first = solid.u();
+  solid.restore_checkpoint();
+  solid.solve_window(v, 0.01);  // another iterate
+  solid.restore_checkpoint();
+  solid.solve_window(w, 0.01);
+  EXPECT_EQ(solid.force(), first);
+  EXPECT_EQ((solid.u() - u_first).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_NEAR(solid.time(), 0.02, 1e-15);
+}
+
 TEST(Ifem, BuoyantGravityAtRest) {
   const Config s = ifem_settings("ifem", "[body_force]\ngravity = [0.0, -9.81]\n");
   const ParticipantSettings ps = read_participant_settings(s);
