@@ -15,13 +15,14 @@
 
 namespace {
 
-partita::Config run_case(const std::string& name, const std::string& end) {
+partita::Config run_case(const std::string& name, const std::string& end,
+                         const std::string& grid = "--cells 250x41") {
   const std::filesystem::path out =
-      std::filesystem::path(PARTITA_BINARY_DIR) / "test-output" / name;
+      std::filesystem::path(PARTITA_BINARY_DIR) / "test-output" / (name + "_" + grid.substr(2, 5));
   std::filesystem::remove_all(out);
   const std::string cmd = std::string(PARTITA_BINARY_DIR) + "/bin/partita-fluid2d " +
-                          PARTITA_SOURCE_DIR + "/cases/" + name + "/case.toml" +
-                          " --cells 250x41 --end " + end + " --quiet --output " + out.string();
+                          PARTITA_SOURCE_DIR + "/cases/" + name + "/case.toml " + grid +
+                          " --end " + end + " --quiet --output " + out.string();
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   return partita::Config::load(out / "summary.toml");
 }
@@ -48,4 +49,24 @@ TEST(Ns2dVerification, TurekHronCfd2CoarseGrid) {
               s.number("cpu_seconds"));
   EXPECT_NEAR(drag, 144.27, 0.01 * 144.27);
   EXPECT_NEAR(lift, 69.72, 0.03 * 69.72);
+}
+
+TEST(Ns2dVerification, TurekHronCfd1StretchedCoarseGrid) {
+  // The case's own stretched grid at h = 10 mm = D/10 (162 x 37 cells instead of 250 x 41).
+  // Expected: the h = 10 mm row of the stretched CFD1 table in BENCHMARKS.md (steady values,
+  // t = 26.2 s): drag 15.624, lift 2.1896 N/m; at t = 8 s the run is within 0.001 % (drag) and
+  // 0.23 % (lift) of them. Bounds as above, 1 % and 3 %. The uniform grid at the same h gives
+  // 15.648 and 2.192: stretching the far field moves the forces by 0.15 %.
+  const auto s = run_case("turek_hron_cfd1", "8", "--spacing 0.01");
+  const double drag = s.number("drag");
+  const double lift = s.number("lift");
+  std::printf("CFD1 stretched, h = 10 mm: drag %.5f N/m, lift %.5f N/m, %.1f s cpu\n", drag, lift,
+              s.number("cpu_seconds"));
+  EXPECT_TRUE(s.boolean("stretched"));
+  const auto cells = s.numbers("cells");
+  ASSERT_EQ(cells.size(), 2u);
+  EXPECT_EQ(cells[0] * cells[1], 162.0 * 37.0);
+  EXPECT_NEAR(drag, 15.624, 0.01 * 15.624);
+  EXPECT_NEAR(lift, 2.1896, 0.03 * 2.1896);
+  EXPECT_LT(s.number("slip"), 1e-5);
 }

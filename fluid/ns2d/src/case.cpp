@@ -122,13 +122,15 @@ CaseSpec read_case(const Config& root) {
   }
 
   const auto tm = root.table("time");
-  tm.check_keys({"end", "dt", "cfl", "max_cfl", "velocity_scale", "steady_tolerance"});
+  tm.check_keys({"end", "dt", "cfl", "max_cfl", "velocity_scale", "steady_tolerance",
+                 "viscous_number"});
   s.end_time = tm.number("end", kPositive);
   if (tm.has("dt")) s.fixed_dt = tm.number("dt", kPositive);
   s.max_cfl = tm.number("max_cfl", 0.8, between(0.0, 1.0, true));
   s.cfl = tm.number("cfl", 0.5, between(0.0, s.max_cfl, true));
   s.velocity_scale = tm.number("velocity_scale", std::max(1.5 * s.mean_inflow, 1e-12), kPositive);
   s.steady_tolerance = tm.number("steady_tolerance", 0.0, at_least(0.0));
+  s.viscous_number = tm.number("viscous_number", 0.0, at_least(0.0));
 
   for (const auto& b : root.tables("body")) {
     b.check_keys({"shape", "center", "radius", "kernel", "forcing_iterations", "point_spacing",
@@ -221,6 +223,7 @@ double body_spacing(const CaseSpec& spec) {
 std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   auto layout = MacLayout(make_grid(spec), spec.bc);
   auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity);
+  s->set_viscous_number(spec.viscous_number);
   s->set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
   const double h = body_spacing(spec);
   for (const auto& b : spec.bodies) {

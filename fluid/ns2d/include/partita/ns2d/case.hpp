@@ -43,6 +43,7 @@ struct CaseSpec {
   double max_cfl = 0.8;
   double velocity_scale = 1.0;    // m/s, sets dt while the field is at rest
   double steady_tolerance = 0.0;  // relative change of the forces per second; 0 = off
+  double viscous_number = 0.0;    // nu dt (1/dx_min^2 + 1/dy_min^2) <= this; 0 = no limit
   std::vector<CircleBody> bodies;
   std::filesystem::path output;  // folder, relative paths resolved against the case folder
   int forces_every = 1;

@@ -7,8 +7,9 @@
 //   y-face (i,j), j = 0..ny:               v(i,j) at (xc_i, yf_j)
 //
 // The grid is a tensor product: face coordinates xf (nx+1 values) and yf (ny+1 values) are
-// stored, uniform or not. `Grid::stretched` builds the grid used for bodies: a uniform block of
-// spacing h around the body, geometric growth outside (docs/fluid_ns2d.md, "Stretched grid").
+// stored, uniform or not. `stretched_faces` + `Grid::from_faces` build the grid used for bodies:
+// a uniform block of spacing h around the body, geometric growth outside (docs/fluid_ns2d.md,
+// "Stretched grid").
 // The MAC operators take the spacings into account (operators.hpp); the immersed-boundary
 // transfer needs uniform spacing under each point's kernel and refuses points elsewhere.
 //

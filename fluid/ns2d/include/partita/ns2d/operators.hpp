@@ -59,10 +59,15 @@ struct Operators {
 Operators build_operators(const MacLayout& layout);
 
 // Explicit convection N(u) = div(u u) in conservative (divergence) form on the MAC grid
-// (Harlow & Welch 1965; Morinishi et al. 1998, doi:10.1006/jcph.1998.5962, "Div." scheme),
-// with linear interpolation to the flux points where the spacing varies (second order on
-// smoothly varying grids; identical to the uniform scheme in the uniform block). Ghost values
-// follow the boundary conditions at time t. Rows of prescribed faces are zero. Units m/s^2.
+// (Harlow & Welch 1965; Morinishi et al. 1998, doi:10.1006/jcph.1998.5962, "Div." scheme).
+// On varying spacing: the transporting velocity through a side of a momentum control volume is
+// the width-weighted mean over that side (so the volume's mass fluxes sum to the divergences
+// of its cells), the transported velocity the plain mean of the two neighbours; the operator
+// is then skew-symmetric in the volume weights for a solenoidal field (Verstappen & Veldman
+// 2003, doi:10.1016/S0021-9991(03)00126-8), kinetic energy is conserved up to the boundary
+// fluxes, and it is the uniform scheme wherever the spacing is uniform. The outflow face's
+// half volume takes the boundary flux u_nx u_nx. Ghost values follow the boundary conditions
+// at time t. Rows of prescribed faces are zero. Units m/s^2.
 void convection(const MacLayout& layout, const Vec& u, const Vec& v, double t, Vec& nu, Vec& nv);
 
 // Values of every stored face at time t for prescribed faces; others untouched.
