@@ -4,7 +4,8 @@ traction on the solid's interface points instead of solving a flow.
 
 Settings (participants.fluid.settings):
   points_file     CSV "x,y" per interface point, in the solid's order (the test writes it from
-                  the same mesh), so both declare identical points
+                  the same mesh), so both declare identical points; "" (the case's default):
+                  wait for the solid's own <run>/solid.interface.csv (x, y, weight, nx, ny)
   mode            "constant": t = traction in every window;
                   "spring":   t = traction - stiffness (u - u_ref(t_{n+1})), u the solid's
                   displacement of this iteration and u_ref a row of reference_file (the solid's
@@ -17,6 +18,7 @@ Settings (participants.fluid.settings):
 """
 import os
 import sys
+import time
 import tomllib
 
 here = os.path.dirname(os.path.abspath(__file__))
@@ -31,6 +33,20 @@ def read_rows(path):
         return [[float(x) for x in line.split(",")] for line in f if line.strip()]
 
 
+def solid_points(timeout=120.0):
+    """The points partita-solid declares, from the file it writes before its handshake."""
+    path = os.path.join(os.environ.get("PARTITA_RUN_DIR", "."), "solid.interface.csv")
+    deadline = time.monotonic() + timeout
+    while not os.path.exists(path):
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"{path} did not appear within {timeout} s: is the solid "
+                               "partita-solid, named `solid` in the case?")
+        time.sleep(0.05)
+    with open(path) as f:
+        next(f)  # header
+        return [[float(x) for x in line.split(",")[:2]] for line in f if line.strip()]
+
+
 def main():
     name = os.environ.get("PARTITA_NAME", "fluid")
     with Participant.from_environment(name) as p:
@@ -39,7 +55,7 @@ def main():
         unknown = set(s) - KEYS
         if unknown:
             raise ValueError(f"unknown keys {sorted(unknown)}; accepted: {sorted(KEYS)}")
-        points = read_rows(s["points_file"])
+        points = read_rows(s["points_file"]) if s.get("points_file") else solid_points()
         n = len(points)
         coords = [c for xy in points for c in xy]
         tx, ty = s["traction"]

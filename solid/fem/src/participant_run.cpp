@@ -101,15 +101,22 @@ class WindowOutput {
 // folder, x, y, weight and (Dirichlet-Neumann) the outward normal.
 void write_points(const std::vector<double>& xy, const std::vector<double>& weights,
                   const std::vector<double>* normals) {
+  // Written under a temporary name and renamed, so a partner waiting for it never reads half.
   const std::filesystem::path file = run_file("interface.csv");
-  std::ofstream os(file);
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  std::ofstream os(tmp);
   os << std::setprecision(17) << "x,y,weight" << (normals ? ",nx,ny" : "") << "\n";
   for (std::size_t i = 0; i < weights.size(); ++i) {
     os << xy[2 * i] << "," << xy[2 * i + 1] << "," << weights[i];
     if (normals) os << "," << (*normals)[2 * i] << "," << (*normals)[2 * i + 1];
     os << "\n";
   }
-  if (!os) throw Error("cannot write " + file.string());
+  os.close();
+  if (!os) throw Error("cannot write " + tmp.string());
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec)
+    throw Error("cannot rename " + tmp.string() + " to " + file.string() + ": " + ec.message());
 }
 
 // initialize() with the fields of this mode named in any error about them; after it, every field
