@@ -9,3 +9,9 @@ add_library(partita_interfaces STATIC ${PARTITA_INTERFACES_SOURCES})
 target_include_directories(partita_interfaces PUBLIC include)
 target_link_libraries(partita_interfaces PUBLIC partita_common PRIVATE partita_zmq partita_warnings)
 set_target_properties(partita_interfaces PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# partita_state: state.hpp alone (header-only), for solver libraries that serialize their restart
+# state without linking the participant library and ZeroMQ.
+add_library(partita_state INTERFACE)
+target_include_directories(partita_state INTERFACE include)
+target_link_libraries(partita_state INTERFACE partita_common)

@@ -2,7 +2,8 @@
 # backward Euler, Newton). partita-tube-fluid: the participant program around it.
 add_library(partita_tube_fluid STATIC src/fluid.cpp src/banded_lu.cpp src/settings.cpp)
 target_include_directories(partita_tube_fluid PUBLIC include)
-target_link_libraries(partita_tube_fluid PUBLIC partita_common partita_eigen PRIVATE partita_warnings)
+target_link_libraries(partita_tube_fluid PUBLIC partita_common partita_eigen PRIVATE partita_state
+  partita_warnings)
 set_target_properties(partita_tube_fluid PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(partita-tube-fluid main.cpp)

@@ -23,11 +23,17 @@ int run(partita::Participant& participant, const partita::tube::FluidOptions& op
     return std::span<const double>(v.data(), static_cast<std::size_t>(v.size()));
   };
   participant.write("pressure", span_of(fluid.state().pressure));
+  participant.declare_restartable();
   participant.initialize();
+  // A restart continues from the state saved at the start of the checkpoint's window (the Step
+  // that initialize() received is for that window).
+  if (participant.restarted()) fluid.load_state(participant.restored_state(), participant.window());
 
   partita::tube::TubeFluid::State checkpoint = fluid.state();
   VectorXd area(fluid.cells());
   while (participant.ongoing()) {
+    if (participant.requires_saving_state())
+      participant.save_state(fluid.save_state(participant.window()));
     if (participant.requires_writing_checkpoint()) checkpoint = fluid.state();
     participant.read("area", std::span<double>(area.data(), static_cast<std::size_t>(area.size())));
     const double dt = participant.window_size();

@@ -28,10 +28,16 @@ int run(partita::Participant& participant, const partita::tube::WallSettings& se
     return std::span<const double>(v.data(), static_cast<std::size_t>(v.size()));
   };
   participant.write("area", span_of(wall->area()));
+  participant.declare_restartable();
   participant.initialize();
+  // A restart continues from the state saved at the start of the checkpoint's window (the Step
+  // that initialize() received is for that window).
+  if (participant.restarted()) wall->load_state(participant.restored_state(), participant.window());
 
   VectorXd pressure(settings.cells);
   while (participant.ongoing()) {
+    if (participant.requires_saving_state())
+      participant.save_state(wall->save_state(participant.window()));
     if (participant.requires_writing_checkpoint()) wall->save_checkpoint();
     participant.read("pressure",
                      std::span<double>(pressure.data(), static_cast<std::size_t>(pressure.size())));

@@ -3,6 +3,9 @@
 //   fault = "crash" | "exit-early" | "hang" | "error" | "none",  fault_window = N
 // crash: SIGSEGV at window N; exit-early: exit(0) at window N without finalize; hang: stops
 // answering at window N; error: reports an error to the coupler and exits 1.
+// restartable = true (default false): declares itself restartable and saves/restores the same
+// state blob as partita-tube-solid; false keeps it a participant that cannot save its state, for
+// the coupler's refusal of checkpoints (tests/restart).
 #include <signal.h>
 #include <unistd.h>
 
@@ -24,8 +27,10 @@ int main() {
     toml::table t = toml::parse_file(file);
     const std::string fault = t["fault"].value_or(std::string("none"));
     const long window = t["fault_window"].value_or(3L);
+    const bool restartable = t["restartable"].value_or(false);
     t.erase("fault");
     t.erase("fault_window");
+    t.erase("restartable");
     std::ostringstream os;
     os << t;
     const auto settings =
@@ -35,7 +40,9 @@ int main() {
     for (int i = 0; i < settings.cells; ++i) coords[i] = (i + 0.5) * settings.length / settings.cells;
     participant.add_mesh("tube", 1, coords);
     participant.write("area", std::span<const double>(wall->area().data(), coords.size()));
+    if (restartable) participant.declare_restartable();
     participant.initialize();
+    if (participant.restarted()) wall->load_state(participant.restored_state(), participant.window());
     Eigen::VectorXd p(settings.cells);
     while (participant.ongoing()) {
       if (static_cast<long>(participant.window()) == window) {
@@ -52,6 +59,8 @@ int main() {
           return 1;
         }
       }
+      if (participant.requires_saving_state())
+        participant.save_state(wall->save_state(participant.window()));
       if (participant.requires_writing_checkpoint()) wall->save_checkpoint();
       participant.read("pressure", std::span<double>(p.data(), coords.size()));
       const Eigen::VectorXd& a = wall->solve_window(p, participant.window_size());

@@ -7,10 +7,16 @@ target_link_libraries(partita_tube_reference PUBLIC partita_tube_fluid partita_t
   PRIVATE partita_warnings)
 
 partita_add_gtest(test_tube
-  SOURCES test_fluid.cpp test_wall.cpp test_monolithic.cpp
+  SOURCES test_fluid.cpp test_wall.cpp test_monolithic.cpp test_restart_state.cpp
   LIBS partita_tube_fluid partita_tube_solid partita_tube_reference
   LABELS unit)
 partita_add_gtest(test_tube_verification
   SOURCES test_partitioned.cpp test_stability.cpp
   LIBS partita_tube_fluid partita_tube_solid partita_tube_reference
   LABELS verification)
+
+# The participant programs as real processes against a Hub: restart from a saved state is bitwise.
+partita_add_gtest(test_tube_programs SOURCES test_program_restart.cpp
+  LIBS partita_transport partita_interfaces partita_zmq LABELS integration)
+target_include_directories(test_tube_programs PRIVATE ${CMAKE_SOURCE_DIR}/tests/interfaces)
+add_dependencies(test_tube_programs partita-tube-fluid partita-tube-solid partita-test-fault-solid)

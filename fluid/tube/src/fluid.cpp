@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "partita/common/error.hpp"
+#include "partita/interfaces/state.hpp"
 #include "partita/tube/banded_lu.hpp"
 
 namespace partita::tube {
@@ -270,6 +271,51 @@ void TubeFluid::restore(const State& s) {
   committed_ = s;
   pending_ = s;
   has_pending_ = false;
+}
+
+namespace {
+constexpr const char* kFluidStateFormat = "partita-tube-fluid state 1";
+std::span<const double> span_of(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<std::size_t>(v.size())};
+}
+std::span<double> span_of(Eigen::VectorXd& v) { return {v.data(), static_cast<std::size_t>(v.size())}; }
+}  // namespace
+
+std::vector<std::uint8_t> TubeFluid::save_state(std::uint64_t window) const {
+  StateWriter w;
+  w.put(std::string(kFluidStateFormat));
+  w.put(window);
+  w.put(committed_.time);
+  w.put(span_of(committed_.area));
+  w.put(span_of(committed_.velocity));
+  w.put(span_of(committed_.pressure));
+  w.put(committed_.outlet_pressure);
+  return w.bytes();
+}
+
+void TubeFluid::load_state(std::span<const std::uint8_t> blob, std::uint64_t window) {
+  const std::string what = "tube fluid restart state";
+  StateReader r(blob, what);
+  const std::string format = r.get_string();
+  if (format != kFluidStateFormat)
+    throw Error(what + ": written as `" + format + "`, expected `" + kFluidStateFormat +
+                "` (a checkpoint of another participant program or version)");
+  const std::uint64_t saved = r.get_u64();
+  if (saved != window)
+    throw Error(what + ": saved at the start of window " + std::to_string(saved) +
+                ", but the coupler restarts at window " + std::to_string(window) +
+                " (a checkpoint file mixed up with another?)");
+  State s;
+  s.time = r.get_double();
+  s.area.resize(n_);
+  s.velocity.resize(n_ + 1);
+  s.pressure.resize(n_);
+  r.get_doubles(span_of(s.area));  // a run with another `cells` is refused here, naming sizes
+  r.get_doubles(span_of(s.velocity));
+  r.get_doubles(span_of(s.pressure));
+  s.outlet_pressure = r.get_double();
+  r.expect_end();
+  restore(s);
 }
 
 }  // namespace partita::tube

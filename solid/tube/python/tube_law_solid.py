@@ -6,6 +6,8 @@ interfaces/python/partita_participant.py) and pyzmq. Physics as solid/tube (tube
 inertia; Degroote et al. 2008):
     A = A0 ((p0 - 2 c^2) / (p - 2 c^2))^2,   c^2 = E h / (2 rho_f r0),   A0 = pi r0^2
 Use it in a case with  participants.solid.program = "<path to this file>".
+Restartable (protocol 2): it saves its committed area at the start of a checkpoint window, in the
+format of the C++ wall's blob with its own tag, and refuses a blob of another program or window.
 """
 import math
 import os
@@ -14,9 +16,38 @@ import tomllib
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "..", "..", "interfaces", "python"))
-from partita_participant import Participant  # noqa: E402
+from partita_participant import Participant, PartitaError, StateReader, StateWriter  # noqa: E402
+
+STATE_FORMAT = "tube_law_solid.py state 1"
 
 KEYS = {"model", "length", "cells", "r0", "young_modulus", "wall_thickness", "fluid_density", "p0"}
+
+
+def save_state(window, area):
+    """The restart blob: the committed area at the start of `window`."""
+    w = StateWriter()
+    w.put_string(STATE_FORMAT)
+    w.put_u64(window)
+    w.put_doubles(area)
+    return w.bytes()
+
+
+def load_state(blob, window, cells):
+    """The committed area saved by save_state(); PartitaError naming any mismatch."""
+    what = "tube_law_solid.py restart state"
+    r = StateReader(blob, what)
+    fmt = r.get_string()
+    if fmt != STATE_FORMAT:
+        raise PartitaError(f"{what}: written as `{fmt}`, expected `{STATE_FORMAT}` (a checkpoint "
+                           f"of another participant program or version)")
+    saved = r.get_u64()
+    if saved != window:
+        raise PartitaError(f"{what}: saved at the start of window {saved}, but the coupler "
+                           f"restarts at window {window} (a checkpoint file mixed up with "
+                           f"another?)")
+    area = r.get_doubles(cells)
+    r.expect_end()
+    return area
 
 
 def main():
@@ -47,11 +78,20 @@ def main():
             return out
 
         p.add_mesh("tube", 1, [(i + 0.5) * length / n for i in range(n)])
-        p.write("area", [a0] * n)
+        committed = [a0] * n
+        p.write("area", committed)
+        p.declare_restartable()
         p.initialize()
+        if p.restarted():
+            committed = load_state(p.restored_state(), p.window(), n)
         while p.ongoing():
-            p.write("area", area(list(p.read("pressure"))))  # stateless: checkpoints are no-ops
+            if p.requires_saving_state():
+                p.save_state(save_state(p.window(), committed))
+            pending = area(list(p.read("pressure")))  # no memory: checkpoints are no-ops
+            p.write("area", pending)
             p.advance(p.window_size())
+            if p.window_complete() and not p.requires_reading_checkpoint():
+                committed = pending
         p.finalize()
     return 0
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "partita/common/error.hpp"
+#include "partita/interfaces/state.hpp"
 
 namespace partita::tube {
 
@@ -111,6 +112,65 @@ void Ring::commit() {
 std::unique_ptr<WallModel> make_wall(const WallSettings& s) {
   if (s.kind == WallKind::ring) return std::make_unique<Ring>(s.ring, s.cells);
   return std::make_unique<TubeLaw>(s.tube_law, s.cells);
+}
+
+namespace {
+std::span<const double> span_of(const VectorXd& v) {
+  return {v.data(), static_cast<std::size_t>(v.size())};
+}
+std::span<double> span_of(VectorXd& v) { return {v.data(), static_cast<std::size_t>(v.size())}; }
+}  // namespace
+
+std::vector<std::uint8_t> WallModel::save_state(std::uint64_t window) const {
+  StateWriter w;
+  w.put(std::string(state_format()));
+  w.put(window);
+  write_state(w);
+  return w.bytes();
+}
+
+void WallModel::load_state(std::span<const std::uint8_t> blob, std::uint64_t window) {
+  const std::string what = "tube wall restart state";
+  StateReader r(blob, what);
+  const std::string format = r.get_string();
+  if (format != state_format())
+    throw Error(what + ": written as `" + format + "`, expected `" + state_format() +
+                "` (a checkpoint of another wall model, participant program or version)");
+  const std::uint64_t saved = r.get_u64();
+  if (saved != window)
+    throw Error(what + ": saved at the start of window " + std::to_string(saved) +
+                ", but the coupler restarts at window " + std::to_string(window) +
+                " (a checkpoint file mixed up with another?)");
+  read_state(r);
+  r.expect_end();
+}
+
+// The tube law has no memory: the committed area is saved so area() is restored too.
+void TubeLaw::write_state(StateWriter& w) const { w.put(span_of(committed_)); }
+void TubeLaw::read_state(StateReader& r) {
+  VectorXd a(committed_.size());
+  r.get_doubles(span_of(a));
+  committed_ = a;
+  pending_ = a;
+}
+
+// The area is saved, not recomputed from the radius: pi r^2 evaluated as in set_state() can
+// differ in the last bit from the (pi r) r of solve_window(), and bitwise is the contract.
+void Ring::write_state(StateWriter& w) const {
+  w.put(span_of(committed_.radius));
+  w.put(span_of(committed_.velocity));
+  w.put(span_of(area_));
+}
+void Ring::read_state(StateReader& r) {
+  State s;
+  s.radius.resize(cells());
+  s.velocity.resize(cells());
+  VectorXd a(cells());
+  r.get_doubles(span_of(s.radius));
+  r.get_doubles(span_of(s.velocity));
+  r.get_doubles(span_of(a));
+  committed_ = pending_ = checkpoint_ = s;
+  area_ = pending_area_ = a;
 }
 
 }  // namespace partita::tube

@@ -41,6 +41,8 @@
 // the last solve; state()/restore() are the checkpoint.
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
+#include <cstdint>
+#include <span>
 #include <vector>
 
 namespace partita {
@@ -103,6 +105,15 @@ class TubeFluid {
 
   const State& state() const { return committed_; }  // checkpoint
   void restore(const State& s);                      // also discards any pending solve
+
+  // Restart (protocol 2): the committed state (time, area, velocity, pressure, p_L) bit for bit,
+  // as a checked blob (partita/interfaces/state.hpp) tagged with its format and the window it was
+  // saved at (the start of that window). The committed state is all a window's solve depends on
+  // (Newton starts from it), so a restored fluid continues bitwise as the saved one would.
+  // load_state() throws partita::Error naming what did not match for a blob of another program,
+  // format, window or grid size; it discards any pending solve, as restore() does.
+  std::vector<std::uint8_t> save_state(std::uint64_t window) const;
+  void load_state(std::span<const std::uint8_t> blob, std::uint64_t window);
   const State& pending() const { return pending_; }
   const std::vector<double>& newton_history() const { return history_; }
 

@@ -23,11 +23,16 @@
 // Use with implicit coupling: solve_window() never changes the committed state; commit()
 // accepts the last solve; save_checkpoint()/restore_checkpoint() bracket a window.
 #include <Eigen/Dense>
+#include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace partita {
 class Config;
+class StateWriter;
+class StateReader;
 }
 
 namespace partita::tube {
@@ -61,6 +66,18 @@ class WallModel {
   virtual void save_checkpoint() = 0;
   virtual void restore_checkpoint() = 0;
   virtual const Eigen::VectorXd& area() const = 0;  // committed area
+
+  // Restart (protocol 2): the committed state bit for bit, as a checked blob
+  // (partita/interfaces/state.hpp) tagged with the model and the window it was saved at (the
+  // start of that window). load_state() throws partita::Error naming what did not match for a
+  // blob of another model, window or grid size, and leaves the wall as if just committed.
+  std::vector<std::uint8_t> save_state(std::uint64_t window) const;
+  void load_state(std::span<const std::uint8_t> blob, std::uint64_t window);
+
+ protected:
+  virtual const char* state_format() const = 0;
+  virtual void write_state(StateWriter& w) const = 0;
+  virtual void read_state(StateReader& r) = 0;
 };
 
 // (a) Stateless apart from the last answer; checkpoints are no-ops.
@@ -78,6 +95,11 @@ class TubeLaw final : public WallModel {
   double area_of(double p, int cell = -1) const;
   double slope_of(double p, int cell = -1) const;
   const TubeLawOptions& options() const { return opt_; }
+
+ protected:
+  const char* state_format() const override { return "partita-tube-solid tube-law state 1"; }
+  void write_state(StateWriter& w) const override;
+  void read_state(StateReader& r) override;
 
  private:
   TubeLawOptions opt_;
@@ -103,6 +125,11 @@ class Ring final : public WallModel {
   const State& state() const { return committed_; }
   void set_state(const State& s);  // e.g. an initial displacement
   const RingOptions& options() const { return opt_; }
+
+ protected:
+  const char* state_format() const override { return "partita-tube-solid ring state 1"; }
+  void write_state(StateWriter& w) const override;
+  void read_state(StateReader& r) override;
 
  private:
   RingOptions opt_;
