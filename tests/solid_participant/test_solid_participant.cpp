@@ -688,6 +688,17 @@ TEST(Ifem, SettingsItDoesNotTakeAreRefused) {
         "[participant]\nmode = \"ifem-semi-implicit\"\nfluid_density = 1.0\n", "inline");
     EXPECT_THROW(read_participant_settings(bad), ConfigError);
   }
+  {
+    // ...and the original IFEM needs it.
+    const Config bad = Config::parse("[participant]\nmode = \"ifem\"\n", "inline");
+    try {
+      read_participant_settings(bad);
+      FAIL() << "mode = \"ifem\" without fluid_density was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("needs participant.fluid_density"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -74,6 +74,12 @@ ParticipantSettings read_participant_settings(const Config& settings) {
   ps.interface_group = t->string("interface", ps.interface_group);
   ps.substeps = static_cast<int>(t->integer("substeps", 1, {.min = 1, .max = 100000}));
   ps.geometry_fields = t->boolean("geometry_fields", false);
+  // Required for IFEM: a forgotten rho_f = 0 would silently give the solid's whole inertia.
+  if (ps.mode == CouplingMode::ifem && !t->has("fluid_density"))
+    t->fail("mode",
+            "mode = \"ifem\" needs participant.fluid_density (kg/m^3): the interaction "
+            "force holds the inertia and weight in excess of the fluid's, "
+            "(rho_s - rho_f); give the fluid's density");
   ps.fluid_density = t->number("fluid_density", 0.0, {.min = 0.0});
   return ps;
 }
