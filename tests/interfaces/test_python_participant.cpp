@@ -301,3 +301,30 @@ TEST(PythonParticipant, StateBlobsAreByteForByteThoseOfStateWriter) {
   }
   EXPECT_EQ(py_error, cpp_error);
 }
+
+TEST(PythonParticipant, SaveStateOffAWindowsFirstStepIsAProtocolViolation) {
+  if (!python_has_zmq()) GTEST_SKIP() << kPython << " cannot import zmq (install python3-zmq)";
+  TempDir dir;
+  LogSink log;
+  Hub hub(options(dir, log), {"solid"});
+  PythonProcess py(hub, dir, "restart");
+  hub.join();
+  hub.welcome("solid", kSolidWelcome);  // implicit
+  hub.collect_initial("solid");
+  const w::FieldData force{"force", 1, {1, 1, 1, 1}};
+  hub.post("solid", w::Step{w::kOngoing | w::kWriteCheckpoint, 0, 0, 0.0, {force}});
+  hub.collect("solid");
+  hub.post("solid",
+           w::Step{w::kOngoing | w::kReadCheckpoint | w::kSaveState, 0, 1, 0.0, {force}});
+  try {
+    hub.collect("solid");
+    ADD_FAILURE() << "the Python participant accepted SaveState on iteration 1";
+  } catch (const partita::CommunicationError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "coupler: participant `solid` failed (FieldMismatch): participant `solid`: protocol "
+              "violation by the coupler: SaveState flag on iteration 1 of window 0; it belongs on "
+              "a window's first Step (iteration 0, no ReadCheckpoint), where the participant "
+              "holds the state at the start of the window");
+  }
+  EXPECT_NE(py.exit_code(), 0) << py.output();
+}
