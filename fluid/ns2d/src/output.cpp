@@ -109,6 +109,12 @@ void FieldWriter::write(const Solver& s) {
     write_dataset(file.get(), "velocity_y", f.v, m.nx(), m.ny());
     write_dataset(file.get(), "pressure", f.p, m.nx(), m.ny());
     write_dataset(file.get(), "vorticity", f.vorticity, m.nx(), m.ny());
+    // Face coordinates (m), so readers can draw a stretched grid to scale.
+    std::vector<double> xs, ys;
+    for (int i = 0; i <= m.nx(); ++i) xs.push_back(g.xf(i));
+    for (int j = 0; j <= m.ny(); ++j) ys.push_back(g.yf(j));
+    write_dataset(file.get(), "x_faces", xs, m.nx() + 1, 1);
+    write_dataset(file.get(), "y_faces", ys, m.ny() + 1, 1);
   }
   snapshots_.emplace_back(s.time(), name);
 

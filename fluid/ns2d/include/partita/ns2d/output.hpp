@@ -1,7 +1,8 @@
 #pragma once
 // Field output for ParaView: one HDF5 file per snapshot with cell-centred velocity (m/s),
-// pressure (Pa) and vorticity (1/s), and an XDMF file indexing all snapshots as a temporal
-// collection on a 2D rectilinear mesh (uniform spacing: 2DCoRectMesh).
+// pressure (Pa) and vorticity (1/s) (datasets ny x nx) and the face coordinates x_faces
+// (1 x nx+1), y_faces (1 x ny+1) in m, and an XDMF file indexing all snapshots as a temporal
+// collection on a 2D rectilinear mesh (2DCoRectMesh if uniform, 2DRectMesh if stretched).
 //
 // Usage: FieldWriter w(folder, density); w.write(solver); ... (each call adds a snapshot and
 // rewrites folder/fields.xmf).
