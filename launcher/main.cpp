@@ -1,5 +1,6 @@
 // fsi: run a coupled case with one command.
 //   fsi run  CASE [--set KEY=VALUE]... [--run-dir DIR] [--quiet]
+//   fsi run --restart RUN_DIR [--quiet]   (continue from the run's newest checkpoint)
 //   fsi check CASE [--set KEY=VALUE]...
 //   fsi sweep | chart | report ...   (tools/*.py, run with Debian's /usr/bin/python3)
 // CASE is a case folder (holding case.toml) or a case file. Exit status: 0 success, 2 bad case
@@ -16,9 +17,11 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "coupler/config/case_spec.hpp"
+#include "coupler/output/checkpoint.hpp"
 #include "overrides.hpp"
 #include "partita/common/error.hpp"
 #include "run_folder.hpp"
@@ -38,11 +41,13 @@ struct Args {
   fs::path case_path;
   std::vector<std::string> sets;
   fs::path run_dir;
+  fs::path restart_dir;
   bool quiet = false;
 };
 
 constexpr const char* kUsage =
     "usage: fsi run CASE [--set KEY=VALUE]... [--run-dir DIR] [--quiet]\n"
+    "       fsi run --restart RUN_DIR [--quiet]\n"
     "       fsi check CASE [--set KEY=VALUE]...\n"
     "       fsi sweep CASE --vary KEY=V1,V2,... [--vary ...] [--set ...] [--out DIR] [--jobs N]\n"
     "       fsi chart run|sweep|stability|work-precision FOLDER [options]\n"
@@ -70,6 +75,8 @@ Args parse_args(int argc, char** argv) {
       a.sets.push_back(value());
     } else if (s == "--run-dir") {
       a.run_dir = value();
+    } else if (s == "--restart") {
+      a.restart_dir = value();
     } else if (s == "--quiet") {
       a.quiet = true;
     } else if (!s.empty() && s[0] == '-') {
@@ -80,6 +87,15 @@ Args parse_args(int argc, char** argv) {
       throw ConfigError("more than one case given (" + a.case_path.string() + ", " + s + ").\n" +
                         kUsage);
     }
+  }
+  if (!a.restart_dir.empty()) {
+    // The run folder holds the effective case: a restart continues exactly that case.
+    if (a.command != "run" || !a.case_path.empty() || !a.sets.empty() || !a.run_dir.empty()) {
+      throw ConfigError("--restart RUN_DIR continues the case saved in RUN_DIR/case.toml: give "
+                        "no CASE, --set or --run-dir with it (to change the case, start a fresh "
+                        "run).\n" + std::string(kUsage));
+    }
+    return a;
   }
   if (a.case_path.empty()) throw ConfigError("no case given.\n" + std::string(kUsage));
   return a;
@@ -167,17 +183,54 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+// A restart: the run folder, its effective case (paths resolving against the original case
+// folder, recorded in RUN_DIR/case_dir), and the checkpoint to continue from, all checked before
+// anything is written into the folder.
+struct Restart {
+  fs::path dir, case_dir, checkpoint;
+};
+
+Restart restart_of(const fs::path& requested) {
+  Restart r;
+  std::error_code ec;
+  if (!fs::is_directory(requested, ec)) {
+    throw ConfigError("--restart " + requested.string() + ": no such run folder (give the folder " +
+                      "`fsi run` printed, e.g. cases/elastic_tube_1d/runs/elastic_tube_1d-...).");
+  }
+  r.dir = fs::canonical(requested);
+  if (!fs::is_regular_file(r.dir / "case.toml") || !fs::is_regular_file(r.dir / "case_dir")) {
+    throw ConfigError("--restart " + r.dir.string() + ": not a run folder of this fsi (it lacks " +
+                      (fs::is_regular_file(r.dir / "case.toml") ? "case_dir" : "case.toml") +
+                      ", which `fsi run` writes into every run folder).");
+  }
+  std::ifstream in(r.dir / "case_dir");
+  std::string line;
+  std::getline(in, line);
+  r.case_dir = line;
+  if (r.case_dir.empty() || !fs::is_directory(r.case_dir, ec)) {
+    throw ConfigError("--restart " + r.dir.string() + ": the case folder it was run from, `" +
+                      line + "` (recorded in " + (r.dir / "case_dir").string() +
+                      "), is gone; participants resolve their files against it.");
+  }
+  return r;
+}
+
 int run(const Args& args) {
-  const fs::path case_file = case_file_of(args.case_path);
+  std::optional<Restart> restart;
+  if (!args.restart_dir.empty()) restart = restart_of(args.restart_dir);
+  const fs::path case_file = restart ? restart->dir / "case.toml" : case_file_of(args.case_path);
+  const fs::path case_dir = restart ? restart->case_dir : case_file.parent_path();
   const std::string text = args.sets.empty() ? read_file(case_file)
                                              : apply_overrides(case_file, args.sets);
-  const Config root = args.sets.empty() ? Config::load(case_file)
-                                        : Config::parse(text, case_file.string());
+  const Config root = restart            ? Config::load(case_file, case_dir)
+                      : args.sets.empty() ? Config::load(case_file)
+                                          : Config::parse(text, case_file.string());
   const coupler::CaseSpec spec = coupler::parse_case(root);
+  if (restart) restart->checkpoint = coupler::check_restart(restart->dir, spec);
   std::map<std::string, fs::path> programs;
   for (const auto& [name, p] : spec.participants) {
     if (p.external) continue;
-    programs[name] = find_program(p.program, case_file.parent_path(),
+    programs[name] = find_program(p.program, case_dir,
                                   "participants." + name + ".program", case_file);
   }
   const fs::path coupler_bin = find_program("partita-coupler", {}, "(coupler)", case_file);
@@ -187,7 +240,16 @@ int run(const Args& args) {
     return 0;
   }
 
-  const RunFolder rf = make_run_folder(spec, text, args.run_dir);
+  // Everything is checked: only now is anything written (a fresh folder, or the restarted one's
+  // logs and outputs).
+  const RunFolder rf = restart ? RunFolder{restart->dir, case_file, random_token()}
+                               : make_run_folder(spec, text, args.run_dir);
+  if (!restart) std::ofstream(rf.dir / "case_dir") << case_dir.string() << "\n";
+  std::vector<std::string> coupler_args{rf.case_file.string(), rf.dir.string()};
+  if (restart) {
+    coupler_args.push_back("--restart");
+    coupler_args.push_back(restart->checkpoint.string());
+  }
   std::string endpoint;
   fs::path socket_dir;  // a private folder in /tmp when the run folder's path is too long
   struct RemoveOnExit {
@@ -209,7 +271,10 @@ int run(const Args& args) {
     }
     endpoint = "ipc://" + sock.string();
   }
-  if (!args.quiet) std::cout << "fsi: run folder " << rf.dir.string() << std::endl;
+  if (!args.quiet) {
+    std::cout << "fsi: run folder " << rf.dir.string() << std::endl;
+    if (restart) std::cout << "fsi: restarting from " << restart->checkpoint.string() << std::endl;
+  }
 
   struct sigaction sa{};
   sa.sa_handler = on_signal;
@@ -223,7 +288,7 @@ int run(const Args& args) {
   std::vector<Child> children;
   children.push_back(spawn({.name = "coupler",
                             .program = coupler_bin,
-                            .args = {rf.case_file.string(), rf.dir.string()},
+                            .args = coupler_args,
                             .env = {{"PARTITA_TOKEN", rf.token},
                                     {"PARTITA_ENDPOINT", endpoint},
                                     {"PARTITA_PROGRESS_FD", std::to_string(pipefd[1])}},
@@ -242,7 +307,7 @@ int run(const Args& args) {
           {"PARTITA_ENDPOINT", ep},
           {"PARTITA_NAME", name},
           {"PARTITA_SETTINGS", (rf.dir / (name + ".settings.toml")).string()},
-          {"PARTITA_CASE_DIR", case_file.parent_path().string()},
+          {"PARTITA_CASE_DIR", case_dir.string()},
           {"PARTITA_RUN_DIR", rf.dir.string()},
           {"PARTITA_TIMEOUT", std::to_string(spec.response_timeout + 30)}};
       if (p.external) {
@@ -432,6 +497,11 @@ int main(int argc, char** argv) {
     return run(parse_args(argc, argv));
   } catch (const ConfigError& e) {
     std::cerr << "fsi: error: " << e.what() << std::endl;
+    return 2;
+  } catch (const coupler::CheckpointError& e) {
+    // Raised only before anything is written (check_restart): say so, it is what users fear.
+    std::cerr << "fsi: error: " << e.what() << "\nfsi: nothing in the run folder was changed."
+              << std::endl;
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "fsi: error: " << e.what() << std::endl;

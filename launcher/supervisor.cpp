@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -41,10 +42,16 @@ Child spawn(const ProcessSpec& spec) {
   // A pipe tells the parent whether exec worked: it closes on exec (CLOEXEC), or carries errno.
   int status_pipe[2];
   if (::pipe2(status_pipe, O_CLOEXEC) != 0) throw Error("pipe2 failed");
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw Error("fork failed for " + spec.name + ": " + std::strerror(errno));
   if (pid == 0) {
     ::setpgid(0, 0);
+    // Children live in their own process groups (Ctrl-C reaches only the launcher), so a
+    // launcher killed outright (SIGKILL, OOM) would leave them running on: they get SIGTERM
+    // then, which the coupler answers like Ctrl-C (summary.json says "interrupted").
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) _exit(127);  // the launcher died before prctl took effect
     ::dup2(log_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
     const int devnull = ::open("/dev/null", O_RDONLY);

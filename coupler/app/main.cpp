@@ -1,5 +1,5 @@
 // partita-coupler: the coupler process. Started by `fsi run` (launcher/), never by hand:
-//   partita-coupler <case.toml> <run folder>
+//   partita-coupler <case.toml> <run folder> [--restart <checkpoint.h5>]
 // with PARTITA_ENDPOINT, PARTITA_TOKEN and optionally PARTITA_PROGRESS_FD in the environment.
 // Exit status: 0 success, 2 bad case, 3 coupling failed numerically, 4 communication failure,
 // 1 anything else. Whatever happens, <run>/summary.json says how the run ended.
@@ -14,10 +14,12 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "coupler/acceleration/acceleration.hpp"
 #include "coupler/config/case_spec.hpp"
+#include "coupler/output/checkpoint.hpp"
 #include "coupler/output/run_output.hpp"
 #include "coupler/scheme/scheme.hpp"
 #include "coupler/transport/hub.hpp"
@@ -80,6 +82,7 @@ struct Summary {
   double startup_seconds = 0;  // until every participant has joined and sent initial data
   double loop_seconds = 0;     // the time-window loop alone
   double loop_wait_seconds = 0;  // of which blocked waiting for participants
+  std::uint64_t restarted_from = 0;  // the checkpoint's window, 0 for a fresh run
 
   void write(const std::filesystem::path& file) const {
     std::ofstream os(file);
@@ -90,6 +93,7 @@ struct Summary {
     os << "  \"scheme\": \"" << scheme << "\",\n";
     os << "  \"window_size\": " << Num{window_size} << ",\n";
     os << "  \"windows_planned\": " << windows_planned << ",\n";
+    os << "  \"restarted_from_window\": " << restarted_from << ",\n";
     os << "  \"acceleration\": \"" << acceleration << "\",\n";
     os << "  \"windows\": " << totals.windows << ",\n";
     os << "  \"iterations\": " << totals.iterations << ",\n";
@@ -130,13 +134,30 @@ struct Summary {
 };
 
 int run(const std::filesystem::path& case_file, const std::filesystem::path& run_dir,
-        Summary& summary) {
+        const std::filesystem::path& restart_file, Summary& summary) {
   const auto t0 = std::chrono::steady_clock::now();
   const CaseSpec spec = load_case(case_file);
   summary.case_name = spec.name;
   summary.scheme = to_string(spec.scheme);
   summary.window_size = spec.window_size;
   summary.windows_planned = spec.windows;
+  // A restart: the launcher has checked the checkpoint (check_restart) before anything was
+  // written; it is read again here, and its case hash compared once more.
+  std::optional<Checkpoint> restart;
+  if (!restart_file.empty()) {
+    CheckpointHeader h;
+    restart = read_checkpoint(restart_file, h);
+    if (h.case_hash != coupling_hash(spec) || h.protocol != wire::kVersion) {
+      throw ConfigError("checkpoint " + restart_file.string() + " was not written by this case " +
+                        "and protocol version: use `fsi run --restart RUN_DIR`, which checks it.");
+    }
+    summary.restarted_from = h.window;
+    for (const auto& [name, p] : spec.participants) {
+      if (!restart->participants.count(name))
+        throw ConfigError("checkpoint " + restart_file.string() + " holds no state for participant `" +
+                          name + "`.");
+    }
+  }
   int progress_fd = -1;
   if (const char* fd = std::getenv("PARTITA_PROGRESS_FD")) progress_fd = std::atoi(fd);
 
@@ -160,6 +181,31 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
   }
   try {
     const auto hellos = hub.join();
+    // Restart checkpoints need every participant's state: refuse one that cannot give it now,
+    // not at the first checkpoint window.
+    if (spec.checkpoint_interval > 0 || restart) {
+      std::vector<std::string> unable;
+      for (const auto& [name, p] : spec.participants) {
+        if (!(hellos.at(name).capabilities & wire::kCanSaveState))
+          unable.push_back("`" + name + "` (program `" + p.program + "`)");
+      }
+      if (!unable.empty()) {
+        const bool one = unable.size() == 1;
+        const std::string who = (one ? "participant " : "participants ") + unable[0] +
+                                (one ? "" : " and " + unable[1]);
+        const std::string why = " (" + std::string(one ? "its Hello does" : "their Hellos do") +
+                                " not declare the CanSaveState capability of protocol 2)";
+        throw ConfigError(
+            restart ? "cannot restart: " + who + " cannot" +
+                          " restore a saved state" + why + "."
+                    : spec.file.string() + ": `run.checkpoint_interval` = " +
+                          std::to_string(spec.checkpoint_interval) +
+                          " asks for restart checkpoints, but " + who + " cannot save " +
+                          (one ? "its" : "their") + " state" + why +
+                          ". Set run.checkpoint_interval = 0, or use participants that support "
+                          "restart.");
+      }
+    }
 
     // Meshes: each participant declares the one the case names.
     std::map<std::string, std::pair<int, std::vector<double>>> meshes;
@@ -217,6 +263,10 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
         if (x.to == name) w.reads.push_back({x.field, p.mesh, x.components});
         if (x.from == name) w.writes.push_back({x.field, p.mesh, x.components});
       }
+      if (restart) {
+        w.restarted = 1;
+        w.state = restart->participants.at(name);
+      }
       hub.welcome(name, w);
     }
     FieldMap initial;
@@ -256,14 +306,30 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     ro.progress_fd = progress_fd;
     ro.windows = spec.windows;
     ro.output_interval = spec.output_interval;
+    ro.case_hash = coupling_hash(spec);
+    ro.case_name = spec.name;
+    ro.window_size = spec.window_size;
+    if (restart) ro.resume_window = restart->scheme.window;
     std::map<std::string, std::pair<int, std::vector<double>>> mesh_by_name;
     for (const auto& [name, p] : spec.participants) mesh_by_name[p.mesh] = meshes.at(name);
-    RunRecorder recorder(ro, std::make_unique<InterfaceHistory>(run_dir / "interface.h5",
-                                                                mesh_by_name, sizes));
+    auto history = restart ? std::make_unique<InterfaceHistory>(
+                                 run_dir / "interface.h5", sizes,
+                                 interface_rows_before(spec, restart->scheme.window))
+                           : std::make_unique<InterfaceHistory>(run_dir / "interface.h5",
+                                                                mesh_by_name, sizes);
+    RunRecorder recorder(ro, std::move(history));
     for (const auto& note : spec.notes) recorder.log(note);
     HubLink la(hub, spec.first), lb(hub, spec.second);
     CouplingScheme scheme(spec, {{spec.first, &la}, {spec.second, &lb}}, sizes, std::move(acc),
                           recorder);
+    if (restart) {
+      scheme.restore(restart->scheme);
+      std::ostringstream os;
+      os << "restart: continuing from " << restart_file.string() << " (start of window "
+         << restart->scheme.window << ", t = " << restart->scheme.window * spec.window_size
+         << " s); coupling.csv, iterations.csv and interface.h5 keep the windows before it";
+      recorder.log(os.str());
+    }
     const auto loop_start = std::chrono::steady_clock::now();
     const double wait_before = hub.stats().wait_seconds;
     summary.startup_seconds = std::chrono::duration<double>(loop_start - t0).count();
@@ -311,15 +377,17 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
-  if (argc != 3) {
-    std::cerr << "usage: partita-coupler <case.toml> <run folder>  (normally started by `fsi run`)\n";
+  const bool restart_args = argc == 5 && std::string(argv[3]) == "--restart";
+  if (argc != 3 && !restart_args) {
+    std::cerr << "usage: partita-coupler <case.toml> <run folder> [--restart <checkpoint.h5>]  "
+                 "(normally started by `fsi run`)\n";
     return 2;
   }
   const std::filesystem::path run_dir = argv[2];
   Summary summary;
   int code = 0;
   try {
-    code = run(argv[1], run_dir, summary);
+    code = run(argv[1], run_dir, restart_args ? argv[4] : "", summary);
   } catch (const ConfigError& e) {
     summary.error = e.what();
     code = 2;

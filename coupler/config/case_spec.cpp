@@ -1,6 +1,8 @@
 #include "coupler/config/case_spec.hpp"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "coupler/acceleration/acceleration.hpp"
 #include "partita/common/error.hpp"
@@ -43,7 +45,8 @@ std::string participant_name(const Config& c, const std::string& key,
 
 void parse_run(const Config& root, CaseSpec& spec) {
   const Config run = root.table("run");
-  run.check_keys({"name", "window_size", "end_time", "output", "output_interval"});
+  run.check_keys(
+      {"name", "window_size", "end_time", "output", "output_interval", "checkpoint_interval"});
   spec.name = run.string("name", spec.file.parent_path().filename().string());
   spec.window_size = run.number("window_size", {.min = 0.0, .min_exclusive = true});
   spec.end_time = run.number("end_time", {.min = 0.0, .min_exclusive = true});
@@ -58,6 +61,8 @@ void parse_run(const Config& root, CaseSpec& spec) {
   spec.windows = static_cast<std::uint64_t>(std::llround(n));
   spec.output_interval = static_cast<std::uint64_t>(
       run.integer("output_interval", 1, {.min = 1, .max = 1e12}));
+  spec.checkpoint_interval = static_cast<std::uint64_t>(
+      run.integer("checkpoint_interval", 0, {.min = 0, .max = 1e12}));
   std::filesystem::path out = run.string("output", "runs");
   spec.output = out.is_relative() ? spec.file.parent_path() / out : out;
 }
@@ -205,6 +210,25 @@ CaseSpec parse_case(const Config& root) {
   parse_participants(root, spec);
   parse_coupling(root, spec);
   return spec;
+}
+
+std::string coupling_hash(const CaseSpec& spec) {
+  std::ostringstream text;
+  text << std::setprecision(17) << "window_size=" << spec.window_size << "\nend_time="
+       << spec.end_time << "\noutput_interval=" << spec.output_interval << "\n[coupling]\n"
+       << spec.root.table("coupling").to_toml() << "\n";
+  const Config ps = spec.root.table("participants");
+  for (const auto& name : ps.keys()) {
+    text << "[participants." << name << "]\n" << ps.table(name).to_toml() << "\n";
+  }
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64
+  for (unsigned char c : text.str()) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream hex;
+  hex << std::hex << std::setw(16) << std::setfill('0') << h;
+  return hex.str();
 }
 
 CaseSpec load_case(const std::filesystem::path& path) {

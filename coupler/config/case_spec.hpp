@@ -3,7 +3,8 @@
 // only their own [participants.<name>.settings] table (handed to them as a file).
 //
 //   [run]          name, window_size (s), end_time (s), output (folder, relative to the case),
-//                  output_interval (windows between rows of interface.h5)
+//                  output_interval (windows between rows of interface.h5),
+//                  checkpoint_interval (windows between restart checkpoints; 0 = none)
 //   [transport]    kind = "ipc" | "tcp", address, port, join_timeout (s), response_timeout (s)
 //   [participants.<name>]  program, args, mesh, launch = "fsi" | "external", settings = {...}
 //   [coupling]     scheme, first, second, max_iterations, min_iterations, on_max_iterations,
@@ -63,6 +64,9 @@ struct CaseSpec {
   std::uint64_t windows = 0;
   std::filesystem::path output;
   std::uint64_t output_interval = 1;  // interface.h5 gets every N-th window (and the last)
+  // Restart checkpoints (docs/restart.md): every N-th window's start goes to
+  // <run>/checkpoints/w<window>.h5; 0 = none.
+  std::uint64_t checkpoint_interval = 0;
 
   TransportKind transport = TransportKind::Ipc;
   std::string address = "127.0.0.1";
@@ -89,5 +93,11 @@ struct CaseSpec {
 // file, the key, the value found and what is accepted.
 CaseSpec load_case(const std::filesystem::path& path);
 CaseSpec parse_case(const Config& root);
+
+// A hash (16 hex digits, FNV-1a 64) of what decides a run's results: run.window_size, end_time
+// and output_interval, the whole [coupling] table and every [participants.<name>] table. A
+// restart checkpoint records it, so one from another case (or an edited one) is refused. Not in
+// it: names, output folder, transport, checkpoint_interval (these may change on a restart).
+std::string coupling_hash(const CaseSpec& spec);
 
 }  // namespace partita::coupler

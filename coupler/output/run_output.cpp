@@ -8,7 +8,9 @@
 #include <iostream>
 #include <sstream>
 
+#include "coupler/output/checkpoint.hpp"
 #include "partita/common/error.hpp"
+#include "partita/interfaces/wire.hpp"
 
 namespace partita::coupler {
 
@@ -69,6 +71,36 @@ InterfaceHistory::InterfaceHistory(
   }
 }
 
+InterfaceHistory::InterfaceHistory(const std::filesystem::path& file,
+                                   const std::map<std::string, Eigen::Index>& field_sizes,
+                                   std::uint64_t keep_rows)
+    : impl_(std::make_unique<Impl>()) {
+  try {
+    H5::Exception::dontPrint();
+    impl_->file = H5::H5File(file.string(), H5F_ACC_RDWR);
+    impl_->time = impl_->file.openDataSet("/time");
+    for (const auto& [name, size] : field_sizes) {
+      impl_->fields[name] = impl_->file.openDataSet("/fields/" + name);
+    }
+    auto keep = [&](H5::DataSet& ds) {
+      hsize_t dims[2] = {0, 0};
+      ds.getSpace().getSimpleExtentDims(dims);
+      if (dims[0] < keep_rows) {
+        throw Error("cannot continue " + file.string() + ": it has " + std::to_string(dims[0]) +
+                    " rows, fewer than the " + std::to_string(keep_rows) + " to keep");
+      }
+      dims[0] = keep_rows;
+      ds.extend(dims);
+    };
+    keep(impl_->time);
+    for (auto& [name, ds] : impl_->fields) keep(ds);
+    impl_->rows = keep_rows;
+    impl_->file.flush(H5F_SCOPE_GLOBAL);
+  } catch (const H5::Exception& e) {
+    throw Error("cannot continue " + file.string() + ": " + e.getDetailMsg());
+  }
+}
+
 InterfaceHistory::~InterfaceHistory() = default;
 
 void InterfaceHistory::append(double time, const FieldMap& fields) {
@@ -85,19 +117,73 @@ void InterfaceHistory::append(double time, const FieldMap& fields) {
   }
 }
 
+namespace {
+// Keeps the header and the rows of windows before `window` (first column) of a CSV, replacing
+// the file atomically; everything after the first row of a later window (or a cut line) goes.
+void keep_rows_before(const std::filesystem::path& file, std::uint64_t window) {
+  std::ifstream in(file);
+  if (!in) throw Error("cannot continue " + file.string() + ": it cannot be read");
+  std::string line, kept;
+  std::getline(in, line);
+  kept = line + "\n";
+  while (std::getline(in, line)) {
+    const auto comma = line.find(',');
+    if (comma == std::string::npos || in.eof()) break;  // no newline: cut by the kill
+    std::uint64_t w = 0;
+    try {
+      w = std::stoull(line.substr(0, comma));
+    } catch (...) {
+      break;
+    }
+    if (w >= window) break;
+    kept += line + "\n";
+  }
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << kept;
+    out.flush();
+    if (!out) throw Error("cannot write " + tmp.string() + " (disk full?)");
+  }
+  std::filesystem::rename(tmp, file);
+}
+}  // namespace
+
 RunRecorder::RunRecorder(Options options, std::unique_ptr<InterfaceHistory> history)
     : options_(std::move(options)), history_(std::move(history)) {
-  csv_.open(options_.run_dir / "coupling.csv");
   log_.open(options_.run_dir / "coupler.events", std::ios::app);
-  if (!csv_) throw Error("cannot write " + (options_.run_dir / "coupling.csv").string());
-  csv_ << "window,time,iterations,converged";
-  for (const auto& f : options_.residual_fields) csv_ << ",residual_" << f;
-  csv_ << ",relaxation,columns,amplification,wall_seconds\n";
+  const auto csv_file = options_.run_dir / "coupling.csv";
+  const auto it_file = options_.run_dir / "iterations.csv";
+  if (options_.resume_window) {
+    keep_rows_before(csv_file, *options_.resume_window);
+    keep_rows_before(it_file, *options_.resume_window);
+    csv_.open(csv_file, std::ios::app);
+    iterations_.open(it_file, std::ios::app);
+    if (!csv_ || !iterations_) throw Error("cannot append to " + csv_file.string());
+  } else {
+    csv_.open(csv_file);
+    if (!csv_) throw Error("cannot write " + csv_file.string());
+    csv_ << "window,time,iterations,converged";
+    for (const auto& f : options_.residual_fields) csv_ << ",residual_" << f;
+    csv_ << ",relaxation,columns,amplification,wall_seconds\n";
+    iterations_.open(it_file);
+    iterations_ << "window,iteration,relative_residual";
+    for (const auto& f : options_.residual_fields) iterations_ << ",residual_" << f;
+    iterations_ << "\n";
+  }
   csv_ << std::setprecision(10);
-  iterations_.open(options_.run_dir / "iterations.csv");
-  iterations_ << "window,iteration,relative_residual";
-  for (const auto& f : options_.residual_fields) iterations_ << ",residual_" << f;
-  iterations_ << "\n" << std::setprecision(6);
+  iterations_ << std::setprecision(6);
+}
+
+void RunRecorder::on_checkpoint(const Checkpoint& cp) {
+  CheckpointHeader h;
+  h.protocol = wire::kVersion;
+  h.case_hash = options_.case_hash;
+  h.case_name = options_.case_name;
+  h.window = cp.scheme.window;
+  h.time = static_cast<double>(cp.scheme.window) * options_.window_size;
+  const auto file = write_checkpoint(options_.run_dir / "checkpoints", h, cp);
+  log_ << "checkpoint: " << file.string() << " (start of window " << h.window << ")" << std::endl;
 }
 
 RunRecorder::~RunRecorder() = default;

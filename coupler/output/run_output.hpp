@@ -6,11 +6,13 @@
 //   interface.h5   every exchanged field at the end of every window (dataset /fields/<name>,
 //                  windows x values, extendable), /time, /mesh/<name>; flushed each window so a
 //                  run that dies leaves a readable file
+//   checkpoints/   restart checkpoints (checkpoint.hpp)
 //   progress       one line per window on the launcher's pipe (PARTITA_PROGRESS_FD)
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,9 @@ class InterfaceHistory {
   InterfaceHistory(const std::filesystem::path& file,
                    const std::map<std::string, std::pair<int, std::vector<double>>>& meshes,
                    const std::map<std::string, Eigen::Index>& field_sizes);
+  // Continues an existing file (a restart): keeps its first `keep_rows` rows, drops the rest.
+  InterfaceHistory(const std::filesystem::path& file,
+                   const std::map<std::string, Eigen::Index>& field_sizes, std::uint64_t keep_rows);
   ~InterfaceHistory();
   void append(double time, const FieldMap& fields);
 
@@ -40,11 +45,18 @@ class RunRecorder final : public SchemeObserver {
     int progress_fd = -1;                      // -1: none
     std::uint64_t windows = 0;
     std::uint64_t output_interval = 1;  // interface.h5: every N-th window and the last
+    // A restart from the checkpoint of this window: coupling.csv and iterations.csv keep their
+    // rows of the windows before it (the rest is dropped, rewritten atomically) and grow on.
+    std::optional<std::uint64_t> resume_window;
+    // Restart checkpoints go to <run_dir>/checkpoints (on_checkpoint()), with this header.
+    std::string case_hash, case_name;
+    double window_size = 0;
   };
   RunRecorder(Options options, std::unique_ptr<InterfaceHistory> history);
   ~RunRecorder() override;
   void on_window(const WindowRecord& record, const FieldMap& fields) override;
   void log(const std::string& line) override;
+  void on_checkpoint(const Checkpoint& cp) override;
 
  private:
   Options options_;

@@ -4,6 +4,7 @@
 // (second-order extrapolation in time; falls back to constant until two windows exist).
 #include <Eigen/Dense>
 #include <deque>
+#include <vector>
 
 #include "coupler/config/case_spec.hpp"
 
@@ -15,6 +16,12 @@ class Predictor {
   void push(const Eigen::VectorXd& converged);  // after each accepted window
   Eigen::VectorXd predict() const;              // requires at least one push
   void reset() { history_.clear(); }
+  // Restart: the converged vectors it predicts from, newest first (at most 2).
+  std::vector<Eigen::VectorXd> history() const { return {history_.begin(), history_.end()}; }
+  void restore(const std::vector<Eigen::VectorXd>& newest_first) {
+    history_.assign(newest_first.begin(), newest_first.end());
+    while (history_.size() > 2) history_.pop_back();
+  }
 
  private:
   PredictorKind kind_;

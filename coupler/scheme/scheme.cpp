@@ -80,6 +80,7 @@ void CouplingScheme::post_to(const std::string& who, std::uint64_t window,
   step.flags = wire::kOngoing;
   if (iteration == 0 && window > 0) step.flags |= wire::kWindowComplete;
   if (checkpointing) step.flags |= iteration == 0 ? wire::kWriteCheckpoint : wire::kReadCheckpoint;
+  if (saving_ && iteration == 0) step.flags |= wire::kSaveState;
   step.window = window;
   step.iteration = iteration;
   step.time = static_cast<double>(window) * spec_.window_size;
@@ -99,6 +100,22 @@ FieldMap CouplingScheme::collect_from(const std::string& who, std::uint64_t wind
                              std::to_string(adv.compute_seconds) + " in window " +
                              std::to_string(window) +
                              ": it must be the finite, non-negative wall time of its solve.");
+  }
+  const bool asked = saving_ && iteration == 0;
+  if (adv.has_state && !asked) {
+    throw CommunicationError("participant `" + who + "` sent its state with the Advance of window " +
+                             std::to_string(window) + ", iteration " + std::to_string(iteration) +
+                             ", which did not ask for it (no SaveState flag).");
+  }
+  if (asked) {
+    if (!adv.has_state) {
+      throw CommunicationError(
+          "participant `" + who + "` sent no state with its Advance of window " +
+          std::to_string(window) + ", whose Step asked for it (SaveState flag, restart " +
+          "checkpoint every run.checkpoint_interval windows): it must call save_state() when " +
+          "requires_saving_state() is true.");
+    }
+    pending_->participants[who] = std::move(adv.state);
   }
   auto& tot = totals_.participants[who];
   tot.compute_seconds += adv.compute_seconds;
@@ -164,7 +181,92 @@ FieldMap CouplingScheme::pass(std::uint64_t window, std::uint32_t iteration, boo
   return a;
 }
 
+SchemeState CouplingScheme::state() const {
+  SchemeState st;
+  st.window = totals_.windows;
+  st.values = values_;
+  st.predictor = predictor_.history();
+  st.scale = scale_;
+  if (acc_) {
+    st.acceleration_kind = acc_->name();
+    st.acceleration = acc_->save();
+  }
+  st.windows = totals_.windows;
+  st.iterations = totals_.iterations;
+  st.windows_not_converged = totals_.windows_not_converged;
+  st.max_iterations_in_a_window = totals_.max_iterations_in_a_window;
+  st.probe_amplification = totals_.probe_amplification;
+  return st;
+}
+
+void CouplingScheme::restore(const SchemeState& st) {
+  const std::string what = "restart checkpoint (window " + std::to_string(st.window) + "): ";
+  if (st.window == 0 || st.window > spec_.windows) {
+    throw Error(what + "the window must be in [1, " + std::to_string(spec_.windows) +
+                "], the windows of this case.");
+  }
+  for (const auto& x : spec_.exchanges) {
+    const auto it = st.values.find(x.field);
+    if (it == st.values.end() || it->second.size() != sizes_.at(x.field)) {
+      throw Error(what + "field `" + x.field + "` has " +
+                  (it == st.values.end() ? std::string("no values")
+                                         : std::to_string(it->second.size()) + " values") +
+                  "; this run exchanges " + std::to_string(sizes_.at(x.field)) + ".");
+    }
+  }
+  Eigen::Index n = 0;
+  for (const auto& b : blocks_) n += b.size;
+  if (st.predictor.empty() || st.scale.size() != n) {
+    throw Error(what + "the predictor history or the scaling of the iterated vector is missing "
+                "or does not have " + std::to_string(n) + " entries.");
+  }
+  for (const auto& v : st.predictor) {
+    if (v.size() != n) {
+      throw Error(what + "a predictor vector has " + std::to_string(v.size()) +
+                  " entries; the iterated vector has " + std::to_string(n) + ".");
+    }
+  }
+  const std::string kind = acc_ ? acc_->name() : "";
+  if (st.acceleration_kind != kind) {
+    throw Error(what + "it holds the memory of acceleration `" + st.acceleration_kind +
+                "`, but this run uses `" + (kind.empty() ? "none" : kind) + "`.");
+  }
+  if (acc_) acc_->load(st.acceleration);
+  values_ = st.values;
+  predictor_.restore(st.predictor);
+  scale_ = st.scale;
+  totals_.windows = st.windows;
+  totals_.iterations = st.iterations;
+  totals_.windows_not_converged = st.windows_not_converged;
+  totals_.max_iterations_in_a_window = st.max_iterations_in_a_window;
+  totals_.probe_amplification = st.probe_amplification;
+  first_window_ = st.window;
+  restored_ = true;
+}
+
+void CouplingScheme::begin_checkpoint(std::uint64_t n) {
+  const auto every = spec_.checkpoint_interval;
+  // The window a restart begins with has its checkpoint already (the one restarted from).
+  saving_ = every > 0 && n > 0 && n % every == 0 && !(restored_ && n == first_window_);
+  pending_.reset();
+  if (saving_) {
+    pending_.emplace();
+    pending_->scheme = state();
+    pending_->scheme.window = n;
+  }
+}
+
 void CouplingScheme::run(const FieldMap& initial) {
+  if (restored_) {
+    for (std::uint64_t n = first_window_; n < spec_.windows; ++n) {
+      if (is_implicit(spec_.scheme)) {
+        run_implicit_window(n);
+      } else {
+        run_explicit_window(n);
+      }
+    }
+    return;
+  }
   values_ = initial;
   Eigen::VectorXd x0 = pack(values_);
   scale_ = Eigen::VectorXd::Ones(x0.size());
@@ -195,6 +297,13 @@ void CouplingScheme::accept(std::uint64_t n, WindowRecord& rec, const FieldMap& 
   rec.window = n;
   rec.time = static_cast<double>(n + 1) * spec_.window_size;
   observer_.on_window(rec, values_);
+  if (pending_) {
+    // Both participants answered the SaveState flag (collect_from() insists): the checkpoint
+    // is complete, and the window it starts has been accepted.
+    saving_ = false;
+    observer_.on_checkpoint(*pending_);
+    pending_.reset();
+  }
 }
 
 void CouplingScheme::probe_stability() {
@@ -249,6 +358,7 @@ void CouplingScheme::probe_stability() {
 
 void CouplingScheme::run_explicit_window(std::uint64_t n) {
   const auto t0 = std::chrono::steady_clock::now();
+  begin_checkpoint(n);
   WindowRecord rec;
   rec.iterations = 1;
   rec.relaxation = std::numeric_limits<double>::quiet_NaN();
@@ -265,6 +375,7 @@ void CouplingScheme::run_explicit_window(std::uint64_t n) {
 
 void CouplingScheme::run_implicit_window(std::uint64_t n) {
   const auto t0 = std::chrono::steady_clock::now();
+  begin_checkpoint(n);
   WindowRecord rec;
   Eigen::VectorXd x = predictor_.predict();
   if (acc_) acc_->start_window();

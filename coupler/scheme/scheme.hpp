@@ -14,6 +14,7 @@
 #include <Eigen/Dense>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,13 +42,6 @@ struct WindowRecord {
   double wall_seconds = 0;
 };
 
-class SchemeObserver {
- public:
-  virtual ~SchemeObserver() = default;
-  virtual void on_window(const WindowRecord& record, const FieldMap& fields) = 0;
-  virtual void log(const std::string& line) = 0;
-};
-
 struct ParticipantTotals {
   double compute_seconds = 0;
   std::uint64_t solves = 0;
@@ -60,6 +54,39 @@ struct SchemeTotals {
   std::map<std::string, ParticipantTotals> participants;
 };
 
+// Everything the scheme carries from one window to the next, taken at the start of window
+// `window` (windows 0 .. window-1 accepted): what a restart checkpoint holds for the coupler.
+// Restored into a scheme of the same case, the run continues exactly as it would have.
+struct SchemeState {
+  std::uint64_t window = 0;
+  FieldMap values;                         // latest accepted value of every exchanged field
+  std::vector<Eigen::VectorXd> predictor;  // converged iterated vectors, newest first
+  Eigen::VectorXd scale;                   // per entry of the iterated vector (amplification)
+  std::string acceleration_kind;           // "" without acceleration
+  SavedState acceleration;
+  // Counters of the accepted windows (timings are not carried over: they are per process).
+  std::uint64_t windows = 0, iterations = 0, windows_not_converged = 0;
+  int max_iterations_in_a_window = 0;
+  double probe_amplification = 0;
+};
+
+// A restart checkpoint: the scheme's state and each participant's opaque state blob, all at the
+// start of the same window.
+struct Checkpoint {
+  SchemeState scheme;
+  std::map<std::string, std::vector<std::uint8_t>> participants;
+};
+
+class SchemeObserver {
+ public:
+  virtual ~SchemeObserver() = default;
+  virtual void on_window(const WindowRecord& record, const FieldMap& fields) = 0;
+  virtual void log(const std::string& line) = 0;
+  // A checkpoint is complete (called after on_window() of the window it starts, once that window
+  // has been accepted). Default: ignored.
+  virtual void on_checkpoint(const Checkpoint&) {}
+};
+
 class CouplingScheme {
  public:
   // `sizes`: number of values (points * components) of every exchanged field.
@@ -67,6 +94,10 @@ class CouplingScheme {
                  std::map<std::string, Eigen::Index> sizes, std::unique_ptr<Acceleration> acc,
                  SchemeObserver& observer);
   // `initial`: each participant's initial values of the fields it writes.
+  // Restart (call before run(), which then ignores `initial` and continues with window
+  // state.window). Throws partita::Error when the state does not fit this case.
+  void restore(const SchemeState& state);
+  SchemeState state() const;  // between windows only
   void run(const FieldMap& initial);
   void finish();  // the final Step (no kOngoing) to every participant
   const SchemeTotals& totals() const { return totals_; }
@@ -85,6 +116,7 @@ class CouplingScheme {
   void run_implicit_window(std::uint64_t n);
   void probe_stability();
   void accept(std::uint64_t n, WindowRecord& rec, const FieldMap& out, const Eigen::VectorXd& x);
+  void begin_checkpoint(std::uint64_t n);
   [[noreturn]] void diverged(const std::string& what, const WindowRecord& rec) const;
 
   const CaseSpec& spec_;
@@ -98,6 +130,12 @@ class CouplingScheme {
   Eigen::VectorXd scale_;           // per entry: 1 / norm of its block (for amplification)
   FieldMap values_;                 // latest accepted value of every exchanged field
   SchemeTotals totals_;
+  // Restart checkpoints: the state at the start of the window being run and the participants'
+  // blobs collected in its first pass (spec.checkpoint_interval > 0).
+  bool saving_ = false;
+  std::optional<Checkpoint> pending_;
+  std::uint64_t first_window_ = 0;  // the window run() starts with (> 0 after restore())
+  bool restored_ = false;
   bool probed_ = false;   // window 0 was iterated by the stability probe
   int probe_passes_ = 0;  // passes the probe made (the explicit pass follows them)
 };

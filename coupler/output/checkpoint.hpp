@@ -1,0 +1,63 @@
+#pragma once
+// Restart checkpoints in the run folder (docs/restart.md):
+//   <run>/checkpoints/w<window>.h5   the coupler's state and every participant's state blob at
+//                                    the start of window <window>; written to w<window>.h5.tmp,
+//                                    synced, then renamed, so a file with the final name is
+//                                    complete (a killed write leaves only a .tmp, never read).
+// HDF5 layout (format 1):
+//   /  attributes  format (int), protocol (int, wire::kVersion), case_hash (string, the
+//                  case's coupling_hash()), case_name (string), window (u64), time (f64, s),
+//                  acceleration (string kind, "" for none)
+//   /values/<field>            f64[n]  latest accepted interface values
+//   /predictor/<i>             f64[n]  converged iterated vectors, newest first (i = 0, 1)
+//   /scheme/scale              f64[n]  per-entry scaling of the iterated vector
+//   /totals/<counter>          f64[1]  windows, iterations, windows_not_converged, ...
+//   /acceleration/<entry>      f64[k]  Acceleration::save()
+//   /participants/<name>       u8[k]   the participant's opaque state blob
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "coupler/config/case_spec.hpp"
+#include "coupler/scheme/scheme.hpp"
+
+namespace partita::coupler {
+
+inline constexpr int kCheckpointFormat = 1;
+
+struct CheckpointHeader {
+  int format = kCheckpointFormat;
+  int protocol = 0;
+  std::string case_hash;
+  std::string case_name;
+  std::uint64_t window = 0;
+  double time = 0;
+};
+
+// A checkpoint that cannot be used; what() names the file and says why and what to do.
+class CheckpointError : public Error {
+ public:
+  using Error::Error;
+};
+
+// Writes dir/w<window>.h5 atomically (tmp, fsync, rename, fsync of the folder). Returns its path.
+std::filesystem::path write_checkpoint(const std::filesystem::path& dir,
+                                       const CheckpointHeader& header, const Checkpoint& cp);
+
+// Reads a whole checkpoint. Throws CheckpointError naming the file when HDF5 cannot open it
+// (truncated, not HDF5) or an attribute or dataset is missing or malformed.
+Checkpoint read_checkpoint(const std::filesystem::path& file, CheckpointHeader& header);
+
+// The newest checkpoints/w<N>.h5 of a run folder (by N; .tmp files are ignored), or nothing.
+std::optional<std::filesystem::path> latest_checkpoint(const std::filesystem::path& run_dir);
+
+// Everything a restart checks before anything is written: the newest checkpoint exists, reads
+// completely, has this format and protocol version, was written by this case (hash), names
+// this case's participants; and the run's outputs (coupling.csv, iterations.csv, interface.h5)
+// hold at least the rows up to its window. Returns the checkpoint file; throws CheckpointError.
+std::filesystem::path check_restart(const std::filesystem::path& run_dir, const CaseSpec& spec);
+
+// The number of interface.h5 rows the windows 0 .. window-1 wrote (run.output_interval).
+std::uint64_t interface_rows_before(const CaseSpec& spec, std::uint64_t window);
+
+}  // namespace partita::coupler

@@ -1,0 +1,15 @@
+#!/usr/bin/python3
+# The Python tube-law solid (solid/tube/python/tube_law_solid.py) with its restart support
+# switched off: a participant whose Hello lacks the CanSaveState capability, for the test that
+# the coupler refuses run.checkpoint_interval > 0 with it, by name, before the first window.
+import os
+import runpy
+import sys
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
+import partita_participant  # noqa: E402
+
+partita_participant.Participant.declare_restartable = lambda self: None
+runpy.run_path(os.path.join(here, "..", "..", "solid", "tube", "python", "tube_law_solid.py"),
+               run_name="__main__")

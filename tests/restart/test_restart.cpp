@@ -1,0 +1,321 @@
+// Restart from checkpoints, end to end, as a user does it: `fsi run` of the elastic tube with
+// run.checkpoint_interval set, every process of the run killed with SIGKILL at a random window
+// after the first checkpoint (a crash: nothing is told), `fsi run --restart RUN_DIR`, and the
+// whole interface history compared with an uninterrupted run of the same case.
+//
+// Tolerance: none. interface.h5 is compared with == (every double of /time and /fields/*), and
+// coupling.csv and iterations.csv line by line, except coupling.csv's last column (wall_seconds,
+// a timing). The restarted run repeats exactly the operations of the uninterrupted one from the
+// same doubles (the coupler's state and the participants' state blobs are stored bit for bit),
+// so any difference is a bug, not round-off.
+//
+// The seed of the kill window is printed (and taken from PARTITA_RESTART_SEED when set), so a
+// failure can be repeated.
+//
+// Refusals: no checkpoint, a truncated one, one from another case (an edited coupling value),
+// one of another format or protocol version. Each must exit 2 with a message naming the file and
+// the reason, and leave the run folder exactly as it was (names, sizes, contents and
+// modification times of every file, compared before and after).
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include "integration/run_support.hpp"
+
+using namespace partita::testing;
+
+namespace {
+
+const fs::path kCase = source("cases/elastic_tube_1d");
+constexpr int kWindows = 30;   // end_time 0.3 s of 0.01 s windows: about 1 s per run
+constexpr int kInterval = 5;   // checkpoints at the start of windows 5, 10, ..., 25
+
+std::vector<std::string> sets_for(const std::string& method) {
+  std::vector<std::string> s{"run.end_time=0.3", "run.checkpoint_interval=" + std::to_string(kInterval)};
+  if (method == "serial-explicit") {
+    // A stiffer wall: explicit coupling of the reference tube (|lambda| ~ 55) diverges.
+    s.insert(s.end(), {"coupling.scheme=serial-explicit", "coupling.max_iterations=1",
+                       "participants.solid.settings.young_modulus=1e8"});
+  } else {
+    s.push_back("coupling.acceleration.kind=" + method);
+  }
+  return s;
+}
+
+std::string command_line(const fs::path& run_dir, const std::vector<std::string>& sets) {
+  std::string cmd = "'" + binary("fsi").string() + "' run '" + kCase.string() +
+                    "' --quiet --run-dir '" + run_dir.string() + "'";
+  for (const auto& s : sets) cmd += " --set '" + s + "'";
+  return cmd;
+}
+
+struct Shell {
+  int code = -1;
+  std::string output;
+};
+Shell shell(const std::string& cmd, const fs::path& out_file) {
+  Shell r;
+  const int status = std::system((cmd + " > '" + out_file.string() + "' 2>&1").c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = slurp(out_file);
+  return r;
+}
+
+Shell restart(const fs::path& run_dir) {
+  return shell("'" + binary("fsi").string() + "' run --restart '" + run_dir.string() + "' --quiet",
+               run_dir.parent_path() / ("restart-" + std::to_string(::time(nullptr)) + ".out"));
+}
+
+// Lines of coupling.csv written so far (header excluded), 0 if it does not exist yet.
+int rows(const fs::path& csv) {
+  std::ifstream in(csv);
+  int n = -1;
+  std::string line;
+  while (std::getline(in, line)) ++n;
+  return std::max(n, 0);
+}
+
+// pid and every descendant, children before parents (from /proc).
+void descendants(pid_t pid, std::vector<pid_t>& out) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+  pid_t c;
+  while (in >> c) descendants(c, out);
+  out.push_back(pid);
+}
+
+// Starts the run, and SIGKILLs fsi, the coupler and both participants once coupling.csv has
+// `kill_after` rows. Returns the number of rows it had at the kill.
+int run_and_kill(const fs::path& run_dir, const std::vector<std::string>& sets, int kill_after) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const std::string cmd = command_line(run_dir, sets) + " > /dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  int seen = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    seen = rows(run_dir / "coupling.csv");
+    if (seen >= kill_after) break;
+    int status;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return -1;  // ended before the kill
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  std::vector<pid_t> all;
+  descendants(pid, all);
+  for (pid_t p : all) ::kill(p, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  // The coupler and participants are reparented: wait until they are gone.
+  for (pid_t p : all) {
+    for (int i = 0; i < 2000 && ::kill(p, 0) == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  return seen;
+}
+
+std::vector<std::string> lines(const fs::path& file, bool drop_last_column) {
+  std::ifstream in(file);
+  std::vector<std::string> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (drop_last_column) line = line.substr(0, line.rfind(','));
+    out.push_back(line);
+  }
+  return out;
+}
+
+Eigen::MatrixXd dataset(const fs::path& run_dir, const std::string& path) {
+  H5::H5File f((run_dir / "interface.h5").string(), H5F_ACC_RDONLY);
+  H5::DataSet ds = f.openDataSet(path);
+  hsize_t dims[2] = {0, 1};
+  ds.getSpace().getSimpleExtentDims(dims);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(dims[0], dims[1]);
+  if (dims[0] > 0) ds.read(m.data(), H5::PredType::NATIVE_DOUBLE);
+  return m;
+}
+
+void expect_same_history(const fs::path& a, const fs::path& b) {
+  for (const std::string ds : {"/time", "/fields/pressure", "/fields/area"}) {
+    const Eigen::MatrixXd x = dataset(a, ds), y = dataset(b, ds);
+    ASSERT_EQ(x.rows(), kWindows) << ds;
+    ASSERT_EQ(x.rows(), y.rows()) << ds;
+    ASSERT_EQ(x.cols(), y.cols()) << ds;
+    int differ = 0;
+    for (Eigen::Index i = 0; i < x.rows(); ++i)
+      for (Eigen::Index j = 0; j < x.cols(); ++j) differ += x(i, j) != y(i, j);
+    EXPECT_EQ(differ, 0) << ds << ": max |difference| " << (x - y).cwiseAbs().maxCoeff();
+  }
+  const auto ca = lines(a / "coupling.csv", true), cb = lines(b / "coupling.csv", true);
+  ASSERT_EQ(ca.size(), static_cast<std::size_t>(kWindows + 1));
+  EXPECT_EQ(ca, cb) << "coupling.csv";
+  EXPECT_EQ(lines(a / "iterations.csv", false), lines(b / "iterations.csv", false))
+      << "iterations.csv";
+}
+
+unsigned seed() {
+  if (const char* s = std::getenv("PARTITA_RESTART_SEED")) return static_cast<unsigned>(std::atoll(s));
+  return static_cast<unsigned>(std::random_device{}());
+}
+
+void kill_and_restart(const std::string& method) {
+  const auto sets = sets_for(method);
+  const fs::path base = fresh_dir("restart-" + method);
+  const fs::path whole = base / "whole", cut = base / "cut";
+  const Shell w = shell(command_line(whole, sets), base / "whole.out");
+  ASSERT_EQ(w.code, 0) << w.output;
+
+  const unsigned s = seed();
+  std::mt19937 rng(s);
+  // After the first checkpoint (start of window kInterval, written once that window has been
+  // accepted) and before the last window.
+  const int kill_after = std::uniform_int_distribution<int>(kInterval + 1, kWindows - 2)(rng);
+  std::cout << "[ restart ] " << method << ": seed " << s << " (PARTITA_RESTART_SEED), kill after "
+            << kill_after << " windows" << std::endl;
+  const int at = run_and_kill(cut, sets, kill_after);
+  ASSERT_GE(at, kill_after) << "the run ended before it could be killed";
+  ASSERT_LT(rows(cut / "coupling.csv"), kWindows + 1) << "the run completed before the kill";
+  ::testing::Test::RecordProperty("killed_after_windows", at);
+
+  const Shell r = restart(cut);
+  ASSERT_EQ(r.code, 0) << r.output << "\ncoupler.log:\n" << slurp(cut / "coupler.log");
+  EXPECT_NE(r.output.find("restart: continuing from " + (cut / "checkpoints").string()), std::string::npos)
+      << r.output;
+  expect_same_history(whole, cut);
+  EXPECT_NE(slurp(cut / "summary.json").find("\"status\": \"completed\""), std::string::npos);
+  EXPECT_EQ(summary_number(cut, "windows"), kWindows);
+  EXPECT_GE(summary_number(cut, "restarted_from_window"), kInterval);
+  EXPECT_EQ(summary_number(cut, "iterations"), summary_number(whole, "iterations"));
+}
+
+// --- refusals ---
+
+// Every file under `dir`: relative path, size, modification time (ns) and contents.
+std::string folder_state(const fs::path& dir) {
+  std::vector<std::string> entries;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    struct stat st {};
+    ::lstat(e.path().c_str(), &st);
+    std::string s = fs::relative(e.path(), dir).string() + " " + std::to_string(st.st_size) + " " +
+                    std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
+    if (e.is_regular_file()) s += " " + std::to_string(std::hash<std::string>{}(slurp(e.path())));
+    entries.push_back(s);
+  }
+  std::sort(entries.begin(), entries.end());
+  std::string all;
+  for (const auto& e : entries) all += e + "\n";
+  return all;
+}
+
+// A finished run with checkpoints (or without, interval 0), for the refusal tests.
+fs::path finished_run(const std::string& tag, int interval) {
+  const fs::path dir = fresh_dir("refuse-" + tag) / "run";
+  const Shell r = shell(command_line(dir, {"run.end_time=0.12", "run.checkpoint_interval=" +
+                                                                      std::to_string(interval)}),
+                        dir.parent_path() / "fsi.out");
+  EXPECT_EQ(r.code, 0) << r.output;
+  return dir;
+}
+
+void expect_refused(const fs::path& dir, const std::vector<std::string>& says) {
+  const std::string before = folder_state(dir);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // a rewrite would move mtimes
+  const Shell r = restart(dir);
+  EXPECT_EQ(r.code, 2) << r.output;
+  std::cout << "[ refused ] " << r.output;
+  if (fs::exists(dir / "case.toml")) {
+    EXPECT_NE(r.output.find("nothing in the run folder was changed"), std::string::npos);
+  }
+  for (const auto& s : says) EXPECT_NE(r.output.find(s), std::string::npos) << "missing `" << s << "` in:\n" << r.output;
+  EXPECT_EQ(folder_state(dir), before) << "a refused restart changed the run folder";
+}
+
+}  // namespace
+
+TEST(Restart, KilledSerialExplicitRunContinuesBitForBit) { kill_and_restart("serial-explicit"); }
+TEST(Restart, KilledAitkenRunContinuesBitForBit) { kill_and_restart("aitken"); }
+TEST(Restart, KilledIqnIlsRunContinuesBitForBit) { kill_and_restart("iqn-ils"); }
+
+TEST(RestartRefused, NoCheckpoint) {
+  const fs::path dir = finished_run("none", 0);
+  expect_refused(dir, {"cannot restart " + dir.string(), "holds no checkpoint",
+                       "checkpoint_interval = 0"});
+}
+
+TEST(RestartRefused, TruncatedCheckpoint) {
+  const fs::path dir = finished_run("truncated", 4);  // checkpoints w4, w8
+  const fs::path w8 = dir / "checkpoints" / "w8.h5";
+  ASSERT_TRUE(fs::exists(w8));
+  fs::resize_file(w8, fs::file_size(w8) / 2);
+  expect_refused(dir, {w8.string() + " cannot be used", "HDF5 cannot open it",
+                       "move this file away", "w4.h5"});
+}
+
+TEST(RestartRefused, CheckpointOfAnotherCase) {
+  const fs::path dir = finished_run("other-case", 4);
+  // The effective case edited after the run: one coupling value.
+  std::string text = slurp(dir / "case.toml");
+  const auto at = text.find("max_iterations = 100");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 20, "max_iterations = 99");
+  std::ofstream(dir / "case.toml") << text;
+  expect_refused(dir, {(dir / "checkpoints" / "w8.h5").string(), "written by another case",
+                       "[coupling]"});
+}
+
+TEST(RestartRefused, CheckpointOfAnotherFormatVersion) {
+  const fs::path dir = finished_run("format", 4);
+  const fs::path w8 = dir / "checkpoints" / "w8.h5";
+  {
+    H5::H5File f(w8.string(), H5F_ACC_RDWR);
+    const long long v = 99;
+    f.openGroup("/").openAttribute("format").write(H5::PredType::NATIVE_LLONG, &v);
+  }
+  expect_refused(dir, {w8.string(), "checkpoint format 99", "reads format 1"});
+}
+
+TEST(RestartRefused, CheckpointOfAnotherProtocolVersion) {
+  const fs::path dir = finished_run("protocol", 4);
+  const fs::path w8 = dir / "checkpoints" / "w8.h5";
+  {
+    H5::H5File f(w8.string(), H5F_ACC_RDWR);
+    const long long v = 1;
+    f.openGroup("/").openAttribute("protocol").write(H5::PredType::NATIVE_LLONG, &v);
+  }
+  expect_refused(dir, {w8.string(), "protocol version 1"});
+}
+
+TEST(RestartRefused, NotARunFolder) {
+  const fs::path dir = fresh_dir("refuse-not-run");
+  std::ofstream(dir / "notes.txt") << "x\n";
+  expect_refused(dir, {"not a run folder"});
+}
+
+// A participant that cannot save its state (Hello without CanSaveState) is refused at the start
+// of a run with checkpoints, by name, not at the first checkpoint window.
+TEST(RestartRefused, ParticipantThatCannotSaveItsState) {
+  if (std::system("/usr/bin/python3 -c 'import zmq' > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "/usr/bin/python3 cannot import zmq (Debian package python3-zmq)";
+  }
+  const fs::path base = fresh_dir("refuse-capability");
+  const fs::path solid = source("tests/restart/solid_without_restart.py");
+  const Shell r = shell(command_line(base / "run", {"run.end_time=0.1", "run.checkpoint_interval=5",
+                                                    "participants.solid.program=\"" +
+                                                        solid.string() + "\""}),
+                        base / "fsi.out");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("`run.checkpoint_interval` = 5 asks for restart checkpoints, but "
+                          "participant `solid` (program `" + solid.string() +
+                          "`) cannot save its state"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(base / "run" / "coupling.csv")) << "the run started anyway";
+}
