@@ -17,6 +17,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/bin/fuzz_wire
   COMMAND ${PARTITA_CLANGXX} ${fuzz_flags} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_wire.cpp ${wire_src}
           -o ${CMAKE_BINARY_DIR}/bin/fuzz_wire
   DEPENDS fuzz_wire.cpp ${wire_src} ${CMAKE_SOURCE_DIR}/interfaces/include/partita/interfaces/wire.hpp
+          ${CMAKE_SOURCE_DIR}/interfaces/include/partita/interfaces/state.hpp
   COMMENT "clang libFuzzer: fuzz_wire" VERBATIM)
 add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/bin/fuzz_hub
   COMMAND ${PARTITA_CLANGXX} ${fuzz_flags} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_hub.cpp ${wire_src}
