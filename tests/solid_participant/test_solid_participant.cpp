@@ -212,41 +212,67 @@ TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
   EXPECT_NEAR(uy, u(kWindows - 1, static_cast<Eigen::Index>(2 * tip) + 1), 1e-11 * scale);
 }
 
-TEST_F(DirichletNeumann, DisplacementDependentTractionConvergesToStandalone) {
-  // u_ref rows for the fluid: the fixed point of t = t0 - k (u - u_ref) is then u = u_ref.
-  const fs::path ref = *dir_ / "reference.csv";
+// The fluid's traction t = t0 - k (u - u_ref), with u_ref the standalone response to t0, under
+// an implicit scheme: returns max |u - u_ref| / max |u_ref| and the total coupling iterations.
+std::pair<double, double> spring_run(const fs::path& dir, const Eigen::MatrixXd& reference,
+                                     const std::vector<std::string>& scheme,
+                                     const std::string& tag) {
+  const fs::path ref = dir / "reference.csv";
   {
     std::ofstream os(ref);
     os << std::setprecision(17);
-    for (Eigen::Index n = 0; n < reference_->rows(); ++n) {
-      for (Eigen::Index j = 0; j < reference_->cols(); ++j)
-        os << (j ? "," : "") << (*reference_)(n, j);
+    for (Eigen::Index n = 0; n < reference.rows(); ++n) {
+      for (Eigen::Index j = 0; j < reference.cols(); ++j) os << (j ? "," : "") << reference(n, j);
       os << "\n";
     }
   }
-  const auto r =
-      fsi("run", kCase,
-          sets({"coupling.scheme=\"serial-implicit\"", "coupling.max_iterations=50",
-                "coupling.convergence=[{field=\"displacement\",kind=\"relative\",limit=1e-9}]",
-                "coupling.acceleration={kind=\"iqn-ils\",initial_relaxation=0.5}",
-                "participants.fluid.settings.mode=\"spring\"",
-                "participants.fluid.settings.stiffness=2.0e4",
-                "participants.fluid.settings.reference_file=\"" + ref.string() + "\""}),
-          "fem-dn-implicit");
-  ASSERT_EQ(r.code, 0) << r.output;
+  std::vector<std::string> sets = scheme;
+  for (const std::string& a :
+       {std::string("coupling.max_iterations=60"),
+        std::string("coupling.acceleration={kind=\"iqn-ils\",initial_relaxation=0.5}"),
+        std::string("participants.fluid.settings.mode=\"spring\""),
+        std::string("participants.fluid.settings.stiffness=2.0e4"),
+        "participants.fluid.settings.reference_file=\"" + ref.string() + "\""})
+    sets.push_back(a);
+  const auto r = fsi("run", kCase, sets, tag);
+  EXPECT_EQ(r.code, 0) << r.output;
+  if (r.code != 0) return {1.0, 0.0};
   const double iterations = testing::summary_number(r.dir, "iterations");
-  std::cout << "implicit: " << iterations << " coupling iterations in " << kWindows << " windows\n";
-  EXPECT_GT(iterations, 2.0 * kWindows);  // it did iterate: checkpoints were restored
   const Eigen::MatrixXd u = interface_field(r.dir, "displacement");
-  ASSERT_EQ(u.rows(), kWindows);
-  const double scale = reference_->cwiseAbs().maxCoeff();
-  const double err = (u - *reference_).cwiseAbs().maxCoeff() / scale;
-  std::cout << "implicit, spring traction: max |u - u_standalone| / max |u| = " << err << "\n";
+  EXPECT_EQ(u.rows(), kWindows);
+  if (u.rows() != kWindows) return {1.0, iterations};
+  return {(u - reference).cwiseAbs().maxCoeff() / reference.cwiseAbs().maxCoeff(), iterations};
+}
+
+TEST_F(DirichletNeumann, DisplacementDependentTractionConvergesToStandalone) {
+  // Serial (fluid first): the iterated vector is the solid's displacement.
+  const auto [err, iterations] = spring_run(
+      *dir_, *reference_,
+      sets({"coupling.scheme=\"serial-implicit\"",
+            "coupling.convergence=[{field=\"displacement\",kind=\"relative\",limit=1e-9}]"}),
+      "fem-dn-implicit");
+  std::cout << "serial-implicit, spring traction: max |u - u_standalone| / max |u| = " << err
+            << ", " << iterations << " coupling iterations in " << kWindows << " windows\n";
+  EXPECT_GT(iterations, 2.0 * kWindows);  // it did iterate: checkpoints were restored
   // Coupling tolerance: relative 1e-9 per window on the displacement (measured 2.5e-11: IQN-ILS
   // overshoots the limit in its last iteration); an error left in one window is carried by the
   // dynamics into the next ones, so the bound is 10x the limit. A solid that did not restore
   // its checkpoint would advance twice per window (error O(1)).
   EXPECT_LT(err, 1e-8);
+}
+
+TEST_F(DirichletNeumann, DisplacementDependentTractionConvergesUnderParallelCoupling) {
+  // Jacobi: fluid and solid solve at once, each from the other's last iterate.
+  const auto [err, iterations] = spring_run(
+      *dir_, *reference_,
+      sets({"coupling.scheme=\"parallel-implicit\"",
+            "coupling.convergence=[{field=\"displacement\",kind=\"relative\",limit=1e-9},"
+            "{field=\"traction\",kind=\"relative\",limit=1e-9}]"}),
+      "fem-dn-parallel");
+  std::cout << "parallel-implicit, spring traction: max |u - u_standalone| / max |u| = " << err
+            << ", " << iterations << " coupling iterations\n";
+  EXPECT_GT(iterations, 2.0 * kWindows);
+  EXPECT_LT(err, 1e-8);  // as the serial test (measured 9.4e-12)
 }
 
 TEST_F(DirichletNeumann, MissingInterfaceGroupListsTheMeshGroups) {
