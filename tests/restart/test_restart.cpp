@@ -175,9 +175,10 @@ void kill_and_restart(const std::string& method) {
 
   const unsigned s = seed();
   std::mt19937 rng(s);
-  // After the first checkpoint (start of window kInterval, written once that window has been
-  // accepted) and before the last window.
-  const int kill_after = std::uniform_int_distribution<int>(kInterval + 1, kWindows - 2)(rng);
+  // After the first checkpoint and before the last window. The checkpoint of window kInterval is
+  // written once that window has been accepted, just after its coupling.csv row: only the next
+  // window's row (kInterval + 2 rows) proves it is on disk.
+  const int kill_after = std::uniform_int_distribution<int>(kInterval + 2, kWindows - 2)(rng);
   std::cout << "[ restart ] " << method << ": seed " << s << " (PARTITA_RESTART_SEED), kill after "
             << kill_after << " windows" << std::endl;
   const int at = run_and_kill(cut, sets, kill_after);
@@ -185,6 +186,8 @@ void kill_and_restart(const std::string& method) {
   ASSERT_LT(rows(cut / "coupling.csv"), kWindows + 1) << "the run completed before the kill";
   ::testing::Test::RecordProperty("killed_after_windows", at);
 
+  // A write cut short leaves only a .tmp, with the highest window of all: never read.
+  std::ofstream(cut / "checkpoints" / "w99.h5.tmp") << "half a checkpoint";
   const Shell r = restart(cut);
   ASSERT_EQ(r.code, 0) << r.output << "\ncoupler.log:\n" << slurp(cut / "coupler.log");
   EXPECT_NE(r.output.find("restart: continuing from " + (cut / "checkpoints").string()), std::string::npos)
