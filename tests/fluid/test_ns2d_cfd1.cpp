@@ -1,7 +1,8 @@
 // Verification: cases/turek_hron_cfd1 and cfd2 at the CI grid (250 x 41 cells, h = D/10), run
 // as real processes the way a user runs them. The expected values are the first rows of the
 // grid-convergence tables in the cases' READMEs (steady values, measured), not the reference:
-// at h = D/10 the diffuse immersed boundary is still 9.5 % (CFD1) and 5.5 % (CFD2) high in drag.
+// at h = D/10 the diffuse immersed boundary is still 9.5 % high in CFD1 drag (CFD2, whose points
+// are retracted by 0.3 h, is 1.2 % low).
 // The runs stop early (CFD1 t = 8 s, CFD2 t = 4 s), where drag is within 0.01 % and lift within
 // 0.3 % of the steady values. Bounds: 1 % (drag) and 3 % (lift), for platform and round-off
 // differences; a regression in the numerics moves the forces far more than that.
@@ -47,8 +48,10 @@ TEST(Ns2dVerification, TurekHronCfd2CoarseGrid) {
   const double lift = s.number("lift");
   std::printf("CFD2 at 250 x 41: drag %.4f N/m, lift %.4f N/m, %.1f s cpu\n", drag, lift,
               s.number("cpu_seconds"));
-  EXPECT_NEAR(drag, 144.27, 0.01 * 144.27);
-  EXPECT_NEAR(lift, 69.72, 0.03 * 69.72);
+  // The case retracts the points by 0.3 h (its README): steady at 250 x 41, t = 7.44 s,
+  // drag 135.032, lift 28.153 N/m (BENCHMARKS.md); at t = 4 s within 0.004 % and 0.07 %.
+  EXPECT_NEAR(drag, 135.03, 0.01 * 135.03);
+  EXPECT_NEAR(lift, 28.15, 0.03 * 28.15);
 }
 
 TEST(Ns2dVerification, TurekHronCfd1StretchedCoarseGrid) {
