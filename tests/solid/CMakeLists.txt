@@ -3,7 +3,8 @@
 partita_add_gtest(test_fem
   SOURCES test_material.cpp test_element.cpp test_patch.cpp test_cantilever.cpp
           test_case_errors.cpp test_dynamics.cpp test_field_output.cpp
-          test_pressure.cpp test_ida.cpp test_static_solver.cpp fem_test_util.cpp
+          test_pressure.cpp test_ida.cpp test_static_solver.cpp test_msh_reader.cpp
+          fem_test_util.cpp
   LIBS partita_fem partita_common partita_hdf5
   LABELS unit)
 # test_ida.cpp also tests the SUNDIALS adapter, whose header is private to partita_fem.

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 
 namespace partita::fem::test {
 
@@ -18,6 +19,13 @@ std::filesystem::path write_file(const std::filesystem::path& dir, const std::st
   const auto p = dir / name;
   std::ofstream(p) << text;
   return p;
+}
+
+std::string read_file(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 Mesh bar_mesh() {

@@ -14,6 +14,7 @@ namespace partita::fem::test {
 std::filesystem::path scratch_dir(const std::string& name);
 std::filesystem::path write_file(const std::filesystem::path& dir, const std::string& name,
                                  const std::string& text);
+std::string read_file(const std::filesystem::path& file);
 
 // One quad4 element, 1 m x 0.1 m: groups "body" (the element), "clamp" (the edge X = 0) and
 // "all" (every node). Clamped in x on "clamp" and held in y on "all", its two free DOFs (u_x

@@ -67,9 +67,10 @@ std::string read(const fs::path& p) {
 }
 
 // Runs partita-solid with `args` from `cwd`; returns the exit status, stdout+stderr in `out`.
-int run_solid(const fs::path& cwd, const std::string& args, std::string& out) {
+int run_solid(const fs::path& cwd, const std::string& args, std::string& out,
+              const std::string& env = "") {
   const fs::path log = cwd / "program_output.txt";
-  const std::string cmd = "cd '" + cwd.string() + "' && '" + PARTITA_BINARY_DIR +
+  const std::string cmd = "cd '" + cwd.string() + "' && " + env + " '" + PARTITA_BINARY_DIR +
                           "/bin/partita-solid' " + args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   out = read(log);
@@ -140,6 +141,34 @@ TEST(SolidProgram, FailedRunSaysWhyInItsSummary) {
       << summary;
   EXPECT_NE(read(run / "solid.log").find("partita-solid: error: Newton did not converge"),
             std::string::npos);
+}
+
+// A .msh file is read without gmsh (the own reader; BENCHMARKS.md: gmsh and OpenCASCADE are
+// most of a small run's start-up), so a run from one works with no gmsh module at all; a .geo
+// needs the module, and its absence is an error saying what to do.
+TEST(SolidProgram, MshRunNeedsNoGmshAndGeoRunSaysWhereGmshIs) {
+  const fs::path dir = test::scratch_dir("program_msh") / "flag";
+  fs::create_directories(dir);
+  std::string text =
+      test::read_file(fs::path(PARTITA_SOURCE_DIR) / "cases" / "turek_hron_csm1" / "case.toml");
+  const std::string from = "file = \"flag.geo\"";
+  const fs::path msh = fs::path(PARTITA_SOURCE_DIR) / "tests" / "solid" / "data" /
+                       "turek_hron_flag_h0.01_quad9.msh";
+  test::write_file(dir, "case.toml",
+                   std::string(text).replace(text.find(from), from.size(),
+                                             "file = \"" + msh.string() + "\""));
+  fs::copy_file(fs::path(PARTITA_SOURCE_DIR) / "cases" / "turek_hron_csm1" / "flag.geo",
+                dir / "flag.geo");
+  test::write_file(dir, "geo.toml", text);
+  std::string out;
+  ASSERT_EQ(run_solid(dir, "case.toml", out, "PARTITA_GMSH_MODULE=/nonexistent/gmsh.so"), 0)
+      << out;
+  EXPECT_NE(out.find("A: ux = -0.00714988"), std::string::npos) << out;
+  ASSERT_EQ(run_solid(dir, "geo.toml", out, "PARTITA_GMSH_MODULE=/nonexistent/gmsh.so"), 1)
+      << out;
+  EXPECT_NE(out.find("cannot load the gmsh module /nonexistent/gmsh.so"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("CMake target partita_fem_gmsh"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -1,15 +1,15 @@
-// The gmsh adapter: the one place that includes gmsh.h. gmsh keeps global state, so one
-// GmshSession (RAII) lives for the duration of a read; API failures become partita::Error with
-// gmsh's last logged error attached.
-#include "partita/fem/gmsh_reader.hpp"
-
+// The gmsh module: the one place that includes gmsh.h, built as a shared object
+// (libpartita_fem_gmsh.so) that mesh_reader.cpp loads with dlopen only when gmsh is needed
+// (a .geo to mesh, a .msh the own reader does not read, gmsh's reference nodes). Loading
+// libgmsh and OpenCASCADE is most of a small run's process start-up (BENCHMARKS.md). gmsh keeps
+// global state, so one GmshSession (RAII) lives for the duration of a call; API failures come
+// back as messages with gmsh's last logged error attached, never as exceptions.
 #include <gmsh.h>
 
-#include <algorithm>
 #include <exception>
-#include <unordered_map>
+#include <stdexcept>
 
-#include "partita/common/error.hpp"
+#include "raw_mesh.hpp"
 
 namespace partita::fem {
 
@@ -44,137 +44,101 @@ class GmshSession {
     return e;
   }
 
-  // Runs a gmsh call; an exception or a logged error becomes partita::Error("<what>: ...").
+  // Runs a gmsh call; an exception or a logged error becomes std::runtime_error("<what>: ...").
   template <class F>
   void call(const std::string& what, F&& f) const {
     try {
       f();
     } catch (const std::exception& e) {
-      throw Error(what + ": gmsh failed: " + e.what() + " " + last_error());
+      throw std::runtime_error(what + ": gmsh failed: " + e.what() + " " + last_error());
     } catch (...) {
-      throw Error(what + ": gmsh failed: " + last_error());
+      throw std::runtime_error(what + ": gmsh failed: " + last_error());
     }
     const std::string err = last_error();
-    if (!err.empty()) throw Error(what + ": gmsh reported: " + err);
+    if (!err.empty()) throw std::runtime_error(what + ": gmsh reported: " + err);
   }
 };
 
-}  // namespace
-
-Mesh read_mesh(const MeshSource& src) {
-  namespace fs = std::filesystem;
-  if (!fs::exists(src.file)) throw Error("mesh file " + src.file.string() + " does not exist");
-  const std::string ext = src.file.extension().string();
-  if (ext != ".geo" && ext != ".msh") {
-    throw Error("mesh file " + src.file.string() + " must end in .geo (meshed now) or .msh");
-  }
-  if (src.order < 1 || src.order > 2) throw Error("mesh order must be 1 or 2");
-
+void read(const std::string& file, double size, int order, bool quad, bool incomplete,
+          RawMesh& out) {
   GmshSession gm;
-  const std::string where = src.file.string();
-  if (ext == ".geo" && src.size > 0.0) {
-    gm.call(where, [&] {
-      gmsh::onelab::setNumber("Parameters/mesh_size", {src.size});
-      gmsh::option::setNumber("Mesh.MeshSizeMax", src.size);
-      gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * src.size);
+  const bool geo = file.size() >= 4 && file.compare(file.size() - 4, 4, ".geo") == 0;
+  if (geo && size > 0.0) {
+    gm.call(file, [&] {
+      gmsh::onelab::setNumber("Parameters/mesh_size", {size});
+      gmsh::option::setNumber("Mesh.MeshSizeMax", size);
+      gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * size);
     });
   }
-  gm.call(where, [&] { gmsh::open(src.file.string()); });
-
-  if (ext == ".geo") {
+  gm.call(file, [&] { gmsh::open(file); });
+  if (geo) {
     gmsh::vectorpair ents;
     gmsh::model::getEntities(ents, 3);
     const int gdim = ents.empty() ? 2 : 3;
-    gm.call(where + " (meshing)", [&] {
-      if (src.cells == CellShape::quad && gdim == 2) {
-        gmsh::option::setNumber("Mesh.RecombineAll", 1);
-      }
-      gmsh::option::setNumber("Mesh.SecondOrderIncomplete",
-                              src.second_order == SecondOrder::incomplete ? 1 : 0);
+    gm.call(file + " (meshing)", [&] {
+      if (quad && gdim == 2) gmsh::option::setNumber("Mesh.RecombineAll", 1);
+      gmsh::option::setNumber("Mesh.SecondOrderIncomplete", incomplete ? 1 : 0);
       gmsh::model::mesh::generate(gdim);
-      if (src.order == 2) gmsh::model::mesh::setOrder(2);
+      if (order == 2) gmsh::model::mesh::setOrder(2);
     });
   }
-
-  Mesh mesh;
-  std::vector<std::size_t> tags;
-  std::vector<double> coord, param;
-  gm.call(where, [&] { gmsh::model::mesh::getNodes(tags, coord, param, -1, -1, false, false); });
-  std::unordered_map<std::size_t, std::size_t> index;  // gmsh node tag -> our index
-  for (std::size_t i = 0; i < tags.size(); ++i) {
-    if (index.count(tags[i])) continue;  // a node is listed once per entity it lies on
-    index[tags[i]] = mesh.nodes.size();
-    mesh.node_ids.push_back(tags[i]);
-    mesh.nodes.push_back({coord[3 * i], coord[3 * i + 1], coord[3 * i + 2]});
-  }
-
+  std::vector<double> param;
+  gm.call(file, [&] {
+    gmsh::model::mesh::getNodes(out.node_tags, out.coords, param, -1, -1, false, false);
+  });
   gmsh::vectorpair groups;
   gmsh::model::getPhysicalGroups(groups);
-  int top_dim = 0;
   for (const auto& [dim, tag] : groups) {
-    PhysicalGroup g;
+    RawGroup g;
     gmsh::model::getPhysicalName(dim, tag, g.name);
-    // Unnamed groups are known by dimension and number, e.g. "unnamed_1_7".
-    if (g.name.empty()) g.name = "unnamed_" + std::to_string(dim) + "_" + std::to_string(tag);
     g.dim = dim;
-    top_dim = std::max(top_dim, dim);
+    g.tag = tag;
     std::vector<int> entities;
     gmsh::model::getEntitiesForPhysicalGroup(dim, tag, entities);
     for (int e : entities) {
       std::vector<int> types;
       std::vector<std::vector<std::size_t>> etags, enodes;
       gmsh::model::mesh::getElements(types, etags, enodes, dim, e);
-      for (std::size_t t = 0; t < types.size(); ++t) {
-        const ElementType type = element_type_from_gmsh(types[t]);
-        auto blk = std::find_if(g.blocks.begin(), g.blocks.end(),
-                                [&](const ElementBlock& b) { return b.type == type; });
-        if (blk == g.blocks.end()) {
-          g.blocks.push_back({type, {}, {}});
-          blk = g.blocks.end() - 1;
-        }
-        blk->ids.insert(blk->ids.end(), etags[t].begin(), etags[t].end());
-        for (std::size_t n : enodes[t]) {
-          const std::size_t k = index.at(n);
-          blk->connectivity.push_back(k);
-          g.nodes.push_back(k);
-        }
-      }
+      for (std::size_t t = 0; t < types.size(); ++t)
+        g.blocks.push_back({types[t], std::move(etags[t]), std::move(enodes[t])});
     }
-    std::sort(g.nodes.begin(), g.nodes.end());
-    g.nodes.erase(std::unique(g.nodes.begin(), g.nodes.end()), g.nodes.end());
-    const std::string key = g.name;
-    if (mesh.groups.count(key)) {
-      throw Error(where + ": two physical groups are named `" + key + "`; names must be unique");
-    }
-    mesh.groups.emplace(key, std::move(g));
+    out.groups.push_back(std::move(g));
   }
-  if (groups.empty()) {
-    throw Error(where +
-                " defines no physical groups; name the body, clamp and interface with "
-                "Physical Surface(\"...\") / Physical Curve(\"...\") so the case file can refer "
-                "to them");
-  }
-  mesh.dim = top_dim >= 3 ? 3 : 2;
-  return mesh;
 }
+
+}  // namespace
 
 }  // namespace partita::fem
 
-namespace partita::fem {
-
-std::vector<std::array<double, 3>> gmsh_reference_nodes(ElementType type) {
-  GmshSession gm;
-  std::string name;
-  int dim = 0, order = 0, num_nodes = 0, num_primary = 0;
-  std::vector<double> coords;
-  gm.call("element properties", [&] {
-    gmsh::model::mesh::getElementProperties(gmsh_type_number(type), name, dim, order, num_nodes,
-                                            coords, num_primary);
-  });
-  std::vector<std::array<double, 3>> out(static_cast<std::size_t>(num_nodes), {0, 0, 0});
-  for (int a = 0; a < num_nodes; ++a)
-    for (int k = 0; k < dim; ++k) out[a][k] = coords[static_cast<std::size_t>(a * dim + k)];
-  return out;
+extern "C" __attribute__((visibility("default"))) int partita_fem_gmsh_read(
+    const char* file, double size, int order, int quad, int incomplete,
+    partita::fem::RawMesh* out, std::string* error) {
+  try {
+    partita::fem::read(file, size, order, quad != 0, incomplete != 0, *out);
+    return 0;
+  } catch (const std::exception& e) {
+    *error = e.what();
+  } catch (...) {
+    *error = "unknown error in the gmsh module";
+  }
+  return 1;
 }
 
-}  // namespace partita::fem
+extern "C" __attribute__((visibility("default"))) int partita_fem_gmsh_reference_nodes(
+    int gmsh_type, std::vector<double>* coords, int* dim, std::string* error) {
+  try {
+    partita::fem::GmshSession gm;
+    std::string name;
+    int order = 0, num_nodes = 0, num_primary = 0;
+    gm.call("element properties", [&] {
+      gmsh::model::mesh::getElementProperties(gmsh_type, name, *dim, order, num_nodes, *coords,
+                                              num_primary);
+    });
+    return 0;
+  } catch (const std::exception& e) {
+    *error = e.what();
+  } catch (...) {
+    *error = "unknown error in the gmsh module";
+  }
+  return 1;
+}

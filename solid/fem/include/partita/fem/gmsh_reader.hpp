@@ -1,5 +1,8 @@
 #pragma once
-// Meshes from gmsh, through its C++ API (the only translation unit that includes gmsh.h).
+// Meshes from gmsh: a .geo file is meshed through gmsh's C++ API in the gmsh module
+// (src/gmsh_reader.cpp, libpartita_fem_gmsh.so, loaded with dlopen on first use: the only
+// translation unit that includes gmsh.h); an ASCII .msh file (MSH 2.2 or 4.1) is read by our
+// own reader without gmsh (src/msh_reader.cpp); other .msh files go to gmsh.
 //
 // Usage:
 //   MeshSource src{.file = "flag.geo", .size = 0.005, .order = 2, .cells = CellShape::quad};
@@ -29,8 +32,9 @@ struct MeshSource {
   SecondOrder second_order = SecondOrder::complete;
 };
 
-// Throws partita::Error on a missing file, a gmsh failure (with gmsh's last error), or an
-// element type we do not support.
+// Throws partita::Error on a missing file, a gmsh failure (with gmsh's last error), a gmsh
+// module that cannot be loaded (PARTITA_GMSH_MODULE overrides its path, by default
+// <executable dir>/../lib/libpartita_fem_gmsh.so), or an element type we do not support.
 Mesh read_mesh(const MeshSource& source);
 
 }  // namespace partita::fem
