@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -198,6 +199,19 @@ Restart restart_of(const fs::path& requested) {
                       "`fsi run` printed, e.g. cases/elastic_tube_1d/runs/elastic_tube_1d-...).");
   }
   r.dir = fs::canonical(requested);
+  // The coupler of a run holds a lock on its folder while it runs (partita-coupler's main()).
+  {
+    const int fd = ::open(r.dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd >= 0) {
+      const bool busy = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+      ::close(fd);  // releases it: the coupler about to start takes it
+      if (busy) {
+        throw ConfigError("--restart " + r.dir.string() + ": the run in this folder is still "
+                          "going (its coupler holds the folder's lock). Stop it first (Ctrl-C in "
+                          "its terminal, or kill its fsi), then restart it.");
+      }
+    }
+  }
   if (!fs::is_regular_file(r.dir / "case.toml") || !fs::is_regular_file(r.dir / "case_dir")) {
     throw ConfigError("--restart " + r.dir.string() + ": not a run folder of this fsi (it lacks " +
                       (fs::is_regular_file(r.dir / "case.toml") ? "case_dir" : "case.toml") +

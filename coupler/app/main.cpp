@@ -3,7 +3,9 @@
 // with PARTITA_ENDPOINT, PARTITA_TOKEN and optionally PARTITA_PROGRESS_FD in the environment.
 // Exit status: 0 success, 2 bad case, 3 coupling failed numerically, 4 communication failure,
 // 1 anything else. Whatever happens, <run>/summary.json says how the run ended.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -384,6 +386,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::filesystem::path run_dir = argv[2];
+  // One coupler per run folder: it holds an exclusive lock on the folder while it runs (released
+  // by the kernel however it ends), so `fsi run --restart` can refuse a run that is still going
+  // instead of writing over it. Checked before anything, summary.json included, is written.
+  const int lock_fd = ::open(run_dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (lock_fd >= 0 && ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    std::cerr << "partita-coupler: error: another coupler is running in " << run_dir.string()
+              << "; one run folder takes one run at a time.\n";
+    return 2;
+  }
   Summary summary;
   int code = 0;
   try {

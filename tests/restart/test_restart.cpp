@@ -322,3 +322,29 @@ TEST(RestartRefused, ParticipantThatCannotSaveItsState) {
       << r.output;
   EXPECT_FALSE(fs::exists(base / "run" / "coupling.csv")) << "the run started anyway";
 }
+
+// A restart of a run that is still going is refused (the coupler holds a lock on its folder),
+// and the run goes on undisturbed to its end.
+TEST(RestartRefused, RunStillGoing) {
+  const fs::path dir = fresh_dir("refuse-running") / "run";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string cmd =
+        command_line(dir, {"run.end_time=1.0", "run.checkpoint_interval=5"}) + " > /dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (rows(dir / "coupling.csv") < 12 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const Shell r = restart(dir);
+  const int at = rows(dir / "coupling.csv");
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_LT(at, 100) << "the run ended before the restart was tried; the test proves nothing";
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("the run in this folder is still going"), std::string::npos) << r.output;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the running run was disturbed";
+  EXPECT_EQ(rows(dir / "coupling.csv"), 100);
+}
