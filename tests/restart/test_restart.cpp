@@ -166,8 +166,9 @@ unsigned seed() {
   return static_cast<unsigned>(std::random_device{}());
 }
 
-void kill_and_restart(const std::string& method) {
-  const auto sets = sets_for(method);
+void kill_and_restart(const std::string& method, const std::vector<std::string>& extra = {}) {
+  auto sets = sets_for(method);
+  sets.insert(sets.end(), extra.begin(), extra.end());
   const fs::path base = fresh_dir("restart-" + method);
   const fs::path whole = base / "whole", cut = base / "cut";
   const Shell w = shell(command_line(whole, sets), base / "whole.out");
@@ -246,6 +247,16 @@ void expect_refused(const fs::path& dir, const std::vector<std::string>& says) {
 TEST(Restart, KilledSerialExplicitRunContinuesBitForBit) { kill_and_restart("serial-explicit"); }
 TEST(Restart, KilledAitkenRunContinuesBitForBit) { kill_and_restart("aitken"); }
 TEST(Restart, KilledIqnIlsRunContinuesBitForBit) { kill_and_restart("iqn-ils"); }
+
+// The solid in Python (solid/tube/python): its state blob comes from the Python module's
+// StateWriter, and the restart is as exact.
+TEST(Restart, KilledRunWithPythonSolidContinuesBitForBit) {
+  if (std::system("/usr/bin/python3 -c 'import zmq' > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "/usr/bin/python3 cannot import zmq (Debian package python3-zmq)";
+  }
+  kill_and_restart("iqn-ils", {"participants.solid.program=\"" +
+                               source("solid/tube/python/tube_law_solid.py").string() + "\""});
+}
 
 TEST(RestartRefused, NoCheckpoint) {
   const fs::path dir = finished_run("none", 0);
