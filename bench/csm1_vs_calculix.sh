@@ -9,16 +9,18 @@
 #   RUNS=5 SIZES="0.01 0.005 0.0025" bash bench/csm1_vs_calculix.sh
 #
 # Rows per mesh size h (m):
-#   partita quad9, case settings   cases/turek_hron_csm1/case.toml as is (4 load steps,
-#                                  energy line search), only mesh.size changed, no fields.h5
-#   partita quad9, 1 step          the same with load_steps = 1, line_search = "none"
-#   partita quad8, 1 step          second_order = "incomplete": the node set of CPE8
+#   partita quad9, case settings, .geo  cases/turek_hron_csm1/case.toml as is (1 load step,
+#                                  watchdog line search), only mesh.size changed, no fields.h5;
+#                                  partita-solid meshes the .geo itself (gmsh loaded, timed)
+#   partita quad9, case settings, .msh  the same from a .msh gmsh wrote beforehand (not timed,
+#                                  like CalculiX's deck): read without gmsh
+#   partita quad8, .msh            second_order = "incomplete": the node set of CPE8
 #   ccx CPE8                       CalculiX defaults (*STATIC 1., 1.: automatic increments,
 #                                  default Newton controls)
 #   ccx CPE8, tight                *CONTROLS residual/correction 1e-9 (converged to round-off,
 #                                  like partita's 1e-10)
-# CalculiX's mesh is written by gmsh outside the timed run (the deck is ready to read);
-# partita-solid meshes the .geo itself inside its timed run. Both run with OMP_NUM_THREADS=1
+# CalculiX's mesh is written by gmsh outside the timed run (the deck is ready to read); so is
+# partita's in the .msh rows. Both run with OMP_NUM_THREADS=1
 # (ccx uses 1 thread by default; CHOLMOD would otherwise take both shared cores) under nice.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -39,12 +41,20 @@ timed() {  # times-file, command...: append "wall user sys maxrss" of one run
   nice /usr/bin/time -a -o "$tf" -f '%e %U %S %M' "$@"
 }
 
-partita_row() {  # label, h, load_steps, line_search, second_order
-  local label=$1 h=$2 steps=$3 ls=$4 so=$5
+partita_row() {  # label, h, load_steps, line_search, second_order, mesh (geo | msh)
+  local label=$1 h=$2 steps=$3 ls=$4 so=$5 mesh=${6:-geo}
   local d=$out/p-$RANDOM$RANDOM
   mkdir -p "$d"
   cp "$case_dir/flag.geo" "$d/"
-  sed -e "s/^size = .*/size = $h/" -e '/^fields = /d' \
+  if [ "$mesh" = msh ]; then
+    local inc=0
+    [ "$so" = incomplete ] && inc=1
+    (cd "$d" && gmsh -2 -order 2 -setnumber Mesh.RecombineAll 1 \
+       -setnumber Mesh.SecondOrderIncomplete $inc -setnumber Mesh.MeshSizeMax "$h" \
+       -setnumber Mesh.MeshSizeMin "$(python3 -c "print(0.5 * $h)")" -setnumber h "$h" \
+       -format msh41 -o flag.msh flag.geo >gmsh.log 2>&1)
+  fi
+  sed -e "s/^size = .*/size = $h/" -e '/^fields = /d' -e "s/^file = .*/file = \"flag.$mesh\"/" \
       -e "s/^load_steps = .*/load_steps = $steps/" -e "s/^line_search = .*/line_search = \"$ls\"/" \
       -e "s/^second_order = .*/second_order = \"$so\"/" "$case_dir/case.toml" >"$d/case.toml"
   for ((i = 1; i <= runs; ++i)); do
@@ -91,9 +101,9 @@ echo
 echo "| code, element, settings | h (m) | elements | DOFs | Newton iterations | ux_A (e-3 m) | err | uy_A (e-3 m) | err | wall s, median (min-max) | CPU s (user+sys), median | peak RSS (MB) |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for h in $sizes; do
-  partita_row "partita quad9, case settings (4 steps, line search)" "$h" 4 backtracking complete
-  partita_row "partita quad9, 1 step, no line search" "$h" 1 none complete
-  partita_row "partita quad8, 1 step, no line search" "$h" 1 none incomplete
+  partita_row "partita quad9, case settings (1 step, line search), .geo" "$h" 1 backtracking complete geo
+  partita_row "partita quad9, case settings, .msh" "$h" 1 backtracking complete msh
+  partita_row "partita quad8, case settings, .msh" "$h" 1 backtracking incomplete msh
   ccx_row "ccx CPE8, default controls" "$h"
   ccx_row "ccx CPE8, tight controls" "$h" --tight
 done
