@@ -161,7 +161,10 @@ class Progress {
     is >> w >> n >> t >> it >> res >> conv;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double remaining = w ? elapsed * static_cast<double>(n - w) / static_cast<double>(w) : 0;
+    // A restarted run starts at a later window: the rate is of the windows this process ran.
+    if (!first_) first_ = w;
+    const double done = static_cast<double>(w - *first_ + 1);
+    const double remaining = w ? elapsed * static_cast<double>(n - w) / done : 0;
     std::ostringstream os;
     os << "[window " << w << "/" << n << "] t = " << std::setprecision(4) << t << " s  iterations "
        << it << (conv ? "" : " (not converged)") << "  residual " << std::setprecision(2)
@@ -181,6 +184,7 @@ class Progress {
 
  private:
   bool quiet_, tty_, shown_ = false;
+  std::optional<std::uint64_t> first_;  // the first window reported
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 

@@ -47,6 +47,21 @@ const Row kRows[] = {
     {"end time not a whole number of windows",
      [](std::string s) { return replace(s, "end_time = 1.0", "end_time = 1.005"); },
      {"`run.end_time`", "whole number of windows", "Change end_time or window_size"}},
+    {"negative checkpoint interval",
+     [](std::string s) {
+       return replace(s, "end_time = 1.0", "end_time = 1.0\ncheckpoint_interval = -5");
+     },
+     {"`run.checkpoint_interval` = -5", "out of range"}},
+    {"fractional checkpoint interval",
+     [](std::string s) {
+       return replace(s, "end_time = 1.0", "end_time = 1.0\ncheckpoint_interval = 2.5");
+     },
+     {"`run.checkpoint_interval` = 2.5"}},
+    {"misspelt checkpoint interval",
+     [](std::string s) {
+       return replace(s, "end_time = 1.0", "end_time = 1.0\ncheckpoint_intervall = 5");
+     },
+     {"`run.checkpoint_intervall`", "Did you mean `checkpoint_interval`?"}},
     {"unknown scheme",
      [](std::string s) {
        return replace(s, "scheme = \"serial-implicit\"", "scheme = \"serial-implict\"");
