@@ -471,15 +471,15 @@ TEST_F(DirichletNeumann, FsiRestartContinuesTheInterfaceHistoryBitForBit) {
 
 // --- IFEM ------------------------------------------------------------------------------------
 
-Config ifem_settings(const std::string& mode, const std::string& extra = "") {
+// mesh: the [mesh] keys (default quad9 on beam.geo).
+constexpr const char* kQuad9 = "file = \"beam.geo\"\nsize = 0.05\norder = 2\ncells = \"quad\"\n";
+Config ifem_settings(const std::string& mode, const std::string& extra = "",
+                     const std::string& mesh = kQuad9) {
   const fs::path dir = fresh_dir("fem-ifem");
   std::ofstream(dir / "solid.toml") << "[participant]\nmode = \"" << mode << "\"\n"
                                     << (mode == "ifem" ? "fluid_density = 400.0\n" : "") << R"(
 [mesh]
-file = "beam.geo"
-size = 0.05
-order = 2
-cells = "quad"
+)" << mesh << R"(
 [[materials]]
 group = "beam"
 model = "saint-venant-kirchhoff"
@@ -524,6 +524,69 @@ TEST(Ifem, RigidTranslationWithConstantAccelerationGivesTheExcessInertia) {
     }
   for (int c = 0; c < 2; ++c)
     EXPECT_NEAR(total(c), -(rho_s - rho_f) * area * a0(c), 1e-12 * (rho_s - rho_f) * area);
+}
+
+// Rigid translation v = a0 t on a quadratic mesh whose corner nodes have int N_a dV <= 0 (tri6:
+// exactly 0, quad8: -A/12): every node of the body is declared and moves, the weights are
+// positive and sum to the area, and the force is the consistent excess inertia.
+void rigid_translation_on(const std::string& mesh, std::size_t expect_points) {
+  const Config s = ifem_settings("ifem", "", mesh);
+  const ParticipantSettings ps = read_participant_settings(s);
+  SolidCase sc = setup_participant_case(s, ps);
+  ImmersedSolid solid(sc, ps, s);
+  const Model& model = *sc.model;
+  // Every node of the mesh is a node of some element of the beam (gmsh writes no others).
+  EXPECT_EQ(solid.points(), model.mesh().nodes.size());
+  EXPECT_EQ(solid.points(), expect_points);
+  const Eigen::VectorXd row_sums = model.nodal_volumes();
+  int nonpositive_row_sums = 0;
+  for (Eigen::Index n = 0; n < row_sums.size(); ++n) nonpositive_row_sums += row_sums(n) < 1e-15;
+  EXPECT_GT(nonpositive_row_sums, 0) << "the mesh does not exercise the corner nodes";
+  const auto w = solid.weights();
+  double total_w = 0.0;
+  for (double wi : w) {
+    EXPECT_GT(wi, 0.0);
+    total_w += wi;
+  }
+  const double area = 1.0 * 0.1, drho = 1000.0 - 400.0, dt = 0.01;
+  EXPECT_NEAR(total_w, area, 1e-14);
+  const Eigen::Vector2d a0(0.3, -1.2);
+  std::vector<double> v(2 * solid.points());
+  for (int n = 1; n <= 5; ++n) {
+    for (std::size_t i = 0; i < solid.points(); ++i)
+      for (int c = 0; c < 2; ++c) v[2 * i + static_cast<std::size_t>(c)] = a0(c) * n * dt;
+    solid.solve_window(v, dt);
+  }
+  const double t = 5 * dt;
+  for (Eigen::Index i = 0; i < solid.u().size(); ++i)
+    ASSERT_NEAR(solid.u()(i), 0.5 * a0(i % 2) * t * t, 1e-15) << "dof " << i << " did not move";
+  EXPECT_LT(solid.internal_force().cwiseAbs().maxCoeff(), 1e-9);
+  const auto F = solid.force();
+  Eigen::Vector2d total = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < solid.points(); ++i)
+    for (int c = 0; c < 2; ++c) {
+      const double f = F[2 * i + static_cast<std::size_t>(c)];
+      total(c) += f;
+      // Consistent mass: node a's share is the row sum int N_a dV (0 at tri6 corners).
+      EXPECT_NEAR(f, -drho * row_sums(static_cast<Eigen::Index>(i)) * a0(c),
+                  1e-12 * drho * area * a0.norm());
+    }
+  for (int c = 0; c < 2; ++c) EXPECT_NEAR(total(c), -drho * area * a0(c), 1e-12 * drho * area);
+}
+
+TEST(Ifem, RigidTranslationOnTri6DeclaresAndMovesTheCornerNodes) {
+  // beam_tri.geo (no Recombine): 20 x 2 transfinite quads split in 80 tri6, 21 x 3 corners +
+  // 60 + 42 + 40 midsides = 205 nodes, the default cells = "simplex", order = 2.
+  rigid_translation_on(
+      "file = \"beam_tri.geo\"\nsize = 0.05\norder = 2\ncells = \"simplex\"\n", 205);
+}
+
+TEST(Ifem, RigidTranslationOnQuad8DeclaresAndMovesTheCornerNodes) {
+  // 20 x 2 quad8 cells: 21 x 3 corners + 20 x 3 + 21 x 2 midsides = 165 nodes.
+  rigid_translation_on(
+      "file = \"beam.geo\"\nsize = 0.05\norder = 2\ncells = \"quad\"\n"
+      "second_order = \"incomplete\"\n",
+      165);
 }
 
 TEST(Ifem, CoupledRunThroughFsiReturnsTheExcessInertia) {

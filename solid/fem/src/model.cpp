@@ -422,6 +422,35 @@ Eigen::VectorXd Model::nodal_volumes() const {
   return w;
 }
 
+Eigen::VectorXd Model::lumped_volumes() const {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mesh_.nodes.size()));
+  Eigen::MatrixXd Me;
+  const int d = dim();
+  for (const auto& e : elements_) {
+    consistent_mass(e.type, coordinates(e.nodes), 1.0, Me);
+    const Eigen::Index n = static_cast<Eigen::Index>(e.nodes.size());
+    double diag = 0.0, volume = 0.0;  // per component: sum_ab M_ab = int 1 dV = the volume
+    for (Eigen::Index a = 0; a < n; ++a) {
+      diag += Me(a * d, a * d);
+      for (Eigen::Index b = 0; b < n; ++b) volume += Me(a * d, b * d);
+    }
+    for (Eigen::Index a = 0; a < n; ++a)
+      w(static_cast<Eigen::Index>(e.nodes[static_cast<std::size_t>(a)])) +=
+          Me(a * d, a * d) * volume / diag;
+  }
+  return w;
+}
+
+std::vector<std::size_t> Model::element_nodes() const {
+  std::vector<bool> in(mesh_.nodes.size(), false);
+  for (const auto& e : elements_)
+    for (std::size_t n : e.nodes) in[n] = true;
+  std::vector<std::size_t> out;
+  for (std::size_t n = 0; n < in.size(); ++n)
+    if (in[n]) out.push_back(n);
+  return out;
+}
+
 Eigen::VectorXd Model::restrict_free(const Eigen::VectorXd& full) const {
   Eigen::VectorXd r(static_cast<Eigen::Index>(num_free_));
   for (std::size_t i = 0; i < num_dofs(); ++i)

@@ -255,11 +255,11 @@ ImmersedSolid::ImmersedSolid(SolidCase& sc, const ParticipantSettings& ps, const
   if (d != 2)
     settings.table("mesh").fail("file", "coupled runs take 2D solid meshes (so far); this one is " +
                                             std::to_string(d) + "D");
-  const Eigen::VectorXd vol = model_.nodal_volumes();
+  // The body's nodes: every node of an element (not the sign of int N_a dV, which is 0 or
+  // negative at the corners of quadratic triangles and serendipity quads).
   const Mesh& mesh = model_.mesh();
-  for (std::size_t n = 0; n < mesh.nodes.size(); ++n) {
-    if (!(vol(static_cast<Eigen::Index>(n)) > 0.0)) continue;  // not a node of the body
-    nodes_.push_back(n);
+  nodes_ = model_.element_nodes();
+  for (std::size_t n : nodes_) {
     coords_.push_back(mesh.nodes[n][0]);
     coords_.push_back(mesh.nodes[n][1]);
   }
@@ -276,7 +276,7 @@ ImmersedSolid::ImmersedSolid(SolidCase& sc, const ParticipantSettings& ps, const
 }
 
 std::vector<double> ImmersedSolid::weights() const {
-  const Eigen::VectorXd vol = model_.nodal_volumes();
+  const Eigen::VectorXd vol = model_.lumped_volumes();  // HRZ: positive, sums to the area
   std::vector<double> w;
   for (std::size_t n : nodes_) w.push_back(vol(static_cast<Eigen::Index>(n)));
   return w;

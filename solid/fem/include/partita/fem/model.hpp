@@ -80,8 +80,18 @@ class Model {
   // Consistent-mass action over all DOFs, sum_e (rho_e - density_offset) int N N dV a (N/m in
   // 2D), prescribed DOFs included: the inertia term of IFEM's interaction force.
   Eigen::VectorXd mass_action(const Eigen::VectorXd& a, double density_offset = 0.0) const;
-  // int N_a dV per node (m^2 in 2D): the lumped volume each node stands for.
+  // int N_a dV per node (m^2 in 2D): the row sums of the consistent (unit-density) mass. Not a
+  // volume for quadratic elements: 0 at tri6 corners, -A/12 at quad8 corners (use
+  // lumped_volumes() for a positive weight).
   Eigen::VectorXd nodal_volumes() const;
+  // HRZ lumping (Hinton, Rock & Zienkiewicz 1976) per node (m^2 in 2D): per element the
+  // diagonal of the unit-density consistent mass scaled so that it sums to the element's volume,
+  // summed over the elements. Positive at every node of every element type (tri6: corners
+  // A/19, midsides 16 A/57), sums to the body's volume; equals int N_a dV for linear elements
+  // and quad9. 0 for nodes in no element.
+  Eigen::VectorXd lumped_volumes() const;
+  // The nodes in some element's connectivity (the body's nodes), ascending.
+  std::vector<std::size_t> element_nodes() const;
   // Dead traction t (Pa) on the facets of a boundary group, all DOFs.
   Eigen::VectorXd traction_load(const std::string& group, const Eigen::Vector3d& t) const;
   // Dead traction given per node (Pa; all DOFs, node-major, only the group's nodes are used),

@@ -23,8 +23,10 @@
 //   i.e. the nodal (weak) form of f^FSI = -(rho_s - rho_f) dv/dt + div(sigma_s) + (rho_s - rho_f) g
 //   (the fluid's viscous stress inside the solid neglected). The displacement follows the
 //   trapezoidal rule u_{n+1} = u_n + dt (v_n + v_{n+1})/2 (second order) and a = (v_{n+1} - v_n)/dt
-//   (the acceleration at the window's midpoint). Optional constant field `weight` (lumped
-//   nodal area int N_a dV, m^2). Checkpoints: (u, v, t).
+//   (the acceleration at the window's midpoint). The body's nodes are every node of an element
+//   (tri6 and quad8 corners included, whose int N_a dV is 0 or negative). Optional constant
+//   field `weight` (m^2): the HRZ-lumped nodal area (Model::lumped_volumes: positive, sums to
+//   the body's area). Checkpoints: (u, v, t).
 //
 // Both modes declare themselves restartable (protocol 2): their state at the start of a window
 // goes to the coupler's restart checkpoints and comes back on `fsi run --restart`.
@@ -123,7 +125,7 @@ class ImmersedSolid {
 
   std::size_t points() const { return nodes_.size(); }
   const std::vector<double>& coordinates() const { return coords_; }  // x0 y0 x1 y1 ...
-  std::vector<double> weights() const;                                // int N_a dV, m^2
+  std::vector<double> weights() const;  // HRZ-lumped nodal area (> 0, sums to the area), m^2
 
   // Integrates the window: u += dt (v_n + v_{n+1}) / 2, a = (v_{n+1} - v_n) / dt, and
   // evaluates force() at the new state. velocity: point-major, size 2 x points().
