@@ -143,10 +143,10 @@ Eigen::MatrixXd dataset(const fs::path& run_dir, const std::string& path) {
   return m;
 }
 
-void expect_same_history(const fs::path& a, const fs::path& b) {
+void expect_same_history(const fs::path& a, const fs::path& b, int interface_rows) {
   for (const std::string ds : {"/time", "/fields/pressure", "/fields/area"}) {
     const Eigen::MatrixXd x = dataset(a, ds), y = dataset(b, ds);
-    ASSERT_EQ(x.rows(), kWindows) << ds;
+    ASSERT_EQ(x.rows(), interface_rows) << ds;
     ASSERT_EQ(x.rows(), y.rows()) << ds;
     ASSERT_EQ(x.cols(), y.cols()) << ds;
     int differ = 0;
@@ -166,7 +166,8 @@ unsigned seed() {
   return static_cast<unsigned>(std::random_device{}());
 }
 
-void kill_and_restart(const std::string& method, const std::vector<std::string>& extra = {}) {
+void kill_and_restart(const std::string& method, const std::vector<std::string>& extra = {},
+                      int interface_rows = kWindows) {
   auto sets = sets_for(method);
   sets.insert(sets.end(), extra.begin(), extra.end());
   const fs::path base = fresh_dir("restart-" + method);
@@ -193,7 +194,7 @@ void kill_and_restart(const std::string& method, const std::vector<std::string>&
   ASSERT_EQ(r.code, 0) << r.output << "\ncoupler.log:\n" << slurp(cut / "coupler.log");
   EXPECT_NE(r.output.find("restart: continuing from " + (cut / "checkpoints").string()), std::string::npos)
       << r.output;
-  expect_same_history(whole, cut);
+  expect_same_history(whole, cut, interface_rows);
   EXPECT_NE(slurp(cut / "summary.json").find("\"status\": \"completed\""), std::string::npos);
   EXPECT_EQ(summary_number(cut, "windows"), kWindows);
   EXPECT_GE(summary_number(cut, "restarted_from_window"), kInterval);
@@ -256,6 +257,12 @@ TEST(Restart, KilledRunWithPythonSolidContinuesBitForBit) {
   }
   kill_and_restart("iqn-ils", {"participants.solid.program=\"" +
                                source("solid/tube/python/tube_law_solid.py").string() + "\""});
+}
+
+// interface.h5 every 4th window (and the last): the restart keeps exactly the rows written
+// before the checkpoint's window, 7 of windows 4 .. 28 and the last, 30.
+TEST(Restart, KilledRunWithOutputIntervalContinuesBitForBit) {
+  kill_and_restart("aitken", {"run.output_interval=4"}, kWindows / 4 + 1);
 }
 
 TEST(RestartRefused, NoCheckpoint) {
