@@ -114,3 +114,92 @@ TEST(Ns2dCase, StretchedGridErrorsNameTheKeyAndTheFix) {
   EXPECT_NE(msg.find("`grid.growth`"), std::string::npos) << msg;
   EXPECT_NE(msg.find("stretched"), std::string::npos) << msg;
 }
+
+namespace {
+std::string body_case(const std::string& body) {
+  std::string s = R"(
+[fluid]
+density = 1000.0
+kinematic_viscosity = 1.0e-3
+[grid]
+origin = [0.0, 0.0]
+size = [1.0, 0.4]
+cells = [100, 40]
+[boundary]
+west = "inflow"
+east = "outflow"
+south = "wall"
+north = "wall"
+[inflow]
+profile = "parabolic"
+mean_velocity = 0.2
+ramp_time = 0.0
+[time]
+end = 1.0
+[[body]]
+forcing_iterations = 0
+)";
+  return s + body;
+}
+
+// Points of a regular n-gon inscribed in the circle (0.3, 0.2), r = 0.05, as `vertices`.
+std::string ngon(int n, bool clockwise) {
+  std::string v = "shape = \"polygon\"\nvertices = [";
+  for (int k = 0; k < n; ++k) {
+    const double a = (clockwise ? -1.0 : 1.0) * 2.0 * 3.14159265358979323846 * k / n;
+    v += std::to_string(0.3 + 0.05 * std::cos(a)) + ", " + std::to_string(0.2 + 0.05 * std::sin(a));
+    v += k + 1 < n ? ", " : "]\n";
+  }
+  return v;
+}
+
+double drag_after(const std::string& text, int steps) {
+  auto spec = read_case(partita::Config::parse(text, "case.toml"));
+  auto s = make_solver(spec);
+  for (int k = 0; k < steps; ++k) s->step(0.005);
+  EXPECT_LT(s->bodies().at(0)->slip(), 1e-3);  // m/s after the projection, peak inflow 0.3
+  return s->bodies().at(0)->body_force(spec.density)[0];
+}
+}  // namespace
+
+TEST(Ns2dCase, PolygonBodyIsOrientedAndClosedAsGiven) {
+  const auto spec = read_case(partita::Config::parse(
+      body_case("shape = \"polygon\"\nvertices = [0.2, 0.1, 0.2, 0.3, 0.4, 0.3, 0.4, 0.1, 0.2, "
+                "0.1]\n"),
+      "case.toml"));
+  ASSERT_EQ(spec.bodies.size(), 1u);
+  const auto& v = spec.bodies[0].vertices;
+  ASSERT_EQ(v.size(), 4u);  // the closing repeat dropped
+  double a = 0.0;           // signed area: counter-clockwise after reading a clockwise input
+  for (std::size_t k = 0; k < 4; ++k) a += v[k][0] * v[(k + 1) % 4][1] - v[(k + 1) % 4][0] * v[k][1];
+  EXPECT_NEAR(0.5 * a, 0.04, 1e-12);
+}
+
+TEST(Ns2dCase, BadPolygonsNameTheKeyAndTheProblem) {
+  std::string msg = error_of(
+      body_case("shape = \"polygon\"\nvertices = [0.2, 0.1, 0.4, 0.3, 0.4, 0.1, 0.2, 0.3]\n"));
+  EXPECT_NE(msg.find("vertices"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("simple polygon"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("edges 1 and 3"), std::string::npos) << msg;
+  msg = error_of(body_case("shape = \"polygon\"\nvertices = [0.2, 0.1, 0.4, 0.3, 0.4]\n"));
+  EXPECT_NE(msg.find("x, y pairs"), std::string::npos) << msg;
+  msg = error_of(body_case("shape = \"polygon\"\nvertices = [0.2, 0.1, 0.4, 0.3]\n"));
+  EXPECT_NE(msg.find("at least 3"), std::string::npos) << msg;
+  msg = error_of(body_case("shape = \"polygon\"\nradius = 0.1\nvertices = [0, 0, 1, 0, 1, 1]\n"));
+  EXPECT_NE(msg.find("radius"), std::string::npos) << msg;
+}
+
+TEST(Ns2dCase, PolygonOfManySidesDragsLikeTheCircle) {
+  // A 96-gon inscribed in the circle (area 0.07 % smaller) against the analytic circle, 200
+  // steps of flow past it at h = r/5: the point sets differ (outline resampling), so the
+  // forces agree to the diffuse interface's sensitivity, about a percent; either orientation
+  // (reversed, the resampled points differ too: measured 0.27 % apart).
+  const double circle =
+      drag_after(body_case("shape = \"circle\"\ncenter = [0.3, 0.2]\nradius = 0.05\n"), 200);
+  const double ccw = drag_after(body_case(ngon(96, false)), 200);
+  const double cw = drag_after(body_case(ngon(96, true)), 200);
+  std::printf("drag: circle %.5f, 96-gon %.5f (ccw), %.5f (cw) N/m\n", circle, ccw, cw);
+  EXPECT_GT(circle, 0.0);
+  EXPECT_NEAR(ccw, circle, 0.01 * circle);
+  EXPECT_NEAR(cw, circle, 0.01 * circle);
+}

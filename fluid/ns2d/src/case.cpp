@@ -134,18 +134,39 @@ CaseSpec read_case(const Config& root) {
 
   for (const auto& b : root.tables("body")) {
     b.check_keys({"shape", "center", "radius", "kernel", "forcing_iterations", "point_spacing",
-                  "retraction", "flag_length", "flag_thickness"});
-    const auto shape = b.choice("shape", {"circle", "cylinder_flag"});
+                  "retraction", "flag_length", "flag_thickness", "vertices"});
+    const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon"});
     CircleBody c;
-    if (shape == "cylinder_flag") {
-      c.flag_length = b.number("flag_length", kPositive);
-      c.flag_thickness = b.number("flag_thickness", kPositive);
+    if (shape == "polygon") {
+      for (const char* k : {"center", "radius", "flag_length", "flag_thickness"}) {
+        if (b.has(k)) b.fail(k, "does not apply to `shape = \"polygon\"`; give `vertices` only");
+      }
+      const auto xy = b.numbers("vertices");
+      if (xy.size() % 2 != 0) {
+        b.fail("vertices", "needs x, y pairs: [x1, y1, x2, y2, ...] in m (" +
+                               std::to_string(xy.size()) + " numbers given)");
+      }
+      std::vector<std::array<double, 2>> v;
+      for (std::size_t k = 0; k + 1 < xy.size(); k += 2) v.push_back({xy[k], xy[k + 1]});
+      try {
+        c.vertices = simple_polygon_ccw(std::move(v), "polygon body");
+      } catch (const ConfigError& e) {
+        b.fail("vertices", e.what());
+      }
+    } else {
+      if (b.has("vertices")) b.fail("vertices", "applies to `shape = \"polygon\"` only");
+      if (shape == "cylinder_flag") {
+        c.flag_length = b.number("flag_length", kPositive);
+        c.flag_thickness = b.number("flag_thickness", kPositive);
+      }
+      const auto ctr = pair(b, "center");
+      c.cx = ctr[0];
+      c.cy = ctr[1];
+      c.radius = b.number("radius", kPositive);
+      if (c.flag_thickness >= 2.0 * c.radius) {
+        b.fail("flag_thickness", "must be below the diameter");
+      }
     }
-    const auto ctr = pair(b, "center");
-    c.cx = ctr[0];
-    c.cy = ctr[1];
-    c.radius = b.number("radius", kPositive);
-    if (c.flag_thickness >= 2.0 * c.radius) b.fail("flag_thickness", "must be below the diameter");
     c.kernel = delta_kernel_from_name(b.choice("kernel", {"roma3", "peskin4"}, "roma3"));
     c.forcing_iterations =
         static_cast<int>(b.integer("forcing_iterations", 3, between(0, 50, false)));
@@ -228,7 +249,10 @@ std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   const double h = body_spacing(spec);
   for (const auto& b : spec.bodies) {
     // dV = arc length x h (the forcing shell is one cell thick), whatever the point spacing.
-    if (b.flag_length > 0.0) {
+    if (!b.vertices.empty()) {
+      s->add_body(curve_points(b.vertices, b.point_spacing * h, h, b.retraction * h), b.kernel,
+                  b.forcing_iterations, polygon_area(b.vertices));
+    } else if (b.flag_length > 0.0) {
       const auto outline =
           cylinder_flag_outline(b.cx, b.cy, b.radius, b.flag_length, b.flag_thickness, 0.1 * h);
       s->add_body(curve_points(outline, b.point_spacing * h, h, b.retraction * h), b.kernel,

@@ -1,5 +1,6 @@
 #include "partita/ns2d/immersed.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -99,6 +100,54 @@ double polygon_area(const std::vector<std::array<double, 2>>& poly) {
     a += p[0] * q[1] - q[0] * p[1];
   }
   return 0.5 * std::abs(a);
+}
+
+std::vector<std::array<double, 2>> simple_polygon_ccw(std::vector<std::array<double, 2>> v,
+                                                      const std::string& what) {
+  auto fail = [&](const std::string& m) { throw ConfigError(what + ": " + m); };
+  if (v.size() >= 2 && v.front() == v.back()) v.pop_back();
+  if (v.size() < 3) fail("a polygon needs at least 3 distinct vertices");
+  const std::size_t n = v.size();
+  double signed_area = 0.0;
+  double extent = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& p = v[k];
+    const auto& q = v[(k + 1) % n];
+    signed_area += 0.5 * (p[0] * q[1] - q[0] * p[1]);
+    extent = std::max(extent, std::hypot(q[0] - p[0], q[1] - p[1]));
+  }
+  // Simple: no two non-adjacent edges intersect (closed segments, so touching counts).
+  auto orient = [](const std::array<double, 2>& a, const std::array<double, 2>& b,
+                   const std::array<double, 2>& c) {
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+  };
+  auto on_segment = [](const std::array<double, 2>& a, const std::array<double, 2>& b,
+                       const std::array<double, 2>& c) {  // c collinear with a-b: within it?
+    return std::min(a[0], b[0]) <= c[0] && c[0] <= std::max(a[0], b[0]) &&
+           std::min(a[1], b[1]) <= c[1] && c[1] <= std::max(a[1], b[1]);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (j == i + 1 || (i == 0 && j == n - 1)) continue;  // neighbours share a vertex
+      const auto &a = v[i], &b = v[(i + 1) % n], &c = v[j], &d = v[(j + 1) % n];
+      const double o1 = orient(a, b, c), o2 = orient(a, b, d);
+      const double o3 = orient(c, d, a), o4 = orient(c, d, b);
+      const bool cross = ((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 &&
+                         o2 != 0 && o3 != 0 && o4 != 0;
+      const bool touch = (o1 == 0 && on_segment(a, b, c)) || (o2 == 0 && on_segment(a, b, d)) ||
+                         (o3 == 0 && on_segment(c, d, a)) || (o4 == 0 && on_segment(c, d, b));
+      if (cross || touch) {
+        std::ostringstream os;
+        os << "edges " << i + 1 << " and " << j + 1 << " (vertices " << i + 1 << "-"
+           << (i + 1) % n + 1 << " and " << j + 1 << "-" << (j + 1) % n + 1
+           << ", counted from 1) cross or touch; a body outline must be a simple polygon";
+        fail(os.str());
+      }
+    }
+  }
+  if (!(std::abs(signed_area) > 1e-12 * extent * extent)) fail("the polygon has no area");
+  if (signed_area < 0.0) std::reverse(v.begin(), v.end());
+  return v;
 }
 
 namespace {

@@ -12,9 +12,10 @@
 
 namespace partita::ns2d {
 
-// A rigid body held by direct forcing: a circle, or a circle with a rectangular flag behind it
-// (the Turek-Hron body, flag_length > 0).
+// A rigid body held by direct forcing: a circle, a circle with a rectangular flag behind it
+// (the Turek-Hron body, flag_length > 0), or a polygon (vertices non-empty).
 struct CircleBody {
+  std::vector<std::array<double, 2>> vertices;  // m, polygon outline, counter-clockwise
   double cx = 0.0, cy = 0.0;    // m
   double radius = 0.0;          // m
   double flag_length = 0.0;     // m, from the rightmost point of the circle

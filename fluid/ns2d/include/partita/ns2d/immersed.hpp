@@ -55,6 +55,11 @@ std::vector<std::array<double, 2>> cylinder_flag_outline(double cx, double cy, d
                                                          double length, double t, double ds);
 // Area of a closed polyline, m^2 (shoelace formula).
 double polygon_area(const std::vector<std::array<double, 2>>& polyline);
+// A polygon body's outline as given (m): drops a closing vertex equal to the first, orients it
+// counter-clockwise, and throws ConfigError (`what` names it) when it has fewer than 3
+// vertices, no area, or two edges that cross or touch (not a simple polygon).
+std::vector<std::array<double, 2>> simple_polygon_ccw(std::vector<std::array<double, 2>> v,
+                                                      const std::string& what);
 
 class Transfer {
  public:
