@@ -92,11 +92,11 @@ void descendants(pid_t pid, std::vector<pid_t>& out) {
 
 // Starts the run, and SIGKILLs fsi, the coupler and both participants once coupling.csv has
 // `kill_after` rows. Returns the number of rows it had at the kill.
-int run_and_kill(const fs::path& run_dir, const std::vector<std::string>& sets, int kill_after) {
+int run_and_kill(const fs::path& run_dir, const std::string& command, int kill_after) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
-    const std::string cmd = command_line(run_dir, sets) + " > /dev/null 2>&1";
+    const std::string cmd = command + " > /dev/null 2>&1";
     ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -183,7 +183,7 @@ void kill_and_restart(const std::string& method, const std::vector<std::string>&
   const int kill_after = std::uniform_int_distribution<int>(kInterval + 2, kWindows - 2)(rng);
   std::cout << "[ restart ] " << method << ": seed " << s << " (PARTITA_RESTART_SEED), kill after "
             << kill_after << " windows" << std::endl;
-  const int at = run_and_kill(cut, sets, kill_after);
+  const int at = run_and_kill(cut, command_line(cut, sets), kill_after);
   ASSERT_GE(at, kill_after) << "the run ended before it could be killed";
   ASSERT_LT(rows(cut / "coupling.csv"), kWindows + 1) << "the run completed before the kill";
   ::testing::Test::RecordProperty("killed_after_windows", at);
@@ -263,6 +263,25 @@ TEST(Restart, KilledRunWithPythonSolidContinuesBitForBit) {
 // before the checkpoint's window, 7 of windows 4 .. 28 and the last, 30.
 TEST(Restart, KilledRunWithOutputIntervalContinuesBitForBit) {
   kill_and_restart("aitken", {"run.output_interval=4"}, kWindows / 4 + 1);
+}
+
+// Killed, restarted, killed again later, restarted again: the second restart continues from a
+// checkpoint the first restart wrote, and the history is still the uninterrupted one.
+TEST(Restart, KilledTwiceContinuesBitForBit) {
+  const auto sets = sets_for("iqn-ils");
+  const fs::path base = fresh_dir("restart-twice");
+  const fs::path whole = base / "whole", cut = base / "cut";
+  ASSERT_EQ(shell(command_line(whole, sets), base / "whole.out").code, 0);
+  const std::string again = "'" + binary("fsi").string() + "' run --restart '" + cut.string() + "' --quiet";
+  ASSERT_GE(run_and_kill(cut, command_line(cut, sets), 8), 8);
+  ASSERT_LT(rows(cut / "coupling.csv"), 17);
+  ASSERT_GE(run_and_kill(cut, again, 17), 17);  // restarted from w5, killed after w15 is written
+  ASSERT_LT(rows(cut / "coupling.csv"), kWindows);
+  const Shell r = restart(cut);
+  ASSERT_EQ(r.code, 0) << r.output;
+  // From w15 or a later one the second run wrote (the kill lands a window or two late).
+  EXPECT_GE(summary_number(cut, "restarted_from_window"), 15) << r.output;
+  expect_same_history(whole, cut, kWindows);
 }
 
 TEST(RestartRefused, NoCheckpoint) {
