@@ -47,7 +47,8 @@ Config participant_settings() {
 
 // The same solid standalone: [[traction]] on `interface`, generalized-alpha from rest, the
 // library calls partita-solid makes. Returns u at the interface nodes after each step.
-Eigen::MatrixXd standalone_response(std::vector<std::size_t>& nodes) {
+Eigen::MatrixXd standalone_response(std::vector<std::size_t>& nodes,
+                                    Eigen::MatrixXd* velocity = nullptr) {
   const fs::path dir = fresh_dir("fem-standalone");
   std::ofstream(dir / "solid.toml") << R"(
 analysis = "dynamic"
@@ -79,12 +80,15 @@ rho_inf = 0.8
       Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.model->num_dofs()));
   ga.start(zero, zero);
   Eigen::MatrixXd out(kWindows, static_cast<Eigen::Index>(2 * nodes.size()));
+  if (velocity) velocity->resize(out.rows(), out.cols());
   for (int n = 0; n < kWindows; ++n) {
     ga.step();
     for (std::size_t i = 0; i < nodes.size(); ++i)
-      for (int c = 0; c < 2; ++c)
-        out(n, static_cast<Eigen::Index>(2 * i) + c) =
-            ga.u()(static_cast<Eigen::Index>(nodes[i]) * 2 + c);
+      for (int c = 0; c < 2; ++c) {
+        const auto k = static_cast<Eigen::Index>(nodes[i]) * 2 + c;
+        out(n, static_cast<Eigen::Index>(2 * i) + c) = ga.u()(k);
+        if (velocity) (*velocity)(n, static_cast<Eigen::Index>(2 * i) + c) = ga.v()(k);
+      }
   }
   return out;
 }
@@ -108,12 +112,14 @@ class DirichletNeumann : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new fs::path(fresh_dir("fem-dn"));
     points_ = new fs::path(write_points(*dir_));
-    reference_ = new Eigen::MatrixXd(standalone_response(nodes_));
+    reference_velocity_ = new Eigen::MatrixXd;
+    reference_ = new Eigen::MatrixXd(standalone_response(nodes_, reference_velocity_));
   }
   static void TearDownTestSuite() {
     delete dir_;
     delete points_;
     delete reference_;
+    delete reference_velocity_;
   }
   static std::vector<std::string> sets(std::vector<std::string> extra) {
     extra.push_back("participants.fluid.settings.points_file=\"" + points_->string() + "\"");
@@ -122,11 +128,13 @@ class DirichletNeumann : public ::testing::Test {
   static fs::path* dir_;
   static fs::path* points_;
   static Eigen::MatrixXd* reference_;
+  static Eigen::MatrixXd* reference_velocity_;
   static std::vector<std::size_t> nodes_;
 };
 fs::path* DirichletNeumann::dir_ = nullptr;
 fs::path* DirichletNeumann::points_ = nullptr;
 Eigen::MatrixXd* DirichletNeumann::reference_ = nullptr;
+Eigen::MatrixXd* DirichletNeumann::reference_velocity_ = nullptr;
 std::vector<std::size_t> DirichletNeumann::nodes_;
 
 TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
@@ -153,9 +161,15 @@ TEST_F(DirichletNeumann, ConstantTractionMatchesStandaloneToRoundOff) {
   std::cout << "explicit, constant traction: max |u - u_standalone| / max |u| = " << err
             << " (max |u| = " << scale << " m)\n";
   EXPECT_LT(err, 1e-12);
+  // The velocity written is the standalone run's, to the same round-off.
   const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
   ASSERT_EQ(v.rows(), kWindows);
-  EXPECT_GT(v.cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_EQ(v.cols(), reference_velocity_->cols());
+  const double vscale = reference_velocity_->cwiseAbs().maxCoeff();
+  ASSERT_GT(vscale, 1e-3);
+  const double verr = (v - *reference_velocity_).cwiseAbs().maxCoeff() / vscale;
+  std::cout << "explicit, constant traction: max |v - v_standalone| / max |v| = " << verr << "\n";
+  EXPECT_LT(verr, 1e-12);
   // geometry_fields: the constant normals (0, 1) of the top edge and weights summing to its
   // length, in every window.
   const Eigen::MatrixXd normal = interface_field(r.dir, "normal");
@@ -401,6 +415,65 @@ TEST_F(DirichletNeumann, SubstepsFollowTheTractionRampBetweenWindows) {
   EXPECT_NEAR(two.integrator().time(), kWindows * kDt, 1e-12);
 }
 
+TEST_F(DirichletNeumann, TimeVaryingTractionIsLoadedAtTheGeneralizedAlphaPoint) {
+  // Pins the load's time level against an in-process generalized-alpha loop that evaluates the
+  // traction history g at t_{n+1-af} = t_n + (1 - af) dt (dynamic_solver.hpp's convention,
+  // af = rho_inf / (1 + rho_inf) = 0.44 here), g being the coupled run's history: the first
+  // window's traction is on from t = 0 (constant over the first window, which also sets a0),
+  // then linear between the window ends. The windows receive g(t_{n+1}) = T(1 + t/0.1) (a
+  // steep ramp, so a load taken at t_n + af dt instead, or a start from zero load, is off by
+  // ~1e-3 relative). With substeps = 1 and 2 (windows dt and 2 dt, steps of dt).
+  const Config s = participant_settings();
+  const double slope = 1.0 / 0.1;  // 1/s
+  for (int substeps : {1, 2}) {
+    ParticipantSettings ps = read_participant_settings(s);
+    ps.substeps = substeps;
+    SolidCase sd = setup_participant_case(s, ps), sr = setup_participant_case(s, ps);
+    DirichletNeumannSolid solid(sd, ps, s);
+    solid.start(substeps * kDt);
+    const double first_end = substeps * kDt;  // g is constant up to the first window's end
+    auto g = [&](double t) { return kTy * (1.0 + slope * std::max(t, first_end)); };
+    // Reference: the standalone library calls with the load set per step.
+    const Model& model = *sr.model;
+    sr.dynamics.time_step = kDt;
+    GeneralizedAlpha ga(model, sr.loads.force, sr.dynamics);
+    const std::vector<std::size_t>& nodes = model.boundary_nodes("interface").nodes;
+    const auto nd = static_cast<Eigen::Index>(model.num_dofs());
+    auto load = [&](double t) {
+      Eigen::VectorXd tr = Eigen::VectorXd::Zero(nd);
+      for (std::size_t n : nodes) tr(static_cast<Eigen::Index>(n) * 2 + 1) = g(t);
+      return Eigen::VectorXd(sr.loads.force + model.nodal_traction_load("interface", tr));
+    };
+    ga.set_external_force(load(0.0));
+    ga.start(Eigen::VectorXd::Zero(nd), Eigen::VectorXd::Zero(nd));
+    const double af = ga.alpha_f();
+    ASSERT_GT(std::abs(1.0 - 2.0 * af), 0.1);  // the two time levels differ
+    double worst = 0.0, scale = 0.0;
+    std::vector<double> tr(2 * solid.points(), 0.0);
+    for (int w = 0; w < kWindows / substeps; ++w) {
+      for (std::size_t i = 0; i < solid.points(); ++i) tr[2 * i + 1] = g((w + 1) * substeps * kDt);
+      solid.solve_window(tr);
+      for (int k = 0; k < substeps; ++k) {
+        const int n = w * substeps + k;
+        ga.set_external_force(load(n * kDt + (1.0 - af) * kDt));
+        ga.step();
+      }
+      const auto u = solid.displacement();
+      for (std::size_t i = 0; i < nodes.size(); ++i)
+        for (int c = 0; c < 2; ++c) {
+          const double ref = ga.u()(static_cast<Eigen::Index>(nodes[i]) * 2 + c);
+          worst = std::max(worst, std::abs(u[2 * i + static_cast<std::size_t>(c)] - ref));
+          scale = std::max(scale, std::abs(ref));
+        }
+    }
+    std::cout << "substeps " << substeps << ", traction ramp: max |u - u_ga(f(t_{n+1-af}))| / "
+              << "max |u| = " << worst / scale << "\n";
+    EXPECT_GT(scale, 1e-3);
+    // Round-off: the same steps, the loads interpolated instead of evaluated (both linear).
+    EXPECT_LT(worst, 1e-12 * scale) << "substeps = " << substeps;
+  }
+}
+
 TEST_F(DirichletNeumann, RestartStateContinuesBitForBit) {
   // A solid saved at the start of window 10 and restored into a fresh one continues exactly as
   // the original (the restart checkpoint's promise); a blob for another window, or a cut one,
@@ -639,11 +712,22 @@ TEST(Ifem, RestartStateContinuesBitForBit) {
     return std::span<const double>(v);
   };
   std::vector<std::uint8_t> blob;
+  Eigen::VectorXd f_int3, inertia3;
   for (int n = 0; n < 6; ++n) {
-    if (n == 3) blob = a.save_state(3);
+    if (n == 3) {
+      blob = a.save_state(3);
+      f_int3 = a.internal_force();
+      inertia3 = a.excess_inertia();
+    }
     a.solve_window(velocity(n), 0.01);
   }
   b.restore_state(blob, 3);
+  // The diagnostics of the restored state: f_int exactly (a function of u), the excess inertia
+  // to round-off (recovered from the saved force).
+  EXPECT_EQ((b.internal_force() - f_int3).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_GT(inertia3.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((b.excess_inertia() - inertia3).cwiseAbs().maxCoeff(),
+            1e-12 * (f_int3.cwiseAbs().maxCoeff() + inertia3.cwiseAbs().maxCoeff()));
   for (int n = 3; n < 6; ++n) b.solve_window(velocity(n), 0.01);
   EXPECT_EQ(a.force(), b.force());
   EXPECT_GT(std::abs(a.internal_force().maxCoeff()), 0.0);
@@ -678,10 +762,15 @@ TEST(Ifem, CheckpointRestoreRepeatsTheWindow) {
   }
   solid.solve_window(v, 0.01);
   solid.save_checkpoint();
+  const Eigen::VectorXd f_int_saved = solid.internal_force();
+  const std::vector<double> force_saved = solid.force();
   solid.solve_window(w, 0.01);
   const auto first = solid.force();
   const Eigen::VectorXd u_first = solid.u();
   solid.restore_checkpoint();
+  // The diagnostic getters come back with the state (not the rejected iterate's).
+  EXPECT_EQ((solid.internal_force() - f_int_saved).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(solid.force(), force_saved);
   solid.solve_window(v, 0.01);  // another iterate
   solid.restore_checkpoint();
   solid.solve_window(w, 0.01);
@@ -752,10 +841,71 @@ TEST(Ifem, UniformStretchGivesTheStaticInternalForce) {
             << ", |f_int,ifem - f_int,static| / |f| = " << df << "\n";
   EXPECT_LT(du, 1e-10);
   EXPECT_LT(df, 1e-9);
+  // Closed form (not the same assemble() twice): for the affine u, F = diag(1 + exx, 1 + eyy),
+  // SVK's S = lambda tr(E) I + 2 mu E with E = (F^T F - I)/2 (plane strain), P = F S, constant;
+  // f_int,a = int grad N_a . P dV = sum over the edges of P N int N_a dA. So on the `right`
+  // edge (N = (1, 0)) the x reaction is P11 int N_a dA (the edge weights), summing to P11 t;
+  // at nodes off the boundary f_int = 0.
+  const double lambda = lame_lambda(1.0e6, 0.3), mu = lame_mu(1.0e6, 0.3);
+  const double Exx = exx + 0.5 * exx * exx, Eyy = eyy + 0.5 * eyy * eyy;
+  const double P11 = (1.0 + exx) * (lambda * (Exx + Eyy) + 2.0 * mu * Exx);
+  const Model::BoundaryNodes right = sc.model->boundary_nodes("right");
+  const Eigen::VectorXd& f = solid.internal_force();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < right.nodes.size(); ++i) {
+    const double fx = f(static_cast<Eigen::Index>(right.nodes[i]) * 2);
+    EXPECT_NEAR(fx, P11 * right.weights(static_cast<Eigen::Index>(i)), 1e-10 * P11 * 0.1)
+        << "right-edge node " << right.nodes[i];
+    sum += fx;
+  }
+  EXPECT_NEAR(sum, P11 * 0.1, 1e-10 * P11 * 0.1);
+  std::vector<bool> on_boundary(sc.model->mesh().nodes.size(), false);
+  for (const char* g : {"clamp", "interface", "bottom", "right"})
+    for (std::size_t n : sc.model->boundary_nodes(g).nodes) on_boundary[n] = true;
+  for (std::size_t n = 0; n < on_boundary.size(); ++n) {
+    if (on_boundary[n]) continue;
+    for (int c = 0; c < 2; ++c) {
+      EXPECT_NEAR(f(static_cast<Eigen::Index>(n) * 2 + c), 0.0, 1e-10 * P11 * 0.1)
+          << "interior node " << n;
+    }
+  }
   // The force written is -f_int (semi-implicit: no inertia, no gravity).
   for (std::size_t i = 0; i < solid.points(); ++i)
     EXPECT_DOUBLE_EQ(solid.force()[2 * i],
                      -solid.internal_force()(static_cast<Eigen::Index>(2 * i)));
+}
+
+TEST(Ifem, CompressibleMaterialIsWarnedAbout) {
+  // IFEM drops the fluid's stress (pressure included) inside the solid: right for a nearly
+  // incompressible solid. nu = 0.3 gets a warning naming the group (stderr, the solid's log),
+  // nu = 0.49 none; neither is an error.
+  const Config s = ifem_settings("ifem");
+  const auto w = ifem_material_warnings(s);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("group `beam` has Poisson ratio 0.3"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("nearly incompressible"), std::string::npos) << w[0];
+  ::testing::internal::CaptureStderr();
+  {
+    const ParticipantSettings ps = read_participant_settings(s);
+    SolidCase sc = setup_participant_case(s, ps);
+    ImmersedSolid solid(sc, ps, s);
+  }
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("warning: IFEM material"),
+            std::string::npos);
+  const fs::path dir = fresh_dir("fem-ifem-nu");
+  std::ofstream(dir / "solid.toml") << R"(
+[participant]
+mode = "ifem-semi-implicit"
+[mesh]
+file = "beam.geo"
+[[materials]]
+group = "beam"
+model = "neo-hookean"
+density = 1000.0
+youngs_modulus = 1.0e6
+poisson_ratio = 0.49
+)";
+  EXPECT_TRUE(ifem_material_warnings(Config::load(dir / "solid.toml", kDir)).empty());
 }
 
 TEST(Ifem, SettingsItDoesNotTakeAreRefused) {

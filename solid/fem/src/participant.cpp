@@ -4,6 +4,8 @@
 #include "partita/fem/participant.hpp"
 
 #include <cmath>
+#include <iostream>
+#include <sstream>
 #include <string>
 
 #include "partita/common/error.hpp"
@@ -82,6 +84,29 @@ ParticipantSettings read_participant_settings(const Config& settings) {
             "(rho_s - rho_f); give the fluid's density");
   ps.fluid_density = t->number("fluid_density", 0.0, {.min = 0.0});
   return ps;
+}
+
+std::vector<std::string> ifem_material_warnings(const Config& settings) {
+  std::vector<std::string> out;
+  for (const Config& m : settings.tables("materials")) {
+    double nu = 0.5;
+    if (m.has("poisson_ratio")) {
+      nu = m.number("poisson_ratio");
+    } else if (m.has("lambda") && m.has("c1") && m.has("c2")) {  // Mooney-Rivlin
+      const double mu = 2.0 * (m.number("c1") + m.number("c2")), la = m.number("lambda");
+      if (la + mu > 0.0) nu = la / (2.0 * (la + mu));
+    }
+    if (nu >= kIfemMinPoissonRatio) continue;
+    std::ostringstream os;
+    os << "warning: IFEM material of group `" << (m.has("group") ? m.string("group") : "?")
+       << "` has Poisson ratio " << nu << " (< " << kIfemMinPoissonRatio
+       << "): the interaction force holds no fluid stress inside the solid (pressure included), "
+          "which IFEM justifies for a nearly incompressible solid in an incompressible fluid; a "
+          "compressible solid's volume change is not what the fluid under it does "
+          "(docs/solid_fem.md, \"Participant modes\")";
+    out.push_back(os.str());
+  }
+  return out;
 }
 
 SolidCase setup_participant_case(const Config& settings, const ParticipantSettings& ps) {
@@ -251,6 +276,7 @@ ImmersedSolid::ImmersedSolid(SolidCase& sc, const ParticipantSettings& ps, const
       settings.fail(key, std::string("an immersed (IFEM) solid moves with the fluid's velocity at "
                                      "all of its nodes: it takes no [[") +
                              key + "]] condition (hold or load it through the fluid); remove it");
+  for (const std::string& w : ifem_material_warnings(settings)) std::cerr << w << "\n";
   const int d = model_.dim();
   if (d != 2)
     settings.table("mesh").fail("file", "coupled runs take 2D solid meshes (so far); this one is " +
@@ -313,7 +339,7 @@ void ImmersedSolid::solve_window(std::span<const double> velocity, double dt) {
 }
 
 void ImmersedSolid::save_checkpoint() {
-  checkpoint_ = std::make_unique<Checkpoint>(Checkpoint{u_, v_, t_, force_});
+  checkpoint_ = std::make_unique<Checkpoint>(Checkpoint{u_, v_, t_, force_, f_int_, inertia_});
 }
 
 void ImmersedSolid::restore_checkpoint() {
@@ -323,6 +349,8 @@ void ImmersedSolid::restore_checkpoint() {
   v_ = checkpoint_->v;
   t_ = checkpoint_->t;
   force_ = checkpoint_->force;
+  f_int_ = checkpoint_->f_int;  // the diagnostics too, not those of the rejected iterate
+  inertia_ = checkpoint_->inertia;
 }
 
 }  // namespace partita::fem

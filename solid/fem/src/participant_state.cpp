@@ -111,6 +111,16 @@ void ImmersedSolid::restore_state(std::span<const std::uint8_t> blob, std::uint6
   v_ = v;
   t_ = t;
   force_ = force;
+  // The diagnostics: f_int is a function of the state (the same call as evaluate(), so the
+  // same bits); the excess inertia is what is left of the saved force (a is not saved).
+  model_.assemble(u_, f_int_, nullptr, 1.0, model_.viscous() ? &v_ : nullptr);
+  inertia_ = Eigen::VectorXd::Zero(f_int_.size());
+  if (mode_ == CouplingMode::ifem)
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+      for (int c = 0; c < 2; ++c) {
+        const auto k = static_cast<Eigen::Index>(nodes_[i]) * 2 + c;
+        inertia_(k) = gravity_(k) - f_int_(k) - force_[2 * i + static_cast<std::size_t>(c)];
+      }
 }
 
 }  // namespace partita::fem

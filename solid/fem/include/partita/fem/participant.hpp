@@ -161,9 +161,17 @@ class ImmersedSolid {
     Eigen::VectorXd u, v;
     double t;
     std::vector<double> force;
+    Eigen::VectorXd f_int, inertia;  // so the diagnostic getters are restored too
   };
   std::unique_ptr<Checkpoint> checkpoint_;
 };
+
+// IFEM drops the fluid's stress inside the solid, which holds for a nearly incompressible
+// solid (docs/solid_fem.md): one warning (not an error) per [[materials]] table whose Poisson
+// ratio (given, or Mooney-Rivlin's lambda / (2 (lambda + mu))) is below this. ImmersedSolid
+// prints them to stderr (the participant's log).
+inline constexpr double kIfemMinPoissonRatio = 0.45;
+std::vector<std::string> ifem_material_warnings(const Config& settings);
 
 // The coupled run: declares the mesh, exchanges fields window by window, saves and restores
 // checkpoints when the coupler asks. Returns 0; errors throw (run_participant reports them).
