@@ -6,7 +6,8 @@
 // fixed point being the standalone response) converges to it within the coupling tolerance;
 // a missing interface group and a traction of the wrong size are refused with errors naming them.
 // IFEM, in process: a rigid translation with constant acceleration gives zero internal force and
-// the analytic excess inertia; a uniform stretch gives the internal force of the static solve.
+// the analytic excess inertia (quad9, tri6, quad8); a uniform stretch gives SVK's closed-form
+// internal force; the force's order in the window size is measured.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -873,6 +874,54 @@ TEST(Ifem, UniformStretchGivesTheStaticInternalForce) {
   for (std::size_t i = 0; i < solid.points(); ++i)
     EXPECT_DOUBLE_EQ(solid.force()[2 * i],
                      -solid.internal_force()(static_cast<Eigen::Index>(2 * i)));
+}
+
+TEST(Ifem, ForceIsFirstOrderInTheWindowSize) {
+  // The time levels of F = -(f_int(u_{n+1}) + (rho_s - rho_f) M a): u_{n+1} is trapezoidal
+  // (second order), but a = (v_{n+1} - v_n)/dt is the acceleration at t_{n+1/2}, so against the
+  // exact F(t_{n+1}) the inertia lags dt/2: first order. Measured on the prescribed motion
+  // u = B X (1 - cos w t) (v = B X w sin w t, 0 at t = 0 as the solid's start from rest),
+  // halving the window: the f_int error falls ~4x, the inertia error ~2x.
+  const Config s = ifem_settings("ifem");
+  const ParticipantSettings ps = read_participant_settings(s);
+  const double w = 20.0, T = 0.1, exx = 0.01, eyy = -0.005;  // rad/s, s
+  auto errors = [&](int windows) {
+    SolidCase sc = setup_participant_case(s, ps);
+    ImmersedSolid solid(sc, ps, s);
+    const Model& model = *sc.model;
+    const auto& X = solid.coordinates();
+    const double dt = T / windows;
+    EXPECT_EQ(solid.points(), model.mesh().nodes.size());  // point i is node i
+    auto field = [&](double amplitude) {  // B X amplitude, all DOFs (every node is a point)
+      Eigen::VectorXd f(static_cast<Eigen::Index>(model.num_dofs()));
+      for (std::size_t i = 0; i < solid.points(); ++i) {
+        f(static_cast<Eigen::Index>(2 * i)) = exx * X[2 * i] * amplitude;
+        f(static_cast<Eigen::Index>(2 * i + 1)) = eyy * X[2 * i + 1] * amplitude;
+      }
+      return f;
+    };
+    for (int n = 1; n <= windows; ++n) {
+      const Eigen::VectorXd v = field(w * std::sin(w * n * dt));
+      solid.solve_window(std::span<const double>(v.data(), static_cast<std::size_t>(v.size())),
+                         dt);
+    }
+    Eigen::VectorXd f_exact;
+    model.assemble(field(1.0 - std::cos(w * T)), f_exact, nullptr);
+    const Eigen::VectorXd m_exact = model.mass_action(field(w * w * std::cos(w * T)), 400.0);
+    return std::pair{(solid.internal_force() - f_exact).cwiseAbs().maxCoeff(),
+                     (solid.excess_inertia() - m_exact).cwiseAbs().maxCoeff()};
+  };
+  const auto e1 = errors(10), e2 = errors(20), e3 = errors(40);
+  const double rf1 = e1.first / e2.first, rf2 = e2.first / e3.first;
+  const double ri1 = e1.second / e2.second, ri2 = e2.second / e3.second;
+  std::cout << "IFEM force, dt = 0.01/0.005/0.0025: f_int error " << e1.first << " " << e2.first
+            << " " << e3.first << " (ratios " << rf1 << ", " << rf2 << "); inertia error "
+            << e1.second << " " << e2.second << " " << e3.second << " (ratios " << ri1 << ", "
+            << ri2 << ")\n";
+  EXPECT_GT(rf2, 3.5);  // second order
+  EXPECT_LT(rf2, 4.5);
+  EXPECT_GT(ri2, 1.8);  // first order
+  EXPECT_LT(ri2, 2.2);
 }
 
 TEST(Ifem, CompressibleMaterialIsWarnedAbout) {

@@ -21,9 +21,12 @@
 //       F = -( f_int(u) + (rho_s - rho_f) M a ) + int N (rho_s - rho_f) g dV        (ifem)
 //       F = -f_int(u) (semi-implicit)
 //   i.e. the nodal (weak) form of f^FSI = -(rho_s - rho_f) dv/dt + div(sigma_s) + (rho_s - rho_f) g
-//   (the fluid's viscous stress inside the solid neglected). The displacement follows the
-//   trapezoidal rule u_{n+1} = u_n + dt (v_n + v_{n+1})/2 (second order) and a = (v_{n+1} - v_n)/dt
-//   (the acceleration at the window's midpoint). The body's nodes are every node of an element
+//   without its -div sigma_f term (the whole fluid stress inside the solid, pressure included,
+//   left out: IFEM's nearly incompressible solid; compressible materials get a warning). The
+//   displacement follows the trapezoidal rule u_{n+1} = u_n + dt (v_n + v_{n+1})/2 (second
+//   order) and a = (v_{n+1} - v_n)/dt (second order at the window's midpoint t_{n+1/2}): F mixes
+//   the two time levels, so as F(t_{n+1}) it is FIRST order (the inertia lags dt/2; measured,
+//   Ifem.ForceIsFirstOrderInTheWindowSize). The body's nodes are every node of an element
 //   (tri6 and quad8 corners included, whose int N_a dV is 0 or negative). Optional constant
 //   field `weight` (m^2): the HRZ-lumped nodal area (Model::lumped_volumes: positive, sums to
 //   the body's area). Checkpoints: (u, v, t).
