@@ -20,3 +20,9 @@ partita_add_gtest(test_tube_programs SOURCES test_program_restart.cpp
   LIBS partita_transport partita_interfaces partita_zmq LABELS integration)
 target_include_directories(test_tube_programs PRIVATE ${CMAKE_SOURCE_DIR}/tests/interfaces)
 add_dependencies(test_tube_programs partita-tube-fluid partita-tube-solid partita-test-fault-solid)
+
+# Restart through fsi with the ring wall and the Python tube law (solids tests/restart does not use).
+partita_add_gtest(test_tube_fsi_restart SOURCES test_fsi_restart.cpp LIBS partita_hdf5 partita_eigen
+  LABELS integration)
+target_include_directories(test_tube_fsi_restart PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+add_dependencies(test_tube_fsi_restart fsi partita-coupler partita-tube-fluid partita-tube-solid)
