@@ -112,10 +112,13 @@ TEST(StaticSolver, LineSearchRescuesALargeLoadStep) {
 namespace partita::fem {
 namespace {
 
-// CSM1 with gravity raised 3x to 20x in one load step: plain Newton still converges (the flag
-// hangs, stable) in 9-14 iterations, with |r| far above its start for 5-11 of them; the
-// non-monotone reference keeps every full step (the first version: 20-30 iterations).
-TEST(StaticSolver, LineSearchOnHeavierLoadsCostsNoExtraIterations) {
+// CSM1 with gravity raised 3x to 20x in one load step: plain Newton converges (the flag hangs,
+// stable) in 9-14 iterations, but its |r| stays above the start for 5-11 of them, so the
+// watchdog (reference over passing states only) returns to the checkpoint once and converges
+// to the same solution in 20-26 iterations. The first watchdog version matched plain Newton
+// here only because the watched states' raised |r| entered its reference (a ratchet that lets
+// |r| grow without bound, WatchdogReferenceDoesNotRatchet).
+TEST(StaticSolver, LineSearchRevertsOnHeavierLoadsAndConverges) {
   for (double g : {6.0, 20.0, 40.0}) {
     SolidCase plain = csm1(0.01, g, 1, LineSearch::none);
     const StaticResult a = solve_static(*plain.model, plain.loads, plain.statics);
@@ -123,7 +126,47 @@ TEST(StaticSolver, LineSearchOnHeavierLoadsCostsNoExtraIterations) {
     const StaticResult b = solve_static(*ls.model, ls.loads, ls.statics);
     std::cout << "gravity " << g << ": plain " << iterations(a) << ", line search "
               << iterations(b) << " (" << b.steps[0].watchdog_reverts << " reverts)\n";
-    EXPECT_LE(iterations(b), iterations(a)) << g;
+    EXPECT_GE(b.steps[0].watchdog_reverts, 1) << g;
+    EXPECT_LE(iterations(b), 30) << g;
+    EXPECT_LT((b.u - a.u).norm(), 1e-8 * a.u.norm()) << g;
+  }
+}
+
+// The acceptance rule on the reviewer's sequence |r| = 1 -> 1e4 -> 5e3 -> 5e7 -> 2.5e7 -> ...:
+// every state after the first is above the checkpoint's |r| = 1, so none passes and the fifth
+// non-passing step reverts; the reference stays 1.
+TEST(StaticSolver, WatchdogReferenceDoesNotRatchet) {
+  using W = detail::Watchdog;
+  W w(5, 1.0);
+  for (double r : {1e4, 5e3, 5e7, 2.5e7}) {
+    EXPECT_EQ(w.judge(r, 1.0, true), W::Verdict::watch) << r;
+    EXPECT_EQ(w.reference(), 1.0);
+  }
+  EXPECT_EQ(w.judge(1e7, 1.0, true), W::Verdict::revert);
+  EXPECT_EQ(w.watched(), 0);
+  // Non-monotone over passing states (GLL): a checkpoint may rise, but only below the largest
+  // of the last 5 checkpoints, which never grows.
+  W v(5, 1.0);
+  EXPECT_EQ(v.judge(2.0, 1.0, true), W::Verdict::watch);
+  EXPECT_EQ(v.judge(0.5, 1.0, true), W::Verdict::pass);
+  EXPECT_EQ(v.judge(0.9, 1.0, true), W::Verdict::pass);
+  EXPECT_EQ(v.reference(), 1.0);
+  for (double r : {0.8, 0.7, 0.6}) EXPECT_EQ(v.judge(r, 1.0, true), W::Verdict::pass);
+  EXPECT_DOUBLE_EQ(v.reference(), 0.9);  // the 1.0 and 0.5 left the memory of 5
+  EXPECT_EQ(v.judge(0.95, 1.0, true), W::Verdict::watch);
+  // A non-finite or inverted watched step reverts at once.
+  EXPECT_EQ(v.judge(0.1, 1.0, false), W::Verdict::revert);
+  EXPECT_THROW(W(0, 1.0), Error);
+}
+
+TEST(StaticSolver, WatchdogStepsIsValidated) {
+  SolidCase sc = csm1(0.01, 2.0, 1, LineSearch::backtracking);
+  sc.statics.watchdog_steps = 0;
+  try {
+    solve_static(*sc.model, sc.loads, sc.statics);
+    FAIL() << "watchdog_steps = 0 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("watchdog_steps"), std::string::npos) << e.what();
   }
 }
 

@@ -8,9 +8,6 @@ namespace partita::fem {
 
 namespace {
 
-constexpr double kArmijo = 1e-4;
-constexpr std::size_t kMemory = 5;
-
 std::string history(const std::vector<double>& r) {
   std::ostringstream s;
   s.precision(3);
@@ -21,9 +18,47 @@ std::string history(const std::vector<double>& r) {
 
 }  // namespace
 
+namespace detail {
+
+Watchdog::Watchdog(int steps, double r0) : steps_(steps), checkpoints_{r0} {
+  if (steps < 1) throw Error("watchdog_steps must be >= 1, got " + std::to_string(steps));
+}
+
+double Watchdog::reference() const {
+  const std::size_t n = checkpoints_.size();
+  double ref = 0.0;
+  for (std::size_t j = n > kMemory ? n - kMemory : 0; j < n; ++j)
+    ref = std::max(ref, checkpoints_[j]);
+  return ref;
+}
+
+Watchdog::Verdict Watchdog::judge(double r_trial, double alpha, bool usable) {
+  const double ref = reference();
+  if (usable && r_trial * r_trial <= (1.0 - 2.0 * kArmijo * alpha) * ref * ref) {
+    checkpoints_.push_back(r_trial);
+    watched_ = 0;
+    return Verdict::pass;
+  }
+  if (usable && ++watched_ < steps_) return Verdict::watch;
+  watched_ = 0;
+  return Verdict::revert;
+}
+
+void Watchdog::restart(double r) {
+  checkpoints_.assign(1, r);
+  watched_ = 0;
+}
+
+}  // namespace detail
+
 StaticResult solve_static(const Model& model, const StaticLoads& loads, const StaticOptions& opt,
                           const StepObserver& observer) {
   if (opt.load_steps < 1) throw Error("load_steps must be >= 1");
+  if (opt.watchdog_steps < 1) {
+    throw Error("StaticOptions::watchdog_steps must be >= 1 (got " +
+                std::to_string(opt.watchdog_steps) +
+                "): it is the number of non-passing full Newton steps kept in a row");
+  }
   StaticResult out;
   const auto n = static_cast<Eigen::Index>(model.num_dofs());
   out.u = Eigen::VectorXd::Zero(n);
@@ -55,9 +90,9 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
     const double scale = std::max(lam * f_ext_free.norm(), r.norm());
     bool converged = false;
     Eigen::VectorXd cp_u, cp_du;  // watchdog checkpoint: state and its Newton step
-    double cp_r = 0.0, cp_R0 = 0.0;  // |r| there, and du . r
-    int watched = 0;              // full steps taken since the checkpoint
-    std::vector<double> recent{r.norm()};  // |r| of the accepted states of this load step
+    double cp_R0 = 0.0;           // du . r there
+    detail::Watchdog watchdog(opt.watchdog_steps, r.norm());
+    int reverts_seen = 0;
     for (int it = 0;; ++it) {
       const double rn = r.norm();
       rep.residuals.push_back(rn);
@@ -87,20 +122,22 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
 
       // Watchdog (Chamberlain et al. 1982; Nocedal & Wright, 2nd ed., sec. 15.6) with a
       // non-monotone reference (Grippo, Lampariello & Lucidi 1986): the full Newton step is
-      // taken, even when it raises the merit |r|, for up to watchdog_steps iterations after
-      // the last state that decreased it sufficiently (the checkpoint). Sufficient decrease:
-      // |r_trial|^2 <= (1 - 2c alpha) ref^2, Armijo on |r|^2/2 (whose slope along a Newton
-      // step is -|r|^2) with c = 1e-4 and ref the largest |r| of the last kMemory accepted
-      // states. Only if none of the watched steps passes, or one is not finite, does the
-      // iteration go back to the checkpoint and take the energy line search there. Why
-      // non-monotone: from the undeformed flag the first full step raises |r| by 10^3-10^4
-      // and the energy too (CSM1, h = 0.01: dPi = +20 against a predicted R0/2 = -0.19),
-      // and is still the step that converges in 7 iterations; a monotone test cut it (16
-      // iterations in one load step, 36 in four).
-      if (opt.line_search != LineSearch::none && watched == 0) {
+      // taken, even when it raises the merit |r|. It passes when |r_trial|^2 <= (1 - 2c alpha)
+      // ref^2, Armijo on |r|^2/2 (whose slope along a Newton step is -|r|^2) with c = 1e-4 and
+      // ref the largest |r| of the last 5 passing states (checkpoints); a passing state is the
+      // new checkpoint. Watched (non-passing) states never enter ref: were they to, a raised
+      // |r| would become the reference and let |r| grow without bound (1 -> 1e4 -> 5e3 passes
+      // -> 5e7 -> 2.5e7 passes ...). Checkpoint |r| values are each below the reference they
+      // passed, so ref never rises (between reverts: a revert restarts it at the state it reaches). After watchdog_steps
+      // non-passing steps in a row, or a non-finite one, the iteration goes back to the
+      // checkpoint and takes one energy line search step there. Why non-monotone: from the
+      // undeformed flag the first full step raises |r| by 10^3-10^4 and the energy too (CSM1,
+      // h = 0.01: dPi = +20 against a predicted R0/2 = -0.19), and is still the step that
+      // converges in 7 iterations; a monotone test cut it (16 iterations in one load step, 36
+      // in four).
+      if (opt.line_search != LineSearch::none && watchdog.watched() == 0) {
         cp_u = out.u;
         cp_du = du;
-        cp_r = rn;
         cp_R0 = du.dot(r);
       }
       Eigen::VectorXd u_trial;
@@ -125,44 +162,36 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
       if (opt.line_search != LineSearch::none) {
         const double rt = r_trial.norm();
         const bool finite = std::isfinite(rt);
-        // Reference: the largest |r| of the last kMemory accepted states (Grippo, Lampariello &
-        // Lucidi 1986), the checkpoint's if none is larger.
-        double ref = cp_r;
-        for (std::size_t j = recent.size() > kMemory ? recent.size() - kMemory : 0;
-             j < recent.size(); ++j)
-          ref = std::max(ref, recent[j]);
         // A watched step whose full length inverts an element is not trusted either.
-        const bool usable = finite && !(watched > 0 && alpha_full < 1.0);
-        if (usable && rt * rt <= (1.0 - 2.0 * kArmijo * alpha_full) * ref * ref) {
-          watched = 0;
-        } else if (usable && ++watched < opt.watchdog_steps) {
-          // non-monotone: keep the full step
-        } else {
+        const bool usable = finite && !(watchdog.watched() > 0 && alpha_full < 1.0);
+        if (watchdog.judge(rt, alpha_full, usable) == detail::Watchdog::Verdict::revert) {
           // Back to the checkpoint; energy line search along its Newton step
           // R(alpha) = du . r(u + alpha du), R(0) = -du.K du (Bonet & Wood, 2nd ed., sec.
-          // 9.5.3): alpha = zero of the interpolant R0 (1 - a) + R1 a^2, in [0.1, 1].
+          // 9.5.3): alpha = zero of the interpolant R0 (1 - a) + R1 a^2, clamped to [0.1, 0.5]
+          // (the full step is the one that began the failed watch: not taken again).
           ++rep.watchdog_reverts;
-          watched = 0;
-          recent.clear();  // the states since the checkpoint are discarded
           const double R0 = cp_R0;
-          double alpha = trial_step(cp_u, cp_du, 1.0);
-          if (R0 < 0.0 && std::isfinite(r_trial.norm())) {
+          const double alpha = trial_step(cp_u, cp_du, 1.0);
+          double a = 0.5;
+          if (!std::isfinite(r_trial.norm())) {
+            a = 0.1;
+          } else if (R0 < 0.0) {
             const double ratio = cp_du.dot(r_trial) / R0;  // R(1)/R(0)
-            if (std::abs(ratio) > 0.5) {
-              double a = ratio < 0.0 ? (1.0 - std::sqrt(1.0 - 4.0 * ratio)) / (2.0 * ratio)
-                                     : 0.5 / ratio;
-              a = std::clamp(a, 0.1, 1.0) * alpha;
-              if (a < alpha) trial_step(cp_u, cp_du, a);
-            }
-          } else if (!std::isfinite(r_trial.norm())) {
-            trial_step(cp_u, cp_du, 0.1 * alpha);
+            if (ratio < 0.0)
+              a = (1.0 - std::sqrt(1.0 - 4.0 * ratio)) / (2.0 * ratio);
+            else if (ratio > 0.5)
+              a = 0.5 / ratio;
           }
+          trial_step(cp_u, cp_du, std::clamp(a, 0.1, 0.5) * alpha);
           ++rep.backtracks;
         }
       }
       out.u = u_trial;
       r = residual(out.u, f_int, &K);
-      recent.push_back(r.norm());
+      if (rep.watchdog_reverts > reverts_seen) {
+        reverts_seen = rep.watchdog_reverts;
+        watchdog.restart(r.norm());
+      }
     }
     if (!converged) {
       std::ostringstream msg;
