@@ -105,6 +105,31 @@ TEST(CaseErrors, UnknownGroupListsTheMeshGroups) {
   EXPECT_NE(msg.find("`body` (surface), `clamp` (curve), `tip` (curve)"), std::string::npos) << msg;
   EXPECT_NE(msg.find("Did you mean `body`?"), std::string::npos) << msg;
   EXPECT_NE(msg.find("solid.materials"), std::string::npos) << msg;
+  // 2D: a material region is a Physical Surface, a boundary a Physical Curve.
+  EXPECT_NE(msg.find("a region group (materials) a Physical Surface"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("boundary group (dirichlet, traction, pressure, interface) is a Physical "
+                     "Curve"),
+            std::string::npos)
+      << msg;
+}
+
+// In 3D the hint moves up a dimension: boundaries are Physical Surfaces, regions Volumes.
+TEST(CaseErrors, UnknownGroupHintFollowsTheMeshDimension) {
+  Mesh m;
+  m.dim = 3;
+  m.groups["solid"] = PhysicalGroup{.name = "solid", .dim = 3, .blocks = {}, .nodes = {}};
+  std::string msg = "no error";
+  try {
+    m.group("wall");
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("3D mesh"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("is a Physical Surface, a region group (materials) a Physical Volume"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("Physical Surface(\"wall\") = {...};"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("Physical Curve"), std::string::npos) << msg;
 }
 
 // A .msh file is read as is (no meshing): a 2 m x 0.5 m strip of two quad4 elements in the
@@ -189,6 +214,7 @@ TEST(CaseErrors, UnknownGroupOfAMshFileListsItsGroups) {
       << msg;
   EXPECT_NE(msg.find("solid.dirichlet"), std::string::npos) << msg;
   EXPECT_NE(msg.find("case.toml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("a .msh needs it in its $PhysicalNames"), std::string::npos) << msg;
 }
 
 TEST(CaseErrors, UnknownMaterialModelSuggestsTheNearest) {

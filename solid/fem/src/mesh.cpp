@@ -80,8 +80,16 @@ const PhysicalGroup& Mesh::group(const std::string& name) const {
   std::string msg = "the mesh has no physical group `" + name + "`; it has " + group_list() + ".";
   const std::string near = nearest_name(name, names);
   if (!near.empty()) msg += " Did you mean `" + near + "`?";
-  msg += " Use one of these names, or add the group to the mesh (Physical Curve(\"" + name +
-         "\") = {...}; or Physical Surface/Volume in the .geo).";
+  // The hint knows the mesh's dimension, not whether the group is wanted as a boundary or a
+  // region nor whether the mesh came from a .geo or a .msh, so it names both of each.
+  const bool three_d = dim == 3;
+  const std::string boundary = three_d ? "Physical Surface" : "Physical Curve";
+  const std::string region = three_d ? "Physical Volume" : "Physical Surface";
+  msg += " Use one of these names, or add the group to the mesh: in this " +
+         std::to_string(dim) + "D mesh a boundary group (dirichlet, traction, pressure, " +
+         "interface) is a " + boundary + ", a region group (materials) a " + region +
+         "; in a .geo e.g. " + boundary + "(\"" + name +
+         "\") = {...};, a .msh needs it in its $PhysicalNames (regenerate it from its .geo).";
   throw Error(msg);
 }
 
