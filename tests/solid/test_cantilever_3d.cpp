@@ -60,19 +60,20 @@ TEST(Cantilever3D, StaticTipDeflectionMatchesBeamTheory) {
             << "\n";
 }
 
-// The dynamic case on the coarsest mesh, h = 0.1 (240 tet10, 1500 free DOFs), dt = 0.05 s
-// (40 steps per period), 5.5 s: load on at t = 0, rho_inf = 1. The tip then oscillates about
-// the static deflection d of the same mesh; the frequency is taken from the crossings of
-// u_y = -d (linear interpolation between steps), which the second mode (6.3 f1, ~3 % of the
-// amplitude) shifts far less than it shifts the extrema (peak spacing: +/- 3 %).
-// Expected: f / f_T - 1 = +0.97 % (this mesh's static deflection is 1.91 % below Timoshenko, f ~ sqrt(k))
-// - 0.21 % (the trapezoidal rule's period elongation (w dt)^2 / 12) = +0.75 %; measured
-// +0.82 % (BENCHMARKS.md). Bound 1.5 %, about twice that. The mean over whole periods is d within 0.5 %.
-TEST(Cantilever3D, DynamicFirstBendingFrequencyMatchesBeamTheory) {
-  SolidCase sc = load_case("case_dynamic.toml", 0.1);
-  sc.dynamics.time_step = 0.05;
-  const double end_time = 5.5;
-  const double d = static_tip(sc);
+struct Oscillation {
+  double d = 0.0;     // static tip deflection of the same mesh, m
+  double f = 0.0;     // first bending frequency from the crossings of u_y = -d, Hz
+  double mean = 0.0;  // mean tip deflection over whole periods, m
+  std::size_t crossings = 0;
+  int symbolic_analyses = 0;
+};
+
+// case_dynamic.toml at mesh size h and time step dt, from rest to end_time.
+Oscillation oscillation(double h, double dt, double end_time) {
+  SolidCase sc = load_case("case_dynamic.toml", h);
+  sc.dynamics.time_step = dt;
+  Oscillation o;
+  const double d = o.d = static_tip(sc);
   GeneralizedAlpha ga(*sc.model, sc.loads.force, sc.dynamics);
   const Eigen::VectorXd zero =
       Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.model->num_dofs()));
@@ -89,9 +90,10 @@ TEST(Cantilever3D, DynamicFirstBendingFrequencyMatchesBeamTheory) {
     const double y0 = uy[i] + d, y1 = uy[i + 1] + d;
     if (y0 * y1 < 0.0) crossings.push_back(t[i] - y0 * (t[i + 1] - t[i]) / (y1 - y0));
   }
-  ASSERT_GE(crossings.size(), 5u);
-  const double f = 0.5 * static_cast<double>(crossings.size() - 1) /
-                   (crossings.back() - crossings.front());
+  o.crossings = crossings.size();
+  o.symbolic_analyses = ga.symbolic_analyses();
+  if (crossings.size() < 5) return o;
+  o.f = 0.5 * static_cast<double>(crossings.size() - 1) / (crossings.back() - crossings.front());
   // Mean over whole periods (an even number of half periods from the first crossing),
   // trapezoidal in time.
   const double t0 = crossings.front(), t1 = crossings[2 * ((crossings.size() - 1) / 2)];
@@ -105,13 +107,40 @@ TEST(Cantilever3D, DynamicFirstBendingFrequencyMatchesBeamTheory) {
     integral += 0.5 * (at(lo) + at(hi)) * (hi - lo);
     span += hi - lo;
   }
-  const double mean = -integral / span;
-  std::cout << "h = 0.1, dt = 0.05: static " << d << " m, mean " << mean << " m, f " << f
-            << " Hz (/ Timoshenko " << f / kFrequency << ", / Euler-Bernoulli " << f / 0.510835
-            << ") from " << crossings.size() << " crossings\n";
-  EXPECT_NEAR(f / kFrequency, 1.0, 0.015);
-  EXPECT_NEAR(mean / d, 1.0, 0.005);
-  EXPECT_EQ(ga.symbolic_analyses(), 1);
+  o.mean = -integral / span;
+  std::cout << "h = " << h << ", dt = " << dt << ", " << end_time << " s: static "
+            << std::setprecision(7) << d << " m, mean " << o.mean << " m (/ static "
+            << o.mean / d << "), f " << o.f << " Hz (/ Timoshenko " << o.f / kFrequency
+            << ", / Euler-Bernoulli " << o.f / 0.510835 << ", " << 1.0 / (o.f * dt)
+            << " steps per period) from " << crossings.size() << " crossings" << std::endl;
+  return o;
+}
+
+// The dynamic case on the coarsest mesh, h = 0.1 (240 tet10, 1500 free DOFs), dt = 0.05 s
+// (39 steps per period), 5.5 s: load on at t = 0, rho_inf = 1. The tip then oscillates about
+// the static deflection d of the same mesh; the frequency is taken from the crossings of
+// u_y = -d (linear interpolation between steps), which the second mode (6.3 f1, ~3 % of the
+// amplitude) shifts far less than it shifts the extrema (peak spacing: +/- 3 %).
+// Expected: f / f_T - 1 = +0.97 % (this mesh's static deflection is 1.91 % below Timoshenko, f ~ sqrt(k))
+// - 0.21 % (the trapezoidal rule's period elongation (w dt)^2 / 12) = +0.75 %; measured
+// +0.82 % (BENCHMARKS.md). Bound 1.5 %, about twice that. The mean over whole periods is d within 0.5 %.
+TEST(Cantilever3D, DynamicFirstBendingFrequencyMatchesBeamTheory) {
+  const Oscillation o = oscillation(0.1, 0.05, 5.5);
+  ASSERT_GE(o.crossings, 5u);
+  EXPECT_NEAR(o.f / kFrequency, 1.0, 0.015);
+  EXPECT_NEAR(o.mean / o.d, 1.0, 0.005);
+  EXPECT_EQ(o.symbolic_analyses, 1);
+}
+
+// The dynamic rows of BENCHMARKS.md (not in CI: h = 0.05 takes tens of seconds):
+//   test_fem_verification --gtest_also_run_disabled_tests
+//     --gtest_filter='Cantilever3D.DISABLED_DynamicStudy'
+// Runs from PARTITA_CANTILEVER3D_DYNAMIC, triples "h dt end_time" (default
+// "0.1 0.05 5.5 0.05 0.04 6": the CI run and case_dynamic.toml's own settings).
+TEST(Cantilever3D, DISABLED_DynamicStudy) {
+  const char* env = std::getenv("PARTITA_CANTILEVER3D_DYNAMIC");
+  std::istringstream in(env ? env : "0.1 0.05 5.5 0.05 0.04 6");
+  for (double h, dt, end; in >> h >> dt >> end;) EXPECT_GE(oscillation(h, dt, end).crossings, 5u);
 }
 
 // Convergence study for BENCHMARKS.md (not run in CI: the finest mesh takes minutes):
