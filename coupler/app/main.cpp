@@ -329,7 +329,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
       std::ostringstream os;
       os << "restart: continuing from " << restart_file.string() << " (start of window "
          << restart->scheme.window << ", t = " << restart->scheme.window * spec.window_size
-         << " s); coupling.csv, iterations.csv and interface.h5 keep the windows before it";
+         << " s); coupling.csv, iterations.csv and interface.h5 keep the windows before it (the "
+         << "rest is dropped once window " << restart->scheme.window << " is accepted)";
       recorder.log(os.str());
     }
     const auto loop_start = std::chrono::steady_clock::now();

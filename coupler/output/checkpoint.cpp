@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -13,6 +14,52 @@
 namespace partita::coupler {
 
 namespace fs = std::filesystem;
+
+std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;  // FNV 64-bit prime
+  }
+  return h;
+}
+
+std::string checksum_text(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::uint64_t scheme_checksum(const SchemeState& s) {
+  std::uint64_t h = fnv1a64(nullptr, 0);
+  auto text = [&](const std::string& t) {
+    const std::uint64_t n = t.size();
+    h = fnv1a64(&n, sizeof n, h);
+    h = fnv1a64(t.data(), t.size(), h);
+  };
+  auto doubles = [&](const double* v, std::size_t n) {
+    const std::uint64_t len = n;
+    h = fnv1a64(&len, sizeof len, h);
+    if (n) h = fnv1a64(v, n * sizeof(double), h);
+  };
+  text(s.acceleration_kind);
+  for (const auto& [name, v] : s.values) {
+    text(name);
+    doubles(v.data(), static_cast<std::size_t>(v.size()));
+  }
+  for (const auto& v : s.predictor) doubles(v.data(), static_cast<std::size_t>(v.size()));
+  doubles(s.scale.data(), static_cast<std::size_t>(s.scale.size()));
+  const double counters[5] = {static_cast<double>(s.windows), static_cast<double>(s.iterations),
+                              static_cast<double>(s.windows_not_converged),
+                              static_cast<double>(s.max_iterations_in_a_window),
+                              s.probe_amplification};
+  doubles(counters, 5);
+  for (const auto& [name, v] : s.acceleration) {
+    text(name);
+    doubles(v.data(), v.size());
+  }
+  return h;
+}
 
 namespace {
 
@@ -128,6 +175,10 @@ std::optional<std::uint64_t> window_of(const fs::path& p) {
   return std::stoull(digits);
 }
 
+[[noreturn]] void fail_checksum_missing(const Reader& r, const std::string& name) {
+  r.fail("dataset `/participants/" + name + "` has no string attribute `fnv1a64`");
+}
+
 }  // namespace
 
 fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
@@ -149,6 +200,7 @@ fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
       put_attr(root, "window", static_cast<long long>(header.window));
       put_attr(root, "time", header.time);
       put_attr(root, "acceleration", cp.scheme.acceleration_kind);
+      put_attr(root, "scheme_fnv1a64", checksum_text(scheme_checksum(cp.scheme)));
       H5::Group values = f.createGroup("/values");
       for (const auto& [name, v] : cp.scheme.values) put_doubles(values, name, v);
       H5::Group pred = f.createGroup("/predictor");
@@ -173,6 +225,7 @@ fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
         H5::DataSet ds =
             parts.createDataSet(name, H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
         if (!blob.empty()) ds.write(blob.data(), H5::PredType::NATIVE_UINT8);
+        put_attr(ds, "fnv1a64", checksum_text(fnv1a64(blob.data(), blob.size())));
       }
       f.close();
     }
@@ -241,10 +294,36 @@ Checkpoint read_checkpoint(const fs::path& file, CheckpointHeader& header) {
     s.probe_amplification = r.scalar(totals, "/totals", "probe_amplification");
     H5::Group acc = r.group("/acceleration");
     for (const auto& name : r.members(acc)) s.acceleration[name] = r.doubles(acc, "/acceleration", name);
+    const std::string stored_scheme = r.text("scheme_fnv1a64");
+    const std::string computed_scheme = checksum_text(scheme_checksum(s));
+    if (stored_scheme != computed_scheme) {
+      throw CheckpointError("checkpoint " + file.string() +
+                            " cannot be used: the coupler's state in it (/values, /predictor, "
+                            "/scheme, /totals, /acceleration) does not match its checksum "
+                            "(FNV-1a 64: stored " + stored_scheme + ", computed " +
+                            computed_scheme + "); the file was changed or damaged after it "
+                            "was written.");
+    }
     H5::Group parts = r.group("/participants");
     for (const auto& name : r.members(parts)) {
-      cp.participants[name] = r.array<std::uint8_t>(parts, "/participants", name,
-                                                    H5::PredType::NATIVE_UINT8, H5T_INTEGER);
+      auto blob = r.array<std::uint8_t>(parts, "/participants", name, H5::PredType::NATIVE_UINT8,
+                                        H5T_INTEGER);
+      H5::DataSet ds = parts.openDataSet(name);
+      if (!ds.attrExists("fnv1a64")) fail_checksum_missing(r, name);
+      H5::Attribute a = ds.openAttribute("fnv1a64");
+      if (a.getTypeClass() != H5T_STRING) fail_checksum_missing(r, name);
+      std::string stored;
+      a.read(a.getStrType(), stored);
+      const std::string computed = checksum_text(fnv1a64(blob.data(), blob.size()));
+      if (stored != computed) {
+        throw CheckpointError("checkpoint " + file.string() + " cannot be used: the state of " +
+                              "participant `" + name + "` (/participants/" + name + ", " +
+                              std::to_string(blob.size()) + " bytes) does not match its " +
+                              "checksum (FNV-1a 64: stored " + stored + ", computed " +
+                              computed + "); the file was changed or damaged after it was "
+                              "written.");
+      }
+      cp.participants[name] = std::move(blob);
     }
     return cp;
   } catch (const H5::Exception& e) {

@@ -4,16 +4,20 @@
 //                                    the start of window <window>; written to w<window>.h5.tmp,
 //                                    synced, then renamed, so a file with the final name is
 //                                    complete (a killed write leaves only a .tmp, never read).
-// HDF5 layout (format 1):
+// HDF5 layout (format 2):
 //   /  attributes  format (int), protocol (int, wire::kVersion), case_hash (string, the
 //                  case's coupling_hash()), case_name (string), window (u64), time (f64, s),
-//                  acceleration (string kind, "" for none)
+//                  acceleration (string kind, "" for none), scheme_fnv1a64 (string, 16 hex
+//                  digits: scheme_checksum() of everything below but /participants)
 //   /values/<field>            f64[n]  latest accepted interface values
 //   /predictor/<i>             f64[n]  converged iterated vectors, newest first (i = 0, 1)
 //   /scheme/scale              f64[n]  per-entry scaling of the iterated vector
 //   /totals/<counter>          f64[1]  windows, iterations, windows_not_converged, ...
 //   /acceleration/<entry>      f64[k]  Acceleration::save()
-//   /participants/<name>       u8[k]   the participant's opaque state blob
+//   /participants/<name>       u8[k]   the participant's opaque state blob, with attribute
+//                                      fnv1a64 (string, 16 hex digits: fnv1a64() of the blob)
+// Both checksums are verified by read_checkpoint(), so a blob or a coupler dataset changed
+// after it was written (disk, copy, edit) is refused by name before anything is restarted.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -23,7 +27,18 @@
 
 namespace partita::coupler {
 
-inline constexpr int kCheckpointFormat = 1;
+// 2: the checksums (format 1 had none).
+inline constexpr int kCheckpointFormat = 2;
+
+// 64-bit FNV-1a of n bytes, continuing from `h` (the FNV offset basis for a fresh hash).
+std::uint64_t fnv1a64(const void* data, std::size_t n,
+                      std::uint64_t h = 14695981039346656037ull);
+// "%016x" of a checksum, as stored.
+std::string checksum_text(std::uint64_t h);
+// The checksum of a scheme state as a checkpoint stores it: the acceleration kind, every
+// /values, /predictor, /scheme and /acceleration entry (name, length, the doubles' bytes, in
+// name order) and the /totals counters, in that order.
+std::uint64_t scheme_checksum(const SchemeState& s);
 
 struct CheckpointHeader {
   int format = kCheckpointFormat;

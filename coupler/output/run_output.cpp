@@ -19,6 +19,11 @@ struct InterfaceHistory::Impl {
   H5::DataSet time;
   std::map<std::string, H5::DataSet> fields;
   hsize_t rows = 0;
+  // A continued file not opened yet (resume()).
+  std::filesystem::path pending_file;
+  std::map<std::string, Eigen::Index> pending_sizes;
+  std::uint64_t keep_rows = 0;
+  bool pending = false;
 };
 
 namespace {
@@ -75,11 +80,22 @@ InterfaceHistory::InterfaceHistory(const std::filesystem::path& file,
                                    const std::map<std::string, Eigen::Index>& field_sizes,
                                    std::uint64_t keep_rows)
     : impl_(std::make_unique<Impl>()) {
+  impl_->pending_file = file;
+  impl_->pending_sizes = field_sizes;
+  impl_->keep_rows = keep_rows;
+  impl_->pending = true;
+}
+
+void InterfaceHistory::resume() {
+  if (!impl_->pending) return;
+  impl_->pending = false;
+  const auto& file = impl_->pending_file;
+  const std::uint64_t keep_rows = impl_->keep_rows;
   try {
     H5::Exception::dontPrint();
     impl_->file = H5::H5File(file.string(), H5F_ACC_RDWR);
     impl_->time = impl_->file.openDataSet("/time");
-    for (const auto& [name, size] : field_sizes) {
+    for (const auto& [name, size] : impl_->pending_sizes) {
       impl_->fields[name] = impl_->file.openDataSet("/fields/" + name);
     }
     auto keep = [&](H5::DataSet& ds) {
@@ -104,6 +120,7 @@ InterfaceHistory::InterfaceHistory(const std::filesystem::path& file,
 InterfaceHistory::~InterfaceHistory() = default;
 
 void InterfaceHistory::append(double time, const FieldMap& fields) {
+  resume();
   try {
     append_row(impl_->time, impl_->rows, &time, 1);
     for (auto& [name, ds] : impl_->fields) {
@@ -155,11 +172,7 @@ RunRecorder::RunRecorder(Options options, std::unique_ptr<InterfaceHistory> hist
   const auto csv_file = options_.run_dir / "coupling.csv";
   const auto it_file = options_.run_dir / "iterations.csv";
   if (options_.resume_window) {
-    keep_rows_before(csv_file, *options_.resume_window);
-    keep_rows_before(it_file, *options_.resume_window);
-    csv_.open(csv_file, std::ios::app);
-    iterations_.open(it_file, std::ios::app);
-    if (!csv_ || !iterations_) throw Error("cannot append to " + csv_file.string());
+    pending_resume_ = true;  // continue_outputs() at the first accepted window
   } else {
     csv_.open(csv_file);
     if (!csv_) throw Error("cannot write " + csv_file.string());
@@ -188,7 +201,22 @@ void RunRecorder::on_checkpoint(const Checkpoint& cp) {
 
 RunRecorder::~RunRecorder() = default;
 
+void RunRecorder::continue_outputs() {
+  pending_resume_ = false;
+  const auto csv_file = options_.run_dir / "coupling.csv";
+  const auto it_file = options_.run_dir / "iterations.csv";
+  keep_rows_before(csv_file, *options_.resume_window);
+  keep_rows_before(it_file, *options_.resume_window);
+  csv_.open(csv_file, std::ios::app);
+  iterations_.open(it_file, std::ios::app);
+  if (!csv_ || !iterations_) throw Error("cannot append to " + csv_file.string());
+  csv_ << std::setprecision(10);
+  iterations_ << std::setprecision(6);
+  if (history_) history_->resume();
+}
+
 void RunRecorder::on_window(const WindowRecord& r, const FieldMap& fields) {
+  if (pending_resume_) continue_outputs();
   csv_ << r.window << "," << r.time << "," << r.iterations << "," << (r.converged ? 1 : 0);
   for (const auto& f : options_.residual_fields) {
     double v = std::nan("");

@@ -27,9 +27,13 @@ class InterfaceHistory {
                    const std::map<std::string, std::pair<int, std::vector<double>>>& meshes,
                    const std::map<std::string, Eigen::Index>& field_sizes);
   // Continues an existing file (a restart): keeps its first `keep_rows` rows, drops the rest.
+  // The file is not opened (nor changed) until resume() or the first append(): a restart that
+  // fails before its first window is accepted leaves it as it was.
   InterfaceHistory(const std::filesystem::path& file,
                    const std::map<std::string, Eigen::Index>& field_sizes, std::uint64_t keep_rows);
   ~InterfaceHistory();
+  // A continued file: opens it and drops the rows after `keep_rows` (once; no-op otherwise).
+  void resume();
   void append(double time, const FieldMap& fields);
 
  private:
@@ -47,6 +51,8 @@ class RunRecorder final : public SchemeObserver {
     std::uint64_t output_interval = 1;  // interface.h5: every N-th window and the last
     // A restart from the checkpoint of this window: coupling.csv and iterations.csv keep their
     // rows of the windows before it (the rest is dropped, rewritten atomically) and grow on.
+    // Nothing is cut before the restart's first window has been accepted (its on_window()):
+    // until then the outputs stay exactly as the interrupted run left them.
     std::optional<std::uint64_t> resume_window;
     // Restart checkpoints go to <run_dir>/checkpoints (on_checkpoint()), with this header.
     std::string case_hash, case_name;
@@ -59,6 +65,8 @@ class RunRecorder final : public SchemeObserver {
   void on_checkpoint(const Checkpoint& cp) override;
 
  private:
+  void continue_outputs();  // a restart's first accepted window: cut and reopen the outputs
+  bool pending_resume_ = false;
   Options options_;
   std::unique_ptr<InterfaceHistory> history_;
   std::ofstream csv_;

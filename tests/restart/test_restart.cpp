@@ -12,10 +12,16 @@
 // The seed of the kill window is printed (and taken from PARTITA_RESTART_SEED when set), so a
 // failure can be repeated.
 //
+// Every restart must continue from the NEWEST checkpoint: the summary's restarted_from_window
+// and the coupler's "restart: continuing from" line are compared with the highest w<N>.h5.
+//
 // Refusals: no checkpoint, a truncated one, one from another case (an edited coupling value),
-// one of another format or protocol version. Each must exit 2 with a message naming the file and
-// the reason, and leave the run folder exactly as it was (names, sizes, contents and
-// modification times of every file, compared before and after).
+// one of another format or protocol version, one whose participant state or coupler state was
+// changed after it was written (a byte flipped: the checksums). Each must exit 2 with a message
+// naming the file and the reason, and leave the run folder exactly as it was (names, sizes,
+// contents and modification times of every file, compared before and after). A participant that
+// refuses a checkpoint-valid state at restart fails the run, and leaves the outputs
+// (coupling.csv, iterations.csv, interface.h5, checkpoints/) as they were.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -24,6 +30,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <random>
 #include <thread>
 
@@ -161,6 +170,29 @@ void expect_same_history(const fs::path& a, const fs::path& b, int interface_row
       << "iterations.csv";
 }
 
+// The highest N of checkpoints/w<N>.h5 (.tmp files ignored), -1 if none.
+long newest_checkpoint(const fs::path& run_dir) {
+  long best = -1;
+  for (const auto& e : fs::directory_iterator(run_dir / "checkpoints")) {
+    const std::string n = e.path().filename().string();
+    if (n.size() < 5 || n[0] != 'w' || n.substr(n.size() - 3) != ".h5") continue;
+    const std::string digits = n.substr(1, n.size() - 4);
+    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    best = std::max(best, std::stol(digits));
+  }
+  return best;
+}
+
+// The restart continued from the newest checkpoint, `newest`.
+void expect_restarted_from(const fs::path& run_dir, long newest, const std::string& output) {
+  ASSERT_GT(newest, 0);
+  EXPECT_EQ(summary_number(run_dir, "restarted_from_window"), newest);
+  const std::string line = "restart: continuing from " +
+                           (run_dir / "checkpoints" / ("w" + std::to_string(newest) + ".h5")).string() +
+                           " (start of window " + std::to_string(newest) + ",";
+  EXPECT_NE(output.find(line), std::string::npos) << "missing `" << line << "` in:\n" << output;
+}
+
 unsigned seed() {
   if (const char* s = std::getenv("PARTITA_RESTART_SEED")) return static_cast<unsigned>(std::atoll(s));
   return static_cast<unsigned>(std::random_device{}());
@@ -190,10 +222,10 @@ void kill_and_restart(const std::string& method, const std::vector<std::string>&
 
   // A write cut short leaves only a .tmp, with the highest window of all: never read.
   std::ofstream(cut / "checkpoints" / "w99.h5.tmp") << "half a checkpoint";
+  const long newest = newest_checkpoint(cut);
   const Shell r = restart(cut);
   ASSERT_EQ(r.code, 0) << r.output << "\ncoupler.log:\n" << slurp(cut / "coupler.log");
-  EXPECT_NE(r.output.find("restart: continuing from " + (cut / "checkpoints").string()), std::string::npos)
-      << r.output;
+  expect_restarted_from(cut, newest, r.output);
   expect_same_history(whole, cut, interface_rows);
   EXPECT_NE(slurp(cut / "summary.json").find("\"status\": \"completed\""), std::string::npos);
   EXPECT_EQ(summary_number(cut, "windows"), kWindows);
@@ -243,6 +275,40 @@ void expect_refused(const fs::path& dir, const std::vector<std::string>& says) {
   EXPECT_EQ(folder_state(dir), before) << "a refused restart changed the run folder";
 }
 
+// 64-bit FNV-1a, as coupler/output/checkpoint.cpp stores it (16 lowercase hex digits).
+std::string fnv1a64(const std::vector<std::uint8_t>& bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const auto b : bytes) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::vector<std::uint8_t> read_blob(H5::DataSet& ds) {
+  hsize_t n = 0;
+  ds.getSpace().getSimpleExtentDims(&n);
+  std::vector<std::uint8_t> blob(n);
+  ds.read(blob.data(), H5::PredType::NATIVE_UINT8);
+  return blob;
+}
+
+// Only the outputs (what a restart continues) of folder_state(): the logs and summary.json of a
+// restart that failed after it had started are the record of that attempt.
+std::string outputs_state(const fs::path& dir) {
+  std::istringstream in(folder_state(dir));
+  std::string line, out;
+  for (const std::string keep : {"coupling.csv ", "iterations.csv ", "interface.h5 ", "checkpoints"}) {
+    in.clear();
+    in.seekg(0);
+    while (std::getline(in, line))
+      if (line.rfind(keep, 0) == 0) out += line + "\n";
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST(Restart, KilledSerialExplicitRunContinuesBitForBit) { kill_and_restart("serial-explicit"); }
@@ -277,8 +343,10 @@ TEST(Restart, KilledTwiceContinuesBitForBit) {
   ASSERT_LT(rows(cut / "coupling.csv"), 17);
   ASSERT_GE(run_and_kill(cut, again, 17), 17);  // restarted from w5, killed after w15 is written
   ASSERT_LT(rows(cut / "coupling.csv"), kWindows);
+  const long newest = newest_checkpoint(cut);
   const Shell r = restart(cut);
   ASSERT_EQ(r.code, 0) << r.output;
+  expect_restarted_from(cut, newest, r.output);
   // From w15 or a later one the second run wrote (the kill lands a window or two late).
   EXPECT_GE(summary_number(cut, "restarted_from_window"), 15) << r.output;
   expect_same_history(whole, cut, kWindows);
@@ -319,7 +387,7 @@ TEST(RestartRefused, CheckpointOfAnotherFormatVersion) {
     const long long v = 99;
     f.openGroup("/").openAttribute("format").write(H5::PredType::NATIVE_LLONG, &v);
   }
-  expect_refused(dir, {w8.string(), "checkpoint format 99", "reads format 1"});
+  expect_refused(dir, {w8.string(), "checkpoint format 99", "reads format 2"});
 }
 
 TEST(RestartRefused, CheckpointOfAnotherProtocolVersion) {
@@ -331,6 +399,82 @@ TEST(RestartRefused, CheckpointOfAnotherProtocolVersion) {
     f.openGroup("/").openAttribute("protocol").write(H5::PredType::NATIVE_LLONG, &v);
   }
   expect_refused(dir, {w8.string(), "protocol version 1"});
+}
+
+// A byte of the solid's state blob flipped after the checkpoint was written (the HDF5 file is
+// still valid): refused by the blob's checksum, naming the participant and the file, before
+// anything is started or written.
+TEST(RestartRefused, ParticipantStateChangedAfterItWasWritten) {
+  const fs::path dir = finished_run("blob", 4);
+  const fs::path w8 = dir / "checkpoints" / "w8.h5";
+  {
+    H5::H5File f(w8.string(), H5F_ACC_RDWR);
+    H5::DataSet ds = f.openDataSet("/participants/solid");
+    auto blob = read_blob(ds);
+    ASSERT_GT(blob.size(), 100u);
+    blob[blob.size() / 2] ^= 0x10;
+    ds.write(blob.data(), H5::PredType::NATIVE_UINT8);
+  }
+  expect_refused(dir, {w8.string() + " cannot be used", "the state of participant `solid`",
+                       "does not match its checksum", "FNV-1a 64", "move this file away",
+                       "w4.h5"});
+}
+
+// The same for the coupler's own datasets: one interface value changed.
+TEST(RestartRefused, CouplerStateChangedAfterItWasWritten) {
+  const fs::path dir = finished_run("scheme", 4);
+  const fs::path w8 = dir / "checkpoints" / "w8.h5";
+  {
+    H5::H5File f(w8.string(), H5F_ACC_RDWR);
+    H5::DataSet ds = f.openDataSet("/values/pressure");
+    hsize_t n = 0;
+    ds.getSpace().getSimpleExtentDims(&n);
+    std::vector<double> v(n);
+    ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    ASSERT_GT(n, 0u);
+    v[n / 2] = std::nextafter(v[n / 2], 1e300);  // the smallest change there is
+    ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  }
+  expect_refused(dir, {w8.string() + " cannot be used", "the coupler's state",
+                       "does not match its checksum", "move this file away", "w4.h5"});
+}
+
+// A state blob whose checksum is right but that the participant refuses (cut short, checksum
+// recomputed: as a participant of another version would find it): the solid fails at the
+// restart, and nothing the restart continues was cut or rewritten: coupling.csv, iterations.csv,
+// interface.h5 and the checkpoints are as they were (the outputs are cut only once the
+// restart's first window has been accepted).
+TEST(RestartRefused, ParticipantRefusingItsStateLeavesTheOutputsAlone) {
+  const fs::path dir = finished_run("participant-refuses", 4);
+  const fs::path w8 = dir / "checkpoints" / "w8.h5";
+  {
+    H5::H5File f(w8.string(), H5F_ACC_RDWR);
+    H5::Group parts = f.openGroup("/participants");
+    std::vector<std::uint8_t> blob;
+    {
+      H5::DataSet ds = parts.openDataSet("solid");
+      blob = read_blob(ds);
+    }
+    ASSERT_GT(blob.size(), 100u);
+    blob.resize(blob.size() / 2);
+    parts.unlink("solid");
+    const hsize_t dims[1] = {blob.size()};
+    H5::DataSet ds = parts.createDataSet("solid", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
+    ds.write(blob.data(), H5::PredType::NATIVE_UINT8);
+    const std::string sum = fnv1a64(blob);
+    H5::StrType t(H5::PredType::C_S1, sum.size());
+    ds.createAttribute("fnv1a64", t, H5::DataSpace(H5S_SCALAR)).write(t, sum.c_str());
+  }
+  ASSERT_EQ(rows(dir / "coupling.csv"), 12);
+  const std::string before = outputs_state(dir);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // a rewrite would move mtimes
+  const Shell r = restart(dir);
+  std::cout << "[ failed ] " << r.output;
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("tube wall restart state"), std::string::npos)
+      << "the solid did not say why:\n" << r.output;
+  EXPECT_EQ(outputs_state(dir), before) << "a failed restart changed the run's outputs";
+  EXPECT_EQ(rows(dir / "coupling.csv"), 12);
 }
 
 TEST(RestartRefused, NotARunFolder) {
