@@ -753,6 +753,17 @@ def chart_work_precision(sweep_dirs, reference, field="pressure", group="method"
 
 
 # ----------------------------------------------------------------------------- command line
+def fluid2d_faces(f, nx, ny, size):
+    """Face coordinates (x: nx + 1, y: ny + 1 values) of a partita-fluid2d field file `f` (open
+    h5py file): a stretched grid stores them (x_faces, y_faces); files without them, or with
+    sizes that do not fit the cell-centred fields, get a uniform grid over `size` [lx, ly]."""
+    xf = np.ravel(f["x_faces"][...]) if "x_faces" in f else None
+    yf = np.ravel(f["y_faces"][...]) if "y_faces" in f else None
+    if xf is None or yf is None or xf.size != nx + 1 or yf.size != ny + 1:
+        xf, yf = np.linspace(0.0, size[0], nx + 1), np.linspace(0.0, size[1], ny + 1)
+    return xf, yf
+
+
 def chart_fluid2d(out_dir, charts_dir=None):
     """Output folder of partita-fluid2d: force histories against the case's [reference] and the
     vorticity of the last field file. Returns the files written."""
@@ -785,12 +796,13 @@ def chart_fluid2d(out_dir, charts_dir=None):
     if fields:
         with h5py.File(fields[-1], "r") as f:
             w = np.asarray(f["vorticity"][...])
-        ny, nx = w.shape
-        lx, ly = case.get("grid", {}).get("size", [nx, ny])
+            ny, nx = w.shape
+            xf, yf = fluid2d_faces(f, nx, ny, case.get("grid", {}).get("size", [nx, ny]))
+        lx, ly = xf[-1] - xf[0], yf[-1] - yf[0]
         fig, ax = plt.subplots(figsize=(10, 10 * ly / lx + 1.2))
         lim = np.nanpercentile(np.abs(w), 99) or 1.0
-        im = ax.imshow(w, origin="lower", extent=[0, lx, 0, ly], cmap="RdBu_r", vmin=-lim,
-                       vmax=lim, aspect="equal")
+        im = ax.pcolormesh(xf, yf, w, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="flat")
+        ax.set_aspect("equal")
         fig.colorbar(im, ax=ax, orientation="horizontal", label="vorticity [1/s]", shrink=0.6,
                      pad=0.3)
         ax.set_xlabel("x [m]")

@@ -124,6 +124,22 @@ class Unit(unittest.TestCase):
         self.assertEqual([r["drag"] for r in rows], ["15.0", "14.5"])
         w = np.loadtxt(os.path.join(out, "charts", "vorticity.csv"), delimiter=",")
         self.assertEqual(w.shape, (4, 20))
+        # Without face coordinates: uniform over the case's domain.
+        with h5py.File(os.path.join(out, "fields_000002.h5"), "r") as f:
+            xf, yf = self.chart.fluid2d_faces(f, 20, 4, [2.5, 0.41])
+        self.assertAlmostEqual(xf[1], 2.5 / 20)
+        self.assertAlmostEqual(yf[-1], 0.41)
+        # A stretched grid's file carries its faces (1 x (n + 1) datasets): drawn where they are.
+        stretched = [0.0, 0.1, 0.15, 0.2, 0.3, 0.5]
+        with h5py.File(os.path.join(out, "fields_000003.h5"), "w") as f:
+            f["vorticity"] = np.zeros((2, 5))
+            f["x_faces"] = np.array([stretched])
+            f["y_faces"] = np.array([[0.0, 0.2, 0.41]])
+        with h5py.File(os.path.join(out, "fields_000003.h5"), "r") as f:
+            xf, yf = self.chart.fluid2d_faces(f, 5, 2, [2.5, 0.41])
+        self.assertEqual(list(xf), stretched)
+        self.assertEqual(list(yf), [0.0, 0.2, 0.41])
+        self.assertIn("vorticity.png", [os.path.basename(p) for p in self.chart.chart_fluid2d(out)])
 
     def test_boundary_matches_docs(self):
         # docs/tube_stability.md section 6: E* = 4.573e5 Pa at dt = 0.01 (fixed-pressure outlet)
