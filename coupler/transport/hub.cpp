@@ -27,6 +27,9 @@ using wire::ErrorCode;
 using wire::Type;
 
 constexpr int kLingerMs = 1000;  // time the last Bye/Error may take to leave at close
+// How long join() waits for the Error that follows a Hello declaring no mesh (a participant
+// failing before its handshake): the Error sent right after it need not have arrived yet.
+constexpr double kMeshlessGraceSeconds = 1.0;
 
 // A peer's routing id for logs: ZeroMQ's generated ids are 5 binary bytes.
 std::string peer_label(const std::string& id) {
@@ -478,6 +481,17 @@ std::map<std::string, wire::Hello> Hub::join() {
   // what has already arrived, so the run stops with its reason rather than a confusing later
   // complaint about its (absent) meshes.
   for (int i = 0; i < 64 && d.pump(Clock::now(), /*nowait=*/true); ++i) {
+  }
+  // Its Error may still be in flight, though: the Hello it sends first is the only one that
+  // declares no mesh (the library refuses initialize() before add_mesh()), and a run cannot
+  // go on without one. Give such a peer a moment for its Error (it throws here with the
+  // participant's own reason) before the caller complains about the absent meshes.
+  bool meshless = false;
+  for (const auto& [name, p] : d.peers) meshless = meshless || p.hello.meshes.empty();
+  if (meshless) {
+    const auto grace = deadline_after(std::min(kMeshlessGraceSeconds, d.opt.response_timeout_seconds));
+    for (int i = 0; i < 64 && d.pump(grace); ++i) {
+    }
   }
   std::map<std::string, wire::Hello> out;
   for (auto& [name, p] : d.peers) {

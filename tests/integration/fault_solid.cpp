@@ -2,7 +2,9 @@
 // the launcher's fault tests. Its settings are the tube solid's plus
 //   fault = "crash" | "exit-early" | "hang" | "error" | "none",  fault_window = N
 // crash: SIGSEGV at window N; exit-early: exit(0) at window N without finalize; hang: stops
-// answering at window N; error: reports an error to the coupler and exits 1.
+// answering at window N; error: reports an error to the coupler and exits 1;
+// error-before-hello: reports a configuration error before its handshake (as partita-solid does
+// on bad settings) and exits 1.
 // restartable = true (default false): declares itself restartable and saves/restores the same
 // state blob as partita-tube-solid; false keeps it a participant that cannot save its state, for
 // the coupler's refusal of checkpoints (tests/restart).
@@ -31,6 +33,12 @@ int main() {
     t.erase("fault");
     t.erase("fault_window");
     t.erase("restartable");
+    if (fault == "error-before-hello") {
+      const std::string what = "fault_solid: injected configuration error before the handshake";
+      std::cerr << what << std::endl;
+      participant.report_error(what);
+      return 1;
+    }
     std::ostringstream os;
     os << t;
     const auto settings =

@@ -83,6 +83,22 @@ TEST(Faults, ParticipantErrorStopsTheRunWithItsReason) {
   EXPECT_TRUE(no_process_left(r.dir));
 }
 
+// Before its Hello: the coupler must stop on the participant's reason, not on its absent mesh
+// (the Error follows the meshless Hello and may not have arrived when the join completes).
+TEST(Faults, ErrorBeforeTheHandshakeIsTheReason) {
+  for (int round = 0; round < 15; ++round) {  // ~0.2 s each
+    const auto r = fsi("run", kCase, with_fault("error-before-hello", 0),
+                       "error-before-hello-" + std::to_string(round));
+    EXPECT_NE(r.code, 0) << r.output;
+    const auto first_line = r.output.substr(0, r.output.find('\n'));
+    EXPECT_NE(first_line.find("injected configuration error before the handshake"),
+              std::string::npos)
+        << "round " << round << ": " << r.output;
+    EXPECT_EQ(r.output.find("declared no mesh"), std::string::npos) << r.output;
+    EXPECT_TRUE(no_process_left(r.dir));
+  }
+}
+
 TEST(Faults, CtrlCStopsEverythingCleanly) {
   const fs::path base = fresh_dir("sigint");
   const fs::path run_dir = base / "run";

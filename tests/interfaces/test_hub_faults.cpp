@@ -338,3 +338,36 @@ TEST(HubFaults, SocketFolderOpenToOthersIsWarnedAbout) {
                                  "be 0700"),
             1u);
 }
+
+// A participant failing before its handshake (report_error() before initialize()) sends a Hello
+// without meshes and its Error right after. When that Hello completes the join, the Error may
+// not have arrived yet: join() must still stop with the participant's own reason, never let the
+// caller go on to a generic complaint about its absent mesh. Repeated to catch the race.
+TEST(HubFaults, ErrorBeforeTheHandshakeIsTheReasonEveryTime) {
+  const char* kReason = "partita-solid: solid.toml: `material.E` = -1; expected a positive number";
+  for (int round = 0; round < 100; ++round) {
+    TempDir dir;
+    LogSink log;
+    Hub hub(options(dir, log), {"fluid", "solid"});
+    RawDealer fluid(hub.endpoint());
+    fluid.send(w::Hello{"fluid", "secret-token", {{"tube", 1, kTube}}});
+    std::thread solid([&] {
+      Participant::Options o;
+      o.name = "solid";
+      o.endpoint = hub.endpoint();
+      o.token = "secret-token";
+      Participant p(o);
+      p.report_error(kReason);
+    });
+    std::string error;
+    try {
+      hub.join();
+      error = "join() returned";
+    } catch (const partita::CommunicationError& e) {
+      error = e.what();
+    }
+    solid.join();
+    ASSERT_NE(error.find(kReason), std::string::npos) << "round " << round << ": " << error;
+    ASSERT_NE(error.find("participant `solid` failed"), std::string::npos) << error;
+  }
+}
