@@ -1,5 +1,7 @@
 #include "fem_test_util.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -7,7 +9,11 @@
 namespace partita::fem::test {
 
 std::filesystem::path scratch_dir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(PARTITA_BINARY_DIR) / "test_fem" / name;
+  // One folder per test: ctest runs tests in parallel, and tests sharing a helper (and so a
+  // name) would otherwise remove each other's files mid-run.
+  std::filesystem::path dir = std::filesystem::path(PARTITA_BINARY_DIR) / "test_fem" / name;
+  if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info())
+    dir /= std::string(info->test_suite_name()) + "." + info->name();
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   setenv("HOME", dir.c_str(), 1);
