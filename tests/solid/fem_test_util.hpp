@@ -10,6 +10,19 @@
 
 namespace partita::fem::test {
 
+// A 1 m x 0.1 m strip meshed at 0.05 m: region `body`, boundaries `clamp` (x = 0) and `tip`
+// (x = 1), the .geo several test files mesh.
+inline constexpr const char* kStripGeo = R"(
+Point(1) = {0, 0, 0, 0.05}; Point(2) = {1, 0, 0, 0.05}; Point(3) = {1, 0.1, 0, 0.05};
+Point(4) = {0, 0.1, 0, 0.05};
+Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
+Curve Loop(1) = {1, 2, 3, 4};
+Plane Surface(1) = {1};
+Physical Surface("body") = {1};
+Physical Curve("clamp") = {4};
+Physical Curve("tip") = {2};
+)";
+
 // A fresh folder under the build tree; also sets HOME to it (gmsh may write ~/.fltk etc.).
 std::filesystem::path scratch_dir(const std::string& name);
 std::filesystem::path write_file(const std::filesystem::path& dir, const std::string& name,

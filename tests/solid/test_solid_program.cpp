@@ -17,17 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* kStrip = R"(
-Point(1) = {0, 0, 0, 0.05}; Point(2) = {1, 0, 0, 0.05}; Point(3) = {1, 0.1, 0, 0.05};
-Point(4) = {0, 0.1, 0, 0.05};
-Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
-Curve Loop(1) = {1, 2, 3, 4};
-Plane Surface(1) = {1};
-Physical Surface("body") = {1};
-Physical Curve("clamp") = {4};
-Physical Curve("tip") = {2};
-Physical Point("corner") = {2};
-)";
+// The shared strip plus a point group at its lower tip corner.
+const std::string kStrip = std::string(test::kStripGeo) + "Physical Point(\"corner\") = {2};\n";
 
 std::string strip_case(double traction, int max_iterations) {
   std::ostringstream os;

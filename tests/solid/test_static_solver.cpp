@@ -50,16 +50,7 @@ TEST(StaticSolver, LineSearchKeepsTheFullNewtonStepsOnCSM1) {
   }
 }
 
-const char* kStrip = R"(
-Point(1) = {0, 0, 0, 0.05}; Point(2) = {1, 0, 0, 0.05}; Point(3) = {1, 0.1, 0, 0.05};
-Point(4) = {0, 0.1, 0, 0.05};
-Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
-Curve Loop(1) = {1, 2, 3, 4};
-Plane Surface(1) = {1};
-Physical Surface("body") = {1};
-Physical Curve("clamp") = {4};
-Physical Curve("tip") = {2};
-)";
+const char* const kStrip = test::kStripGeo;
 
 SolidCase strip(double traction, int load_steps, LineSearch ls) {
   const auto dir = test::scratch_dir("static_strip");

@@ -141,6 +141,15 @@ void initialize(Participant& p, const std::string& mode, const std::string& read
   if (!found) throw Error("the case sends the solid no `" + read + "`. " + fields);
 }
 
+// After initialize(): a restarted run continues from the state the coupler handed back.
+template <class Solid>
+void restore_if_restarted(const Participant& p, Solid& solid) {
+  if (!p.restarted()) return;
+  solid.restore_state(p.restored_state(), p.window());
+  std::cout << "partita-solid: restarted at window " << p.window() << ", t = " << p.time() << " s"
+            << std::endl;
+}
+
 int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
                           const Config& settings) {
   DirichletNeumannSolid solid(sc, ps, settings);
@@ -166,11 +175,7 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
     check_components(p.writes(), f, 2, "written");
   check_components(p.writes(), "weight", 1, "written");
   solid.start(p.window_size());
-  if (p.restarted()) {
-    solid.restore_state(p.restored_state(), p.window());
-    std::cout << "partita-solid: restarted at window " << p.window() << ", t = " << p.time() << " s"
-              << std::endl;
-  }
+  restore_if_restarted(p, solid);
   WindowOutput output(sc, p.restarted(), p.window());
   while (p.ongoing()) {
     if (p.requires_saving_state()) p.save_state(solid.save_state(p.window()));
@@ -210,11 +215,7 @@ int run_immersed(Participant& p, SolidCase& sc, const ParticipantSettings& ps,
   check_components(p.reads(), "velocity", 2, "read");
   check_components(p.writes(), "force", 2, "written");
   check_components(p.writes(), "weight", 1, "written");
-  if (p.restarted()) {
-    solid.restore_state(p.restored_state(), p.window());
-    std::cout << "partita-solid: restarted at window " << p.window() << ", t = " << p.time() << " s"
-              << std::endl;
-  }
+  restore_if_restarted(p, solid);
   WindowOutput output(sc, p.restarted(), p.window());
   while (p.ongoing()) {
     if (p.requires_saving_state()) p.save_state(solid.save_state(p.window()));
