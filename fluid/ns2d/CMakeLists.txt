@@ -15,5 +15,11 @@ target_link_libraries(partita_ns2d
   PUBLIC partita_common partita_eigen partita_suitesparse
   PRIVATE partita_hdf5 partita_warnings)
 
+# The coupled loop (participant modes) is apart so that partita_ns2d does not need the transport.
+add_library(partita_ns2d_participant STATIC
+  src/participant.cpp src/participant_run.cpp src/participant_state.cpp)
+target_link_libraries(partita_ns2d_participant
+  PUBLIC partita_ns2d partita_interfaces PRIVATE partita_warnings)
+
 add_executable(partita-fluid2d main.cpp)
-target_link_libraries(partita-fluid2d PRIVATE partita_ns2d partita_warnings)
+target_link_libraries(partita-fluid2d PRIVATE partita_ns2d partita_ns2d_participant partita_warnings)

@@ -8,6 +8,8 @@
 // every [output] fields_every steps and at the end) and DIR/summary.toml (grid, step, cost,
 // final forces, errors against [reference]).
 // Exit status 0 on success, 1 on a case or numerical error (message on stderr), 2 on usage.
+// Under `fsi run` (PARTITA_ENDPOINT set) it is a participant of the coupled run instead
+// (partita/ns2d/participant.hpp, docs/fluid_ns2d.md "Participant modes").
 #include <sys/resource.h>
 
 #include <chrono>
@@ -19,8 +21,10 @@
 #include <string>
 
 #include "partita/common/error.hpp"
+#include "partita/interfaces/participant.hpp"
 #include "partita/ns2d/case.hpp"
 #include "partita/ns2d/output.hpp"
+#include "partita/ns2d/participant.hpp"
 
 namespace {
 
@@ -179,6 +183,16 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under `fsi run` (PARTITA_ENDPOINT set by the launcher): a participant of the coupled run, with
+  // the settings file the launcher wrote (PARTITA_SETTINGS; partita/ns2d/participant.hpp).
+  if (const char* endpoint = std::getenv("PARTITA_ENDPOINT"); endpoint && *endpoint) {
+    const char* name = std::getenv("PARTITA_NAME");
+    return partita::run_participant(
+        name && *name ? name : "fluid", "partita-fluid2d", [](partita::Participant& participant) {
+          return partita::ns2d::run_fluid_participant(participant,
+                                                      partita::Config::load_settings());
+        });
+  }
   Args a;
   for (int k = 1; k < argc; ++k) {
     const std::string s = argv[k];

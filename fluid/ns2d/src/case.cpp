@@ -44,10 +44,20 @@ std::array<double, 2> pair(const Config& c, const char* key) {
 
 }  // namespace
 
-CaseSpec read_case(const Config& root) {
+CaseSpec read_case(const Config& root, bool participant) {
   CaseSpec s;
   s.file = root.file();
-  root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "output", "reference"});
+  s.participant = participant;
+  if (participant) {
+    root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "reference",
+                     "participant", "output"});
+    if (root.has("output")) {
+      root.fail("output", "a coupled run writes to the run folder; use `participant.fields_every` "
+                          "(windows between field snapshots) instead of `[output]`");
+    }
+  } else {
+    root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "output", "reference"});
+  }
 
   const auto fl = root.table("fluid");
   fl.check_keys({"density", "kinematic_viscosity"});
@@ -121,10 +131,21 @@ CaseSpec read_case(const Config& root) {
     bd.fail("west", e.what());
   }
 
-  const auto tm = root.table("time");
+  const auto tm = participant && !root.has("time") ? Config::parse("", root.file().string())
+                                                   : root.table("time");
   tm.check_keys({"end", "dt", "cfl", "max_cfl", "velocity_scale", "steady_tolerance",
                  "viscous_number"});
-  s.end_time = tm.number("end", kPositive);
+  if (participant) {
+    for (const char* k : {"end", "dt", "steady_tolerance"}) {
+      if (tm.has(k)) {
+        tm.fail(k, "conflicts with the coupler, which owns time in a coupled run (`run.end_time`, "
+                   "`run.window_size` of the case; substeps per window: `participant.substeps` or "
+                   "the CFL limit `time.cfl`); remove it");
+      }
+    }
+  } else {
+    s.end_time = tm.number("end", kPositive);
+  }
   if (tm.has("dt")) s.fixed_dt = tm.number("dt", kPositive);
   s.max_cfl = tm.number("max_cfl", 0.8, between(0.0, 1.0, true));
   s.cfl = tm.number("cfl", 0.5, between(0.0, s.max_cfl, true));
@@ -134,7 +155,7 @@ CaseSpec read_case(const Config& root) {
 
   for (const auto& b : root.tables("body")) {
     b.check_keys({"shape", "center", "radius", "kernel", "forcing_iterations", "point_spacing",
-                  "retraction", "flag_length", "flag_thickness", "vertices"});
+                  "retraction", "flag_length", "flag_thickness", "vertices", "coupling"});
     const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon"});
     CircleBody c;
     if (shape == "polygon") {
@@ -172,6 +193,16 @@ CaseSpec read_case(const Config& root) {
         static_cast<int>(b.integer("forcing_iterations", 3, between(0, 50, false)));
     c.point_spacing = b.number("point_spacing", 1.0, between(0.25, 4.0, false));
     c.retraction = b.number("retraction", 0.0, between(0.0, 1.0, false));
+    if (b.has("coupling")) {
+      const auto how = b.choice("coupling", {"none", "velocity", "force"});
+      if (!participant && how != "none") {
+        b.fail("coupling", "applies to coupled runs (`fsi run`, partita-fluid2d as a participant); "
+                           "a standalone body is held at rest: remove it");
+      }
+      c.coupling = how == "velocity" ? BodyCoupling::velocity
+                   : how == "force"  ? BodyCoupling::force
+                                     : BodyCoupling::none;
+    }
     s.bodies.push_back(c);
   }
 

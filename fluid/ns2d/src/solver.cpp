@@ -232,6 +232,30 @@ void Solver::step(double dt) {
   }
 }
 
+Solver::State Solver::state() const {
+  return State{u_, v_, p_, nu_old_, nv_old_, dt_old_, t_, times_.steps};
+}
+
+void Solver::restore(const State& s) {
+  const auto& m = layout_;
+  const bool old_ok = (s.nu_old.size() == 0 && s.nv_old.size() == 0) ||
+                      (s.nu_old.size() == m.n_u() && s.nv_old.size() == m.n_v());
+  if (s.u.size() != m.n_u() || s.v.size() != m.n_v() || s.p.size() != m.n_p() || !old_ok) {
+    throw Error("ns2d: a saved state of " + std::to_string(s.u.size()) + " x-faces, " +
+                std::to_string(s.v.size()) + " y-faces and " + std::to_string(s.p.size()) +
+                " cells does not fit this grid (" + std::to_string(m.n_u()) + ", " +
+                std::to_string(m.n_v()) + ", " + std::to_string(m.n_p()) + ")");
+  }
+  u_ = s.u;
+  v_ = s.v;
+  p_ = s.p;
+  nu_old_ = s.nu_old;
+  nv_old_ = s.nv_old;
+  dt_old_ = s.dt_old;
+  t_ = s.t;
+  times_.steps = s.steps;
+}
+
 double Solver::max_divergence() const {
   return (op_.div_u * u_ + op_.div_v * v_).cwiseAbs().maxCoeff();
 }

@@ -12,6 +12,11 @@
 
 namespace partita::ns2d {
 
+// How a body takes part in a coupled run (participant.hpp): none (held at rest by direct
+// forcing), velocity (direct forcing at the partner's point velocities, returns the force),
+// force (IFEM: the partner's point forces are spread, returns the point velocities).
+enum class BodyCoupling { none, velocity, force };
+
 // A rigid body held by direct forcing: a circle, a circle with a rectangular flag behind it
 // (the Turek-Hron body, flag_length > 0), or a polygon (vertices non-empty).
 struct CircleBody {
@@ -24,6 +29,7 @@ struct CircleBody {
   int forcing_iterations = 3;
   double point_spacing = 1.0;  // Lagrangian spacing, in grid spacings
   double retraction = 0.0;     // points moved inward by this many grid spacings (Breugem 2012)
+  BodyCoupling coupling = BodyCoupling::none;  // `coupling`, participant runs only
 };
 
 struct CaseSpec {
@@ -50,9 +56,13 @@ struct CaseSpec {
   int forces_every = 1;
   int fields_every = 0;  // steps between HDF5 snapshots; 0 = the final state only
   std::optional<double> reference_drag, reference_lift;  // N/m
+  bool participant = false;  // read as the settings of a coupled run (participant.hpp)
 };
 
-CaseSpec read_case(const Config& root);
+// `participant`: the settings of a coupled run (participant.hpp): a `[participant]` table is
+// accepted (read by read_participant_settings), the coupler owns time (`time.end`, `time.dt`,
+// `time.steady_tolerance` and `[output]` are errors naming the key), `[[body]] coupling` is read.
+CaseSpec read_case(const Config& root, bool participant = false);
 // Grid size override "NXxNY" (command line): a uniform grid of that many cells, replacing the
 // case's grid (stretched or not); throws ConfigError on a malformed value.
 void override_cells(CaseSpec& spec, const std::string& text);

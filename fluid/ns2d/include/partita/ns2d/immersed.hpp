@@ -112,6 +112,7 @@ class DirectForcing {
   // Largest |U_target - J u| at the end of the last step, m/s.
   double slip() const { return slip_; }
   const Transfer& transfer() const { return transfer_; }
+  double body_area() const { return body_area_; }  // m^2
 
  private:
   LagrangianPoints points_;

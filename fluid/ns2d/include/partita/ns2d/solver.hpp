@@ -88,6 +88,21 @@ class Solver {
   double max_divergence() const;
   const StepTimes& times() const { return times_; }
   const PressureSolver& pressure_solver() const { return *pressure_; }
+  std::vector<std::unique_ptr<ForcedPoints>>& forced_points() { return forced_; }
+
+  // Everything a step reads from the past (coupled runs: checkpoints and restart blobs, so that
+  // a window solved again from a restored State repeats the same operations bit for bit). The
+  // bodies' and forced points' own data are their owner's (participant.hpp).
+  struct State {
+    Vec u, v, p;            // m/s, m/s, m^2/s^2 (p^{n-1/2})
+    Vec nu_old, nv_old;     // convection of the previous step (empty before the first step)
+    double dt_old = 0.0;    // s
+    double t = 0.0;         // s
+    long steps = 0;
+  };
+  State state() const;
+  // Throws partita::Error when the sizes do not match this grid.
+  void restore(const State& s);
 
  private:
   void factor_helmholtz(double dt);

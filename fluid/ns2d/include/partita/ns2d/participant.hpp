@@ -1,0 +1,150 @@
+#pragma once
+// partita-fluid2d as a participant of a coupled run (`fsi run`; docs/fluid_ns2d.md, section
+// "Participant modes"). The settings are a standalone fluid case (read_case(root, true): no
+// `time.end`, `time.dt`, `time.steady_tolerance` or `[output]`, since the coupler owns time and the
+// run folder) plus a `[participant]` table:
+//
+//   mesh         name of the declared interface mesh (default "interface")
+//   substeps     fluid steps per coupling window (default 0: the fewest equal steps within the
+//                CFL limit `time.cfl`, chosen at the start of each window; a window whose flow
+//                then exceeds `time.max_cfl` is solved again from its start with twice as many)
+//   fields_every windows between HDF5/XDMF field snapshots in the run folder (default 0: none)
+//   writes       the fields it writes (they must be named before the handshake): velocity mode
+//                any of "force", "traction" (default ["force"]); force mode ["velocity"]
+//
+// Exactly one [[body]] has `coupling = "velocity"` or `"force"`; its Lagrangian points, in their
+// order, are the mesh (2D), written to `<name>.interface.csv` (x, y, weight) in the run folder.
+// Other bodies (`coupling = "none"`, the default) are held at rest.
+//
+// velocity (direct forcing): reads `velocity` (m/s, 2 components per point) and optionally
+//   `displacement` (m from the reference points; without it the points stay where they are);
+//   writes `force` and/or `traction`. Within a window of n substeps the target velocity and the
+//   position at substep end t_j = t0 + j W/n are interpolated linearly between the window's start
+//   values (the end values of the last accepted window; at rest at the reference position before
+//   the first) and the values received. `force` (N/m per unit depth, fluid ON body) is the window
+//   average of the per-point force (Uhlmann 2005 eq. 13, per point)
+//       F_k = rho [ -F^dir_k dV_k + A_k (U_k(t_j) - U_k(t_{j-1})) / dt ],
+//   A_k = inertia_shares() (the inertia of the fluid inside the body, exact for affine point
+//   velocities), i.e. its impulse over the window divided by W; `traction` (Pa) = F_k / w_k with
+//   w_k = dV_k / h the point's arc length (what partita-solid's Dirichlet-Neumann mode reads).
+// force (IFEM, Zhang et al. 2004): reads `force` (N/m, what each point exerts ON the fluid, as
+//   partita-solid's IFEM mode writes it), spread over the whole window at the window-start
+//   positions X_n, and optionally `displacement` (then X_n = X_ref + displacement); writes
+//   `velocity` = J u at the end of the window at X_n. Without `displacement` the points move by
+//   the trapezoid rule with the velocities returned, X_{n+1} = X_n + W (U_n + U_{n+1}) / 2
+//   (partita-solid's IFEM update, so both sides agree on positions without exchanging them).
+//
+// Checkpoints (implicit coupling) and restart blobs (protocol 2) hold the solver state
+// (Solver::State) and the window-start values above: a window solved again repeats the first
+// pass bit for bit.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "partita/common/config.hpp"
+#include "partita/ns2d/case.hpp"
+
+namespace partita {
+class Participant;
+}
+
+namespace partita::ns2d {
+
+struct ParticipantSettings {
+  std::string mesh = "interface";
+  int substeps = 0;  // 0: from the CFL limit
+  int fields_every = 0;
+  std::vector<std::string> writes;  // empty: the coupled body's default
+};
+// Reads `[participant]` (defaults when absent); errors name the key.
+ParticipantSettings read_participant_settings(const Config& settings);
+
+// The area each outline point carries for the inertia of the fluid inside the body (m^2):
+//   A_k = area (T_{k-1,k} + T_{k,k+1}) / (2 A_pts),  T_{k,k+1} the signed area of the triangle
+//   (c, X_k, X_{k+1}), c the area centroid of the point polygon, A_pts = sum_k T_{k,k+1}.
+// Then sum_k A_k U_k = area x (mean of U over the point polygon) exactly for every affine point
+// velocity U(X) = U_0 + B X: int U over triangle (c, X_k, X_{k+1}) is T (U(c) + U_k + U_{k+1})/3
+// and sum_k T U(c) = A_pts U(c) = int U over the polygon, c being its centroid. Throws when the
+// points enclose no area.
+std::vector<double> inertia_shares(const LagrangianPoints& points, double area);
+
+class CoupledFluid {
+ public:
+  // spec: read_case(settings, true). Throws ConfigError unless exactly one body is coupled.
+  CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps);
+  ~CoupledFluid();
+
+  BodyCoupling mode() const { return mode_; }
+  std::size_t points() const { return ref_.size(); }
+  const std::vector<double>& reference_coordinates() const { return ref_xy_; }  // point-major
+  const std::vector<double>& weights() const { return weight_; }  // m (arc length per point)
+  double density() const { return spec_.density; }
+  const CaseSpec& spec() const { return spec_; }
+
+  // One window [t, t + W]: velocity mode needs `velocity`, force mode `force`; `displacement`
+  // may be empty (not read). Point-major, 2 per point; sizes and finiteness are checked (the
+  // error names the field and the point). Throws NumericalError when participant.substeps
+  // violates the CFL limit `time.max_cfl`.
+  void solve_window(double window_size, std::span<const double> velocity,
+                    std::span<const double> displacement, std::span<const double> force);
+
+  const std::vector<double>& force() const { return force_; }        // N/m per point
+  std::vector<double> traction() const;                              // Pa per point
+  const std::vector<double>& velocity() const { return velocity_; }  // force mode, m/s
+  const std::vector<double>& positions() const { return x_; }        // force mode: X_{n+1}
+  std::array<double, 2> total_force() const;  // velocity: on the body; force: on the fluid
+  std::array<double, 2> momentum() const;     // rho int u dA of the fluid, N s/m
+  double courant() const { return courant_; }
+  double slip() const { return slip_; }
+  int substeps() const { return substeps_; }
+  Solver& solver() { return *solver_; }
+  const Solver& solver() const { return *solver_; }
+
+  void save_checkpoint();
+  void restore_checkpoint();
+  // Restart (participant_state.cpp): the state at the start of window `window` as a
+  // partita::StateWriter blob, and back; a blob of another mode, grid, point count or window is
+  // refused with an Error naming the mismatch.
+  std::vector<std::uint8_t> save_state(std::uint64_t window) const;
+  void restore_state(std::span<const std::uint8_t> blob, std::uint64_t window);
+
+ private:
+  struct Memory {  // what a window reads from the windows before it
+    Solver::State solver;
+    std::vector<double> u_start, d_start;  // velocity mode: window-start values
+    std::vector<double> x, u_last;         // force mode: X_n, U_n
+    int substeps = 0;
+  };
+  Memory memory() const;
+  void set_memory(const Memory& m);
+  int choose_substeps(double window_size, std::span<const double> velocity) const;
+  void attempt(double window_size, int steps, std::span<const double> velocity,
+               std::span<const double> displacement, std::span<const double> force);
+  void place_body(const std::vector<double>& xy, const Vec& ux, const Vec& uy);
+  void check_input(const char* field, std::span<const double> v) const;
+
+  CaseSpec spec_;
+  ParticipantSettings ps_;
+  BodyCoupling mode_ = BodyCoupling::velocity;
+  std::unique_ptr<Solver> solver_;
+  std::size_t body_index_ = 0;  // velocity mode: index into solver_->bodies()
+  LagrangianPoints ref_;        // reference points (dV per point)
+  std::vector<double> ref_xy_, weight_;
+  DeltaKernel kernel_ = DeltaKernel::roma3;
+  int iterations_ = 3;
+  double area_ = 0.0;
+  std::vector<double> u_start_, d_start_, x_, u_last_;
+  int substeps_ = 0;
+  std::vector<double> force_, velocity_;
+  double courant_ = 0.0, slip_ = 0.0;
+  std::unique_ptr<Memory> checkpoint_;
+};
+
+// The coupled loop: declares the mesh, exchanges the fields of the coupled body's mode window
+// by window, saves and restores checkpoints and restart state. Returns 0; errors throw.
+int run_fluid_participant(Participant& participant, const Config& settings);
+
+}  // namespace partita::ns2d

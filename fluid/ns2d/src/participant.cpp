@@ -1,0 +1,318 @@
+// The coupled fluid of partita-fluid2d (partita/ns2d/participant.hpp): one window of the
+// velocity- or force-driven body, the checkpoints, and the [participant] settings.
+#include "partita/ns2d/participant.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "partita/common/error.hpp"
+
+namespace partita::ns2d {
+
+ParticipantSettings read_participant_settings(const Config& settings) {
+  ParticipantSettings ps;
+  const auto t = settings.optional_table("participant");
+  if (!t) return ps;
+  t->check_keys({"mesh", "substeps", "fields_every", "writes"});
+  ps.mesh = t->string("mesh", "interface");
+  if (ps.mesh.empty()) t->fail("mesh", "must be a non-empty name (the case's participants.<name>.mesh)");
+  Range r;
+  r.min = 0;
+  r.max = 1e6;
+  ps.substeps = static_cast<int>(t->integer("substeps", 0, r));
+  ps.fields_every = static_cast<int>(t->integer("fields_every", 0, r));
+  ps.writes = t->strings("writes", {});
+  for (const auto& w : ps.writes) {
+    if (w != "force" && w != "traction" && w != "velocity")
+      t->fail("writes", "names `" + w + "`, which the fluid does not write; accepted: \"force\", "
+                        "\"traction\" (coupling = \"velocity\"), \"velocity\" (coupling = \"force\")");
+  }
+  return ps;
+}
+
+std::vector<double> inertia_shares(const LagrangianPoints& p, double area) {
+  const std::size_t n = p.size();
+  double a2 = 0.0, cx = 0.0, cy = 0.0;  // twice the signed area; 6 A times the centroid
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t l = (k + 1) % n;
+    const double c = p.x[k] * p.y[l] - p.x[l] * p.y[k];
+    a2 += c;
+    cx += (p.x[k] + p.x[l]) * c;
+    cy += (p.y[k] + p.y[l]) * c;
+  }
+  if (!(std::abs(a2) > 0.0) || n < 3)
+    throw Error("ns2d inertia shares: the " + std::to_string(n) +
+                " points enclose no area, so the fluid inside the body is undefined");
+  cx /= 3.0 * a2;
+  cy /= 3.0 * a2;
+  std::vector<double> t(n);  // T_{k,k+1}
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t l = (k + 1) % n;
+    t[k] = 0.5 * ((p.x[k] - cx) * (p.y[l] - cy) - (p.x[l] - cx) * (p.y[k] - cy));
+  }
+  std::vector<double> a(n);
+  for (std::size_t k = 0; k < n; ++k) a[k] = area * (t[(k + n - 1) % n] + t[k]) / a2;
+  return a;
+}
+
+CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
+    : spec_(spec), ps_(ps) {
+  std::size_t coupled = spec.bodies.size();
+  int count = 0;
+  for (std::size_t b = 0; b < spec.bodies.size(); ++b) {
+    if (spec.bodies[b].coupling != BodyCoupling::none) {
+      coupled = b;
+      ++count;
+    }
+  }
+  if (count != 1) {
+    throw ConfigError(spec.file.string() + ": a coupled fluid needs exactly one [[body]] with "
+                      "`coupling = \"velocity\"` or `\"force\"` (the coupler exchanges one mesh per "
+                      "participant); found " + std::to_string(count));
+  }
+  const CircleBody& body = spec.bodies[coupled];
+  mode_ = body.coupling;
+  kernel_ = body.kernel;
+  iterations_ = body.forcing_iterations;
+  solver_ = make_solver(spec);
+  auto& bodies = solver_->bodies();
+  body_index_ = coupled;  // make_solver adds every body in order
+  ref_ = bodies[body_index_]->points();
+  area_ = bodies[body_index_]->body_area();
+  if (mode_ == BodyCoupling::force) {
+    bodies.erase(bodies.begin() + static_cast<std::ptrdiff_t>(body_index_));
+    solver_->add_forced_points(ref_, kernel_, spec.density);
+  }
+  const double h = body_spacing(spec);
+  const std::size_t n = ref_.size();
+  ref_xy_.resize(2 * n);
+  weight_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    ref_xy_[2 * k] = ref_.x[k];
+    ref_xy_[2 * k + 1] = ref_.y[k];
+    weight_[k] = ref_.dv[k] / h;
+  }
+  u_start_.assign(2 * n, 0.0);
+  d_start_.assign(2 * n, 0.0);
+  x_ = ref_xy_;
+  u_last_.assign(2 * n, 0.0);
+  force_.assign(2 * n, 0.0);
+  velocity_.assign(2 * n, 0.0);
+}
+
+CoupledFluid::~CoupledFluid() = default;
+
+void CoupledFluid::check_input(const char* field, std::span<const double> v) const {
+  if (v.size() != 2 * points()) {
+    throw Error("field `" + std::string(field) + "` from the partner has " +
+                std::to_string(v.size()) + " values; the fluid's mesh `" + ps_.mesh + "` has " +
+                std::to_string(points()) + " points x 2 components = " +
+                std::to_string(2 * points()));
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) {
+      std::ostringstream os;
+      os << "field `" << field << "` from the partner is not finite at point " << i / 2
+         << " (component " << (i % 2 == 0 ? "x" : "y") << " = " << v[i]
+         << ", at x = " << ref_xy_[i - i % 2] << ", y = " << ref_xy_[i - i % 2 + 1]
+         << " m in the reference configuration); the partner diverged or sent garbage";
+      throw NumericalError(os.str());
+    }
+  }
+}
+
+int CoupledFluid::choose_substeps(double window, std::span<const double> velocity) const {
+  if (ps_.substeps > 0) return ps_.substeps;
+  double target = solver_->stable_dt(spec_.cfl, spec_.velocity_scale);
+  const auto& g = solver_->layout().grid();
+  double rate = 0.0;  // the partner's point speeds: the fluid at the body will move as fast
+  for (std::size_t k = 0; k + 1 < velocity.size(); k += 2)
+    rate = std::max(rate, std::abs(velocity[k]) / g.min_hx() + std::abs(velocity[k + 1]) / g.min_hy());
+  if (rate > 0.0) target = std::min(target, spec_.cfl / rate);
+  // Keep the last count while its step stays within [0.7, 1.1] of the target: each change
+  // refactorizes the Helmholtz matrices (the standalone program's rule).
+  if (substeps_ > 0) {
+    const double dt = window / substeps_;
+    if (dt <= 1.1 * target && dt >= 0.7 * target) return substeps_;
+  }
+  return std::max(1, static_cast<int>(std::ceil(window / target * (1.0 - 1e-12))));
+}
+
+void CoupledFluid::place_body(const std::vector<double>& xy, const Vec& ux, const Vec& uy) {
+  LagrangianPoints p = ref_;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.x[k] = xy[2 * k];
+    p.y[k] = xy[2 * k + 1];
+  }
+  auto& slot = solver_->bodies()[body_index_];
+  slot = std::make_unique<DirectForcing>(solver_->layout(), std::move(p), kernel_, iterations_,
+                                         area_);
+  slot->set_target_velocity(ux, uy);
+}
+
+void CoupledFluid::solve_window(double window, std::span<const double> velocity,
+                                std::span<const double> displacement,
+                                std::span<const double> force) {
+  if (!(window > 0.0)) throw Error("ns2d participant: the window size must be positive");
+  if (mode_ == BodyCoupling::velocity) check_input("velocity", velocity);
+  if (mode_ == BodyCoupling::force) check_input("force", force);
+  const bool moves = !displacement.empty();
+  if (moves) check_input("displacement", displacement);
+  // The substep count from the CFL limit at the window's start; when the flow accelerates within
+  // the window so that a substep exceeds time.max_cfl, the window is solved again from its start
+  // with twice as many (deterministic: the same inputs give the same count).
+  const int chosen = choose_substeps(window, mode_ == BodyCoupling::velocity
+                                                 ? velocity
+                                                 : std::span<const double>{});
+  if (ps_.substeps > 0) {
+    attempt(window, chosen, velocity, displacement, force);
+    return;
+  }
+  const Memory start = memory();
+  for (int steps = chosen;; steps *= 2) {
+    try {
+      attempt(window, steps, velocity, displacement, force);
+      return;
+    } catch (const NumericalError&) {
+      if (steps >= 4096 * chosen || steps > 1 << 20) throw;
+      set_memory(start);
+    }
+  }
+}
+
+void CoupledFluid::attempt(double window, int steps, std::span<const double> velocity,
+                           std::span<const double> displacement, std::span<const double> force) {
+  const bool moves = !displacement.empty();
+  const std::size_t n = points();
+  const auto ni = static_cast<Eigen::Index>(n);
+  substeps_ = steps;
+  const double dt = window / steps;
+  auto step = [&](int j) {
+    try {
+      solver_->check_dt(dt, spec_.max_cfl);
+    } catch (const NumericalError& e) {
+      if (ps_.substeps == 0) throw;
+      throw NumericalError("participant.substeps = " + std::to_string(ps_.substeps) +
+                           " is too few for this window (substep " + std::to_string(j) + " of " +
+                           std::to_string(steps) + "): " + e.what() +
+                           "; raise participant.substeps or remove it (then the CFL limit "
+                           "time.cfl chooses)");
+    }
+    solver_->step(dt);
+  };
+  const double rho = spec_.density;
+
+  if (mode_ == BodyCoupling::velocity) {
+    std::vector<double> sum(2 * n, 0.0), u_prev = u_start_, u_j(2 * n), x_j(2 * n);
+    std::vector<double> shares = inertia_shares(ref_, area_);
+    Vec ux(ni), uy(ni);
+    for (int j = 1; j <= steps; ++j) {
+      const double s = static_cast<double>(j) / steps;
+      for (std::size_t i = 0; i < 2 * n; ++i) {
+        u_j[i] = j == steps ? velocity[i] : u_start_[i] + s * (velocity[i] - u_start_[i]);
+        if (moves) {
+          const double d =
+              j == steps ? displacement[i] : d_start_[i] + s * (displacement[i] - d_start_[i]);
+          x_j[i] = ref_xy_[i] + d;
+        }
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        ux[static_cast<Eigen::Index>(k)] = u_j[2 * k];
+        uy[static_cast<Eigen::Index>(k)] = u_j[2 * k + 1];
+      }
+      if (moves) {
+        place_body(x_j, ux, uy);
+        LagrangianPoints p = ref_;
+        for (std::size_t k = 0; k < n; ++k) {
+          p.x[k] = x_j[2 * k];
+          p.y[k] = x_j[2 * k + 1];
+        }
+        shares = inertia_shares(p, area_);
+      } else {
+        solver_->bodies()[body_index_]->set_target_velocity(ux, uy);
+      }
+      step(j);
+      const DirectForcing& b = *solver_->bodies()[body_index_];
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto kk = static_cast<Eigen::Index>(k);
+        sum[2 * k] += rho * (-b.force_x()[kk] * ref_.dv[k] + shares[k] * (u_j[2 * k] - u_prev[2 * k]) / dt);
+        sum[2 * k + 1] +=
+            rho * (-b.force_y()[kk] * ref_.dv[k] + shares[k] * (u_j[2 * k + 1] - u_prev[2 * k + 1]) / dt);
+      }
+      u_prev = u_j;
+    }
+    for (std::size_t i = 0; i < 2 * n; ++i) force_[i] = sum[i] / steps;
+    slip_ = solver_->bodies()[body_index_]->slip();
+    u_start_.assign(velocity.begin(), velocity.end());
+    if (moves) d_start_.assign(displacement.begin(), displacement.end());
+  } else {
+    LagrangianPoints p = ref_;
+    for (std::size_t k = 0; k < n; ++k) {
+      p.x[k] = moves ? ref_xy_[2 * k] + displacement[2 * k] : x_[2 * k];
+      p.y[k] = moves ? ref_xy_[2 * k + 1] + displacement[2 * k + 1] : x_[2 * k + 1];
+    }
+    auto& slot = solver_->forced_points().front();
+    slot = std::make_unique<ForcedPoints>(solver_->layout(), p, kernel_, rho);
+    Vec fx(ni), fy(ni);
+    for (std::size_t k = 0; k < n; ++k) {
+      fx[static_cast<Eigen::Index>(k)] = force[2 * k];
+      fy[static_cast<Eigen::Index>(k)] = force[2 * k + 1];
+    }
+    slot->set_force(fx, fy);
+    for (int j = 1; j <= steps; ++j) step(j);
+    const ForcedPoints& fp = *solver_->forced_points().front();
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto kk = static_cast<Eigen::Index>(k);
+      velocity_[2 * k] = fp.velocity_x()[kk];
+      velocity_[2 * k + 1] = fp.velocity_y()[kk];
+      force_[2 * k] = force[2 * k];
+      force_[2 * k + 1] = force[2 * k + 1];
+    }
+    for (std::size_t i = 0; i < 2 * n; ++i) {
+      x_[i] = moves ? (i % 2 == 0 ? p.x[i / 2] : p.y[i / 2])
+                    : x_[i] + window * (0.5 * (u_last_[i] + velocity_[i]));
+    }
+    u_last_ = velocity_;
+    slip_ = 0.0;
+  }
+  courant_ = solver_->courant(dt);
+}
+
+std::vector<double> CoupledFluid::traction() const {
+  std::vector<double> t(force_.size());
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = force_[i] / weight_[i / 2];
+  return t;
+}
+
+std::array<double, 2> CoupledFluid::total_force() const {
+  std::array<double, 2> f{0.0, 0.0};
+  for (std::size_t i = 0; i < force_.size(); ++i) f[i % 2] += force_[i];
+  return f;
+}
+
+std::array<double, 2> CoupledFluid::momentum() const {
+  const auto& op = solver_->operators();
+  return {spec_.density * op.vol_u.dot(solver_->u()), spec_.density * op.vol_v.dot(solver_->v())};
+}
+
+CoupledFluid::Memory CoupledFluid::memory() const {
+  return Memory{solver_->state(), u_start_, d_start_, x_, u_last_, substeps_};
+}
+
+void CoupledFluid::set_memory(const Memory& m) {
+  solver_->restore(m.solver);
+  u_start_ = m.u_start;
+  d_start_ = m.d_start;
+  x_ = m.x;
+  u_last_ = m.u_last;
+  substeps_ = m.substeps;
+}
+
+void CoupledFluid::save_checkpoint() { checkpoint_ = std::make_unique<Memory>(memory()); }
+
+void CoupledFluid::restore_checkpoint() {
+  if (!checkpoint_) throw Error("ns2d participant: the coupler asked to read a checkpoint never written");
+  set_memory(*checkpoint_);
+}
+
+}  // namespace partita::ns2d

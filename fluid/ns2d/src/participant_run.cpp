@@ -1,0 +1,189 @@
+// partita-fluid2d's coupled loop (partita/ns2d/participant.hpp): declares the coupled body's
+// points, exchanges the fields of its mode window by window, saves and restores its state when
+// the coupler asks, and writes the accepted windows to the run folder.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "partita/common/error.hpp"
+#include "partita/interfaces/participant.hpp"
+#include "partita/ns2d/output.hpp"
+#include "partita/ns2d/participant.hpp"
+
+namespace partita::ns2d {
+
+namespace {
+
+std::span<const double> span_of(const std::vector<double>& v) { return {v.data(), v.size()}; }
+
+std::string participant_name() {
+  const char* name = std::getenv("PARTITA_NAME");
+  return name && *name ? name : "fluid";
+}
+
+// A file of this participant in the run folder (PARTITA_RUN_DIR, else the working folder).
+std::filesystem::path run_file(const std::string& suffix) {
+  const char* run = std::getenv("PARTITA_RUN_DIR");
+  return std::filesystem::path(run && *run ? run : ".") / (participant_name() + "." + suffix);
+}
+
+// The declared points for a partner that must declare identical ones (no mapping yet):
+// `<name>.interface.csv`, x, y, weight (arc length, m); written under a temporary name and
+// renamed, so a partner waiting for it never reads half a file.
+void write_points(const std::vector<double>& xy, const std::vector<double>& weights) {
+  const std::filesystem::path file = run_file("interface.csv");
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  std::ofstream os(tmp);
+  os << std::setprecision(17) << "x,y,weight\n";
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    os << xy[2 * i] << "," << xy[2 * i + 1] << "," << weights[i] << "\n";
+  os.close();
+  if (!os) throw Error("cannot write " + tmp.string());
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw Error("cannot rename " + tmp.string() + " to " + file.string() + ": " + ec.message());
+}
+
+// `<name>.forces.csv`: one row per accepted window; a restart keeps the rows of the windows
+// before it. Fields every `fields_every` windows in `<name>.fields/` (a restart: `_from_w<N>`).
+class WindowOutput {
+ public:
+  WindowOutput(const ParticipantSettings& ps, double density, bool restarted, std::uint64_t window)
+      : every_(ps.fields_every) {
+    const std::filesystem::path csv = run_file("forces.csv");
+    std::vector<std::string> kept;
+    if (restarted) {
+      std::ifstream in(csv);
+      std::string line;
+      while (std::getline(in, line))
+        if (kept.empty() || std::strtoull(line.c_str(), nullptr, 10) < window) kept.push_back(line);
+    }
+    csv_.open(csv, std::ios::trunc);
+    if (!csv_) throw Error("cannot write " + csv.string());
+    csv_ << std::setprecision(17);
+    if (kept.empty()) csv_ << "window,time,fx,fy,momentum_x,momentum_y,courant,slip,substeps\n";
+    for (const auto& l : kept) csv_ << l << "\n";
+    csv_.flush();
+    if (every_ > 0) {
+      std::string stem = "fields";
+      if (restarted) stem += "_from_w" + std::to_string(window);
+      const auto folder = run_file(stem);
+      std::filesystem::create_directories(folder);
+      fields_ = std::make_unique<FieldWriter>(folder, density);
+    }
+  }
+  void write(std::uint64_t window, const CoupledFluid& f) {
+    const auto force = f.total_force();
+    const auto mom = f.momentum();
+    csv_ << window << "," << f.solver().time() << "," << force[0] << "," << force[1] << ","
+         << mom[0] << "," << mom[1] << "," << f.courant() << "," << f.slip() << ","
+         << f.substeps() << "\n";
+    csv_.flush();
+    if (!csv_) throw Error("writing the fluid's forces.csv failed (disk full?)");
+    if (fields_ && (window + 1) % static_cast<std::uint64_t>(every_) == 0) fields_->write(f.solver());
+  }
+
+ private:
+  int every_;
+  std::ofstream csv_;
+  std::unique_ptr<FieldWriter> fields_;
+};
+
+void check_components(const std::vector<wire::FieldSpec>& specs, const char* direction) {
+  for (const auto& s : specs)
+    if (s.components != 2)
+      throw Error("field `" + s.name + "` (" + direction + " by the fluid) has " +
+                  std::to_string(s.components) +
+                  " component(s) per point in the case; the fluid's fields are 2D vectors: set "
+                  "components = 2 in its [[coupling.exchange]]");
+}
+
+}  // namespace
+
+int run_fluid_participant(Participant& p, const Config& settings) {
+  ParticipantSettings ps = read_participant_settings(settings);
+  const CaseSpec spec = read_case(settings, true);
+  CoupledFluid fluid(spec, ps);
+  const bool vel = fluid.mode() == BodyCoupling::velocity;
+  if (ps.writes.empty()) ps.writes = {vel ? "force" : "velocity"};
+  for (const auto& w : ps.writes) {
+    if (vel ? w == "velocity" : w != "velocity")
+      throw ConfigError(settings.file().string() + ": `participant.writes` names `" + w +
+                        "`, which a body with coupling = \"" + (vel ? "velocity" : "force") +
+                        "\" does not write; it writes " +
+                        (vel ? "\"force\" and/or \"traction\"" : "\"velocity\""));
+  }
+  const std::string read_main = vel ? "velocity" : "force";
+  const std::string fields =
+      std::string("partita-fluid2d with a body of coupling = \"") + (vel ? "velocity" : "force") +
+      "\" reads `" + read_main + "` (and optionally `displacement`) and writes " +
+      (vel ? "`force` and/or `traction` (participant.writes)" : "`velocity`") +
+      "; change the case's [[coupling.exchange]] entries or participant.writes to match";
+  std::cout << "partita-fluid2d: participant, " << spec.nx << " x " << spec.ny << " cells, body of "
+            << fluid.points() << " points, coupling = " << (vel ? "velocity" : "force")
+            << ", mesh `" << ps.mesh << "`" << std::endl;
+  write_points(fluid.reference_coordinates(), fluid.weights());
+  p.add_mesh(ps.mesh, 2, span_of(fluid.reference_coordinates()));
+  const std::vector<double> zero(2 * fluid.points(), 0.0);
+  for (const auto& w : ps.writes) p.write(w, span_of(zero));
+  p.declare_restartable();
+  try {
+    p.initialize();
+  } catch (const CommunicationError&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + ". " + fields);
+  }
+  bool have_main = false, have_disp = false;
+  for (const auto& s : p.reads()) {
+    if (s.name == read_main) {
+      have_main = true;
+    } else if (s.name == "displacement") {
+      have_disp = true;
+    } else {
+      throw Error("the case sends the fluid field `" + s.name + "`, which it does not read. " + fields);
+    }
+  }
+  if (!have_main) throw Error("the case sends the fluid no `" + read_main + "`. " + fields);
+  check_components(p.reads(), "read");
+  check_components(p.writes(), "written");
+  if (p.restarted()) {
+    fluid.restore_state(p.restored_state(), p.window());
+    std::cout << "partita-fluid2d: restarted at window " << p.window() << ", t = " << p.time()
+              << " s" << std::endl;
+  }
+  WindowOutput output(ps, spec.density, p.restarted(), p.window());
+  while (p.ongoing()) {
+    if (p.requires_saving_state()) p.save_state(fluid.save_state(p.window()));
+    if (p.requires_writing_checkpoint()) fluid.save_checkpoint();
+    const std::uint64_t window = p.window();
+    const std::span<const double> main_in = p.read(read_main);
+    const std::span<const double> disp = have_disp ? p.read("displacement") : std::span<const double>{};
+    fluid.solve_window(p.window_size(), vel ? main_in : std::span<const double>{}, disp,
+                       vel ? std::span<const double>{} : main_in);
+    for (const auto& w : ps.writes) {
+      if (w == "force") p.write(w, span_of(fluid.force()));
+      if (w == "traction") p.write(w, span_of(fluid.traction()));
+      if (w == "velocity") p.write(w, span_of(fluid.velocity()));
+    }
+    p.advance(p.window_size());
+    if (p.requires_reading_checkpoint()) {
+      fluid.restore_checkpoint();
+    } else if (p.window_complete()) {
+      output.write(window, fluid);
+    }
+  }
+  p.finalize();
+  std::cout << "partita-fluid2d: done at t = " << fluid.solver().time() << " s, "
+            << fluid.solver().steps() << " fluid steps" << std::endl;
+  return 0;
+}
+
+}  // namespace partita::ns2d
