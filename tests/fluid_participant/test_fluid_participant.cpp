@@ -1,0 +1,723 @@
+// partita-fluid2d as a participant (fluid/ns2d/include/partita/ns2d/participant.hpp).
+//
+// Real `fsi run` processes with rigid_body.py as the partner (case_cylinder.toml: a cylinder of
+// R = 0.1 m in a closed 1.6 m box; case_force.toml: a point cloud in a periodic box):
+//  - a prescribed rigid motion gives the forces of the same motion driven in process through the
+//    Solver (independent code: Solver + DirectForcing, not CoupledFluid);
+//  - the spring-mounted cylinder's frequency against sqrt(k / (m + m_a)) with the confined,
+//    viscous added mass, converging under refinement;
+//  - the added-mass instability: explicit coupling diverges below the derived mass ratio with the
+//    derived amplification, is stable above it, and IQN-ILS / Aitken converge at the unstable ratio;
+//  - restart after SIGKILL repeats the uninterrupted history bit for bit;
+//  - force mode: the fluid's momentum grows by the impulse;
+//  - errors: a conflicting time key, a wrong component count, a NaN from the partner, an unknown
+//    `coupling`.
+// In process (CoupledFluid): a window iterated again is bit for bit the first pass, the returned
+// velocity is J u and the points move by the trapezoid rule, inertia shares are exact for affine
+// velocities, restart blobs of another window or grid are refused.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <thread>
+
+#include "integration/run_support.hpp"
+#include "partita/common/config.hpp"
+#include "partita/common/error.hpp"
+#include "partita/ns2d/case.hpp"
+#include "partita/ns2d/participant.hpp"
+
+namespace partita::ns2d {
+namespace {
+
+namespace fs = std::filesystem;
+using partita::testing::binary;
+using partita::testing::fresh_dir;
+using partita::testing::fsi;
+using partita::testing::interface_field;
+using partita::testing::slurp;
+using partita::testing::source;
+
+const fs::path kDir = source("tests/fluid_participant");
+const fs::path kCase = kDir / "case_cylinder.toml";
+const fs::path kForceCase = kDir / "case_force.toml";
+constexpr double kPi = std::numbers::pi;
+constexpr double kR = 0.1;              // m, case_cylinder.toml
+constexpr double kRho = 1.0;            // kg/m^3
+constexpr double kNu = 1.0e-3;          // m^2/s
+constexpr double kL = 1.6;              // m, box side
+const double kMa0 = kRho * kPi * kR * kR;  // rho pi R^2, kg/m
+
+Config fluid_settings(const fs::path& file, const std::string& extra = "") {
+  std::string text = Config::load(file).table("participants").table("fluid").table("settings").to_toml();
+  return Config::parse(text + "\n" + extra, file.string());
+}
+
+std::string body(const std::string& more) {
+  return "participants.fluid.settings.body=[{shape=\"circle\",center=[0.0,0.0],radius=0.1,"
+         "coupling=\"velocity\"" + more + "}]";
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. A prescribed motion through fsi equals the same motion driven in process.
+
+TEST(FluidParticipant, PrescribedMotionMatchesInProcessSolver) {
+  constexpr int kWindows = 20;
+  constexpr double kW = 0.01;
+  const double ax = 0.01, ay = 0.005, f = 2.0;
+  const auto r = fsi("run", kCase,
+                     {"run.end_time=0.2", "participants.fluid.settings.grid.cells=[64,64]",
+                      "participants.fluid.settings.participant.substeps=2"},
+                     "fluidpart-prescribed");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Eigen::MatrixXd F = interface_field(r.dir, "force");
+  ASSERT_EQ(F.rows(), kWindows);
+
+  // In process: Solver + DirectForcing, the points re-placed at every substep at the linearly
+  // interpolated displacement with the interpolated velocity as target; the per-point force
+  // -rho F_k dV_k + rho (A/n) dU/dt (a circle's points are evenly spaced: each carries A/n).
+  CaseSpec spec = read_case(
+      fluid_settings(kCase, ""), true);
+  spec.nx = spec.ny = 64;
+  auto s = make_solver(spec);
+  const LagrangianPoints ref = s->bodies()[0]->points();
+  const std::size_t n = ref.size();
+  ASSERT_EQ(static_cast<Eigen::Index>(2 * n), F.cols());
+  const double area = kPi * kR * kR;
+  double u0[2] = {0, 0}, d0[2] = {0, 0};
+  Eigen::MatrixXd G(kWindows, 2 * n);
+  const double om = 2.0 * kPi * f;
+  for (int w = 0; w < kWindows; ++w) {
+    const double t1 = w * kW + kW;
+    const double d1[2] = {ax * (1 - std::cos(om * t1)), ay * (1 - std::cos(om * t1))};
+    const double u1[2] = {ax * om * std::sin(om * t1), ay * om * std::sin(om * t1)};
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(2 * n);
+    double up[2] = {u0[0], u0[1]};
+    for (int j = 1; j <= 2; ++j) {
+      const double a = j / 2.0, dt = kW / 2;
+      double uj[2], dj[2];
+      for (int c = 0; c < 2; ++c) {
+        uj[c] = j == 2 ? u1[c] : u0[c] + a * (u1[c] - u0[c]);
+        dj[c] = j == 2 ? d1[c] : d0[c] + a * (d1[c] - d0[c]);
+      }
+      LagrangianPoints p = ref;
+      for (std::size_t k = 0; k < n; ++k) {
+        p.x[k] += dj[0];
+        p.y[k] += dj[1];
+      }
+      s->bodies()[0] = std::make_unique<DirectForcing>(s->layout(), p, DeltaKernel::roma3, 3, area);
+      s->bodies()[0]->set_target_velocity(Eigen::VectorXd::Constant(n, uj[0]),
+                                          Eigen::VectorXd::Constant(n, uj[1]));
+      s->step(dt);
+      const auto& b = *s->bodies()[0];
+      for (std::size_t k = 0; k < n; ++k) {
+        sum[2 * k] += kRho * (-b.force_x()[k] * ref.dv[k] + area / n * (uj[0] - up[0]) / dt);
+        sum[2 * k + 1] += kRho * (-b.force_y()[k] * ref.dv[k] + area / n * (uj[1] - up[1]) / dt);
+      }
+      up[0] = uj[0];
+      up[1] = uj[1];
+    }
+    G.row(w) = sum.transpose() / 2.0;
+    for (int c = 0; c < 2; ++c) {
+      u0[c] = u1[c];
+      d0[c] = d1[c];
+    }
+  }
+  const double scale = G.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 1e-4);  // a real force: rho pi R^2 a ~ 0.05 N/m in total, ~1e-3 per point
+  const double err = (F - G).cwiseAbs().maxCoeff() / scale;
+  std::cout << "prescribed motion, fsi vs in process: max |F - F_ref| / max |F_ref| = " << err
+            << "\n";
+  // The same operations on the same doubles except the motion's cos/sin (Python's math vs
+  // std::, both libm) and the summation order of A/n against inertia_shares (relative 1e-16):
+  // 1e-12 leaves room for such ulp differences amplified by 1/dt in the forcing (measured 5e-16).
+  EXPECT_LT(err, 1e-12);
+  // And the total force is the added-mass reaction: at t = 0.2 s the acceleration is
+  // a omega^2 cos(omega t) ~ -0.81 a omega^2; F_x -C m_a0 a with C in [0.8, 3] (a sanity check of sign and size only).
+  const double fx = F.row(kWindows - 1)(Eigen::seq(0, Eigen::last, 2)).sum();
+  const double acc = ax * om * om * std::cos(om * 0.195);  // window average, mid-window
+  EXPECT_GT(fx, 0.8 * kMa0 * -acc);
+  EXPECT_LT(fx, 3.0 * kMa0 * -acc);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Spring-mounted cylinder in fluid at rest, frequency, and the added-mass instability.
+
+struct Oscillation {
+  double omega = 0.0;    // rad/s, from the zero crossings of the displacement
+  double zeta = 0.0;     // damping ratio from the decay of successive extrema
+  int crossings = 0;
+};
+
+Oscillation analyse(const fs::path& run) {
+  const Eigen::MatrixXd t = interface_field(run, "displacement");  // rows = windows
+  H5::H5File h5((run / "interface.h5").string(), H5F_ACC_RDONLY);
+  H5::DataSet ds = h5.openDataSet("/time");
+  hsize_t dims[2] = {0, 1};
+  ds.getSpace().getSimpleExtentDims(dims);
+  std::vector<double> time(dims[0]);
+  ds.read(time.data(), H5::PredType::NATIVE_DOUBLE);
+  std::vector<double> z, ext;
+  for (Eigen::Index i = 1; i < t.rows(); ++i) {
+    const double a = t(i - 1, 0), b = t(i, 0);
+    if ((a > 0 && b <= 0) || (a < 0 && b >= 0))
+      z.push_back(time[i - 1] + (time[i] - time[i - 1]) * a / (a - b));
+  }
+  double peak = 0;
+  for (Eigen::Index i = 0; i < t.rows(); ++i) {
+    peak = std::max(peak, std::abs(t(i, 0)));
+    if (i > 0 && i + 1 < t.rows() && std::abs(t(i, 0)) >= std::abs(t(i - 1, 0)) &&
+        std::abs(t(i, 0)) >= std::abs(t(i + 1, 0)))
+      ext.push_back(std::abs(t(i, 0)));
+  }
+  Oscillation o;
+  o.crossings = static_cast<int>(z.size());
+  // Full periods z[i+2] - z[i]: a small offset of the mean position (which makes successive
+  // half periods alternate) cancels.
+  if (z.size() >= 3) {
+    double sum = 0;
+    for (std::size_t i = 0; i + 2 < z.size(); ++i) sum += z[i + 2] - z[i];
+    o.omega = 2 * kPi * (z.size() - 2) / sum;
+  }
+  if (ext.size() >= 2) {
+    const double dec = std::log(ext.front() / ext.back()) / (ext.size() - 1);  // per half period
+    o.zeta = dec / std::sqrt(kPi * kPi + dec * dec);
+  }
+  return o;
+}
+
+// The prediction (derivation in docs/fluid_ns2d.md, "Verification of the coupled modes"):
+//   omega^2 = k / (m + C_a m_a0),  m_a0 = rho pi R^2,
+//   C_a = (R_o^2 + R^2)/(R_o^2 - R^2)  (potential flow between concentric cylinders; the square box
+//         of side L as R_o in [L/2, L/sqrt(pi)], the inscribed and the equal-area circle)
+//       + 2 delta / R  (Stokes 1851: the in-phase part of 4 K1(lam)/(lam K0(lam)),
+//         lam = (1+i) R/delta, delta = sqrt(2 nu / omega); the (delta/R)^2 term is imaginary),
+//   damped: omega_d = omega sqrt(1 - zeta^2), zeta = m_a0 (delta/R) / (m + C_a m_a0).
+struct Prediction {
+  double omega, ca, ca_lo, ca_hi, zeta;
+};
+Prediction predict(double m, double k) {
+  Prediction p{std::sqrt(k / (m + 1.4 * kMa0)), 0, 0, 0, 0};
+  auto conf = [](double ro) { return (ro * ro + kR * kR) / (ro * ro - kR * kR); };
+  for (int it = 0; it < 50; ++it) {
+    const double delta = std::sqrt(2 * kNu / p.omega);
+    p.ca_lo = conf(kL / std::sqrt(kPi)) + 2 * delta / kR;
+    p.ca_hi = conf(kL / 2) + 2 * delta / kR;
+    p.ca = 0.5 * (p.ca_lo + p.ca_hi);
+    p.zeta = kMa0 * delta / kR / (m + p.ca * kMa0);
+    p.omega = std::sqrt(k / (m + p.ca * kMa0)) * std::sqrt(1 - p.zeta * p.zeta);
+  }
+  return p;
+}
+
+TEST(FluidParticipant, SpringMountedCylinderFrequencyConvergesToTheAddedMassPrediction) {
+  const double m = 2 * kMa0, k = 3.0;
+  const Prediction p = predict(m, k);
+  std::vector<double> ca, om;
+  for (int cells : {128, 256}) {
+    const auto r = fsi("run", kCase,
+                       {"run.end_time=2.6", "participants.body.settings.mode=\"spring\"",
+                        "participants.body.settings.mass=" + std::to_string(m),
+                        body(",forcing_iterations=0"),
+                        "participants.fluid.settings.grid.cells=[" + std::to_string(cells) + "," +
+                            std::to_string(cells) + "]"},
+                       "fluidpart-spring");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const Oscillation o = analyse(r.dir);
+    ASSERT_GE(o.crossings, 4);
+    const double omega0 = o.omega / std::sqrt(1 - o.zeta * o.zeta);  // undamped
+    ca.push_back((k / (omega0 * omega0) - m) / kMa0);
+    om.push_back(o.omega);
+    std::cout << cells << "^2: omega = " << o.omega << " rad/s (predicted " << p.omega
+              << "), zeta = " << o.zeta << " (predicted " << p.zeta << "), C_a = " << ca.back()
+              << " (predicted " << p.ca_lo << " .. " << p.ca_hi << ")\n";
+  }
+  // The diffuse interface makes the body hydrodynamically larger by O(h) (direct forcing is
+  // first order, Ns2dDirectForcing.FirstOrderOrBetterNearTheBoundary), so C_a(h) > C_a and the
+  // excess shrinks with h. Measured (BENCHMARKS.md): 1.727 (h = R/8), 1.654 (R/16) against 1.42,
+  // excess ratio 1.32 (order 0.4, below 1 because the window fixes dt: the Crank-Nicolson
+  // smoothing of the forcing, nu dt / h^2, grows 4x and the slip with it).
+  const double e1 = ca[0] - p.ca, e2 = ca[1] - p.ca;
+  EXPECT_GT(e1, 0.0);
+  EXPECT_GT(e2, 0.0);
+  EXPECT_GT(e1 / e2, 1.2);  // converging
+  // The frequency on the finer grid within 4 % of the prediction (measured -3.3 %). The
+  // prediction's own uncertainty is small: box shape 0.3 % of C_a, the Stokes-layer series below
+  // 0.1 % (scipy's K0, K1 give C = 1.4008 against 1 + 2 delta/R = 1.400 at omega = 5); the 4 %
+  // allows the diffuse interface's excess, e2 m_a0 / (2 (m + C_a m_a0)) = 3.4 %.
+  EXPECT_NEAR(om[1] / p.omega, 1.0, 0.04);
+  EXPECT_LT(om[0], om[1]);  // the coarse grid is further off (heavier)
+}
+
+// The explicit scheme (body first, serial-explicit) uses the fluid's force of the previous window:
+//   m (v_{n+1} - v_n)/W = F_{n-1} - k x,  F_{n-1} = -m_a (v_n - v_{n-1})/W + ...,
+// so the accelerations a_n = (v_{n+1} - v_n)/W obey a_n = -(m_a/m) a_{n-1} + O(k W^2 / m): the
+// amplification is -m_a/m, unstable for m < m_a whatever the window (Causin, Gerbeau & Nobile
+// 2005). m_a here is the fluid's response to a window-to-window alternating acceleration
+// (omega = pi/W): the confined potential value 1.03 m_a0, the Stokes layer at that frequency
+// 2 delta/R = 0.05 (delta = sqrt(2 nu W/pi)), and the diffuse interface's excess, measured by
+// the frequency test on this grid (C_a - 1.43 = 0.32): predicted C_a ~ 1.40, amplification -1.40
+// at m = m_a0. Measured (BENCHMARKS.md): -1.48.
+double amplification(const Eigen::MatrixXd& v, int from, int to) {  // median ratio, 2nd differences
+  std::vector<double> r;
+  for (int i = from; i < to; ++i) {
+    const double b0 = v(i + 1, 0) - 2 * v(i, 0) + v(i - 1, 0);
+    const double b1 = v(i + 2, 0) - 2 * v(i + 1, 0) + v(i, 0);
+    r.push_back(b1 / b0);
+  }
+  std::sort(r.begin(), r.end());
+  return r[r.size() / 2];
+}
+
+TEST(FluidParticipant, ExplicitCouplingIsUnstableBelowTheAddedMassAndIteratedCouplingConverges) {
+  const std::vector<std::string> common = {"participants.body.settings.mode=\"spring\"",
+                                           "participants.fluid.settings.grid.cells=[128,128]",
+                                           body(",forcing_iterations=0")};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.end(), common.begin(), common.end());
+    return more;
+  };
+  // Unstable: m = m_a0 (solid density = fluid density), amplification ~ -1.4.
+  {
+    const auto r = fsi("run", kCase,
+                       with({"run.end_time=0.38",
+                             "participants.body.settings.mass=" + std::to_string(kMa0)}),
+                       "fluidpart-unstable");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
+    ASSERT_EQ(v.rows(), 38);
+    const double lambda = amplification(v, 28, 35);
+    std::cout << "explicit, m = m_a0: amplification " << lambda << " (predicted -1.40)\n";
+    EXPECT_LT(lambda, -1.25);  // |lambda| > 1: diverges
+    EXPECT_GT(lambda, -1.65);  // within 12 % of -1.40 + the measured -1.48
+    // The alternating part grew by |lambda|^n: it dominates the motion at the end.
+    const double b_end = std::abs(v(37, 0) - 2 * v(36, 0) + v(35, 0));
+    const double b_mid = std::abs(v(12, 0) - 2 * v(11, 0) + v(10, 0));
+    EXPECT_GT(b_end, 10 * b_mid);
+  }
+  // Stable: m = 2 m_a0, |amplification| ~ 0.7 < 1: the oscillation only decays (viscosity).
+  {
+    const auto r = fsi("run", kCase,
+                       with({"run.end_time=1.5",
+                             "participants.body.settings.mass=" + std::to_string(2 * kMa0)}),
+                       "fluidpart-stable");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const Eigen::MatrixXd d = interface_field(r.dir, "displacement");
+    ASSERT_EQ(d.rows(), 150);
+    EXPECT_LT(d.col(0).cwiseAbs().maxCoeff(), 0.01 + 1e-12);  // never above x0
+    EXPECT_LT(d.bottomRows(40).col(0).cwiseAbs().maxCoeff(), 0.0075);
+  }
+  // Iterated at the unstable ratio m = m_a0: IQN-ILS and Aitken converge in every window
+  // (on_max_iterations = "stop" would fail the run), and the motion stays bounded by x0.
+  for (const std::string acc : {"{kind=\"iqn-ils\",initial_relaxation=0.1}",
+                                "{kind=\"aitken\",initial_relaxation=0.1}"}) {
+    const auto r = fsi(
+        "run", kCase,
+        with({"run.end_time=0.6", "participants.body.settings.mass=" + std::to_string(kMa0),
+              "coupling.scheme=\"serial-implicit\"", "coupling.max_iterations=60",
+              "coupling.convergence=[{field=\"force\",kind=\"relative\",limit=1e-6},"
+              "{field=\"velocity\",kind=\"relative\",limit=1e-6}]",
+              "coupling.acceleration=" + acc}),
+        "fluidpart-implicit");
+    ASSERT_EQ(r.code, 0) << acc << "\n" << r.output;
+    const Eigen::MatrixXd d = interface_field(r.dir, "displacement");
+    ASSERT_EQ(d.rows(), 60);
+    EXPECT_LT(d.col(0).cwiseAbs().maxCoeff(), 0.01 + 1e-9) << acc;
+    const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
+    const double b_end = std::abs(v(59, 0) - 2 * v(58, 0) + v(57, 0));
+    EXPECT_LT(b_end, 1e-3) << acc;  // no alternating mode: |a| changes smoothly
+    std::ifstream in(r.dir / "coupling.csv");
+    std::string line;
+    std::getline(in, line);
+    int rows = 0;
+    double its = 0;
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string cell;
+      for (int c = 0; c < 3 && std::getline(ss, cell, ','); ++c) {
+      }
+      its += std::stod(cell);
+      ++rows;
+    }
+    ASSERT_EQ(rows, 60);
+    std::cout << acc << ": " << its / rows << " iterations per window at m = m_a0\n";
+    EXPECT_LT(its / rows, 15.0) << acc;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Checkpoints and restart.
+
+std::vector<double> motion(int window, double scale) {  // a rigid displacement / velocity pair
+  const double t = 0.01 * (window + 1);
+  return {scale * 0.01 * std::sin(10 * t), scale * 0.004 * t, scale * 0.1 * std::cos(10 * t),
+          scale * 0.004};
+}
+std::vector<double> per_point(std::size_t n, double a, double b) {
+  std::vector<double> v;
+  for (std::size_t k = 0; k < n; ++k) v.insert(v.end(), {a, b});
+  return v;
+}
+
+void expect_same_bits(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  int differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += a[i] != b[i];
+  EXPECT_EQ(differ, 0) << what;
+}
+void expect_same_bits(const Vec& a, const Vec& b, const char* what) {
+  expect_same_bits(std::vector<double>(a.begin(), a.end()), std::vector<double>(b.begin(), b.end()),
+                   what);
+}
+
+TEST(FluidParticipant, IteratingAWindowReproducesTheFirstPassBitForBit) {
+  for (const bool force_mode : {false, true}) {
+    const Config s = fluid_settings(
+        kCase, "");
+    CaseSpec spec = read_case(s, true);
+    spec.nx = spec.ny = 48;
+    if (force_mode) spec.bodies[0].coupling = BodyCoupling::force;
+    ParticipantSettings ps;
+    ps.substeps = 2;
+    CoupledFluid a(spec, ps), b(spec, ps);
+    const std::size_t n = a.points();
+    auto window = [&](CoupledFluid& f, int w, double scale) {
+      const auto m = motion(w, scale);
+      const auto d = per_point(n, m[0], m[1]);
+      const auto u = per_point(n, m[2], m[3]);
+      const auto F = per_point(n, 1e-3 * m[2], -1e-3 * m[3]);
+      if (force_mode) {
+        f.solve_window(0.01, {}, {}, F);
+      } else {
+        f.solve_window(0.01, u, d, {});
+      }
+    };
+    for (int w = 0; w < 3; ++w) {
+      window(a, w, 1.0);
+      window(b, w, 1.0);
+    }
+    b.save_checkpoint();
+    window(b, 3, 3.0);  // a rejected iteration with other values
+    b.restore_checkpoint();
+    window(b, 3, 1.0);
+    window(a, 3, 1.0);
+    expect_same_bits(a.force(), b.force(), "force");
+    expect_same_bits(a.velocity(), b.velocity(), "velocity");
+    expect_same_bits(a.positions(), b.positions(), "positions");
+    expect_same_bits(a.solver().u(), b.solver().u(), "u");
+    expect_same_bits(a.solver().p(), b.solver().p(), "p");
+    // Once more after the iterated window: the history (AB2 terms, window-start values) too.
+    window(a, 4, 1.0);
+    window(b, 4, 1.0);
+    expect_same_bits(a.force(), b.force(), "force, next window");
+    expect_same_bits(a.solver().v(), b.solver().v(), "v, next window");
+    EXPECT_GT(a.solver().u().cwiseAbs().maxCoeff(), 1e-4);  // something moved
+
+    // A restart blob: back into a fresh fluid it continues identically; another window or grid
+    // is refused, naming the mismatch.
+    const auto blob = a.save_state(5);
+    CoupledFluid c(spec, ps);
+    c.restore_state(blob, 5);
+    window(a, 5, 1.0);
+    window(c, 5, 1.0);
+    expect_same_bits(a.force(), c.force(), "force after restore_state");
+    expect_same_bits(a.solver().u(), c.solver().u(), "u after restore_state");
+    try {
+      c.restore_state(blob, 6);
+      ADD_FAILURE() << "a blob of window 5 restored at window 6";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("saved at the start of window 5, the coupler restarts "
+                                           "at window 6"),
+                std::string::npos)
+          << e.what();
+    }
+    CaseSpec other = spec;
+    other.nx = other.ny = 40;
+    CoupledFluid d(other, ps);
+    try {
+      d.restore_state(blob, 5);
+      ADD_FAILURE() << "a blob of a 48 x 48 grid restored on 40 x 40";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("grid of 48 x 48 cells, this grid has 40 x 40"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// As tests/restart/test_restart.cpp: every process of the run SIGKILLed once coupling.csv has
+// `kill_after` rows, then `fsi run --restart`.
+int rows(const fs::path& csv) {
+  std::ifstream in(csv);
+  int n = -1;
+  std::string line;
+  while (std::getline(in, line)) ++n;
+  return std::max(n, 0);
+}
+void descendants(pid_t pid, std::vector<pid_t>& out) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+  pid_t c;
+  while (in >> c) descendants(c, out);
+  out.push_back(pid);
+}
+int run_and_kill(const std::string& command, const fs::path& run_dir, int kill_after) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const std::string cmd = "exec " + command + " > /dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  int seen = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    seen = rows(run_dir / "coupling.csv");
+    if (seen >= kill_after) break;
+    int status;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return -1;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  std::vector<pid_t> all;
+  descendants(pid, all);
+  for (pid_t p : all) ::kill(p, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  for (pid_t p : all)
+    for (int i = 0; i < 2000 && ::kill(p, 0) == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return seen;
+}
+
+TEST(FluidParticipant, RestartAfterSigkillGivesABitwiseIdenticalHistory) {
+  const std::vector<std::string> sets = {
+      "run.end_time=0.3", "run.checkpoint_interval=5", "participants.body.settings.mode=\"spring\"",
+      "participants.body.settings.mass=" + std::to_string(2 * kMa0),
+      "participants.fluid.settings.grid.cells=[64,64]", body(",forcing_iterations=0"), "participants.fluid.settings.participant.fields_every=10",
+      "coupling.scheme=\"serial-implicit\"", "coupling.max_iterations=60",
+      "coupling.convergence=[{field=\"force\",kind=\"relative\",limit=1e-6}]",
+      "coupling.acceleration={kind=\"iqn-ils\",initial_relaxation=0.1}"};
+  const auto full = fsi("run", kCase, sets, "fluidpart-restart-full");
+  ASSERT_EQ(full.code, 0) << full.output;
+  const fs::path base = fresh_dir("fluidpart-restart-killed");
+  const fs::path run = base / "run";
+  std::string cmd = "'" + binary("fsi").string() + "' run '" + kCase.string() + "' --quiet --run-dir '" +
+                    run.string() + "'";
+  for (const auto& s : sets) cmd += " --set '" + s + "'";
+  std::mt19937 rng(std::random_device{}());
+  const int kill_after = 12 + static_cast<int>(rng() % 12);
+  const int seen = run_and_kill(cmd, run, kill_after);
+  ASSERT_GE(seen, kill_after) << "the run ended or stalled before the kill";
+  std::cout << "killed after " << seen << " windows\n";
+  const int status = std::system(("'" + binary("fsi").string() + "' run --restart '" + run.string() +
+                                  "' --quiet > '" + (base / "restart.out").string() + "' 2>&1")
+                                     .c_str());
+  ASSERT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << slurp(base / "restart.out");
+  for (const char* field : {"force", "velocity", "displacement"}) {
+    const Eigen::MatrixXd a = interface_field(full.dir, field), b = interface_field(run, field);
+    ASSERT_EQ(a.rows(), 30) << field;
+    ASSERT_EQ(a.rows(), b.rows()) << field;
+    EXPECT_EQ((a - b).cwiseAbs().maxCoeff(), 0.0) << field;
+    EXPECT_TRUE((a.array() == b.array()).all()) << field;
+  }
+  EXPECT_EQ(slurp(full.dir / "fluid.forces.csv"), slurp(run / "fluid.forces.csv"));
+  EXPECT_EQ(slurp(full.dir / "iterations.csv"), slurp(run / "iterations.csv"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Force mode (IFEM).
+
+// A periodic box, points of a circle, each pushed by a constant force f (N/m): spreading
+// conserves the total force and the periodic box has no walls, pressure and viscous terms sum to
+// zero, so the fluid's momentum is exactly P(t) = N f t.
+TEST(FluidParticipant, ForceModeMomentumGrowsByTheImpulse) {
+  const auto r = fsi("run", kForceCase, {}, "fluidpart-force");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(r.dir / "fluid.forces.csv");
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line, "window,time,fx,fy,momentum_x,momentum_y,courant,slip,substeps");
+  const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
+  const std::size_t n = static_cast<std::size_t>(v.cols() / 2);
+  const double fx = 2e-3, fy = -1e-3;  // case_force.toml
+  int w = 0;
+  while (std::getline(in, line)) {
+    double vals[9];
+    std::stringstream ss(line);
+    std::string cell;
+    for (double& x : vals) {
+      std::getline(ss, cell, ',');
+      x = std::stod(cell);
+    }
+    const double t = vals[1];
+    EXPECT_NEAR(vals[4], n * fx * t, 1e-13 * n * fx + 1e-15) << line;
+    EXPECT_NEAR(vals[5], n * fy * t, 1e-13 * n * std::abs(fy) + 1e-15) << line;
+    EXPECT_NEAR(vals[2], n * fx, 1e-15) << line;
+    ++w;
+  }
+  EXPECT_EQ(w, 10);
+  // The returned velocity is of the forcing's sign and near the points above the mean flow
+  // P/(rho L^2): the fluid there is pushed, the far field only by the mean.
+  const double mean = n * fx * 0.1 / (1.0 * 1.0);
+  EXPECT_GT(v.row(9)(Eigen::seq(0, Eigen::last, 2)).mean(), mean);
+}
+
+// In process: velocity = J u of the end-of-window field at the window-start points; the points
+// then move by the trapezoid rule with the velocities returned.
+TEST(FluidParticipant, ForceModeReturnsJuAndMovesThePointsByTheTrapezoidRule) {
+  const Config s = Config::load(kForceCase).table("participants").table("fluid").table("settings");
+  CaseSpec spec = read_case(s, true);
+  CoupledFluid f(spec, read_participant_settings(s));
+  const std::size_t n = f.points();
+  const auto force = per_point(n, 2e-3, -1e-3);
+  std::vector<double> x = f.reference_coordinates(), u(2 * n, 0.0);
+  for (int w = 0; w < 4; ++w) {
+    f.solve_window(0.01, {}, {}, force);
+    LagrangianPoints p;
+    for (std::size_t k = 0; k < n; ++k) {
+      p.x.push_back(x[2 * k]);
+      p.y.push_back(x[2 * k + 1]);
+      p.dv.push_back(1.0);
+    }
+    const Transfer t(f.solver().layout(), p, spec.bodies[0].kernel);
+    Vec jx, jy;
+    t.interpolate(f.solver().u(), f.solver().v(), jx, jy);
+    for (std::size_t k = 0; k < n; ++k) {
+      EXPECT_EQ(f.velocity()[2 * k], jx[k]) << "window " << w << " point " << k;
+      EXPECT_EQ(f.velocity()[2 * k + 1], jy[k]);
+    }
+    for (std::size_t i = 0; i < 2 * n; ++i) {
+      x[i] = x[i] + 0.01 * (0.5 * (u[i] + f.velocity()[i]));
+      u[i] = f.velocity()[i];
+    }
+    expect_same_bits(f.positions(), x, "trapezoid positions");
+  }
+  EXPECT_GT(std::abs(x[0] - f.reference_coordinates()[0]), 1e-8);  // they moved
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Inertia shares.
+
+TEST(FluidParticipant, InertiaSharesAreExactForAffineVelocities) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  LagrangianPoints p;  // an irregular star-shaped outline, unevenly sampled, clockwise
+  const int n = 37;
+  for (int k = 0; k < n; ++k) {
+    const double th = -2 * kPi * (k + 0.4 * jitter(rng)) / n;
+    const double r = 0.2 * (1 + 0.3 * std::cos(3 * th)) + 0.01 * jitter(rng);
+    p.x.push_back(0.3 + r * std::cos(th));
+    p.y.push_back(-0.1 + r * std::sin(th));
+    p.dv.push_back(1.0);
+  }
+  // Area and centroid of the point polygon (shoelace), and a body area of 1.1 times it.
+  double a2 = 0, cx = 0, cy = 0;
+  for (int k = 0; k < n; ++k) {
+    const int l = (k + 1) % n;
+    const double c = p.x[k] * p.y[l] - p.x[l] * p.y[k];
+    a2 += c;
+    cx += (p.x[k] + p.x[l]) * c;
+    cy += (p.y[k] + p.y[l]) * c;
+  }
+  cx /= 3 * a2;
+  cy /= 3 * a2;
+  const double area = 1.1 * std::abs(a2) / 2;
+  const auto A = inertia_shares(p, area);
+  double sum = 0;
+  for (double x : A) sum += x;
+  EXPECT_NEAR(sum, area, 1e-15);
+  // U = U0 + B X: sum A_k U_k = area U(centroid).
+  const double u0 = 0.7, v0 = -0.2, b11 = 1.3, b12 = -0.4, b21 = 2.1, b22 = 0.5;
+  double su = 0, sv = 0;
+  for (int k = 0; k < n; ++k) {
+    su += A[k] * (u0 + b11 * p.x[k] + b12 * p.y[k]);
+    sv += A[k] * (v0 + b21 * p.x[k] + b22 * p.y[k]);
+  }
+  EXPECT_NEAR(su, area * (u0 + b11 * cx + b12 * cy), 1e-15);
+  EXPECT_NEAR(sv, area * (v0 + b21 * cx + b22 * cy), 1e-15);
+  // Not exact for a quadratic field (the claim is affine only): U = x^2 differs.
+  double sq = 0;
+  for (int k = 0; k < n; ++k) sq += A[k] * p.x[k] * p.x[k];
+  EXPECT_GT(std::abs(sq - area * cx * cx), 1e-6);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. Errors.
+
+void expect_failure(const std::vector<std::string>& sets, const std::vector<std::string>& needles,
+                    const std::string& tag) {
+  const auto r = fsi("run", kCase, sets, tag);
+  EXPECT_NE(r.code, 0) << r.output;
+  for (const auto& s : needles) EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
+}
+
+TEST(FluidParticipant, ErrorsNameTheKeyTheFieldOrThePoint) {
+  expect_failure({"participants.fluid.settings.time.end=1.0"},
+                 {"time.end", "conflicts with the coupler"}, "fluidpart-err-end");
+  expect_failure({"participants.fluid.settings.time.dt=0.001"},
+                 {"time.dt", "conflicts with the coupler"}, "fluidpart-err-dt");
+  expect_failure({"participants.body.settings.components=1",
+                  "coupling.exchange=[{field=\"velocity\",from=\"body\",to=\"fluid\",components=1},"
+                  "{field=\"force\",from=\"fluid\",to=\"body\",components=2}]",
+                  "participants.body.settings.writes=[\"velocity\"]"},
+                 {"field `velocity`", "1 component(s)", "components = 2"}, "fluidpart-err-comp");
+  // A NaN from the partner: the coupler refuses it first, naming the participant, field, window.
+  expect_failure({"participants.body.settings.nan_at=3", "run.end_time=0.05"},
+                 {"participant `body` returned a non-finite value in `velocity` (window 1"},
+                 "fluidpart-err-nan");
+  expect_failure({"participants.fluid.settings.body=[{shape=\"circle\",center=[0.0,0.0],"
+                  "radius=0.1,coupling=\"rigid\"}]"},
+                 {"coupling", "rigid"}, "fluidpart-err-coupling");
+  expect_failure({"participants.fluid.settings.participant.substeps=1",
+                  "participants.body.settings.amplitude=[0.2,0.0]", "participants.body.settings.frequency=5.0",
+                  "run.end_time=0.05"},
+                 {"participant.substeps = 1 is too few", "Courant"}, "fluidpart-err-cfl");
+}
+
+// The fluid's own checks of what it reads (the coupler checks first; these guard a coupler or
+// a test driving CoupledFluid directly): a non-finite value names the field and the point, a
+// wrong size the field and both counts.
+TEST(FluidParticipant, PartnerValuesAreCheckedNamingTheFieldAndThePoint) {
+  CaseSpec spec = read_case(fluid_settings(kCase), true);
+  spec.nx = spec.ny = 48;
+  CoupledFluid f(spec, ParticipantSettings{});
+  const std::size_t n = f.points();
+  std::vector<double> u(2 * n, 0.01), d(2 * n, 0.0);
+  u[2 * 3 + 1] = std::nan("");
+  try {
+    f.solve_window(0.01, u, d, {});
+    ADD_FAILURE() << "a NaN velocity was accepted";
+  } catch (const NumericalError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("field `velocity` from the partner is not finite at point 3 (component y"),
+              std::string::npos)
+        << m;
+  }
+  u[2 * 3 + 1] = 0.0;
+  d[0] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(f.solve_window(0.01, u, d, {}), NumericalError);
+  d[0] = 0.0;
+  u.pop_back();
+  try {
+    f.solve_window(0.01, u, d, {});
+    ADD_FAILURE() << "a short velocity was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("field `velocity` from the partner has " +
+                                         std::to_string(2 * n - 1) + " values"),
+              std::string::npos)
+        << e.what();
+  }
+  // Nothing was solved: the fluid is still at rest at t = 0.
+  EXPECT_EQ(f.solver().time(), 0.0);
+}
+
+}  // namespace
+}  // namespace partita::ns2d
