@@ -266,8 +266,9 @@ TEST(FluidParticipant, SpringMountedCylinderFrequencyConvergesToTheAddedMassPred
 // 2005). m_a here is the fluid's response to a window-to-window alternating acceleration
 // (omega = pi/W): the confined potential value 1.03 m_a0, the Stokes layer at that frequency
 // 2 delta/R = 0.05 (delta = sqrt(2 nu W/pi)), and the diffuse interface's excess, measured by
-// the frequency test on this grid (C_a - 1.43 = 0.32): predicted C_a ~ 1.40, amplification -1.40
-// at m = m_a0. Measured (BENCHMARKS.md): -1.48.
+// the frequency test on this grid (C_a - 1.42 = 0.31): predicted C_a ~ 1.40, amplification -1.40
+// at m = m_a0. Measured (BENCHMARKS.md): -1.48; the threshold lies between m = 1.6 m_a0 (diverges
+// within 3 s) and 1.8 m_a0 (decays), so m = 2 m_a0 is the stable side with a margin.
 double amplification(const Eigen::MatrixXd& v, int from, int to) {  // median ratio, 2nd differences
   std::vector<double> r;
   for (int i = from; i < to; ++i) {
