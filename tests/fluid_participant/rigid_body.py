@@ -17,8 +17,10 @@ Settings (participants.body.settings):
   force       [fx, fy] N/m per point                 (force)
   writes      fields written (default: ["velocity", "displacement"], force mode ["force"])
   components  per point of what it writes (default 2; 1 only to test the fluid's refusal)
-  nan_at      point index whose first written value is NaN from window 1 on (the fluid must
-              refuse it, naming the point); -1 = never
+  nan_at      point index whose first written value is NaN from window 1 on (to test the
+              refusal); -1 = never
+  fluid       name of the fluid participant, whose <run>/<fluid>.interface.csv gives the points
+              (default "fluid")
 """
 import math
 import os
