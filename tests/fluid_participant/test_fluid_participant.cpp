@@ -729,5 +729,82 @@ TEST(FluidParticipant, PartnerValuesAreCheckedNamingTheFieldAndThePoint) {
   EXPECT_EQ(f.solver().time(), 0.0);
 }
 
+// `traction` is the force per arc length: F_k / w_k with w_k = dV_k / h, and the weights of a
+// circle's points sum to its circumference (circle_points: n equal arcs, dV = ds h).
+TEST(FluidParticipant, TractionIsTheForcePerArcLength) {
+  CaseSpec spec = read_case(fluid_settings(kCase), true);
+  spec.nx = spec.ny = 48;
+  CoupledFluid f(spec, ParticipantSettings{});
+  const std::size_t n = f.points();
+  double perimeter = 0;
+  for (double w : f.weights()) perimeter += w;
+  EXPECT_NEAR(perimeter, 2 * kPi * kR, 1e-14);
+  const auto u = per_point(n, 0.02, -0.01), d = per_point(n, 2e-4, -1e-4);
+  f.solve_window(0.01, u, d, {});
+  const auto t = f.traction();
+  ASSERT_EQ(t.size(), 2 * n);
+  double fx = 0, tx = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    EXPECT_EQ(t[2 * k], f.force()[2 * k] / f.weights()[k]);
+    EXPECT_EQ(t[2 * k + 1], f.force()[2 * k + 1] / f.weights()[k]);
+    fx += f.force()[2 * k];
+    tx += t[2 * k] * f.weights()[k];
+  }
+  EXPECT_NEAR(tx, fx, 1e-15 + 1e-13 * std::abs(fx));
+  EXPECT_GT(std::abs(fx), 1e-4);  // the body was accelerated: a real force
+  EXPECT_EQ(f.total_force()[0], fx);
+}
+
+// A standalone case refuses `coupling` other than "none", and a participant case the time keys
+// the coupler owns; both name the key.
+TEST(FluidParticipant, CaseKeysOfCoupledRunsAreCheckedWhereTheyDoNotApply) {
+  const std::string base = fluid_settings(kCase).to_toml();
+  const std::string standalone = R"(
+[fluid]
+density = 1.0
+kinematic_viscosity = 1.0e-3
+[grid]
+origin = [0.0, 0.0]
+size = [1.0, 1.0]
+cells = [32, 32]
+[boundary]
+west = "wall"
+east = "wall"
+south = "wall"
+north = "wall"
+[time]
+end = 1.0
+[[body]]
+shape = "circle"
+center = [0.5, 0.5]
+radius = 0.1
+coupling = "velocity"
+)";
+  try {
+    read_case(Config::parse(standalone, "standalone.toml"), false);
+    ADD_FAILURE() << "coupling = \"velocity\" accepted in a standalone case";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("coupling"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("applies to coupled runs"), std::string::npos) << e.what();
+  }
+  try {
+    read_case(Config::parse(base + "\n[output]\nfolder = \"x\"\n", "coupled.toml"), true);
+    ADD_FAILURE() << "[output] accepted in a coupled case";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("participant.fields_every"), std::string::npos) << e.what();
+  }
+  // Two coupled bodies: one mesh per participant.
+  CaseSpec spec = read_case(fluid_settings(kCase), true);
+  spec.bodies.push_back(spec.bodies[0]);
+  spec.bodies[1].cx = 0.4;
+  try {
+    CoupledFluid f(spec, ParticipantSettings{});
+    ADD_FAILURE() << "two coupled bodies accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("exactly one [[body]]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("found 2"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace partita::ns2d
