@@ -7,6 +7,7 @@ add_library(partita_ns2d STATIC
   src/convection.cpp
   src/linear_solvers.cpp
   src/immersed.cpp
+  src/mixture.cpp
   src/solver.cpp
   src/case.cpp
   src/output.cpp)

@@ -16,6 +16,18 @@ PressureSolver::PressureSolver(const SpMat& laplacian, const Vec& cell_weight, b
     : impl_(std::make_unique<Impl>()), weight_(cell_weight / cell_weight.maxCoeff()),
       singular_(singular) {
   const auto t0 = std::chrono::steady_clock::now();
+  const SpMat m = prepare(laplacian);
+  impl_->llt.compute(m);
+  if (impl_->llt.info() != Eigen::Success) {
+    throw NumericalError(
+        "ns2d: CHOLMOD could not factorize the pressure matrix (" + std::to_string(m.rows()) +
+        " cells); it is not positive definite, which means an unpinned null space: check that "
+        "the boundary conditions are consistent");
+  }
+  factorize_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+SpMat PressureSolver::prepare(const SpMat& laplacian) const {
   SpMat m = -(weight_.asDiagonal() * laplacian);
   const double asym = SpMat(m - SpMat(m.transpose())).norm();
   if (asym > 1e-12 * m.norm()) {
@@ -33,14 +45,19 @@ PressureSolver::PressureSolver(const SpMat& laplacian, const Vec& cell_weight, b
     }
     m.prune(0.0);
   }
-  impl_->llt.compute(m);
+  return m;
+}
+
+double PressureSolver::refactor(const SpMat& laplacian) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SpMat m = prepare(laplacian);
+  impl_->llt.factorize(m);
   if (impl_->llt.info() != Eigen::Success) {
     throw NumericalError(
-        "ns2d: CHOLMOD could not factorize the pressure matrix (" + std::to_string(m.rows()) +
-        " cells); it is not positive definite, which means an unpinned null space: check that "
-        "the boundary conditions are consistent");
+        "ns2d: CHOLMOD could not refactorize the variable-coefficient pressure matrix D R^-1 G (" +
+        std::to_string(m.rows()) + " cells); a density is not positive or not finite");
   }
-  factorize_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 PressureSolver::~PressureSolver() = default;
@@ -62,9 +79,30 @@ struct HelmholtzSolver::Impl {
 };
 
 HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
-                                 const std::vector<bool>& prescribed, const Vec& row_weight)
-    : impl_(std::make_unique<Impl>()), a_(a), prescribed_(prescribed), weight_(row_weight) {
+                                 const std::vector<bool>& prescribed, const Vec& row_weight,
+                                 const Vec& mass)
+    : laplacian_(laplacian), impl_(std::make_unique<Impl>()), a_(a), prescribed_(prescribed),
+      weight_(row_weight) {
+  const SpMat m = assemble(mass);
+  impl_->llt.compute(m);
+  if (impl_->llt.info() != Eigen::Success) {
+    throw NumericalError(
+        "ns2d: CHOLMOD could not factorize the Helmholtz matrix I - a L with "
+        "a = " +
+        std::to_string(a) + " m^2");
+  }
+}
+
+SpMat HelmholtzSolver::assemble(const Vec& mass) {
+  const SpMat& laplacian = laplacian_;
   const auto n = laplacian.rows();
+  const auto& prescribed = prescribed_;
+  const Vec& row_weight = weight_;
+  const double a = a_;
+  if (mass.size() != 0 && mass.size() != n) {
+    throw Error("ns2d: internal error, Helmholtz mass diagonal of size " +
+                std::to_string(mass.size()) + " for " + std::to_string(n) + " faces");
+  }
   std::vector<Eigen::Triplet<double>> k, l;
   for (Eigen::Index c = 0; c < n; ++c) {
     const auto cs = static_cast<std::size_t>(c);
@@ -77,7 +115,8 @@ HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
     }
   }
   for (Eigen::Index r = 0; r < n; ++r) {
-    if (!prescribed[static_cast<std::size_t>(r)]) k.emplace_back(r, r, row_weight[r]);
+    if (prescribed[static_cast<std::size_t>(r)]) continue;
+    k.emplace_back(r, r, mass.size() == 0 ? row_weight[r] : row_weight[r] * mass[r]);
   }
   SpMat m(n, n);
   m.setFromTriplets(k.begin(), k.end());
@@ -90,13 +129,18 @@ HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
         "(|K - K^T| = " +
         std::to_string(asym) + ")");
   }
-  impl_->llt.compute(m);
+  return m;
+}
+
+double HelmholtzSolver::refactor(const Vec& mass) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SpMat m = assemble(mass);
+  impl_->llt.factorize(m);
   if (impl_->llt.info() != Eigen::Success) {
     throw NumericalError(
-        "ns2d: CHOLMOD could not factorize the Helmholtz matrix I - a L with "
-        "a = " +
-        std::to_string(a) + " m^2");
+        "ns2d: CHOLMOD could not refactorize the Helmholtz matrix M - a L (mixture density)");
   }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 HelmholtzSolver::~HelmholtzSolver() = default;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "partita/common/error.hpp"
@@ -82,6 +83,8 @@ void Solver::set_initial(const Field& u0, const Field& v0, const Field& p0) {
   apply_dirichlet(m, t_, u_, v_);
   nu_old_.resize(0);
   dt_old_ = 0.0;
+  p_prev_.resize(0);
+  have_p_time_ = false;
 }
 
 void Solver::set_body_force(TimeField fx, TimeField fy) {
@@ -135,13 +138,113 @@ void Solver::check_dt(double dt, double cfl_max) const {
 
 void Solver::factor_helmholtz(double dt) {
   const double a = 0.5 * nu_ * dt;
-  if (helm_u_ && helm_u_->coefficient() == a) return;
-  helm_u_ = std::make_unique<HelmholtzSolver>(op_.lap_u, a, fixed_u_, weight_u_);
-  helm_v_ = std::make_unique<HelmholtzSolver>(op_.lap_v, a, fixed_v_, weight_v_);
+  if (helm_u_ && helm_u_->coefficient() == a) {
+    if (density_changed_) {  // same dt, new mixture density: numeric refactorization only
+      helm_u_->refactor(r_u_);
+      helm_v_->refactor(r_v_);
+      ++times_.refactorizations;
+    }
+  } else {
+    helm_u_ = std::make_unique<HelmholtzSolver>(op_.lap_u, a, fixed_u_, weight_u_, r_u_);
+    helm_v_ = std::make_unique<HelmholtzSolver>(op_.lap_v, a, fixed_v_, weight_v_, r_v_);
+  }
+  if (density_changed_ && mixture_pressure_ == MixturePressure::variable_coefficient) {
+    const SpMat a_r = op_.div_u * r_u_.cwiseInverse().asDiagonal() * op_.grad_x +
+                      op_.div_v * r_v_.cwiseInverse().asDiagonal() * op_.grad_y;
+    if (!pressure_var_) {
+      pressure_var_ = std::make_unique<PressureSolver>(a_r, op_.vol_p,
+                                                       layout_.bc().pressure_singular());
+    } else {
+      pressure_var_->refactor(a_r);
+    }
+  }
+  density_changed_ = false;
+}
+
+void Solver::set_mixture_pressure(MixturePressure mode) {
+  if (mode != mixture_pressure_) density_changed_ = has_mixture();
+  mixture_pressure_ = mode;
+}
+
+void Solver::set_mixture_density(const Vec& rho_u, const Vec& rho_v, double rho_fluid) {
+  const auto& m = layout_;
+  const auto& g = m.grid();
+  if (!(std::isfinite(rho_fluid) && rho_fluid > 0.0)) {
+    throw Error("ns2d mixture density: the fluid density must be finite and positive, got " +
+                std::to_string(rho_fluid) + " kg/m^3");
+  }
+  if (rho_u.size() != m.n_u() || rho_v.size() != m.n_v()) {
+    std::ostringstream os;
+    os << "ns2d mixture density: got " << rho_u.size() << " x-face and " << rho_v.size()
+       << " y-face densities; the grid has " << m.n_u() << " and " << m.n_v();
+    throw Error(os.str());
+  }
+  auto check = [&](const Vec& r, bool xface) {
+    for (Eigen::Index k = 0; k < r.size(); ++k) {
+      if (std::isfinite(r[k]) && r[k] > 0.0) continue;
+      const int nxs = xface ? m.nux() : m.nvx();
+      const int i = static_cast<int>(k % nxs);
+      const int j = static_cast<int>(k / nxs);
+      std::ostringstream os;
+      os << "ns2d mixture density: rho_bar = " << r[k] << " kg/m^3 on the "
+         << (xface ? "x" : "y") << "-face (" << i << ", " << j << ") at ("
+         << (xface ? g.xf(i) : g.xc(i)) << ", " << (xface ? g.yc(j) : g.yf(j))
+         << ") m; it must be finite and positive (with an indicator above 1 a solid lighter "
+            "than the fluid can make it negative: check rho_solid and the volume points' areas)";
+      throw Error(os.str());
+    }
+  };
+  check(rho_u, true);
+  check(rho_v, false);
+  r_u_ = rho_u / rho_fluid;
+  r_v_ = rho_v / rho_fluid;
+  // r0: the smallest ratio on the free faces (Dodd & Ferrante require r0 <= min r).
+  r0_ = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < r_u_.size(); ++k) {
+    if (!fixed_u_[static_cast<std::size_t>(k)]) r0_ = std::min(r0_, r_u_[k]);
+  }
+  for (Eigen::Index k = 0; k < r_v_.size(); ++k) {
+    if (!fixed_v_[static_cast<std::size_t>(k)]) r0_ = std::min(r0_, r_v_[k]);
+  }
+  density_changed_ = true;
+}
+
+void Solver::set_mixture_density(const Field& rho, double rho_fluid) {
+  const auto& m = layout_;
+  const auto& g = m.grid();
+  Vec ru(m.n_u()), rv(m.n_v());
+  for (int j = 0; j < m.nuy(); ++j) {
+    for (int i = 0; i < m.nux(); ++i) ru[m.u_index(i, j)] = rho(g.xf(i), g.yc(j));
+  }
+  for (int j = 0; j < m.nvy(); ++j) {
+    for (int i = 0; i < m.nvx(); ++i) rv[m.v_index(i, j)] = rho(g.xc(i), g.yf(j));
+  }
+  set_mixture_density(ru, rv, rho_fluid);
+}
+
+void Solver::set_solid(const LagrangianPoints& points, DeltaKernel kernel, double rho_fluid,
+                       double rho_solid) {
+  if (!(std::isfinite(rho_solid) && rho_solid > 0.0)) {
+    throw Error("ns2d mixture density: the solid density must be finite and positive, got " +
+                std::to_string(rho_solid) + " kg/m^3");
+  }
+  if (!(std::isfinite(rho_fluid) && rho_fluid > 0.0)) {
+    throw Error("ns2d mixture density: the fluid density must be finite and positive, got " +
+                std::to_string(rho_fluid) + " kg/m^3");
+  }
+  Indicator ind = solid_indicator(layout_, points, kernel);
+  const double drho = rho_solid - rho_fluid;
+  set_mixture_density((rho_fluid + drho * ind.u.array()).matrix(),
+                      (rho_fluid + drho * ind.v.array()).matrix(), rho_fluid);
+  indicator_ = std::move(ind);
 }
 
 void Solver::step(double dt) {
   if (!(dt > 0.0)) throw NumericalError("ns2d: time step must be positive");
+  if (has_mixture()) {
+    step_mixture(dt);
+    return;
+  }
   const auto t_factor = std::chrono::steady_clock::now();
   factor_helmholtz(dt);
   const auto t_start = std::chrono::steady_clock::now();
@@ -233,7 +336,8 @@ void Solver::step(double dt) {
 }
 
 Solver::State Solver::state() const {
-  return State{u_, v_, p_, nu_old_, nv_old_, dt_old_, t_, times_.steps};
+  return State{u_,      v_,     p_,          nu_old_,      nv_old_,     dt_old_, t_,
+               times_.steps, p_prev_, p_time_, p_prev_time_, have_p_time_};
 }
 
 void Solver::restore(const State& s) {
@@ -254,6 +358,130 @@ void Solver::restore(const State& s) {
   dt_old_ = s.dt_old;
   t_ = s.t;
   times_.steps = s.steps;
+  // Mixture density's pressure history (Dodd-Ferrante extrapolation); an empty p_prev means
+  // none (the next mixture step then takes p^ = p).
+  p_prev_ = s.p_prev.size() == m.n_p() ? s.p_prev : Vec();
+  p_time_ = s.p_time;
+  p_prev_time_ = s.p_prev_time;
+  have_p_time_ = s.have_p_time;
+}
+
+void Solver::step_mixture(double dt) {
+  const auto t_factor = std::chrono::steady_clock::now();
+  factor_helmholtz(dt);
+  const auto t_start = std::chrono::steady_clock::now();
+  times_.factorize += std::chrono::duration<double>(t_start - t_factor).count();
+  const auto& m = layout_;
+  const auto& g = m.grid();
+  const double t1 = t_ + dt;
+  const double th = t_ + 0.5 * dt;
+
+  // 1. Provisional velocity, rows multiplied by r = rho_bar/rho_f (header comment).
+  Vec nu, nv;
+  convection(m, u_, v_, t_, nu, nv);
+  if (nu_old_.size() == 0) {
+    nu_old_ = nu;
+    nv_old_ = nv;
+    dt_old_ = dt;
+  }
+  const double w = dt / dt_old_;
+  const double c1 = 1.0 + 0.5 * w;
+  const double c0 = -0.5 * w;
+  Vec au = -(c1 * nu + c0 * nu_old_);  // accelerations per unit mass, m/s^2
+  Vec av = -(c1 * nv + c0 * nv_old_);
+  if (fx_) {
+    for (int j = 0; j < m.nuy(); ++j) {
+      for (int i = 0; i < m.nux(); ++i) {
+        if (!m.u_dirichlet(i)) au[m.u_index(i, j)] += fx_(g.xf(i), g.yc(j), th);
+      }
+    }
+  }
+  if (fy_) {
+    for (int j = 0; j < m.nvy(); ++j) {
+      if (m.v_dirichlet(j)) continue;
+      for (int i = 0; i < m.nvx(); ++i) av[m.v_index(i, j)] += fy_(g.xc(i), g.yf(j), th);
+    }
+  }
+  Vec ru = r_u_.cwiseProduct(u_ + dt * au) +
+           dt * (-(op_.grad_x * p_) + 0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
+  Vec rv = r_v_.cwiseProduct(v_ + dt * av) +
+           dt * (-(op_.grad_y * p_) + 0.5 * nu_ * (op_.lap_v * v_) + nu_ * op_.bc_v);
+  nu_old_ = std::move(nu);
+  nv_old_ = std::move(nv);
+  dt_old_ = dt;
+  const auto t_forcing = std::chrono::steady_clock::now();
+
+  if (!bodies_.empty()) {  // direct forcing: accelerations, so multiplied by r
+    Vec up = (ru + (0.5 * nu_ * dt) * (op_.lap_u * u_)).cwiseQuotient(r_u_);
+    Vec vp = (rv + (0.5 * nu_ * dt) * (op_.lap_v * v_)).cwiseQuotient(r_v_);
+    apply_dirichlet(m, t1, up, vp);
+    Vec gu = Vec::Zero(m.n_u());
+    Vec gv = Vec::Zero(m.n_v());
+    for (auto& b : bodies_) b->compute_force(up, vp, dt, gu, gv);
+    ru += dt * r_u_.cwiseProduct(gu);
+    rv += dt * r_v_.cwiseProduct(gv);
+  }
+  if (!forced_.empty()) {  // IFEM forces (N/m / rho_f): not multiplied by r
+    Vec gu = Vec::Zero(m.n_u());
+    Vec gv = Vec::Zero(m.n_v());
+    for (const auto& f : forced_) f->add_acceleration(gu, gv);
+    ru += dt * gu;
+    rv += dt * gv;
+  }
+  const auto t_momentum = std::chrono::steady_clock::now();
+  times_.forcing += std::chrono::duration<double>(t_momentum - t_forcing).count();
+
+  apply_dirichlet(m, t1, ru, rv);
+  Vec us, vs;
+  helm_u_->solve(ru, us);
+  helm_v_->solve(rv, vs);
+  const auto t_proj = std::chrono::steady_clock::now();
+  times_.momentum += std::chrono::duration<double>(t_proj - t_momentum).count() +
+                     std::chrono::duration<double>(t_forcing - t_start).count();
+
+  // 2. Projection.
+  if (!have_p_time_) {
+    p_time_ = t_ - 0.5 * dt;  // p^{-1/2} of set_initial
+    have_p_time_ = true;
+  }
+  Vec phi;
+  Vec div;
+  if (mixture_pressure_ == MixturePressure::constant_coefficient) {
+    // Dodd & Ferrante 2014: u** = u* - dt (1/r - 1/r0) G (p^ - p), p^ extrapolated to t^{n+1/2}
+    // from the two previous pressures (p^ = p on the first step).
+    if (p_prev_.size() == p_.size()) {
+      const Vec dp = ((th - p_time_) / (p_time_ - p_prev_time_)) * (p_ - p_prev_);
+      us -= dt * (r_u_.cwiseInverse().array() - 1.0 / r0_).matrix().cwiseProduct(op_.grad_x * dp);
+      vs -= dt * (r_v_.cwiseInverse().array() - 1.0 / r0_).matrix().cwiseProduct(op_.grad_y * dp);
+    }
+    div = op_.div_u * us + op_.div_v * vs;
+    pressure_->solve((r0_ / dt) * div, phi);
+    times_.pressure += seconds_since(t_proj);
+    u_ = us - (dt / r0_) * (op_.grad_x * phi);
+    v_ = vs - (dt / r0_) * (op_.grad_y * phi);
+  } else {
+    div = op_.div_u * us + op_.div_v * vs;
+    pressure_var_->solve(div / dt, phi);
+    times_.pressure += seconds_since(t_proj);
+    u_ = us - dt * r_u_.cwiseInverse().cwiseProduct(op_.grad_x * phi);
+    v_ = vs - dt * r_v_.cwiseInverse().cwiseProduct(op_.grad_y * phi);
+  }
+  p_prev_ = p_;
+  p_prev_time_ = p_time_;
+  p_ += phi - 0.5 * nu_ * div;
+  p_time_ = th;
+  for (auto& b : bodies_) b->measure_slip(u_, v_);
+  for (auto& f : forced_) f->interpolate(u_, v_);
+  t_ = t1;
+  ++times_.steps;
+  times_.total += seconds_since(t_start);
+  if (!u_.allFinite() || !v_.allFinite() || !p_.allFinite()) {
+    std::ostringstream os;
+    os << "ns2d: the velocity or pressure became non-finite at t = " << t_ << " s (step "
+       << times_.steps << ", dt = " << dt
+       << " s, mixture density); the step probably exceeded the convective limit";
+    throw NumericalError(os.str());
+  }
 }
 
 double Solver::max_divergence() const {

@@ -35,8 +35,13 @@ class PressureSolver {
   // Solves A phi = rhs. Throws NumericalError on a failed solve.
   void solve(const Vec& rhs, Vec& phi) const;
   double factorize_seconds() const { return factorize_seconds_; }
+  // Numeric refactorization with a new matrix of the same sparsity pattern (the symbolic
+  // analysis and fill-reducing ordering are kept): the variable-coefficient pressure matrix
+  // D R^-1 G of the mixture density when the density changes. Returns the seconds it took.
+  double refactor(const SpMat& laplacian);
 
  private:
+  SpMat prepare(const SpMat& laplacian) const;  // -W_c A, symmetry checked, pinned
   struct Impl;
   std::unique_ptr<Impl> impl_;
   Vec weight_;
@@ -48,16 +53,23 @@ class HelmholtzSolver {
  public:
   // Factorizes I - a L; `prescribed` marks faces with a given value, `row_weight` the weight
   // that symmetrizes each row (the face volumes, any positive multiple).
+  // `mass` (optional, one value per face, > 0): solves (M - a L) x = r with M = diag(mass)
+  // instead (the mixture density rho_bar/rho_f on the diagonal, solver.hpp).
   HelmholtzSolver(const SpMat& laplacian, double a, const std::vector<bool>& prescribed,
-                  const Vec& row_weight);
+                  const Vec& row_weight, const Vec& mass = Vec());
   ~HelmholtzSolver();
   HelmholtzSolver(const HelmholtzSolver&) = delete;
   HelmholtzSolver& operator=(const HelmholtzSolver&) = delete;
 
   void solve(const Vec& rhs, Vec& x) const;
   double coefficient() const { return a_; }
+  // Numeric refactorization with a new mass diagonal (same pattern: the symbolic analysis is
+  // kept). Returns the seconds it took.
+  double refactor(const Vec& mass);
 
  private:
+  SpMat assemble(const Vec& mass);  // W (M - a L) on the free faces; fills impl_->lift
+  SpMat laplacian_;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   double a_;

@@ -16,6 +16,21 @@
 //     (Brown, Cortez & Minion 2001, doi:10.1006/jcph.2001.6715, which keeps the pressure second
 //     order near boundaries; Guermond, Minev & Shen 2006, doi:10.1016/j.cma.2005.10.010).
 //
+// Mixture density (semi-implicit IFEM, docs/fluid_ns2d.md "Mixture density"): with
+// r = rho_bar/rho_f on the faces (set_solid / set_mixture_density) the step solves
+//     r (u - u^n)/dt = -r N_AB - G p + nu/2 L (u + u^n) + nu b + r f + g_forced,
+// p kinematic with respect to rho_f (p/rho_f), f per unit mass (gravity gives r g), g_forced
+// the spread IFEM force / rho_f (not multiplied by r). Step 1 is the Helmholtz solve
+// (R - (nu dt/2) L) u* = ..., R = diag(r), numerically refactorized (symbolic analysis kept)
+// when r changes. Projection, by default with the constant-coefficient pressure equation of
+// Dodd & Ferrante 2014 (doi:10.1016/j.jcp.2014.05.024), r0 = min r:
+//     u** = u* - dt (1/r - 1/r0) G (p^ - p^{n-1/2}),  p^ = linear extrapolation of the two
+//     previous pressures to t^{n+1/2};  A phi = r0 D u** / dt  (A = D G, factorized once);
+//     u^{n+1} = u** - (dt/r0) G phi;  p^{n+1/2} = p^{n-1/2} + phi - (nu/2) D u**,
+// exact in the divergence, with an O(dt^2 |G(p^{n+1/2} - p^)|) = O(dt^3) splitting error per
+// step. MixturePressure::variable solves D R^-1 G phi = D u*/dt instead (refactorized when r
+// changes), u^{n+1} = u* - dt R^-1 G phi. With r = 1 both are the constant-density step.
+//
 // Usage: Solver s(layout, nu); s.set_initial(...); [s.add_body(...)];
 //        while (...) { dt = s.stable_dt(cfl, u_ref) or fixed; s.check_dt(dt, cfl_max);
 //                      s.step(dt); }
@@ -24,6 +39,7 @@
 
 #include "partita/ns2d/immersed.hpp"
 #include "partita/ns2d/linear_solvers.hpp"
+#include "partita/ns2d/mixture.hpp"
 #include "partita/ns2d/operators.hpp"
 
 namespace partita::ns2d {
@@ -38,6 +54,13 @@ struct StepTimes {  // accumulated wall time, s
   double factorize = 0.0;  // Helmholtz (re)factorizations, not part of `total`
   double total = 0.0;
   long steps = 0;
+  long refactorizations = 0;  // mixture density: numeric refactorizations after a change of r
+};
+
+// Pressure equation of the mixture density (see the header comment above).
+enum class MixturePressure {
+  constant_coefficient,  // Dodd & Ferrante 2014: A = D G factorized once (default)
+  variable_coefficient,  // D R^-1 G, numerically refactorized when the density changes
 };
 
 class Solver {
@@ -61,6 +84,27 @@ class Solver {
   // velocity is interpolated from the end-of-step field. The solver owns them.
   ForcedPoints& add_forced_points(const LagrangianPoints& points, DeltaKernel kernel,
                                   double density);
+
+  // ---- Mixture density (semi-implicit IFEM). Call whenever the solid moved (each window). ----
+  // The solid's volume points (positions m, areas dV m^2, e.g. HRZ-lumped nodal areas) give
+  // the indicator I (mixture.hpp) and rho_bar = rho_fluid + (rho_solid - rho_fluid) I on the
+  // faces; rho_fluid (kg/m^3) is the density the viscosity nu = mu/rho_f refers to, and p stays
+  // p/rho_f. Throws partita::Error on a non-finite or non-positive density, a point outside the
+  // uniform block or a non-finite point. The solid's force (ForcedPoints) then holds only its
+  // internal forces: its inertia is in rho_bar.
+  void set_solid(const LagrangianPoints& volume_points, DeltaKernel kernel, double rho_fluid,
+                 double rho_solid);
+  // Prescribed rho_bar (kg/m^3) on the stored x-faces and y-faces (verification), or as a
+  // function evaluated at the face positions.
+  void set_mixture_density(const Vec& rho_u, const Vec& rho_v, double rho_fluid);
+  void set_mixture_density(const Field& rho, double rho_fluid);
+  void set_mixture_pressure(MixturePressure mode);
+  bool has_mixture() const { return r_u_.size() != 0; }
+  // r = rho_bar/rho_f on the faces (empty without a mixture density) and the indicator of the
+  // last set_solid (empty otherwise).
+  const Vec& density_ratio_u() const { return r_u_; }
+  const Vec& density_ratio_v() const { return r_v_; }
+  const Indicator& indicator() const { return indicator_; }
 
   // Largest dt with max_f(|u_f|/dx_f) + max_f(|v_f|/dy_f) <= cfl/dt, dx_f the narrower cell
   // either side of face f (convective limit of AB2 with central differences; on a uniform grid
@@ -99,6 +143,11 @@ class Solver {
     double dt_old = 0.0;    // s
     double t = 0.0;         // s
     long steps = 0;
+    // Mixture density only (Dodd-Ferrante extrapolation): the pressure before p and the times
+    // of both; p_prev empty when there is none.
+    Vec p_prev;
+    double p_time = 0.0, p_prev_time = 0.0;
+    bool have_p_time = false;
   };
   State state() const;
   // Throws partita::Error when the sizes do not match this grid.
@@ -106,11 +155,13 @@ class Solver {
 
  private:
   void factor_helmholtz(double dt);
+  void step_mixture(double dt);
 
   MacLayout layout_;
   double nu_;
   Operators op_;
   std::unique_ptr<PressureSolver> pressure_;
+  std::unique_ptr<PressureSolver> pressure_var_;  // D R^-1 G (MixturePressure::variable_...)
   std::unique_ptr<HelmholtzSolver> helm_u_, helm_v_;
   std::vector<bool> fixed_u_, fixed_v_;
   Vec weight_u_, weight_v_;  // Helmholtz row weights (face volumes, scaled)
@@ -123,6 +174,16 @@ class Solver {
   Vec nu_old_, nv_old_;
   double dt_old_ = 0.0;
   double t_ = 0.0;
+  // Mixture density: face ratios r = rho_bar/rho_f, r0 = min r over free faces, the pressure
+  // before p_ (for the Dodd-Ferrante extrapolation) and the times both belong to.
+  Vec r_u_, r_v_;
+  double r0_ = 1.0;
+  bool density_changed_ = false;
+  MixturePressure mixture_pressure_ = MixturePressure::constant_coefficient;
+  Indicator indicator_;
+  Vec p_prev_;
+  double p_time_ = 0.0, p_prev_time_ = 0.0;
+  bool have_p_time_ = false;
   StepTimes times_;
 };
 
