@@ -4,6 +4,7 @@
 // large density ratios that plain IFEM lacks, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -55,16 +56,19 @@ LagrangianPoints lattice_points(const Grid& g, int m, F inside) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Manufactured solution on the periodic [0, 2 pi]^2 with r = rho_bar/rho_f = 5.5 + 4.5 sin x sin y
-// (from 1 to 10): u = sin x cos y T(t), v = -cos x sin y T(t), p = T(t) cos x cos y (p/rho_f),
+// Manufactured solution on the periodic [0, 2 pi]^2 with r = rho_bar/rho_f
+// = (q + 1)/2 + (q - 1)/2 sin x sin y, from 1 to the ratio q (10 unless said): u = sin x cos y T(t), v = -cos x sin y T(t), p = T(t) cos x cos y (p/rho_f),
 // T = 1 + sin(2 t)/2; the force per unit mass is
 //   f = du/dt + (u.grad)u + (grad p - nu lap u)/r,
 // with (u.grad)u = T^2 (sin 2x, sin 2y)/2 and lap u = -2 u.
 struct Manufactured {
   double nu;
+  double q = 10.0;
   static double T(double t) { return 1.0 + 0.5 * std::sin(2.0 * t); }
   static double dT(double t) { return std::cos(2.0 * t); }
-  static double r(double x, double y) { return 5.5 + 4.5 * std::sin(x) * std::sin(y); }
+  double r(double x, double y) const {
+    return 0.5 * (q + 1.0) + 0.5 * (q - 1.0) * std::sin(x) * std::sin(y);
+  }
   double u(double x, double y, double t) const { return std::sin(x) * std::cos(y) * T(t); }
   double v(double x, double y, double t) const { return -std::cos(x) * std::sin(y) * T(t); }
   double p(double x, double y, double t) const { return T(t) * std::cos(x) * std::cos(y); }
@@ -80,13 +84,12 @@ struct Manufactured {
   }
 };
 
-std::unique_ptr<Solver> manufactured(int n, double dt, MixturePressure mode) {
+std::unique_ptr<Solver> manufactured(int n, double dt, MixturePressure mode, double q = 10.0) {
   const double nu = 0.05;
   auto s = std::make_unique<Solver>(
       MacLayout(Grid::uniform(n, n, 0.0, 0.0, 2 * kPi, 2 * kPi), periodic_box()), nu);
-  const Manufactured ms{nu};
-  s->set_mixture_density([](double x, double y) { return 1000.0 * Manufactured::r(x, y); },
-                         1000.0);
+  const Manufactured ms{nu, q};
+  s->set_mixture_density([ms](double x, double y) { return 1000.0 * ms.r(x, y); }, 1000.0);
   s->set_mixture_pressure(mode);
   s->set_initial([ms](double x, double y) { return ms.u(x, y, 0.0); },
                  [ms](double x, double y) { return ms.v(x, y, 0.0); },
@@ -96,8 +99,8 @@ std::unique_ptr<Solver> manufactured(int n, double dt, MixturePressure mode) {
   return s;
 }
 
-double manufactured_error(const Solver& s) {
-  const Manufactured ms{s.viscosity()};
+double manufactured_error(const Solver& s, double q = 10.0) {
+  const Manufactured ms{s.viscosity(), q};
   const auto& m = s.layout();
   const auto& g = m.grid();
   double e = 0.0;
@@ -219,5 +222,293 @@ TEST(Ns2dMixture, SecondOrderInTimeWithAVaryingDensity) {
         static_cast<int>(mode), d1, d2, order, err[0], err[1], err[2]);
     EXPECT_GT(order, 1.8);
     EXPECT_LT(order, 2.2);
+  }
+}
+
+TEST(Ns2dMixture, StratifiedBoxUnderGravityStaysAtRest) {
+  // r(y) = 10 - 9 (1 + tanh((y - 1/2)/0.1))/2 (heavy below, ratio 10), gravity g = -9.81 m/s^2
+  // in y, on [0, 1/4] x [0, 1] with walls at y = 0, 1. r g depends on y only, so it is a
+  // discrete gradient and the exact discrete state is u = 0 with
+  //     p_j - p_{j-1} = dy r(y_j) g   on the y-faces.
+  // (1) Periodic in x, started at rest with p = 0: each column is one-dimensional and its only
+  //     solenoidal field with v = 0 on the walls is zero, so both projections keep u = 0 to
+  //     round-off in every step while the pressure converges. The variable-coefficient one
+  //     reaches it at once (up to the rotational term's nu dt/h^2 transient); Dodd-Ferrante
+  //     relaxes: with e = G p - r g on a face and b = 1 - r0/r,
+  //         e^{n+1} = 2 b e^n - b e^{n-1} (+ O(nu dt k^2) for rough modes),  |roots| = sqrt(b),
+  //     so the error decays like sqrt(1 - 1/r_max)^n = 0.949^n (measured below).
+  // (2) Walls all round, started from the discrete hydrostatic pressure: stays at rest to
+  //     round-off. (Started from p = 0 instead, the no-slip side walls make the first
+  //     predictors non-solenoidal in 2D and the box sloshes while p converges, 6e-3 m/s at
+  //     first: a start-up transient of the pressure-correction scheme, not of the density.)
+  const double g = -9.81;
+  const auto r = [](double y) { return 10.0 - 4.5 * (1.0 + std::tanh((y - 0.5) / 0.1)); };
+  // p(y) - p(1/2) = g int_{1/2}^y r = g [5.5 (y - 1/2) - 0.45 ln cosh((y - 1/2)/0.1)] (p/rho_f).
+  const auto p_exact = [&](double y) {
+    return g * (5.5 * (y - 0.5) - 0.45 * std::log(std::cosh((y - 0.5) / 0.1)));
+  };
+  const int n = 32;
+  const double dt = 0.01;
+  for (const auto mode :
+       {MixturePressure::constant_coefficient, MixturePressure::variable_coefficient}) {
+    for (int walls = 0; walls < 2; ++walls) {
+      BoundaryConditions bc = closed_box();
+      if (walls == 0) {
+        bc.set(Side::west, BoundaryKind::periodic);
+        bc.set(Side::east, BoundaryKind::periodic);
+      }
+      Solver s(MacLayout(Grid::uniform(8, n, 0.0, 0.0, 0.25, 1.0), bc), 1e-3);
+      const auto& m = s.layout();
+      const auto& gr = m.grid();
+      s.set_mixture_density([&](double, double y) { return 1.2 * r(y); }, 1.2);
+      s.set_mixture_pressure(mode);
+      s.set_body_force({}, [&](double, double, double) { return g; });
+      const auto hydro_error = [&]() {  // max |p_j - p_{j-1} - dy r g|
+        double e = 0.0;
+        for (int j = 1; j < n; ++j) {
+          for (int i = 0; i < m.nx(); ++i) {
+            const double dp = s.p()[m.p_index(i, j)] - s.p()[m.p_index(i, j - 1)];
+            e = std::max(e, std::abs(dp - gr.dy() * r(gr.yf(j)) * g));
+          }
+        }
+        return e;
+      };
+      if (walls == 1) {  // the discrete hydrostatic pressure
+        std::vector<double> ph(n, 0.0);
+        for (int j = 1; j < n; ++j) ph[j] = ph[j - 1] + gr.dy() * r(gr.yf(j)) * g;
+        s.set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; },
+                      [&](double, double y) { return ph[static_cast<std::size_t>(y * n)]; });
+      }
+      double umax = 0.0;
+      std::vector<double> err;
+      const int steps = (mode == MixturePressure::constant_coefficient && walls == 0) ? 700 : 50;
+      for (int k = 0; k < steps; ++k) {
+        s.step(dt);
+        umax = std::max(umax, std::max(s.u().cwiseAbs().maxCoeff(), s.v().cwiseAbs().maxCoeff()));
+        err.push_back(hydro_error());
+      }
+      // The closed form (midpoint rule: error at most (1/2) h^2/24 max |r'' g| on each half,
+      // max |r''| = 4.5 * 0.770 / 0.01 with max |tanh''| = 4/(3 sqrt 3)).
+      double e_exact = 0.0;
+      const double p_mid = 0.5 * (s.p()[m.p_index(0, n / 2 - 1)] + s.p()[m.p_index(0, n / 2)]);
+      const double c_mid = 0.5 * (p_exact(gr.yc(n / 2 - 1)) + p_exact(gr.yc(n / 2)));
+      for (int j = 0; j < n; ++j) {
+        e_exact = std::max(e_exact, std::abs(s.p()[m.p_index(3, j)] - p_mid -
+                                             (p_exact(gr.yc(j)) - c_mid)));
+      }
+      const double bound = 0.5 * gr.dy() * gr.dy() / 24.0 * 4.5 * (4.0 / (3.0 * std::sqrt(3.0))) /
+                           0.01 * std::abs(g) * 2.0;
+      std::printf(
+          "hydrostatics (mode %d, %s): max |u| %.2e, |dp - dy r g| %.2e, |p - closed form| "
+          "%.2e (bound %.2e, p range %.1f)\n",
+          static_cast<int>(mode), walls ? "walls, hydrostatic start" : "periodic x, p = 0",
+          umax, err.back(), e_exact, bound, std::abs(p_exact(0) - p_exact(1)));
+      EXPECT_LT(umax, 1e-13);         // g dt = 0.1 m/s: round-off
+      EXPECT_LT(err.back(), 1e-11);  // dp ~ 3 m^2/s^2 per cell
+      EXPECT_LT(e_exact, bound);
+      if (mode == MixturePressure::constant_coefficient && walls == 0) {
+        // Envelope decay rate over steps 100..400 against sqrt(1 - r0/r_max).
+        auto env = [&](int k) { return *std::max_element(err.begin() + k - 10, err.begin() + k + 10); };
+        const double rate = std::pow(env(400) / env(100), 1.0 / 300.0);
+        const double rmax = r(gr.yf(1)), b = 1.0 - 1.0 / rmax;
+        std::printf("Dodd-Ferrante relaxation: measured %.4f per step, sqrt(1 - r0/r_max) = %.4f\n",
+                    rate, std::sqrt(b));
+        EXPECT_NEAR(rate, std::sqrt(b), 0.01);
+      }
+    }
+  }
+}
+
+TEST(Ns2dMixtureIndicator, SumsToTheSolidAreaExactly) {
+  // Irregular volume points (rings of a polar disk, areas of the annular sectors): the
+  // kernels' zeroth moment makes sum_f I_f hx hy = sum_k dV_k on each face family.
+  const Grid g = Grid::uniform(40, 32, 0.0, 0.0, 1.25, 1.0);
+  const MacLayout m(g, closed_box());
+  LagrangianPoints p;
+  const double R = 0.3, h = g.dx();
+  const int rings = static_cast<int>(std::ceil(R / h));
+  for (int a = 0; a < rings; ++a) {
+    const double r0 = R * a / rings, r1 = R * (a + 1) / rings;
+    const int ns = std::max(1, static_cast<int>(std::lround(kPi * (r0 + r1) / h)));
+    for (int b = 0; b < ns; ++b) {
+      const double th = 2 * kPi * (b + 0.37 * a) / ns;
+      const double rm = 0.5 * (r0 + r1);
+      p.x.push_back(0.6 + rm * std::cos(th));
+      p.y.push_back(0.5 + rm * std::sin(th));
+      p.dv.push_back(kPi * (r1 * r1 - r0 * r0) / ns);
+    }
+  }
+  for (const auto k : {DeltaKernel::roma3, DeltaKernel::peskin4}) {
+    const Indicator ind = solid_indicator(m, p, k);
+    const double area = kPi * R * R;  // = sum dV
+    const double su = ind.u.sum() * g.dx() * g.dy();
+    const double sv = ind.v.sum() * g.dx() * g.dy();
+    std::printf("indicator sums: %.15f %.15f, area %.15f, max I %.4f, min I %.2e\n", su, sv, area,
+                ind.u.maxCoeff(), ind.u.minCoeff());
+    EXPECT_NEAR(su, area, 1e-14);
+    EXPECT_NEAR(sv, area, 1e-14);
+    EXPECT_GE(ind.u.minCoeff(), 0.0);
+    EXPECT_GE(ind.v.minCoeff(), 0.0);
+  }
+}
+
+TEST(Ns2dMixtureIndicator, IsOneInsideZeroOutsideWithTheKernelsWidth) {
+  // Lattice volume points (spacing h/m, area (h/m)^2). Per direction the kernel's zeroth moment
+  // holds for every shift, so a face whose kernel support (half width w = 1.5 h for roma3, 2 h
+  // for peskin4) meets only solid points has I = 1 exactly, one whose support meets none I = 0.
+  // (1) Half-plane x < x_s of cell-centre points (m = 1), periodic in y: I = 1 for
+  //     x_f <= x_s - (w - h/2), 0 for x_f >= x_s + (w - h/2), strictly between inside, and 1/2
+  //     at x_f = x_s (phi is even): the transition is the kernel's support less one point
+  //     spacing, 2h (roma3) and 3h (peskin4).
+  const Grid g = Grid::uniform(32, 8, 0.0, 0.0, 1.0, 0.25);
+  BoundaryConditions bc = periodic_box();
+  const MacLayout m(g, bc);
+  const double h = g.dx();
+  for (const auto k : {DeltaKernel::roma3, DeltaKernel::peskin4}) {
+    const double w = kernel_half_width(k) - 0.5;  // in h
+    const double xs = 0.5;                       // a face
+    const Indicator ind =
+        solid_indicator(m, lattice_points(g, 1, [&](double x, double) { return x > 0.2 && x < xs; }), k);
+    double lo = 1e9, hi = -1e9;  // the transition band seen on the faces
+    for (int j = 0; j < m.nuy(); ++j) {
+      for (int i = 0; i < m.nux(); ++i) {
+        const double x = g.xf(i);
+        const double I = ind.u[m.u_index(i, j)];
+        if (x < 0.35) continue;  // away from the strip's other edge
+        if (x <= xs - w * h + 1e-12) {
+          EXPECT_NEAR(I, 1.0, 1e-14) << x;
+        }
+        if (x >= xs + w * h - 1e-12) {
+          EXPECT_EQ(I, 0.0) << x;
+        }
+        if (I > 1e-14 && I < 1.0 - 1e-14) {
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+        if (std::abs(x - xs) < 1e-12) {
+          EXPECT_NEAR(I, 0.5, 1e-14);
+        }
+      }
+    }
+    for (int j = 0; j < m.nvy(); ++j) {  // v-faces sit at the centres, h/2 off the faces
+      for (int i = 0; i < m.nvx(); ++i) {
+        const double x = g.xc(i);
+        if (x < 0.35) continue;
+        const double I = ind.v[m.v_index(i, j)];
+        if (x <= xs - w * h + 1e-12) {
+          EXPECT_NEAR(I, 1.0, 1e-14) << x;
+        }
+        if (x >= xs + w * h - 1e-12) {
+          EXPECT_EQ(I, 0.0) << x;
+        }
+        if (I > 1e-14 && I < 1.0 - 1e-14) {
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+      }
+    }
+    std::printf("indicator transition (%s): faces with 0 < I < 1 from x_s%+.2fh to x_s%+.2fh\n",
+                k == DeltaKernel::roma3 ? "roma3" : "peskin4", (lo - xs) / h, (hi - xs) / h);
+    EXPECT_NEAR(lo - xs, -(w - 0.5) * h, 1e-12);  // the innermost strictly-between face
+    EXPECT_NEAR(hi - xs, (w - 0.5) * h, 1e-12);
+  }
+  // (2) A disk of radius R of points at spacing h/2 (area h^2/4): I = 1 where the support
+  //     square lies inside the disk (distance + w sqrt 2 <= R), 0 where it lies outside
+  //     (distance - w sqrt 2 >= R).
+  const Grid gd = Grid::uniform(32, 32, 0.0, 0.0, 1.0, 1.0);
+  const MacLayout md(gd, closed_box());
+  const double R = 0.3;
+  const auto in_disk = [&](double x, double y) { return std::hypot(x - 0.5, y - 0.5) < R; };
+  const Indicator ind = solid_indicator(md, lattice_points(gd, 2, in_disk), DeltaKernel::roma3);
+  const double reach = 1.5 * std::sqrt(2.0) * gd.dx();
+  int ones = 0, zeros = 0, between = 0;
+  for (int j = 0; j < md.nuy(); ++j) {
+    for (int i = 0; i < md.nux(); ++i) {
+      const double d = std::hypot(gd.xf(i) - 0.5, gd.yc(j) - 0.5);
+      const double I = ind.u[md.u_index(i, j)];
+      if (d + reach <= R) {
+        EXPECT_NEAR(I, 1.0, 1e-14);
+        ++ones;
+      } else if (d - reach >= R) {
+        EXPECT_EQ(I, 0.0);
+        ++zeros;
+      } else {
+        EXPECT_GE(I, 0.0);
+        EXPECT_LE(I, 1.0 + 1e-14);  // a lattice of points never exceeds the full cover
+        ++between;
+      }
+    }
+  }
+  EXPECT_GT(ones, 100);
+  EXPECT_GT(zeros, 100);
+  EXPECT_GT(between, 50);
+}
+
+TEST(Ns2dMixture, BadInputIsAnErrorNamingTheValue) {
+  const Grid g = Grid::uniform(16, 16, 0.0, 0.0, 1.0, 1.0);
+  Solver s(MacLayout(g, closed_box()), 0.01);
+  const auto& m = s.layout();
+  auto expect_error = [](auto&& f, const std::string& what) {
+    try {
+      f();
+      ADD_FAILURE() << "no error for " << what;
+    } catch (const partita::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  Vec ru = Vec::Constant(m.n_u(), 1000.0), rv = Vec::Constant(m.n_v(), 1000.0);
+  ru[m.u_index(3, 5)] = -5.0;
+  expect_error([&] { s.set_mixture_density(ru, rv, 1000.0); }, "rho_bar = -5 kg/m^3 on the x-face (3, 5)");
+  ru[m.u_index(3, 5)] = std::numeric_limits<double>::quiet_NaN();
+  expect_error([&] { s.set_mixture_density(ru, rv, 1000.0); }, "rho_bar = nan");
+  ru[m.u_index(3, 5)] = 1000.0;
+  expect_error([&] { s.set_mixture_density(ru, rv, -1.0); }, "fluid density must be finite and positive, got -1");
+  expect_error([&] { s.set_mixture_density(Vec::Ones(3), rv, 1000.0); }, "got 3 x-face");
+  EXPECT_FALSE(s.has_mixture());  // nothing was taken from the failed calls
+
+  LagrangianPoints p = lattice_points(g, 1, [](double x, double y) { return std::hypot(x - 0.5, y - 0.5) < 0.2; });
+  expect_error([&] { s.set_solid(p, DeltaKernel::roma3, 1000.0, -2.0); }, "solid density must be finite and positive, got -2");
+  expect_error([&] { s.set_solid(p, DeltaKernel::roma3, 1000.0, std::numeric_limits<double>::infinity()); }, "solid density");
+  LagrangianPoints bad = p;
+  bad.x[3] = std::numeric_limits<double>::quiet_NaN();
+  expect_error([&] { s.set_solid(bad, DeltaKernel::roma3, 1000.0, 2000.0); }, "volume point 3 has position (nan");
+  bad = p;
+  bad.dv[4] = 0.0;
+  expect_error([&] { s.set_solid(bad, DeltaKernel::roma3, 1000.0, 2000.0); }, "area dV = 0");
+  bad = p;
+  bad.x[2] = 0.02;  // kernel reaches the west wall
+  expect_error([&] { s.set_solid(bad, DeltaKernel::roma3, 1000.0, 2000.0); }, "ns2d solid indicator: ");
+  // A much lighter solid with an indicator above 1 (overlapping points) makes rho_bar < 0.
+  LagrangianPoints twice = p;
+  for (std::size_t k = 0; k < p.size(); ++k) twice.dv[k] *= 3.0;
+  expect_error([&] { s.set_solid(twice, DeltaKernel::roma3, 1000.0, 100.0); }, "must be finite and positive (with an indicator above 1");
+  EXPECT_FALSE(s.has_mixture());
+
+  // Stretched grid: a point outside the uniform block.
+  const double hb = 0.02;
+  const Grid gs = Grid::from_faces(stretched_faces(0.0, 2.0, Stretch{0.6, 1.2, hb, 1.1, 4 * hb}, "x"),
+                                   stretched_faces(0.0, 1.0, Stretch{0.3, 0.7, hb, 1.1, 4 * hb}, "y"));
+  Solver st(MacLayout(gs, closed_box()), 0.01);
+  LagrangianPoints out;
+  out.x = {0.9, 0.3};
+  out.y = {0.5, 0.5};
+  out.dv = {hb * hb, hb * hb};
+  expect_error([&] { st.set_solid(out, DeltaKernel::roma3, 1000.0, 2000.0); }, "needs uniform spacing under its delta kernel");
+}
+
+TEST(Ns2dMixture, ExploreRatio) {
+  for (double q : {10.0, 100.0, 1000.0}) {
+    for (const auto mode :
+         {MixturePressure::constant_coefficient, MixturePressure::variable_coefficient}) {
+      std::vector<Vec> sol;
+      for (double dt : {0.04, 0.02, 0.01, 0.005}) {
+        auto s = manufactured(32, dt, mode, q);
+        run_to(*s, dt, 1.0);
+        Vec uv(s->u().size() + s->v().size());
+        uv << s->u(), s->v();
+        sol.push_back(uv);
+      }
+      std::printf("q %g mode %d diffs %.3e %.3e %.3e\n", q, static_cast<int>(mode), (sol[0]-sol[1]).cwiseAbs().maxCoeff(), (sol[1]-sol[2]).cwiseAbs().maxCoeff(), (sol[2]-sol[3]).cwiseAbs().maxCoeff());
+    }
   }
 }

@@ -1,6 +1,7 @@
 #include "partita/ns2d/linear_solvers.hpp"
 
 #include <Eigen/CholmodSupport>
+#include <Eigen/IterativeLinearSolvers>
 #include <chrono>
 #include <string>
 
@@ -76,14 +77,27 @@ void PressureSolver::solve(const Vec& rhs, Vec& phi) const {
 struct HelmholtzSolver::Impl {
   Eigen::CholmodSimplicialLLT<SpMat, Eigen::Lower> llt;
   SpMat lift;  // free rows x prescribed columns of W (I - a L), moved to the right-hand side
+  // Iterative mode (cg_tolerance > 0): the matrix and Jacobi-preconditioned CG, warm-started
+  // from the previous solution.
+  SpMat matrix;
+  Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>>
+      cg;
+  Vec guess;
 };
 
 HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
                                  const std::vector<bool>& prescribed, const Vec& row_weight,
-                                 const Vec& mass)
+                                 const Vec& mass, double cg_tolerance)
     : laplacian_(laplacian), impl_(std::make_unique<Impl>()), a_(a), prescribed_(prescribed),
-      weight_(row_weight) {
+      weight_(row_weight), cg_tolerance_(cg_tolerance) {
   const SpMat m = assemble(mass);
+  if (cg_tolerance_ > 0.0) {
+    impl_->matrix = m;
+    impl_->cg.setTolerance(cg_tolerance_);
+    impl_->cg.setMaxIterations(1000);
+    impl_->cg.compute(impl_->matrix);
+    return;
+  }
   impl_->llt.compute(m);
   if (impl_->llt.info() != Eigen::Success) {
     throw NumericalError(
@@ -135,6 +149,11 @@ SpMat HelmholtzSolver::assemble(const Vec& mass) {
 double HelmholtzSolver::refactor(const Vec& mass) {
   const auto t0 = std::chrono::steady_clock::now();
   const SpMat m = assemble(mass);
+  if (cg_tolerance_ > 0.0) {  // new diagonal only: the preconditioner is rebuilt, O(nnz)
+    impl_->matrix = m;
+    impl_->cg.compute(impl_->matrix);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   impl_->llt.factorize(m);
   if (impl_->llt.info() != Eigen::Success) {
     throw NumericalError(
@@ -153,6 +172,22 @@ void HelmholtzSolver::solve(const Vec& rhs, Vec& x) const {
   Vec b = rhs.cwiseProduct(weight_) - impl_->lift * given;
   for (Eigen::Index r = 0; r < rhs.size(); ++r) {
     if (prescribed_[static_cast<std::size_t>(r)]) b[r] = rhs[r];
+  }
+  if (cg_tolerance_ > 0.0) {
+    if (impl_->guess.size() != b.size()) impl_->guess = Vec::Zero(b.size());
+    x = impl_->cg.solveWithGuess(b, impl_->guess);
+    iterations_ = static_cast<int>(impl_->cg.iterations());
+    if (impl_->cg.info() != Eigen::Success || !x.allFinite()) {
+      throw NumericalError(
+          "ns2d: the Jacobi-preconditioned CG of the mixture-density Helmholtz system did not "
+          "converge (" +
+          std::to_string(impl_->cg.iterations()) + " iterations, relative residual " +
+          std::to_string(impl_->cg.error()) +
+          "); the velocity is probably already non-finite, or nu dt/h^2 is very large: use "
+          "MixtureHelmholtz::refactorize");
+    }
+    impl_->guess = x;
+    return;
   }
   x = impl_->llt.solve(b);
   if (!x.allFinite()) throw NumericalError("ns2d: the Helmholtz solve produced NaN");

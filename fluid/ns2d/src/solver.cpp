@@ -138,15 +138,21 @@ void Solver::check_dt(double dt, double cfl_max) const {
 
 void Solver::factor_helmholtz(double dt) {
   const double a = 0.5 * nu_ * dt;
-  if (helm_u_ && helm_u_->coefficient() == a) {
+  // A non-uniform mixture density is solved iteratively (Jacobi-PCG) unless refactorization
+  // was asked for; a uniform one (rho_s = rho_f) keeps the constant-density factorization.
+  const bool iterative = has_mixture() && r_max_ != r0_ &&
+                         mixture_helmholtz_ == MixtureHelmholtz::jacobi_cg;
+  if (helm_u_ && helm_u_->coefficient() == a && helm_iterative_ == iterative) {
     if (density_changed_) {  // same dt, new mixture density: numeric refactorization only
       helm_u_->refactor(r_u_);
       helm_v_->refactor(r_v_);
       ++times_.refactorizations;
     }
   } else {
-    helm_u_ = std::make_unique<HelmholtzSolver>(op_.lap_u, a, fixed_u_, weight_u_, r_u_);
-    helm_v_ = std::make_unique<HelmholtzSolver>(op_.lap_v, a, fixed_v_, weight_v_, r_v_);
+    const double tol = iterative ? cg_tolerance_ : 0.0;
+    helm_u_ = std::make_unique<HelmholtzSolver>(op_.lap_u, a, fixed_u_, weight_u_, r_u_, tol);
+    helm_v_ = std::make_unique<HelmholtzSolver>(op_.lap_v, a, fixed_v_, weight_v_, r_v_, tol);
+    helm_iterative_ = iterative;
   }
   if (density_changed_ && mixture_pressure_ == MixturePressure::variable_coefficient) {
     const SpMat a_r = op_.div_u * r_u_.cwiseInverse().asDiagonal() * op_.grad_x +
@@ -159,6 +165,15 @@ void Solver::factor_helmholtz(double dt) {
     }
   }
   density_changed_ = false;
+}
+
+void Solver::set_mixture_helmholtz(MixtureHelmholtz mode, double cg_tolerance) {
+  if (!(cg_tolerance > 0.0 && cg_tolerance < 1e-3)) {
+    throw Error("ns2d mixture density: the CG tolerance of the Helmholtz solves must be in "
+                "(0, 1e-3), got " + std::to_string(cg_tolerance));
+  }
+  mixture_helmholtz_ = mode;
+  cg_tolerance_ = cg_tolerance;
 }
 
 void Solver::set_mixture_pressure(MixturePressure mode) {
@@ -200,11 +215,16 @@ void Solver::set_mixture_density(const Vec& rho_u, const Vec& rho_v, double rho_
   r_v_ = rho_v / rho_fluid;
   // r0: the smallest ratio on the free faces (Dodd & Ferrante require r0 <= min r).
   r0_ = std::numeric_limits<double>::infinity();
+  r_max_ = 0.0;
   for (Eigen::Index k = 0; k < r_u_.size(); ++k) {
-    if (!fixed_u_[static_cast<std::size_t>(k)]) r0_ = std::min(r0_, r_u_[k]);
+    if (fixed_u_[static_cast<std::size_t>(k)]) continue;
+    r0_ = std::min(r0_, r_u_[k]);
+    r_max_ = std::max(r_max_, r_u_[k]);
   }
   for (Eigen::Index k = 0; k < r_v_.size(); ++k) {
-    if (!fixed_v_[static_cast<std::size_t>(k)]) r0_ = std::min(r0_, r_v_[k]);
+    if (fixed_v_[static_cast<std::size_t>(k)]) continue;
+    r0_ = std::min(r0_, r_v_[k]);
+    r_max_ = std::max(r_max_, r_v_[k]);
   }
   density_changed_ = true;
 }
@@ -468,7 +488,16 @@ void Solver::step_mixture(double dt) {
   }
   p_prev_ = p_;
   p_prev_time_ = p_time_;
-  p_ += phi - 0.5 * nu_ * div;
+  // Rotational update -nu/2 D u (Brown et al. 2001) except with the Dodd-Ferrante split on a
+  // non-uniform density: there it feeds the extrapolated pressure back with the gain
+  // (r0 + nu dt k^2/2)(r - r0)/(r r0) per step, above 1 once nu dt k^2/2 > r0^2/(r - r0), and
+  // diverged (docs/fluid_ns2d.md, "Mixture density"); that case uses p += phi (standard
+  // incremental, unconditionally stable, pressure first order in time at walls).
+  if (mixture_pressure_ == MixturePressure::variable_coefficient || r_max_ == r0_) {
+    p_ += phi - 0.5 * nu_ * div;
+  } else {
+    p_ += phi;
+  }
   p_time_ = th;
   for (auto& b : bodies_) b->measure_slip(u_, v_);
   for (auto& f : forced_) f->interpolate(u_, v_);

@@ -55,8 +55,13 @@ class HelmholtzSolver {
   // that symmetrizes each row (the face volumes, any positive multiple).
   // `mass` (optional, one value per face, > 0): solves (M - a L) x = r with M = diag(mass)
   // instead (the mixture density rho_bar/rho_f on the diagonal, solver.hpp).
+  // `cg_tolerance` > 0: no factorization; each solve is a Jacobi-preconditioned conjugate
+  // gradient (Eigen) to that relative residual, warm-started from the previous solution, and
+  // refactor() only rebuilds the diagonal. With the Jacobi scaling the spectrum lies in
+  // [1 - g, 1 + g], g = S/(m_min + S) < 1, S = 2 a (1/hx^2 + 1/hy^2) (Gershgorin on a uniform
+  // grid), condition number <= 1 + 2 S/m_min: few iterations while nu dt/h^2 is moderate.
   HelmholtzSolver(const SpMat& laplacian, double a, const std::vector<bool>& prescribed,
-                  const Vec& row_weight, const Vec& mass = Vec());
+                  const Vec& row_weight, const Vec& mass = Vec(), double cg_tolerance = 0.0);
   ~HelmholtzSolver();
   HelmholtzSolver(const HelmholtzSolver&) = delete;
   HelmholtzSolver& operator=(const HelmholtzSolver&) = delete;
@@ -66,6 +71,7 @@ class HelmholtzSolver {
   // Numeric refactorization with a new mass diagonal (same pattern: the symbolic analysis is
   // kept). Returns the seconds it took.
   double refactor(const Vec& mass);
+  int last_iterations() const { return iterations_; }  // CG iterations of the last solve
 
  private:
   SpMat assemble(const Vec& mass);  // W (M - a L) on the free faces; fills impl_->lift
@@ -75,6 +81,8 @@ class HelmholtzSolver {
   double a_;
   std::vector<bool> prescribed_;
   Vec weight_;
+  double cg_tolerance_ = 0.0;
+  mutable int iterations_ = 0;
 };
 
 }  // namespace partita::ns2d

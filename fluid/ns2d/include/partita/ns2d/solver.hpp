@@ -26,14 +26,16 @@
 // Dodd & Ferrante 2014 (doi:10.1016/j.jcp.2014.05.024), r0 = min r:
 //     u** = u* - dt (1/r - 1/r0) G (p^ - p^{n-1/2}),  p^ = linear extrapolation of the two
 //     previous pressures to t^{n+1/2};  A phi = r0 D u** / dt  (A = D G, factorized once);
-//     u^{n+1} = u** - (dt/r0) G phi;  p^{n+1/2} = p^{n-1/2} + phi - (nu/2) D u**,
-// exact in the divergence, with an O(dt^2 |G(p^{n+1/2} - p^)|) = O(dt^3) splitting error per
-// step. MixturePressure::variable solves D R^-1 G phi = D u*/dt instead (refactorized when r
+//     u^{n+1} = u** - (dt/r0) G phi;  p^{n+1/2} = p^{n-1/2} + phi
+// (the rotational term -(nu/2) D u** only where r is uniform: with the split it is unstable
+// once nu dt k^2/2 > r0^2/(r_max - r0), solver.cpp), exact in the divergence, with an
+// O(dt |G(p^{n+1/2} - p^)|) = O(dt^3) splitting error per step. MixturePressure::variable solves D R^-1 G phi = D u*/dt instead (refactorized when r
 // changes), u^{n+1} = u* - dt R^-1 G phi. With r = 1 both are the constant-density step.
 //
 // Usage: Solver s(layout, nu); s.set_initial(...); [s.add_body(...)];
 //        while (...) { dt = s.stable_dt(cfl, u_ref) or fixed; s.check_dt(dt, cfl_max);
 //                      s.step(dt); }
+#include <array>
 #include <functional>
 #include <memory>
 
@@ -55,6 +57,11 @@ struct StepTimes {  // accumulated wall time, s
   double total = 0.0;
   long steps = 0;
   long refactorizations = 0;  // mixture density: numeric refactorizations after a change of r
+};
+
+enum class MixtureHelmholtz {
+  jacobi_cg,    // Jacobi-preconditioned conjugate gradient, warm-started (default)
+  refactorize,  // CHOLMOD numeric refactorization (symbolic analysis kept) per density change
 };
 
 // Pressure equation of the mixture density (see the header comment above).
@@ -99,6 +106,14 @@ class Solver {
   void set_mixture_density(const Vec& rho_u, const Vec& rho_v, double rho_fluid);
   void set_mixture_density(const Field& rho, double rho_fluid);
   void set_mixture_pressure(MixturePressure mode);
+  // Crank-Nicolson system (R - nu dt/2 L) of a non-uniform density: Jacobi-preconditioned CG
+  // to `cg_tolerance` (default, 1e-12; no refactorization when the solid moves) or a CHOLMOD
+  // numeric refactorization after each change (docs/fluid_ns2d.md, "Mixture density").
+  void set_mixture_helmholtz(MixtureHelmholtz mode, double cg_tolerance = 1e-12);
+  // CG iterations of the last u and v Helmholtz solves (0 when factorized).
+  std::array<int, 2> helmholtz_iterations() const {
+    return {helm_u_ ? helm_u_->last_iterations() : 0, helm_v_ ? helm_v_->last_iterations() : 0};
+  }
   bool has_mixture() const { return r_u_.size() != 0; }
   // r = rho_bar/rho_f on the faces (empty without a mixture density) and the indicator of the
   // last set_solid (empty otherwise).
@@ -177,9 +192,12 @@ class Solver {
   // Mixture density: face ratios r = rho_bar/rho_f, r0 = min r over free faces, the pressure
   // before p_ (for the Dodd-Ferrante extrapolation) and the times both belong to.
   Vec r_u_, r_v_;
-  double r0_ = 1.0;
+  double r0_ = 1.0, r_max_ = 1.0;
   bool density_changed_ = false;
   MixturePressure mixture_pressure_ = MixturePressure::constant_coefficient;
+  MixtureHelmholtz mixture_helmholtz_ = MixtureHelmholtz::jacobi_cg;
+  double cg_tolerance_ = 1e-12;
+  bool helm_iterative_ = false;
   Indicator indicator_;
   Vec p_prev_;
   double p_time_ = 0.0, p_prev_time_ = 0.0;
