@@ -1,11 +1,11 @@
 // Cost of the mixture density (semi-implicit IFEM) in partita-fluid2d against the constant-
-// density step: prints wall ms per step for a lid-driven box with a heavy disk (volume points
+// density step: prints CPU ms per step (the machine is shared) for a lid-driven box with a heavy disk (volume points
 // on a lattice at spacing h, rho_s/rho_f = 100), for
 //   constant density | mixture, Dodd-Ferrante | mixture, variable-coefficient pressure,
 // each with the density fixed and with set_solid called every `window` steps (the solid moved:
 // numeric refactorization of both Helmholtz systems, and of D R^-1 G in the variable mode).
 // Usage: bench_ns2d_mixture_cost N [steps] [window]   (N x N cells; BENCHMARKS.md)
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,7 +42,7 @@ double run(int n, int steps, int mode, int window, double& factor_s, long& refac
   }
   const double dt = 0.5 / n;  // Courant number <= 0.5 with the lid speed 1
   s.step(dt);                 // factorizations
-  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   for (int k = 1; k <= steps; ++k) {
     if (mode > 0 && window > 0 && k % window == 0) {
       s.set_solid(disk(g, 0.5 + 0.01 * std::sin(0.1 * k), 0.5, 0.2), DeltaKernel::roma3, 1.0,
@@ -51,10 +51,10 @@ double run(int n, int steps, int mode, int window, double& factor_s, long& refac
     s.step(dt);
     iterations = std::max(iterations, std::max(s.helmholtz_iterations()[0], s.helmholtz_iterations()[1]));
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   factor_s = s.times().factorize;
   refactors = s.times().refactorizations;
-  return 1e3 * wall / steps;
+  return 1e3 * cpu / steps;
 }
 }  // namespace
 
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   const int steps = argc > 2 ? std::atoi(argv[2]) : 40;
   const int window = argc > 3 ? std::atoi(argv[3]) : 1;
   const char* names[] = {"constant density", "mixture, Dodd-Ferrante", "mixture, variable-coeff."};
-  std::printf("%d x %d cells, %d steps, nu dt/h^2 = %.3f; ms/step with the density fixed | "
+  std::printf("%d x %d cells, %d steps, nu dt/h^2 = %.3f; CPU ms/step with the density fixed | "
               "set_solid every %d step(s) (refactorizations, factorize s, max CG iterations)\n",
               n, n, steps, 1e-3 * 0.5 * n, window);
   for (int mode = 0; mode < 3; ++mode) {

@@ -496,19 +496,117 @@ TEST(Ns2dMixture, BadInputIsAnErrorNamingTheValue) {
   expect_error([&] { st.set_solid(out, DeltaKernel::roma3, 1000.0, 2000.0); }, "needs uniform spacing under its delta kernel");
 }
 
-TEST(Ns2dMixture, ExploreRatio) {
-  for (double q : {10.0, 100.0, 1000.0}) {
-    for (const auto mode :
-         {MixturePressure::constant_coefficient, MixturePressure::variable_coefficient}) {
-      std::vector<Vec> sol;
-      for (double dt : {0.04, 0.02, 0.01, 0.005}) {
-        auto s = manufactured(32, dt, mode, q);
-        run_to(*s, dt, 1.0);
-        Vec uv(s->u().size() + s->v().size());
-        uv << s->u(), s->v();
-        sol.push_back(uv);
-      }
-      std::printf("q %g mode %d diffs %.3e %.3e %.3e\n", q, static_cast<int>(mode), (sol[0]-sol[1]).cwiseAbs().maxCoeff(), (sol[1]-sol[2]).cwiseAbs().maxCoeff(), (sol[2]-sol[3]).cwiseAbs().maxCoeff());
+namespace {
+
+// A heavy disk (radius 0.15 m about the centre of the closed unit box, 32^2 cells, volume
+// points on the cell centres inside it, dV = h^2) under gravity g = -1 m/s^2, nu = 1e-3 m^2/s,
+// from rest. rho_bar is frozen at the start (valid while the disk moves less than h/2:
+// a t^2/2 < 0.016 m for t <= 0.15 s). Methods:
+//   0, 1  mixture density, Dodd-Ferrante / variable-coefficient projection;
+//   2     plain IFEM: constant density rho_f, the solid's excess weight and inertia as a force
+//         at the points, F_k = (rho_s - rho_f) dV_k (g - (V_k^n - V_k^{n-1})/dt), V_k = J v
+//         lagged by one step (Zhang et al. 2004).
+// Returns the mean v of the interior points (distance < R - 2h, where I = 1), or NaN when the
+// run diverged (a non-finite field, or |v| above the free-fall speed 10 times over).
+double heavy_disk(double q, double dt, int steps, int method) {
+  const int n = 32;
+  const double R = 0.15, gy = -1.0;
+  Solver s(MacLayout(Grid::uniform(n, n, 0.0, 0.0, 1.0, 1.0), closed_box()), 1e-3);
+  const Grid& g = s.layout().grid();
+  const auto pts = lattice_points(g, 1, [&](double x, double y) {
+    return std::hypot(x - 0.5, y - 0.5) < R;
+  });
+  s.set_body_force({}, [gy](double, double, double) { return gy; });
+  ForcedPoints* fp = nullptr;
+  if (method == 2) {
+    fp = &s.add_forced_points(pts, DeltaKernel::roma3, 1.0);
+  } else {
+    s.set_mixture_pressure(method == 0 ? MixturePressure::constant_coefficient
+                                       : MixturePressure::variable_coefficient);
+    s.set_solid(pts, DeltaKernel::roma3, 1.0, q);
+  }
+  const Transfer tr(s.layout(), pts, DeltaKernel::roma3);
+  const Eigen::Map<const Vec> dv(pts.dv.data(), static_cast<Eigen::Index>(pts.size()));
+  Vec v_old = Vec::Zero(dv.size()), v_now = Vec::Zero(dv.size()), ix, iy;
+  double mean = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    if (fp) {
+      fp->set_force(Vec::Zero(dv.size()),
+                    ((q - 1.0) * dv.array() * (gy - (v_now - v_old).array() / dt)).matrix());
+    }
+    try {
+      s.step(dt);
+    } catch (const partita::NumericalError&) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    tr.interpolate(s.u(), s.v(), ix, iy);
+    v_old = v_now;
+    v_now = iy;
+    double sum = 0.0;
+    int cnt = 0;
+    for (std::size_t p = 0; p < pts.size(); ++p) {
+      if (std::hypot(pts.x[p] - 0.5, pts.y[p] - 0.5) >= R - 2.0 * g.dx()) continue;
+      sum += iy[static_cast<Eigen::Index>(p)];
+      ++cnt;
+    }
+    mean = sum / cnt;
+    if (!(std::abs(mean) < 10.0 * std::abs(gy) * s.time())) {
+      return std::numeric_limits<double>::quiet_NaN();
     }
   }
+  return mean;
+}
+
+}  // namespace
+
+TEST(Ns2dMixture, HeavyDiskIsStableWherePlainIfemDiverges) {
+  // Derivation (plain IFEM, lagged inertia): for a mode whose implicit fluid inertia is
+  // rho_f (1 + C) per unit of the disk's own mass (C: added mass coefficient of that mode)
+  // and whose lagged force is (rho_s - rho_f) sigma (sigma <= 1: what interpolation and
+  // spreading pass of it), the step increments obey d^{n+1} = -kappa d^n + const,
+  //     kappa = (q - 1) sigma / (1 + C),  q = rho_s/rho_f,
+  // independent of dt (while nu dt/R^2 << 1): divergence for q > q_c = 1 + (1 + C)/sigma. The
+  // disk's translation (potential flow, C = C_a = 1 for a circle) gives q_c = 3, a mode inside
+  // the disk that displaces no outer fluid (C = 0, sigma = 1) q_c = 2: q_c lies in [2, 3].
+  // The mixture density puts all of rho_bar in the implicit operator: no such limit.
+  const double dt = 0.005;  // Courant number < 0.03 over the run; nu dt/R^2 = 2e-4
+  const int steps = 30;     // t = 0.15 s
+  const double t = dt * steps;
+  for (const double q : {100.0, 1000.0}) {
+    const double plain = heavy_disk(q, dt, steps, 2);
+    EXPECT_TRUE(std::isnan(plain)) << "plain IFEM at q = " << q << " gave " << plain;
+    for (int method = 0; method < 2; ++method) {
+      const double v = heavy_disk(q, dt, steps, method);
+      const double fine = heavy_disk(q, dt / 4, 4 * steps, method);
+      // Impulsive start of a heavy cylinder: a = g (q - 1)/(q + C_a), C_a between 1 (circle,
+      // unbounded) and 3 (box walls, the kernel-widened disk, viscous drag; 1.8-2.2 seen).
+      const double a = -v / t;
+      std::printf("heavy disk q = %g, method %d: a/|g| = %.4f (bracket %.4f-%.4f), dt/4 %.4f, "
+                  "plain IFEM %s\n",
+                  q, method, a, (q - 1) / (q + 3), (q - 1) / (q + 1), -fine / t,
+                  std::isnan(plain) ? "diverged" : "bounded");
+      ASSERT_FALSE(std::isnan(v));
+      EXPECT_GT(a, (q - 1) / (q + 3));
+      EXPECT_LT(a, (q - 1) / (q + 1));
+      EXPECT_NEAR(v, fine, 1e-3 * std::abs(fine));  // time-step converged at this dt
+    }
+  }
+  // Plain IFEM at q = 2 is bounded and agrees with the mixture density; the threshold q_c,
+  // bisected over 400 steps (t = 2 s) between 2 and 4, lies in the derived bracket [2, 3].
+  const double mix2 = heavy_disk(2.0, dt, steps, 0);
+  const double plain2 = heavy_disk(2.0, dt, steps, 2);
+  std::printf("q = 2: mixture a/|g| = %.4f, plain IFEM %.4f\n", -mix2 / t, -plain2 / t);
+  ASSERT_FALSE(std::isnan(plain2));
+  EXPECT_NEAR(plain2, mix2, 0.1 * std::abs(mix2));  // both O(dt) apart (lagged inertia)
+  double lo = 2.0, hi = 4.0;
+  EXPECT_TRUE(std::isnan(heavy_disk(hi, dt, 400, 2)));
+  EXPECT_FALSE(std::isnan(heavy_disk(lo, dt, 400, 2)));
+  for (int it = 0; it < 5; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (std::isnan(heavy_disk(mid, dt, 400, 2)) ? hi : lo) = mid;
+  }
+  std::printf("plain IFEM stability threshold (400 steps, dt = %g s): q_c in [%.3f, %.3f]\n", dt,
+              lo, hi);
+  EXPECT_GE(lo, 2.0);
+  EXPECT_LE(hi, 3.0);
 }

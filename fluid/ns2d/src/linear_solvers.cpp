@@ -80,6 +80,7 @@ struct HelmholtzSolver::Impl {
   // Iterative mode (cg_tolerance > 0): the matrix and Jacobi-preconditioned CG, warm-started
   // from the previous solution.
   SpMat matrix;
+  std::vector<Eigen::Index> diagonal;  // positions of the free rows' diagonals in `matrix`
   Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>>
       cg;
   Vec guess;
@@ -91,8 +92,16 @@ HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
     : laplacian_(laplacian), impl_(std::make_unique<Impl>()), a_(a), prescribed_(prescribed),
       weight_(row_weight), cg_tolerance_(cg_tolerance) {
   const SpMat m = assemble(mass);
+  mass_ = mass.size() != 0 ? mass : Vec::Ones(laplacian.rows());
   if (cg_tolerance_ > 0.0) {
     impl_->matrix = m;
+    impl_->matrix.makeCompressed();
+    for (Eigen::Index c = 0; c < m.outerSize(); ++c) {
+      if (prescribed_[static_cast<std::size_t>(c)]) continue;
+      for (SpMat::InnerIterator it(impl_->matrix, c); it; ++it) {
+        if (it.row() == c) impl_->diagonal.push_back(&it.valueRef() - impl_->matrix.valuePtr());
+      }
+    }
     impl_->cg.setTolerance(cg_tolerance_);
     impl_->cg.setMaxIterations(1000);
     impl_->cg.compute(impl_->matrix);
@@ -148,12 +157,23 @@ SpMat HelmholtzSolver::assemble(const Vec& mass) {
 
 double HelmholtzSolver::refactor(const Vec& mass) {
   const auto t0 = std::chrono::steady_clock::now();
-  const SpMat m = assemble(mass);
-  if (cg_tolerance_ > 0.0) {  // new diagonal only: the preconditioner is rebuilt, O(nnz)
-    impl_->matrix = m;
+  if (cg_tolerance_ > 0.0) {  // new diagonal only (in place); the preconditioner is rebuilt
+    if (mass.size() != laplacian_.rows()) {
+      throw Error("ns2d: internal error, Helmholtz mass diagonal of size " +
+                  std::to_string(mass.size()) + " for " + std::to_string(laplacian_.rows()) +
+                  " faces");
+    }
+    double* val = impl_->matrix.valuePtr();
+    std::size_t k = 0;
+    for (Eigen::Index c = 0; c < laplacian_.rows(); ++c) {
+      if (prescribed_[static_cast<std::size_t>(c)]) continue;
+      val[impl_->diagonal[k++]] += weight_[c] * (mass[c] - mass_[c]);
+    }
+    mass_ = mass;
     impl_->cg.compute(impl_->matrix);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+  const SpMat m = assemble(mass);
   impl_->llt.factorize(m);
   if (impl_->llt.info() != Eigen::Success) {
     throw NumericalError(

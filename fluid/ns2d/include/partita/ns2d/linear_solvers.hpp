@@ -82,6 +82,7 @@ class HelmholtzSolver {
   std::vector<bool> prescribed_;
   Vec weight_;
   double cg_tolerance_ = 0.0;
+  Vec mass_;  // the current mass diagonal
   mutable int iterations_ = 0;
 };
 
