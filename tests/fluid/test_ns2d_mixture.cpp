@@ -610,3 +610,44 @@ TEST(Ns2dMixture, HeavyDiskIsStableWherePlainIfemDiverges) {
   EXPECT_GE(lo, 2.0);
   EXPECT_LE(hi, 3.0);
 }
+
+TEST(Ns2dMixture, IterativeAndRefactorizedHelmholtzAgreeWhenTheSolidMoves) {
+  // The solid moves every 3 steps (set_solid again at the same dt): Jacobi-PCG (tolerance
+  // 1e-12, default) and CHOLMOD numeric refactorization solve the same systems, so they agree
+  // to the CG tolerance times the condition number (<= 1 + 2 nu dt (1/hx^2 + 1/hy^2) ~ 1.1
+  // here), accumulated over 12 steps; with both projections (the variable-coefficient one
+  // refactorizes D R^-1 G at each move).
+  const Grid g = Grid::uniform(24, 24, 0.0, 0.0, 1.0, 1.0);
+  for (const auto mode :
+       {MixturePressure::constant_coefficient, MixturePressure::variable_coefficient}) {
+    std::vector<std::unique_ptr<Solver>> s;
+    for (const auto helm : {MixtureHelmholtz::jacobi_cg, MixtureHelmholtz::refactorize}) {
+      s.push_back(std::make_unique<Solver>(MacLayout(g, closed_box(1.0)), 1e-2));
+      s.back()->set_mixture_pressure(mode);
+      s.back()->set_mixture_helmholtz(helm);
+      s.back()->set_body_force({}, [](double, double, double) { return -1.0; });
+    }
+    for (int k = 0; k < 12; ++k) {
+      if (k % 3 == 0) {
+        const double cx = 0.5 + 0.02 * k;
+        const auto disk = lattice_points(g, 2, [&](double x, double y) {
+          return std::hypot(x - cx, y - 0.5) < 0.2;
+        });
+        for (auto& si : s) si->set_solid(disk, DeltaKernel::roma3, 1.0, 50.0);
+      }
+      for (auto& si : s) si->step(0.01);
+    }
+    const double d = max_diff(*s[0], *s[1]);
+    const auto it = s[0]->helmholtz_iterations();
+    std::printf("mode %d: |u_cg - u_refactorized| = %.2e (max |u| %.2f), CG iterations %d %d, "
+                "refactorizations %ld\n",
+                static_cast<int>(mode), d, s[1]->u().cwiseAbs().maxCoeff(), it[0], it[1],
+                s[1]->times().refactorizations);
+    EXPECT_LT(d, 1e-10);
+    EXPECT_GT(it[0], 0);
+    EXPECT_EQ(s[1]->helmholtz_iterations()[0], 0);  // factorized
+    EXPECT_EQ(s[1]->times().refactorizations, 3);   // moves at steps 3, 6, 9
+  }
+  Solver bad(MacLayout(g, closed_box()), 1e-2);
+  EXPECT_THROW(bad.set_mixture_helmholtz(MixtureHelmholtz::jacobi_cg, 0.1), partita::Error);
+}
