@@ -651,3 +651,21 @@ TEST(Ns2dMixture, IterativeAndRefactorizedHelmholtzAgreeWhenTheSolidMoves) {
   Solver bad(MacLayout(g, closed_box()), 1e-2);
   EXPECT_THROW(bad.set_mixture_helmholtz(MixtureHelmholtz::jacobi_cg, 0.1), partita::Error);
 }
+
+TEST(Ns2dMixture, RestoredStateRepeatsTheStepsBitForBit) {
+  // Solver::State carries the Dodd-Ferrante pressure history: a window solved again from a
+  // restored state (coupling iterations, checkpoints) repeats the same operations exactly.
+  const Grid g = Grid::uniform(24, 24, 0.0, 0.0, 1.0, 1.0);
+  Solver s(MacLayout(g, closed_box(1.0)), 1e-2);
+  s.set_body_force({}, [](double, double, double) { return -1.0; });
+  s.set_solid(lattice_points(g, 1, [](double x, double y) { return std::hypot(x - 0.5, y - 0.5) < 0.2; }),
+              DeltaKernel::roma3, 1.0, 100.0);
+  for (int k = 0; k < 3; ++k) s.step(0.01);
+  const Solver::State saved = s.state();
+  for (int k = 0; k < 3; ++k) s.step(0.01);
+  const Vec u1 = s.u(), p1 = s.p();
+  s.restore(saved);
+  for (int k = 0; k < 3; ++k) s.step(0.01);
+  EXPECT_EQ((s.u() - u1).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((s.p() - p1).cwiseAbs().maxCoeff(), 0.0);
+}

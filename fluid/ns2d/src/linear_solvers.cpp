@@ -77,13 +77,11 @@ void PressureSolver::solve(const Vec& rhs, Vec& phi) const {
 struct HelmholtzSolver::Impl {
   Eigen::CholmodSimplicialLLT<SpMat, Eigen::Lower> llt;
   SpMat lift;  // free rows x prescribed columns of W (I - a L), moved to the right-hand side
-  // Iterative mode (cg_tolerance > 0): the matrix and Jacobi-preconditioned CG, warm-started
-  // from the previous solution.
+  // Iterative mode (cg_tolerance > 0): the matrix and Jacobi-preconditioned CG.
   SpMat matrix;
   std::vector<Eigen::Index> diagonal;  // positions of the free rows' diagonals in `matrix`
   Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>>
       cg;
-  Vec guess;
 };
 
 HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
@@ -194,8 +192,10 @@ void HelmholtzSolver::solve(const Vec& rhs, Vec& x) const {
     if (prescribed_[static_cast<std::size_t>(r)]) b[r] = rhs[r];
   }
   if (cg_tolerance_ > 0.0) {
-    if (impl_->guess.size() != b.size()) impl_->guess = Vec::Zero(b.size());
-    x = impl_->cg.solveWithGuess(b, impl_->guess);
+    // Warm start from the incoming x when it has the right size (the caller's u^n), so the
+    // result depends only on the arguments (restored states repeat bit for bit).
+    const Vec guess = x.size() == b.size() ? x : Vec::Zero(b.size());
+    x = impl_->cg.solveWithGuess(b, guess);
     iterations_ = static_cast<int>(impl_->cg.iterations());
     if (impl_->cg.info() != Eigen::Success || !x.allFinite()) {
       throw NumericalError(
@@ -206,7 +206,6 @@ void HelmholtzSolver::solve(const Vec& rhs, Vec& x) const {
           "); the velocity is probably already non-finite, or nu dt/h^2 is very large: use "
           "MixtureHelmholtz::refactorize");
     }
-    impl_->guess = x;
     return;
   }
   x = impl_->llt.solve(b);

@@ -452,7 +452,7 @@ void Solver::step_mixture(double dt) {
   times_.forcing += std::chrono::duration<double>(t_momentum - t_forcing).count();
 
   apply_dirichlet(m, t1, ru, rv);
-  Vec us, vs;
+  Vec us = u_, vs = v_;  // the warm start of the iterative solves
   helm_u_->solve(ru, us);
   helm_v_->solve(rv, vs);
   const auto t_proj = std::chrono::steady_clock::now();

@@ -56,7 +56,8 @@ class HelmholtzSolver {
   // `mass` (optional, one value per face, > 0): solves (M - a L) x = r with M = diag(mass)
   // instead (the mixture density rho_bar/rho_f on the diagonal, solver.hpp).
   // `cg_tolerance` > 0: no factorization; each solve is a Jacobi-preconditioned conjugate
-  // gradient (Eigen) to that relative residual, warm-started from the previous solution, and
+  // gradient (Eigen) to that relative residual, warm-started from the x passed in (when it has
+  // the right size), and
   // refactor() only rebuilds the diagonal. With the Jacobi scaling the spectrum lies in
   // [1 - g, 1 + g], g = S/(m_min + S) < 1, S = 2 a (1/hx^2 + 1/hy^2) (Gershgorin on a uniform
   // grid), condition number <= 1 + 2 S/m_min: few iterations while nu dt/h^2 is moderate.
