@@ -225,6 +225,40 @@ TEST(Ns2dMixture, SecondOrderInTimeWithAVaryingDensity) {
   }
 }
 
+TEST(Ns2dMixture, TimeErrorOfBothProjectionsAtDensityRatiosUpTo1000) {
+  // The manufactured solution at q = 10, 100, 1000 on 32^2, dt = 0.04 ... 0.005 to t = 1:
+  // differences of successive solutions (the time error of the coarser one, about).
+  // Variable-coefficient: second order at every ratio. Dodd-Ferrante: converges, but its
+  // splitting error is fed back through the extrapolated pressure with the gain r/r0 of the
+  // relaxation e^{n+1} = 2 b e^n - b e^{n-1} (b = 1 - r0/r; a forced error is amplified by
+  // 1/(1 - b) = r/r0), so it is larger and reaches its asymptotic order later as q grows
+  // (table in docs/fluid_ns2d.md, "Mixture density").
+  for (const double q : {10.0, 100.0, 1000.0}) {
+    std::array<std::array<double, 3>, 2> d{};
+    for (const auto mode :
+         {MixturePressure::constant_coefficient, MixturePressure::variable_coefficient}) {
+      std::vector<Vec> sol;
+      for (double dt : {0.04, 0.02, 0.01, 0.005}) {
+        auto s = manufactured(32, dt, mode, q);
+        run_to(*s, dt, 1.0);
+        Vec uv(s->u().size() + s->v().size());
+        uv << s->u(), s->v();
+        sol.push_back(uv);
+      }
+      auto& dm = d[static_cast<std::size_t>(mode)];
+      for (std::size_t k = 0; k < 3; ++k) dm[k] = (sol[k] - sol[k + 1]).cwiseAbs().maxCoeff();
+      std::printf("q = %6g, %s: differences %.3e %.3e %.3e\n", q,
+                  mode == MixturePressure::constant_coefficient ? "Dodd-Ferrante " : "variable-coef.",
+                  dm[0], dm[1], dm[2]);
+    }
+    const auto& df = d[0];
+    const auto& vc = d[1];
+    EXPECT_NEAR(std::log2(vc[1] / vc[2]), 2.0, 0.2) << q;
+    EXPECT_LT(df[2], df[1]) << q;
+    EXPECT_LT(df[1], df[0]) << q;
+  }
+}
+
 TEST(Ns2dMixture, StratifiedBoxUnderGravityStaysAtRest) {
   // r(y) = 10 - 9 (1 + tanh((y - 1/2)/0.1))/2 (heavy below, ratio 10), gravity g = -9.81 m/s^2
   // in y, on [0, 1/4] x [0, 1] with walls at y = 0, 1. r g depends on y only, so it is a

@@ -21,16 +21,20 @@
 //     r (u - u^n)/dt = -r N_AB - G p + nu/2 L (u + u^n) + nu b + r f + g_forced,
 // p kinematic with respect to rho_f (p/rho_f), f per unit mass (gravity gives r g), g_forced
 // the spread IFEM force / rho_f (not multiplied by r). Step 1 is the Helmholtz solve
-// (R - (nu dt/2) L) u* = ..., R = diag(r), numerically refactorized (symbolic analysis kept)
-// when r changes. Projection, by default with the constant-coefficient pressure equation of
-// Dodd & Ferrante 2014 (doi:10.1016/j.jcp.2014.05.024), r0 = min r:
+// (R - (nu dt/2) L) u* = ..., R = diag(r), by Jacobi-preconditioned CG (default) or CHOLMOD
+// numeric refactorization when r changes (set_mixture_helmholtz). Projection, by default with
+// the constant-coefficient pressure equation of Dodd & Ferrante 2014
+// (doi:10.1016/j.jcp.2014.05.024), r0 = min r:
 //     u** = u* - dt (1/r - 1/r0) G (p^ - p^{n-1/2}),  p^ = linear extrapolation of the two
 //     previous pressures to t^{n+1/2};  A phi = r0 D u** / dt  (A = D G, factorized once);
 //     u^{n+1} = u** - (dt/r0) G phi;  p^{n+1/2} = p^{n-1/2} + phi
 // (the rotational term -(nu/2) D u** only where r is uniform: with the split it is unstable
 // once nu dt k^2/2 > r0^2/(r_max - r0), solver.cpp), exact in the divergence, with an
-// O(dt |G(p^{n+1/2} - p^)|) = O(dt^3) splitting error per step. MixturePressure::variable solves D R^-1 G phi = D u*/dt instead (refactorized when r
-// changes), u^{n+1} = u* - dt R^-1 G phi. With r = 1 both are the constant-density step.
+// O(dt |G(p^{n+1/2} - p^)|) = O(dt^3) splitting error per step.
+// MixturePressure::variable_coefficient solves D R^-1 G phi = D u*/dt instead (numerically
+// refactorized when r changes), u^{n+1} = u* - dt R^-1 G phi, rotational update kept.
+// With r = 1 both are the constant-density step. Choice and measurements: docs/fluid_ns2d.md,
+// "Mixture density".
 //
 // Usage: Solver s(layout, nu); s.set_initial(...); [s.add_body(...)];
 //        while (...) { dt = s.stable_dt(cfl, u_ref) or fixed; s.check_dt(dt, cfl_max);
