@@ -703,3 +703,44 @@ TEST(Ns2dMixture, RestoredStateRepeatsTheStepsBitForBit) {
   EXPECT_EQ((s.u() - u1).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((s.p() - p1).cwiseAbs().maxCoeff(), 0.0);
 }
+
+TEST(Ns2dMixture, UniformHeavyFluidIsTheConstantDensitySolverInItsUnits) {
+  // A uniform rho_bar = q rho_f is a fluid of density q rho_f: the solver with r = q must give
+  // the constant-density solver with nu/q (the same mu), IFEM point forces divided by q rho_f
+  // and the same per-unit-mass body force, its pressure q times larger (p/rho_f against
+  // p/(q rho_f)); and a direct-forcing body the same velocity. To round-off, both projections
+  // (uniform r: the rotational update is kept, the Helmholtz systems factorized).
+  const double q = 7.0, nu = 0.02;
+  const Grid g = Grid::uniform(32, 32, 0.0, 0.0, 2 * kPi, 2 * kPi);
+  const auto tg_u = [](double x, double y) { return std::sin(x) * std::cos(y); };
+  const auto tg_v = [](double x, double y) { return -std::cos(x) * std::sin(y); };
+  for (const auto mode :
+       {MixturePressure::constant_coefficient, MixturePressure::variable_coefficient}) {
+    Solver mix(MacLayout(g, periodic_box()), nu);
+    Solver ref(MacLayout(g, periodic_box()), nu / q);
+    mix.set_mixture_density([q](double, double) { return q * 1000.0; }, 1000.0);
+    mix.set_mixture_pressure(mode);
+    const LagrangianPoints ring = circle_points(2.0, 3.0, 0.8, g.dx());
+    const LagrangianPoints cyl = circle_points(4.5, 3.0, 0.6, g.dx());
+    const Vec fx = Vec::Constant(static_cast<Eigen::Index>(ring.size()), 30.0);  // N/m
+    const Vec fy = Vec::Constant(static_cast<Eigen::Index>(ring.size()), -10.0);
+    mix.add_forced_points(ring, DeltaKernel::roma3, 1000.0).set_force(fx, fy);
+    ref.add_forced_points(ring, DeltaKernel::roma3, q * 1000.0).set_force(fx, fy);
+    for (Solver* s : {&mix, &ref}) {
+      s->set_initial(tg_u, tg_v);
+      s->set_body_force([](double, double y, double) { return 0.3 * std::cos(y); }, {});
+      s->add_body(cyl, DeltaKernel::roma3, 0, kPi * 0.36);  // held at rest
+    }
+    for (int k = 0; k < 15; ++k) {
+      mix.step(0.02);
+      ref.step(0.02);
+    }
+    const double d = max_diff(mix, ref);
+    const double dp = (mix.p() / q - ref.p()).cwiseAbs().maxCoeff();
+    std::printf("uniform r = %g (mode %d): |u - u_ref| = %.2e, |p/q - p_ref| = %.2e, slip %.2e\n",
+                q, static_cast<int>(mode), d, dp, mix.bodies()[0]->slip());
+    EXPECT_LT(d, 1e-12);   // |u| ~ 1 m/s
+    EXPECT_LT(dp, 1e-11);  // |p| ~ 0.5 m^2/s^2
+    EXPECT_GT(std::abs(mix.u().mean()), 1e-3);  // the forces did something
+  }
+}
