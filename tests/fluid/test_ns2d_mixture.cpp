@@ -273,8 +273,8 @@ TEST(Ns2dMixture, StratifiedBoxUnderGravityStaysAtRest) {
   //     so the error decays like sqrt(1 - 1/r_max)^n = 0.949^n (measured below).
   // (2) Walls all round, started from the discrete hydrostatic pressure: stays at rest to
   //     round-off. (Started from p = 0 instead, the no-slip side walls make the first
-  //     predictors non-solenoidal in 2D and the box sloshes while p converges (6e-3 m/s at
-  //     first with nu = 0.01, also at r = 1): a start-up transient of the pressure-correction
+  //     predictors non-solenoidal in 2D and the box sloshes while p converges (6e-3 m/s after
+  //     the first step with nu = 0.01; 4e-3 with r = 1): a start-up transient of the pressure-correction
   //     scheme, not of the density.)
   const double g = -9.81;
   const auto r = [](double y) { return 10.0 - 4.5 * (1.0 + std::tanh((y - 0.5) / 0.1)); };
