@@ -53,3 +53,6 @@ for n in 128 192 256 512; do
   analyse "$out/frequency_$n" "$m2" || true
 done
 echo "runs in $out"
+# Refinement at fixed nu dt / h^2 with implicit coupling (BENCHMARKS.md; 2-5 min each):
+#   for cfg in "128 1" "192 2" "256 4": run implicit_refined_N with the implicit --set options
+#   above, mass 2 m_a0, run.end_time=2.6, grid.cells=[N,N], participant.substeps=S.
