@@ -52,7 +52,16 @@ for n in 128 192 256 512; do
   run "frequency_$n" --set run.end_time=2.6 --set "participants.body.settings.mass=$m2" --set "participants.fluid.settings.grid.cells=[$n,$n]"
   analyse "$out/frequency_$n" "$m2" || true
 done
+# Refinement at fixed nu dt / h^2 with implicit coupling (BENCHMARKS.md; 2-5 min each): REFINE=1.
+if [ "${REFINE:-0}" = 1 ]; then
+  for cfg in "128 1" "192 2" "256 4"; do
+    set -- $cfg
+    run "implicit_refined_$1" --set run.end_time=2.6 --set "participants.body.settings.mass=$m2" \
+      --set "participants.fluid.settings.grid.cells=[$1,$1]" --set "participants.fluid.settings.participant.substeps=$2" \
+      --set 'coupling.scheme="serial-implicit"' --set coupling.max_iterations=60 \
+      --set 'coupling.convergence=[{field="force",kind="relative",limit=1e-6},{field="velocity",kind="relative",limit=1e-6}]' \
+      --set 'coupling.acceleration={kind="iqn-ils",initial_relaxation=0.1}'
+    analyse "$out/implicit_refined_$1" "$m2" || true
+  done
+fi
 echo "runs in $out"
-# Refinement at fixed nu dt / h^2 with implicit coupling (BENCHMARKS.md; 2-5 min each):
-#   for cfg in "128 1" "192 2" "256 4": run implicit_refined_N with the implicit --set options
-#   above, mass 2 m_a0, run.end_time=2.6, grid.cells=[N,N], participant.substeps=S.
