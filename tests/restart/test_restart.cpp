@@ -336,20 +336,38 @@ TEST(Restart, KilledRunWithOutputIntervalContinuesBitForBit) {
 TEST(Restart, KilledTwiceContinuesBitForBit) {
   const auto sets = sets_for("iqn-ils");
   const fs::path base = fresh_dir("restart-twice");
-  const fs::path whole = base / "whole", cut = base / "cut";
+  const fs::path whole = base / "whole";
   ASSERT_EQ(shell(command_line(whole, sets), base / "whole.out").code, 0);
-  const std::string again = "'" + binary("fsi").string() + "' run --restart '" + cut.string() + "' --quiet";
-  ASSERT_GE(run_and_kill(cut, command_line(cut, sets), 8), 8);
-  ASSERT_LT(rows(cut / "coupling.csv"), 17);
-  ASSERT_GE(run_and_kill(cut, again, 17), 17);  // restarted from w5, killed after w15 is written
-  ASSERT_LT(rows(cut / "coupling.csv"), kWindows);
-  const long newest = newest_checkpoint(cut);
-  const Shell r = restart(cut);
-  ASSERT_EQ(r.code, 0) << r.output;
-  expect_restarted_from(cut, newest, r.output);
-  // From w15 or a later one the second run wrote (the kill lands a window or two late).
-  EXPECT_GE(summary_number(cut, "restarted_from_window"), 15) << r.output;
-  expect_same_history(whole, cut, kWindows);
+  // The kills are timed by polling coupling.csv, and on a loaded machine a kill can land several
+  // windows late (a window takes ~30 ms; it once failed under load 8 with fixed kill points).
+  // What the test needs: the first run is killed before it ends, and the restarted run writes a
+  // checkpoint of its own before it is killed too. An attempt whose kill came after the run had
+  // ended is repeated with a fresh run folder, at most three times.
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    const fs::path cut = base / ("cut" + std::to_string(attempt));
+    if (run_and_kill(cut, command_line(cut, sets), 8) < 0 || rows(cut / "coupling.csv") >= kWindows)
+      continue;
+    const long first = newest_checkpoint(cut);
+    ASSERT_GE(first, kInterval) << "killed after 8 windows, yet no checkpoint";
+    // Past the next checkpoint the restarted run writes, by two windows.
+    const int second_kill = static_cast<int>(first) + kInterval + 2;
+    if (second_kill >= kWindows) continue;
+    const std::string again =
+        "'" + binary("fsi").string() + "' run --restart '" + cut.string() + "' --quiet";
+    if (run_and_kill(cut, again, second_kill) < 0 || rows(cut / "coupling.csv") >= kWindows)
+      continue;
+    const long newest = newest_checkpoint(cut);
+    ASSERT_GT(newest, first) << "the restarted run was killed before it wrote a checkpoint";
+    const Shell r = restart(cut);
+    ASSERT_EQ(r.code, 0) << r.output;
+    expect_restarted_from(cut, newest, r.output);
+    EXPECT_GT(summary_number(cut, "restarted_from_window"), first) << r.output;
+    expect_same_history(whole, cut, kWindows);
+    ::testing::Test::RecordProperty("attempts", attempt);
+    return;
+  }
+  FAIL() << "in three attempts every kill came after the run had ended (the machine is too loaded "
+            "for this test's timing)";
 }
 
 TEST(RestartRefused, NoCheckpoint) {
