@@ -45,10 +45,12 @@ if(FSI_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
-# Order follows the dependency graph: common <- interfaces <- {coupler, fluid, solid}.
+# Order follows the dependency graph: common <- interfaces <- {coupler, fluid, solid};
+# common <- mesh <- {fluid/ns2d, solid/fem} (gmsh meshes, docs/DESIGN_mesh.md).
 add_subdirectory(common)
 add_subdirectory(interfaces)
 add_subdirectory(coupler)
+add_subdirectory(mesh)
 add_subdirectory(fluid)
 add_subdirectory(solid)
 add_subdirectory(launcher)

@@ -1,12 +1,7 @@
-# partita_fem: total Lagrangian finite elements on gmsh meshes (library) and partita-solid
-# (the standalone program). Heavy Eigen code is split over several translation units so that
-# a 2-core build stays responsive.
+# partita_fem: total Lagrangian finite elements on gmsh meshes (library; the meshes come from
+# partita_mesh, mesh/) and partita-solid (the standalone program). Heavy Eigen code is split
+# over several translation units so that a 2-core build stays responsive.
 add_library(partita_fem STATIC
-  src/mesh_reader.cpp
-  src/msh_reader.cpp
-  src/mesh.cpp
-  src/element.cpp
-  src/quadrature.cpp
   src/material.cpp
   src/kernel.cpp
   src/model.cpp
@@ -23,15 +18,8 @@ add_library(partita_fem STATIC
   src/participant.cpp)
 target_include_directories(partita_fem PUBLIC include)
 target_link_libraries(partita_fem
-  PUBLIC partita_common partita_eigen
-  PRIVATE partita_suitesparse partita_hdf5 partita_sundials partita_warnings ${CMAKE_DL_LIBS})
-
-# The gmsh module (gmsh_reader.cpp), loaded by mesh_reader.cpp with dlopen only when gmsh is
-# needed (a .geo to mesh): loading libgmsh and OpenCASCADE is most of a small run's start-up.
-# Programs that read meshes depend on it being built.
-add_library(partita_fem_gmsh MODULE src/gmsh_reader.cpp)
-target_link_libraries(partita_fem_gmsh PRIVATE partita_gmsh partita_warnings)
-add_dependencies(partita_fem partita_fem_gmsh)
+  PUBLIC partita_mesh partita_common partita_eigen
+  PRIVATE partita_suitesparse partita_hdf5 partita_sundials partita_warnings)
 
 # The coupled loop (participant modes) is apart so that partita_fem does not need the transport.
 add_library(partita_fem_participant STATIC src/participant_run.cpp src/participant_state.cpp)

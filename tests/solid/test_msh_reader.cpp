@@ -1,4 +1,4 @@
-// The own .msh reader (solid/fem/src/msh_reader.cpp) against gmsh: the CSM1 flag written by
+// The own .msh reader (mesh/src/msh_reader.cpp) against gmsh: the CSM1 flag written by
 // `gmsh -2 -order 2 -setnumber Mesh.RecombineAll 1 -setnumber h 0.01 flag.geo -o FILE` (MSH 4.1
 // ASCII, tests/solid/data/) gives the mesh and the solution partita-solid gets by meshing
 // cases/turek_hron_csm1/flag.geo itself at the same size.

@@ -159,7 +159,7 @@ TEST(SolidProgram, MshRunNeedsNoGmshAndGeoRunSaysWhereGmshIs) {
       << out;
   EXPECT_NE(out.find("cannot load the gmsh module /nonexistent/gmsh.so"), std::string::npos)
       << out;
-  EXPECT_NE(out.find("CMake target partita_fem_gmsh"), std::string::npos) << out;
+  EXPECT_NE(out.find("CMake target partita_mesh_gmsh"), std::string::npos) << out;
 }
 
 }  // namespace

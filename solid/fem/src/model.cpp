@@ -7,6 +7,7 @@
 
 #include "partita/common/error.hpp"
 #include "partita/fem/element.hpp"
+#include "partita/mesh/lumped.hpp"
 
 namespace partita::fem {
 
@@ -423,20 +424,19 @@ Eigen::VectorXd Model::nodal_volumes() const {
 }
 
 Eigen::VectorXd Model::lumped_volumes() const {
+  // partita_mesh's HRZ lumping (mesh/lumped.hpp), the same code the fluid's volume points of a
+  // gmsh surface group use: the IFEM coupling needs both sides' weights identical.
   Eigen::VectorXd w = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mesh_.nodes.size()));
-  Eigen::MatrixXd Me;
-  const int d = dim();
+  const auto d = static_cast<std::size_t>(dim());
+  std::vector<double> X, we;
   for (const auto& e : elements_) {
-    consistent_mass(e.type, coordinates(e.nodes), 1.0, Me);
-    const Eigen::Index n = static_cast<Eigen::Index>(e.nodes.size());
-    double diag = 0.0, volume = 0.0;  // per component: sum_ab M_ab = int 1 dV = the volume
-    for (Eigen::Index a = 0; a < n; ++a) {
-      diag += Me(a * d, a * d);
-      for (Eigen::Index b = 0; b < n; ++b) volume += Me(a * d, b * d);
-    }
-    for (Eigen::Index a = 0; a < n; ++a)
-      w(static_cast<Eigen::Index>(e.nodes[static_cast<std::size_t>(a)])) +=
-          Me(a * d, a * d) * volume / diag;
+    X.resize(e.nodes.size() * d);
+    we.resize(e.nodes.size());
+    for (std::size_t a = 0; a < e.nodes.size(); ++a)
+      for (std::size_t k = 0; k < d; ++k) X[a * d + k] = mesh_.nodes[e.nodes[a]][k];
+    mesh::element_lumped_volumes(e.type, X.data(), dim(), e.id, we.data());
+    for (std::size_t a = 0; a < e.nodes.size(); ++a)
+      w(static_cast<Eigen::Index>(e.nodes[a])) += we[a];
   }
   return w;
 }

@@ -1,13 +1,13 @@
 #pragma once
 // A mesh as a gmsh file or gmsh's API gives it (node tags, gmsh element type numbers), before
-// partita's Mesh is built from it (mesh_reader.cpp). Private to partita_fem: the gmsh module
+// partita's Mesh is built from it (reader.cpp). Private to partita_mesh: the gmsh module
 // (gmsh_reader.cpp, a shared object loaded only when gmsh is needed) and the .msh reader
 // (msh_reader.cpp) both fill it, with only the standard library in the interface.
 #include <cstddef>
 #include <string>
 #include <vector>
 
-namespace partita::fem {
+namespace partita::mesh {
 
 struct RawBlock {
   int gmsh_type = 0;
@@ -36,11 +36,11 @@ using GmshReadFn = int (*)(const char* file, double size, int order, int quad, i
 using GmshNodesFn = int (*)(int gmsh_type, std::vector<double>* coords, int* dim,
                             std::string* error);
 }
-constexpr const char* kGmshReadSymbol = "partita_fem_gmsh_read";
-constexpr const char* kGmshNodesSymbol = "partita_fem_gmsh_reference_nodes";
+constexpr const char* kGmshReadSymbol = "partita_mesh_gmsh_read";
+constexpr const char* kGmshNodesSymbol = "partita_mesh_gmsh_reference_nodes";
 
 // Reads an ASCII .msh file (MSH 2.2 or 4.1) without gmsh. Returns false, with the reason, for
 // a file it does not read (binary, another version): the caller falls back to gmsh.
 bool read_msh_ascii(const std::string& file, RawMesh& out, std::string& reason);
 
-}  // namespace partita::fem
+}  // namespace partita::mesh

@@ -11,10 +11,10 @@
 #include <unordered_map>
 
 #include "partita/common/error.hpp"
-#include "partita/fem/gmsh_reader.hpp"
+#include "partita/mesh/reader.hpp"
 #include "raw_mesh.hpp"
 
-namespace partita::fem {
+namespace partita::mesh {
 
 namespace {
 
@@ -23,15 +23,15 @@ struct GmshModule {
   GmshNodesFn nodes = nullptr;
 };
 
-// <directory of the executable>/../lib/libpartita_fem_gmsh.so, or PARTITA_GMSH_MODULE.
+// <directory of the executable>/../lib/libpartita_mesh_gmsh.so, or PARTITA_GMSH_MODULE.
 std::string module_path() {
   if (const char* env = std::getenv("PARTITA_GMSH_MODULE"); env && *env) return env;
   char buf[PATH_MAX];
   const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return "libpartita_fem_gmsh.so";
+  if (n <= 0) return "libpartita_mesh_gmsh.so";
   buf[n] = '\0';
   const std::filesystem::path exe(buf);
-  return (exe.parent_path().parent_path() / "lib" / "libpartita_fem_gmsh.so").string();
+  return (exe.parent_path().parent_path() / "lib" / "libpartita_mesh_gmsh.so").string();
 }
 
 const GmshModule& gmsh_module() {
@@ -44,7 +44,7 @@ const GmshModule& gmsh_module() {
     if (!h) {
       const char* e = ::dlerror();
       failure = "cannot load the gmsh module " + path + " (" + (e ? e : "?") +
-                "); it is built with partita-solid (CMake target partita_fem_gmsh); set "
+                "); it is built with partita_mesh, which partita-solid and partita-fluid2d link (CMake target partita_mesh_gmsh); set "
                 "PARTITA_GMSH_MODULE to its path if it was moved, or give a .msh file in "
                 "ASCII format, which is read without gmsh";
       return;
@@ -148,4 +148,4 @@ std::vector<std::array<double, 3>> gmsh_reference_nodes(ElementType type) {
   return out;
 }
 
-}  // namespace partita::fem
+}  // namespace partita::mesh

@@ -1,5 +1,5 @@
 // The gmsh module: the one place that includes gmsh.h, built as a shared object
-// (libpartita_fem_gmsh.so) that mesh_reader.cpp loads with dlopen only when gmsh is needed
+// (libpartita_mesh_gmsh.so) that reader.cpp loads with dlopen only when gmsh is needed
 // (a .geo to mesh, a .msh the own reader does not read, gmsh's reference nodes). Loading
 // libgmsh and OpenCASCADE is most of a small run's process start-up (BENCHMARKS.md). gmsh keeps
 // global state, so one GmshSession (RAII) lives for the duration of a call; API failures come
@@ -11,7 +11,7 @@
 
 #include "raw_mesh.hpp"
 
-namespace partita::fem {
+namespace partita::mesh {
 
 namespace {
 
@@ -108,13 +108,13 @@ void read(const std::string& file, double size, int order, bool quad, bool incom
 
 }  // namespace
 
-}  // namespace partita::fem
+}  // namespace partita::mesh
 
-extern "C" __attribute__((visibility("default"))) int partita_fem_gmsh_read(
+extern "C" __attribute__((visibility("default"))) int partita_mesh_gmsh_read(
     const char* file, double size, int order, int quad, int incomplete,
-    partita::fem::RawMesh* out, std::string* error) {
+    partita::mesh::RawMesh* out, std::string* error) {
   try {
-    partita::fem::read(file, size, order, quad != 0, incomplete != 0, *out);
+    partita::mesh::read(file, size, order, quad != 0, incomplete != 0, *out);
     return 0;
   } catch (const std::exception& e) {
     *error = e.what();
@@ -124,10 +124,10 @@ extern "C" __attribute__((visibility("default"))) int partita_fem_gmsh_read(
   return 1;
 }
 
-extern "C" __attribute__((visibility("default"))) int partita_fem_gmsh_reference_nodes(
+extern "C" __attribute__((visibility("default"))) int partita_mesh_gmsh_reference_nodes(
     int gmsh_type, std::vector<double>* coords, int* dim, std::string* error) {
   try {
-    partita::fem::GmshSession gm;
+    partita::mesh::GmshSession gm;
     std::string name;
     int order = 0, num_nodes = 0, num_primary = 0;
     gm.call("element properties", [&] {

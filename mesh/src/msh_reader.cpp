@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "partita/common/error.hpp"
-#include "partita/fem/mesh.hpp"
+#include "partita/mesh/mesh.hpp"
 #include "raw_mesh.hpp"
 
-namespace partita::fem {
+namespace partita::mesh {
 
 namespace {
 
@@ -201,4 +201,4 @@ bool read_msh_ascii(const std::string& file, RawMesh& out, std::string& reason) 
   return true;
 }
 
-}  // namespace partita::fem
+}  // namespace partita::mesh

@@ -1,11 +1,11 @@
-#include "partita/fem/mesh.hpp"
+#include "partita/mesh/mesh.hpp"
 
 #include <vector>
 
 #include "partita/common/error.hpp"
 #include "partita/common/strings.hpp"
 
-namespace partita::fem {
+namespace partita::mesh {
 
 namespace {
 
@@ -60,7 +60,7 @@ ElementType element_type_from_gmsh(int gmsh_type) {
     names.push_back(t.name);
   }
   throw Error("the mesh has elements of gmsh type " + std::to_string(gmsh_type) +
-              ", which partita-solid does not support; supported: " + join_quoted(names));
+              ", which partita_mesh (the reader of partita-solid and partita-fluid2d) does not support; supported: " + join_quoted(names));
 }
 
 std::string Mesh::group_list() const {
@@ -93,4 +93,4 @@ const PhysicalGroup& Mesh::group(const std::string& name) const {
   throw Error(msg);
 }
 
-}  // namespace partita::fem
+}  // namespace partita::mesh

@@ -10,9 +10,9 @@
 #include <utility>
 
 #include "partita/common/error.hpp"
-#include "partita/fem/element.hpp"
+#include "partita/mesh/element.hpp"
 
-namespace partita::fem {
+namespace partita::mesh {
 
 namespace {
 
@@ -152,4 +152,4 @@ const std::vector<QuadraturePoint>& quadrature(ElementType type, int degree) {
   return cache.emplace(key, std::move(q)).first->second;
 }
 
-}  // namespace partita::fem
+}  // namespace partita::mesh

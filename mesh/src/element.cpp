@@ -1,12 +1,12 @@
 // Shape functions: Zienkiewicz, Taylor & Zhu, The Finite Element Method, 7th ed., ch. 6
 // (Lagrange and serendipity families); node order of gmsh.
-#include "partita/fem/element.hpp"
+#include "partita/mesh/element.hpp"
 
 #include <algorithm>
 
 #include "partita/common/error.hpp"
 
-namespace partita::fem {
+namespace partita::mesh {
 
 namespace {
 
@@ -212,4 +212,4 @@ int quadrature_degree(ElementType type, Integrand what) {
   return std::max(1, 2 * (p - 1));
 }
 
-}  // namespace partita::fem
+}  // namespace partita::mesh
