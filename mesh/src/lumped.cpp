@@ -27,11 +27,10 @@ void element_lumped_volumes(ElementType type, const double* X, int dim, std::siz
     for (int a = 0; a < n; ++a)
       for (int i = 0; i < dim; ++i)
         for (int j = 0; j < dim; ++j) J[i][j] += X[a * dim + i] * dN[a * dim + j];
-    const double det =
-        dim == 2 ? J[0][0] * J[1][1] - J[0][1] * J[1][0]
-                 : J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
-                       J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
-                       J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
+    const double det = dim == 2 ? J[0][0] * J[1][1] - J[0][1] * J[1][0]
+                                : J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
+                                      J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+                                      J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
     if (!(std::abs(det) > 0.0)) {
       throw Error("element " + std::to_string(element_id) +
                   " is degenerate in the reference mesh (det dX/dxi = 0); remesh");
