@@ -1,6 +1,7 @@
 # partita_ns2d: 2D incompressible Navier-Stokes on a staggered Cartesian grid with immersed
 # boundaries (docs/fluid_ns2d.md). Heavy Eigen code is split over several files so two cores
-# compile it in parallel.
+# compile it in parallel. Bodies from gmsh geometry read their mesh with partita_mesh (mesh/), the
+# reader partita-solid uses, without the solid library.
 add_library(partita_ns2d STATIC
   src/grid.cpp
   src/operators.cpp
@@ -10,10 +11,11 @@ add_library(partita_ns2d STATIC
   src/mixture.cpp
   src/solver.cpp
   src/case.cpp
+  src/gmsh_body.cpp
   src/output.cpp)
 target_include_directories(partita_ns2d PUBLIC include)
 target_link_libraries(partita_ns2d
-  PUBLIC partita_common partita_eigen partita_suitesparse
+  PUBLIC partita_common partita_mesh partita_eigen partita_suitesparse
   PRIVATE partita_hdf5 partita_warnings)
 
 # The coupled loop (participant modes) is apart so that partita_ns2d does not need the transport.

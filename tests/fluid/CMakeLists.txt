@@ -8,3 +8,9 @@ partita_add_gtest(test_ns2d_cfd1
   SOURCES test_ns2d_cfd1.cpp
   LIBS partita_common LABELS verification)
 add_dependencies(test_ns2d_cfd1 partita-fluid2d)
+
+# Bodies from gmsh geometry: outlines, surface points against partita-solid's IFEM points (it
+# links partita_fem for that comparison only; partita_ns2d itself needs partita_mesh alone).
+partita_add_gtest(test_ns2d_gmsh
+  SOURCES test_ns2d_gmsh.cpp
+  LIBS partita_ns2d partita_fem LABELS unit)

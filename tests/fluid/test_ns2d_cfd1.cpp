@@ -17,13 +17,18 @@
 namespace {
 
 partita::Config run_case(const std::string& name, const std::string& end,
-                         const std::string& grid = "--cells 250x41") {
+                         const std::string& grid = "--cells 250x41",
+                         const std::string& file = "case.toml") {
+  const std::string stem = std::filesystem::path(file).stem().string();
   const std::filesystem::path out =
-      std::filesystem::path(PARTITA_BINARY_DIR) / "test-output" / (name + "_" + grid.substr(2, 5));
+      std::filesystem::path(PARTITA_BINARY_DIR) / "test-output" /
+      (name + (stem == "case" ? "" : "_" + stem) + "_" + grid.substr(2, 5));
   std::filesystem::remove_all(out);
-  const std::string cmd = std::string(PARTITA_BINARY_DIR) + "/bin/partita-fluid2d " +
-                          PARTITA_SOURCE_DIR + "/cases/" + name + "/case.toml " + grid +
-                          " --end " + end + " --quiet --output " + out.string();
+  std::filesystem::create_directories(out);
+  // HOME: gmsh, which meshes a .geo body, writes there.
+  const std::string cmd = "HOME=" + out.string() + " " + std::string(PARTITA_BINARY_DIR) +
+                          "/bin/partita-fluid2d " + PARTITA_SOURCE_DIR + "/cases/" + name + "/" +
+                          file + " " + grid + " --end " + end + " --quiet --output " + out.string();
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   return partita::Config::load(out / "summary.toml");
 }
@@ -72,4 +77,26 @@ TEST(Ns2dVerification, TurekHronCfd1StretchedCoarseGrid) {
   EXPECT_NEAR(drag, 15.624, 0.01 * 15.624);
   EXPECT_NEAR(lift, 2.1896, 0.03 * 2.1896);
   EXPECT_LT(s.number("slip"), 1e-5);
+}
+
+TEST(Ns2dVerification, TurekHronCfd1GmshBodyMatchesTheAnalyticBody) {
+  // cases/turek_hron_cfd1/case_gmsh.toml: the body drawn by gmsh (body.geo, curve group,
+  // mesh_size 1 mm) instead of `shape = "cylinder_flag"`, on the stretched grid at h = 10 mm
+  // to t = 8 s as above. The two outlines agree to the chord sagitta (1 mm)^2 / (8 r) = 2.5 um
+  // = 2.5e-4 h; the resampled Lagrangian points do not coincide, since each outline's loop
+  // starts elsewhere (the analytic one at the flag root, gmsh's at some mesh node), so the
+  // points sit up to ds/2 = h/2 apart along the surface. Measured on this machine: drag
+  // 15.62407 vs 15.62432 N/m (-0.0016 %), lift 2.18447 vs 2.18454 N/m (-0.0033 %). Bounds
+  // 0.02 % and 0.05 %, ten times that: the body's sampling, not the mesh reader, sets them.
+  const auto a = run_case("turek_hron_cfd1", "8", "--spacing 0.01");
+  const auto g = run_case("turek_hron_cfd1", "8", "--spacing 0.01", "case_gmsh.toml");
+  const double da = a.number("drag"), la = a.number("lift");
+  const double dg = g.number("drag"), lg = g.number("lift");
+  std::printf(
+      "CFD1 stretched h = 10 mm, t = 8 s: analytic body drag %.5f lift %.5f; gmsh body "
+      "drag %.5f lift %.5f N/m (%+.3g %%, %+.3g %%)\n",
+      da, la, dg, lg, 100.0 * (dg / da - 1.0), 100.0 * (lg / la - 1.0));
+  EXPECT_NEAR(dg, da, 2e-4 * da);
+  EXPECT_NEAR(lg, la, 5e-4 * la);
+  EXPECT_LT(g.number("slip"), 1e-5);
 }

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "partita/common/error.hpp"
+#include "partita/ns2d/gmsh_body.hpp"
 
 namespace partita::ns2d {
 namespace {
@@ -40,6 +41,57 @@ std::array<double, 2> pair(const Config& c, const char* key) {
   const auto v = c.numbers(key);
   if (v.size() != 2) c.fail(key, "needs exactly two numbers [x, y]");
   return {v[0], v[1]};
+}
+
+// `shape = "gmsh"`: the outline (and, for a surface group, the volume points) of a physical
+// group of a .geo/.msh file (gmsh_body.hpp).
+void read_gmsh_body(const Config& b, CircleBody& c) {
+  for (const char* k : {"center", "radius", "flag_length", "flag_thickness", "vertices"}) {
+    if (b.has(k)) {
+      b.fail(k,
+             "does not apply to `shape = \"gmsh\"`: the shape comes from `geometry` and `group`");
+    }
+  }
+  GmshGeometry g;
+  g.file = b.file_path("geometry");
+  const std::string ext = g.file.extension().string();
+  if (ext != ".geo" && ext != ".msh") {
+    b.fail("geometry", "must be a gmsh .geo (meshed now, with `mesh_size`) or .msh file, not `" +
+                           g.file.filename().string() + "`");
+  }
+  g.group = b.string("group");
+  if (ext == ".geo") {
+    if (!b.has("mesh_size")) {
+      b.fail("mesh_size", "is missing: " + g.file.filename().string() +
+                              " is a .geo file, which is meshed with this element size (m); "
+                              "give e.g. `mesh_size = 0.002` (below the grid spacing)");
+    }
+    g.mesh_size = b.number("mesh_size", kPositive);
+    g.mesh_order = static_cast<int>(b.integer("mesh_order", 1, between(1, 2, false)));
+    g.cells = b.choice("mesh_cells", {"simplex", "quad"}, "simplex") == "quad"
+                  ? mesh::CellShape::quad
+                  : mesh::CellShape::simplex;
+  } else {
+    for (const char* k : {"mesh_size", "mesh_order", "mesh_cells"}) {
+      if (b.has(k)) b.fail(k, "applies to a .geo only: a .msh file is read as it is");
+    }
+  }
+  mesh::Mesh m;
+  try {
+    m = read_body_mesh(g);
+  } catch (const Error& e) {
+    b.fail("geometry", e.what());
+  }
+  try {
+    c.vertices = group_outline(m, g.group, g.file.string());
+    if (m.group(g.group).dim == 2) {
+      c.volume_points = group_volume_points(m, g.group, g.file.string());
+    }
+  } catch (const Error& e) {
+    b.fail("group", e.what());
+  }
+  c.geometry = g.file;
+  c.group = g.group;
 }
 
 }  // namespace
@@ -155,10 +207,18 @@ CaseSpec read_case(const Config& root, bool participant) {
 
   for (const auto& b : root.tables("body")) {
     b.check_keys({"shape", "center", "radius", "kernel", "forcing_iterations", "point_spacing",
-                  "retraction", "flag_length", "flag_thickness", "vertices", "coupling"});
-    const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon"});
+                  "retraction", "flag_length", "flag_thickness", "vertices", "coupling",
+                  "geometry", "group", "mesh_size", "mesh_order", "mesh_cells"});
+    const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon", "gmsh"});
     CircleBody c;
-    if (shape == "polygon") {
+    if (shape != "gmsh") {
+      for (const char* k : {"geometry", "group", "mesh_size", "mesh_order", "mesh_cells"}) {
+        if (b.has(k)) b.fail(k, "applies to `shape = \"gmsh\"` only");
+      }
+    }
+    if (shape == "gmsh") {
+      read_gmsh_body(b, c);
+    } else if (shape == "polygon") {
       for (const char* k : {"center", "radius", "flag_length", "flag_thickness"}) {
         if (b.has(k)) b.fail(k, "does not apply to `shape = \"polygon\"`; give `vertices` only");
       }

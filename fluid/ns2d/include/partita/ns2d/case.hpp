@@ -18,9 +18,15 @@ namespace partita::ns2d {
 enum class BodyCoupling { none, velocity, force };
 
 // A rigid body held by direct forcing: a circle, a circle with a rectangular flag behind it
-// (the Turek-Hron body, flag_length > 0), or a polygon (vertices non-empty).
+// (the Turek-Hron body, flag_length > 0), or a polygon (vertices non-empty: given, or the
+// outline of a gmsh physical group, gmsh_body.hpp).
 struct CircleBody {
   std::vector<std::array<double, 2>> vertices;  // m, polygon outline, counter-clockwise
+  // shape = "gmsh": the file and group the outline came from; for a surface group also its
+  // nodes with their HRZ-lumped areas (the points partita-solid's IFEM mode declares).
+  std::filesystem::path geometry;
+  std::string group;
+  LagrangianPoints volume_points;
   double cx = 0.0, cy = 0.0;    // m
   double radius = 0.0;          // m
   double flag_length = 0.0;     // m, from the rightmost point of the circle
