@@ -81,7 +81,8 @@ const PhysicalGroup& Mesh::group(const std::string& name) const {
   const std::string near = nearest_name(name, names);
   if (!near.empty()) msg += " Did you mean `" + near + "`?";
   // The hint knows the mesh's dimension, not whether the group is wanted as a boundary or a
-  // region nor whether the mesh came from a .geo or a .msh, so it names both of each.
+  // region, by the solid or the fluid, nor whether the mesh came from a .geo or a .msh, so it
+  // names all of them.
   const bool three_d = dim == 3;
   const std::string boundary = three_d ? "Physical Surface" : "Physical Curve";
   const std::string region = three_d ? "Physical Volume" : "Physical Surface";
@@ -90,6 +91,10 @@ const PhysicalGroup& Mesh::group(const std::string& name) const {
          "interface) is a " + boundary + ", a region group (materials) a " + region +
          "; in a .geo e.g. " + boundary + "(\"" + name +
          "\") = {...};, a .msh needs it in its $PhysicalNames (regenerate it from its .geo).";
+  if (!three_d) {
+    msg += " A partita-fluid2d body ([[body]] shape = \"gmsh\") is a closed Physical Curve (its "
+           "outline) or a Physical Surface.";
+  }
   throw Error(msg);
 }
 

@@ -189,6 +189,29 @@ TEST(Ns2dGmshBody, CircleFromGeoGivesTheAnalyticCirclesPointsWithinTheChordSagit
   EXPECT_LE(max_dv, 3e-5);
 }
 
+TEST(Ns2dGmshBody, QuadraticLineElementsPutTheirMidNodesInTheOutline) {
+  // circle.geo at mesh_order = 2: gmsh places the line3 mid nodes on the circle, so the outline
+  // has two vertices per element, all on the circle (to round-off), in counter-clockwise order.
+  const fs::path dir = scratch();
+  const auto lin = read_body(dir, "shape = \"gmsh\"\ngeometry = " + quoted(data("circle.geo")) +
+                                      "\ngroup = \"wall\"\nmesh_size = 0.005\n");
+  const auto quad = read_body(dir, "shape = \"gmsh\"\ngeometry = " + quoted(data("circle.geo")) +
+                                       "\ngroup = \"wall\"\nmesh_size = 0.005\nmesh_order = 2\n");
+  const auto& v1 = lin.bodies[0].vertices;
+  const auto& v2 = quad.bodies[0].vertices;
+  ASSERT_EQ(v2.size(), 2 * v1.size());
+  for (std::size_t k = 0; k < v2.size(); ++k) {
+    const auto& p = v2[k];
+    const auto& q = v2[(k + 1) % v2.size()];
+    EXPECT_NEAR(std::hypot(p[0] - kCx, p[1] - kCy), kR, 1e-12) << k;
+    // Counter-clockwise: each step turns by a small positive angle.
+    const double turn = std::atan2((p[0] - kCx) * (q[1] - kCy) - (p[1] - kCy) * (q[0] - kCx),
+                                   (p[0] - kCx) * (q[0] - kCx) + (p[1] - kCy) * (q[1] - kCy));
+    EXPECT_GT(turn, 0.0) << k;
+    EXPECT_LT(turn, 0.1) << k;
+  }
+}
+
 TEST(Ns2dGmshBody, SurfaceGroupGivesItsBoundaryForDirectForcing) {
   // The CSM flag (quad9, h = 10 mm): y 0.19-0.21 m from the cylinder (r = 0.05 m about
   // (0.2, 0.2); the flag's left side is the arc between the roots x0 = 0.2 + sqrt(r^2 - 0.01^2))
@@ -303,6 +326,7 @@ TEST(Ns2dGmshBody, ErrorsNameTheKeyTheGroupAndTheFix) {
   has(msg, "group");
   has(msg, "no physical group `cylinder`");
   has(msg, "`disc` (surface), `wall` (curve)");
+  has(msg, "partita-fluid2d body");
 
   msg = error_of(dir, "shape = \"gmsh\"\ngeometry = " + quoted(data("open.geo")) +
                           "\ngroup = \"cup\"\nmesh_size = 0.05\n");
