@@ -79,6 +79,11 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
   body_index_ = coupled;  // make_solver adds every body in order
   ref_ = bodies[body_index_]->points();
   area_ = bodies[body_index_]->body_area();
+  // A force-coupled body from a gmsh surface group is the solid's volume: its points are the
+  // mesh nodes in ascending order with their HRZ areas (CircleBody::volume_points), the points
+  // partita-solid's IFEM mode declares for the same mesh, so the coupler sees identical meshes.
+  const bool volume = mode_ == BodyCoupling::force && !body.volume_points.x.empty();
+  if (volume) ref_ = body.volume_points;
   if (mode_ == BodyCoupling::force) {
     bodies.erase(bodies.begin() + static_cast<std::ptrdiff_t>(body_index_));
     solver_->add_forced_points(ref_, kernel_, spec.density);
@@ -90,7 +95,7 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
   for (std::size_t k = 0; k < n; ++k) {
     ref_xy_[2 * k] = ref_.x[k];
     ref_xy_[2 * k + 1] = ref_.y[k];
-    weight_[k] = ref_.dv[k] / h;
+    weight_[k] = volume ? ref_.dv[k] : ref_.dv[k] / h;  // m^2 (HRZ area) or m (arc length)
   }
   u_start_.assign(2 * n, 0.0);
   d_start_.assign(2 * n, 0.0);

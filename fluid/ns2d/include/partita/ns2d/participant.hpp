@@ -14,6 +14,8 @@
 //
 // Exactly one [[body]] has `coupling = "velocity"` or `"force"`; its Lagrangian points, in their
 // order, are the mesh (2D), written to `<name>.interface.csv` (x, y, weight) in the run folder.
+// A force-coupled gmsh body of a surface group declares its volume points instead (the mesh
+// nodes in ascending order, weight = HRZ area in m^2: partita-solid's IFEM points).
 // Other bodies (`coupling = "none"`, the default) are held at rest.
 //
 // velocity (direct forcing): reads `velocity` (m/s, 2 components per point) and optionally
@@ -80,7 +82,7 @@ class CoupledFluid {
   BodyCoupling mode() const { return mode_; }
   std::size_t points() const { return ref_.size(); }
   const std::vector<double>& reference_coordinates() const { return ref_xy_; }  // point-major
-  const std::vector<double>& weights() const { return weight_; }  // m (arc length per point)
+  const std::vector<double>& weights() const { return weight_; }  // m (arc length), IFEM volume: m^2
   double density() const { return spec_.density; }
   const CaseSpec& spec() const { return spec_; }
 
