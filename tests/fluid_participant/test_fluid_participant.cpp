@@ -614,6 +614,110 @@ TEST(FluidParticipant, ForceModeReturnsJuAndMovesThePointsByTheTrapezoidRule) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// 4b. IFEM with partita-solid (case_ifem_disk.toml): a heavy disk (disk.geo, tri3,
+// rho_s = 1.5 rho_f) under gravity g in a periodic box of fluid at rest, serial-explicit (fluid
+// first). Both programs mesh disk.geo; the fluid's force-coupled gmsh surface body declares the
+// mesh nodes with their HRZ areas, which must be the solid's points (else the coupler refuses).
+//
+// Closed form (momentum of the whole, both codes): the solid returns after window k, with the
+// velocity v^k the fluid returned (v^{-1} = 0), F_k = (rho_s - rho_f) (A g - sum_b m_b
+// (v^k_b - v^{k-1}_b) / W) in total (f_int sums to zero; the consistent mass rows sum to the
+// lumped m_b = int N_b dA, which for tri3 is the HRZ weight w_b); the fluid spreads F_k over
+// window k+1 and its periodic box conserves momentum, M_r - M_{r-1} = W F_{r-1} (M_r the fluid's
+// momentum after window r). Summed:
+//     M_R + (rho_s - rho_f) sum_b w_b v^{R-1}_b = M_0 + (rho_s - rho_f) A g R W,
+// the fluid's momentum plus the solid's excess momentum is the impulse of the excess weight. A
+// sign error on either side (the fluid spreading -F, the solid returning its residual instead of
+// the force on the fluid) breaks it at the size of the impulse.
+TEST(FluidParticipant, IfemDiskWithPartitaSolidConservesMomentumAndFalls) {
+  const fs::path home = fresh_dir("fluidpart-ifem-home");
+  setenv("HOME", home.c_str(), 1);  // gmsh writes ~/.fltk
+  const auto r = fsi("run", kDir / "case_ifem_disk.toml", {}, "fluidpart-ifem-disk");
+  ASSERT_EQ(r.code, 0) << r.output;
+  // The two programs declared the same points and weights (the coupler checked the coordinates).
+  const std::string fluid_pts = slurp(r.dir / "fluid.interface.csv");
+  const std::string solid_pts = slurp(r.dir / "solid.interface.csv");
+  EXPECT_EQ(fluid_pts, solid_pts);
+  std::vector<double> w;
+  {
+    std::stringstream ss(solid_pts);
+    std::string line;
+    std::getline(ss, line);
+    while (std::getline(ss, line)) w.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  }
+  const std::size_t n = w.size();
+  ASSERT_GT(n, 20u);
+  double area = 0.0;
+  for (double x : w) area += x;
+  EXPECT_NEAR(area, kPi * 0.05 * 0.05, 0.02 * kPi * 0.05 * 0.05);  // the meshed disk, r = 0.05 m
+
+  std::ifstream in(r.dir / "fluid.forces.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> my, fy;
+  while (std::getline(in, line)) {
+    double vals[9];
+    std::stringstream ss(line);
+    std::string cell;
+    for (double& x : vals) {
+      std::getline(ss, cell, ',');
+      x = std::stod(cell);
+    }
+    fy.push_back(vals[3]);
+    my.push_back(vals[5]);
+  }
+  const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
+  const Eigen::MatrixXd F = interface_field(r.dir, "force");
+  const int windows = 20;
+  ASSERT_EQ(static_cast<int>(my.size()), windows);
+  ASSERT_EQ(v.rows(), windows);
+  ASSERT_EQ(v.cols(), static_cast<Eigen::Index>(2 * n));
+  const double W = 0.005, g = -1.0, drho = 0.5;  // case_ifem_disk.toml
+  const double impulse_scale = drho * area * std::abs(g) * windows * W;
+  double worst = 0.0;
+  for (int R = 1; R < windows; ++R) {
+    // The fluid used in window R the total the solid sent after window R-1.
+    EXPECT_NEAR(fy[static_cast<std::size_t>(R)], F.row(R - 1)(Eigen::seq(1, Eigen::last, 2)).sum(),
+                1e-12 * impulse_scale / W);
+    double excess = 0.0;
+    for (std::size_t b = 0; b < n; ++b) excess += drho * w[b] * v(R - 1, static_cast<Eigen::Index>(2 * b + 1));
+    const double lhs = my[static_cast<std::size_t>(R)] + excess;
+    const double rhs = my[0] + drho * area * g * R * W;
+    worst = std::max(worst, std::abs(lhs - rhs));
+    EXPECT_NEAR(lhs, rhs, 1e-10 * impulse_scale) << "window " << R;
+  }
+  std::cout << "IFEM disk: n = " << n << " points, area = " << area
+            << " m^2, max |momentum balance error| = " << worst << " N s/m of impulse "
+            << impulse_scale << "\n";
+  // It falls, and pushes the fluid down.
+  double vy = 0.0;
+  for (std::size_t b = 0; b < n; ++b) vy += w[b] * v(windows - 1, static_cast<Eigen::Index>(2 * b + 1));
+  vy /= area;
+  const double t = windows * W;
+  std::cout << "IFEM disk: mean v_y(t = " << t << " s) = " << vy << " m/s; inviscid start with "
+            << "added mass rho_f A: (rho_s - rho_f) g t / (rho_s + rho_f) = " << drho * g * t / 2.5
+            << " m/s; fluid momentum " << my.back() << " N s/m\n";
+  EXPECT_LT(vy, 0.0);
+  EXPECT_LT(my.back(), 0.0);
+  EXPECT_TRUE(std::isfinite(vy));
+}
+
+// The same pairing with the fluid meshing disk.geo coarser (mesh_size 0.02 m: 74 nodes against
+// the solid's 123): other nodes, which the coupler refuses (no mapping yet) instead of
+// exchanging per-node values between different points.
+TEST(FluidParticipant, IfemDiskOfAnotherMeshSizeIsRefusedByTheCoupler) {
+  const fs::path home = fresh_dir("fluidpart-ifem-home2");
+  setenv("HOME", home.c_str(), 1);
+  const auto r = fsi("run", kDir / "case_ifem_disk.toml",
+                     {"participants.fluid.settings.body=[{shape=\"gmsh\",geometry=\"disk.geo\","
+                      "group=\"disk\",mesh_size=0.02,coupling=\"force\"}]"},
+                     "fluidpart-ifem-disk-coarse");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("interface meshes of `fluid` and `solid` differ"), std::string::npos)
+      << r.output;
+}
+
+// ---------------------------------------------------------------------------------------------
 // 5. Inertia shares.
 
 TEST(FluidParticipant, InertiaSharesAreExactForAffineVelocities) {
