@@ -10,6 +10,9 @@
 //    derived amplification, is stable above it, and IQN-ILS / Aitken converge at the unstable ratio;
 //  - restart after SIGKILL repeats the uninterrupted history bit for bit;
 //  - force mode: the fluid's momentum grows by the impulse;
+//  - IFEM with partita-solid (case_ifem_disk.toml, disk.geo): the fluid's momentum plus the
+//    solid's excess momentum is the impulse of the excess weight; another mesh is refused; the
+//    explicit coupling's amplification is linear in rho_s / rho_f - 1 and q = 3 diverges;
 //  - errors: a conflicting time key, a wrong component count, a NaN from the partner, an unknown
 //    `coupling`.
 // In process (CoupledFluid): a window iterated again is bit for bit the first pass, the returned
@@ -715,6 +718,41 @@ TEST(FluidParticipant, IfemDiskOfAnotherMeshSizeIsRefusedByTheCoupler) {
   EXPECT_NE(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("interface meshes of `fluid` and `solid` differ"), std::string::npos)
       << r.output;
+}
+
+// Explicit IFEM passes the excess inertia lagged by one window: a perturbation of the disk's
+// velocity comes back multiplied by kappa = (q - 1) sigma / (1 + C) (q = rho_s / rho_f, C the
+// added-mass coefficient of the mode, sigma <= 1 the fraction interpolation and spreading pass;
+// docs/fluid_ns2d.md, "Why the method exists"), independent of the window: linear in q - 1, and
+// the run diverges for kappa > 1. The coupler's stability probe measures the amplification of
+// one coupling pass; at q = 1.5 and 2 it must be in the ratio 1 : 2, and q = 3 (kappa = 1.12 if
+// sigma / (1 + C) is that of q = 1.5 and 2) must fail.
+TEST(FluidParticipant, IfemDiskExplicitCouplingAmplificationIsLinearInTheExcessDensity) {
+  const fs::path home = fresh_dir("fluidpart-ifem-home3");
+  setenv("HOME", home.c_str(), 1);
+  auto material = [](double rho) {
+    return "participants.solid.settings.materials=[{group=\"disk\",model=\"saint-venant-"
+           "kirchhoff\",density=" + std::to_string(rho) + ",youngs_modulus=1.0,poisson_ratio=0.45}]";
+  };
+  double slope[2];
+  for (int i = 0; i < 2; ++i) {
+    const double q = i == 0 ? 1.5 : 2.0;
+    const auto r = fsi("run", kDir / "case_ifem_disk.toml", {material(q)}, "fluidpart-ifem-q");
+    ASSERT_EQ(r.code, 0) << r.output;
+    slope[i] = partita::testing::summary_number(r.dir, "probe_amplification") / (q - 1.0);
+    ASSERT_TRUE(std::isfinite(slope[i])) << r.output;
+  }
+  std::cout << "IFEM disk: probe amplification / (q - 1) = " << slope[0] << " (q = 1.5), "
+            << slope[1] << " (q = 2)\n";
+  EXPECT_NEAR(slope[1], slope[0], 0.02 * slope[0]);
+  EXPECT_GT(slope[0], 0.0);
+  EXPECT_LT(slope[0], 1.0);  // sigma <= 1, C >= 0
+  const double q_c = 1.0 + 1.0 / slope[0];
+  EXPECT_GT(q_c, 2.0);  // the derived bracket [2, 3]
+  EXPECT_LT(q_c, 3.0);
+  const auto r = fsi("run", kDir / "case_ifem_disk.toml", {material(3.0), "run.end_time=0.5"},
+                     "fluidpart-ifem-q3");
+  EXPECT_NE(r.code, 0) << "q = 3 > q_c = " << q_c << " ran to the end:\n" << r.output;
 }
 
 // ---------------------------------------------------------------------------------------------
