@@ -12,7 +12,8 @@
 //  - force mode: the fluid's momentum grows by the impulse;
 //  - IFEM with partita-solid (case_ifem_disk.toml, disk.geo): the fluid's momentum plus the
 //    solid's excess momentum is the impulse of the excess weight; another mesh is refused; the
-//    explicit coupling's amplification is linear in rho_s / rho_f - 1 and q = 3 diverges;
+//    explicit coupling's amplification is linear in rho_s / rho_f - 1 and q = 3 diverges; a
+//    neutrally buoyant disk translates with a uniform flow (`[initial] velocity`);
 //  - errors: a conflicting time key, a wrong component count, a NaN from the partner, an unknown
 //    `coupling`.
 // In process (CoupledFluid): a window iterated again is bit for bit the first pass, the returned
@@ -753,6 +754,74 @@ TEST(FluidParticipant, IfemDiskExplicitCouplingAmplificationIsLinearInTheExcessD
   const auto r = fsi("run", kDir / "case_ifem_disk.toml", {material(3.0), "run.end_time=0.5"},
                      "fluidpart-ifem-q3");
   EXPECT_NE(r.code, 0) << "q = 3 > q_c = " << q_c << " ran to the end:\n" << r.output;
+}
+
+// A neutrally buoyant disk (rho_s = rho_f, no gravity) in a uniform flow U of the periodic box
+// (`[initial] velocity`): the uniform field is an exact solution (no gradients, no pressure), J u
+// = U (the kernel's weights sum to one), a rigid translation has no strain, and the excess
+// inertia is zero, so the force is zero to round-off and the disk translates with the flow. The
+// solid starts at rest, so its first trapezoid window moves it by U W / 2:
+// u(t_n) = U (t_n - W/2) at every node (probe E, the node (0.25, 0.2)).
+TEST(FluidParticipant, IfemDiskNeutrallyBuoyantTranslatesWithAUniformFlow) {
+  const fs::path home = fresh_dir("fluidpart-ifem-home4");
+  setenv("HOME", home.c_str(), 1);
+  const double U = 0.5, V = 0.25, W = 0.005;
+  const auto r = fsi(
+      "run", kDir / "case_ifem_disk.toml",
+      {"participants.solid.settings.materials=[{group=\"disk\",model=\"saint-venant-kirchhoff\","
+       "density=1.0,youngs_modulus=1.0,poisson_ratio=0.45}]",
+       "participants.solid.settings.body_force.gravity=[0.0,0.0]",
+       "participants.fluid.settings.initial.velocity=[0.5,0.25]",
+       "participants.solid.settings.output.points=[{name=\"E\",position=[0.25,0.2]}]"},
+      "fluidpart-ifem-uniform");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
+  const Eigen::MatrixXd F = interface_field(r.dir, "force");
+  ASSERT_EQ(v.rows(), 20);
+  for (Eigen::Index w = 0; w < v.rows(); ++w) {
+    for (Eigen::Index i = 0; i < v.cols(); ++i) {
+      ASSERT_NEAR(v(w, i), i % 2 == 0 ? U : V, 1e-14) << "window " << w << " value " << i;
+      // Against the excess inertia of the start, rho_f A U / W = 0.78 N/m in total.
+      ASSERT_LT(std::abs(F(w, i)), 1e-12) << "window " << w << " value " << i;
+    }
+  }
+  std::ifstream in(r.dir / "solid.points.csv");
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line.substr(0, 11), "window,time");
+  int rows = 0;
+  while (std::getline(in, line)) {
+    double vals[4];
+    std::stringstream ss(line);
+    std::string cell;
+    for (double& x : vals) {
+      std::getline(ss, cell, ',');
+      x = std::stod(cell);
+    }
+    EXPECT_NEAR(vals[2], U * (vals[1] - W / 2), 1e-14) << line;
+    EXPECT_NEAR(vals[3], V * (vals[1] - W / 2), 1e-14) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 20);
+}
+
+// `[initial] velocity` is a solution only in a periodic box.
+TEST(FluidParticipant, InitialVelocityNeedsAPeriodicBox) {
+  const std::string extra = "\n[initial]\nvelocity = [1.0, -2.0]\n";
+  const CaseSpec periodic = read_case(fluid_settings(kForceCase, extra), true);
+  EXPECT_EQ(periodic.initial_velocity[0], 1.0);
+  EXPECT_EQ(periodic.initial_velocity[1], -2.0);
+  const auto solver = make_solver(periodic);
+  EXPECT_EQ(solver->u().maxCoeff(), 1.0);
+  EXPECT_EQ(solver->u().minCoeff(), 1.0);
+  EXPECT_EQ(solver->v().minCoeff(), -2.0);
+  try {
+    read_case(fluid_settings(kCase, extra), true);  // a closed box
+    ADD_FAILURE() << "[initial] velocity accepted in a box with walls";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("velocity"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("boundary.west"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

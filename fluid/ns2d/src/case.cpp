@@ -102,13 +102,14 @@ CaseSpec read_case(const Config& root, bool participant) {
   s.participant = participant;
   if (participant) {
     root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "reference",
-                     "participant", "output"});
+                     "participant", "output", "initial"});
     if (root.has("output")) {
       root.fail("output", "a coupled run writes to the run folder; use `participant.fields_every` "
                           "(windows between field snapshots) instead of `[output]`");
     }
   } else {
-    root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "output", "reference"});
+    root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "output", "reference",
+                     "initial"});
   }
 
   const auto fl = root.table("fluid");
@@ -181,6 +182,19 @@ CaseSpec read_case(const Config& root, bool participant) {
     s.bc.validate();
   } catch (const ConfigError& e) {
     bd.fail("west", e.what());
+  }
+  if (auto in = root.optional_table("initial")) {
+    in->check_keys({"velocity"});
+    s.initial_velocity = pair(*in, "velocity");
+    for (double u : s.initial_velocity)
+      if (!std::isfinite(u)) in->fail("velocity", "must be finite (m/s)");
+    for (const char* side : {"west", "east", "south", "north"}) {
+      if (side_kind(bd, side) != BoundaryKind::periodic) {
+        in->fail("velocity", std::string("a uniform initial velocity is a solution of the box "
+                                         "only when every side is periodic; boundary.") +
+                                 side + " is not: make the box periodic or remove [initial]");
+      }
+    }
   }
 
   const auto tm = participant && !root.has("time") ? Config::parse("", root.file().string())
@@ -336,7 +350,8 @@ std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   auto layout = MacLayout(make_grid(spec), spec.bc);
   auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity);
   s->set_viscous_number(spec.viscous_number);
-  s->set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
+  const auto [u0, v0] = spec.initial_velocity;
+  s->set_initial([u0](double, double) { return u0; }, [v0](double, double) { return v0; });
   const double h = body_spacing(spec);
   for (const auto& b : spec.bodies) {
     // dV = arc length x h (the forcing shell is one cell thick), whatever the point spacing.

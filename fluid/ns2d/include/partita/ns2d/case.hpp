@@ -2,6 +2,7 @@
 // A standalone fluid case (TOML) for partita-fluid2d; the keys are documented in
 // docs/fluid_ns2d.md and cases/turek_hron_cfd1/case.toml. Reading validates everything up front
 // so a bad file fails before any work, with the file, key, value and accepted values named.
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -48,6 +49,7 @@ struct CaseSpec {
   // grid is uniform with this spacing over the block and grows geometrically outside it.
   std::optional<Stretch> stretch_x, stretch_y;
   BoundaryConditions bc;
+  std::array<double, 2> initial_velocity{0.0, 0.0};  // m/s, `[initial] velocity` (periodic box)
   double mean_inflow = 0.0;        // m/s
   double ramp_time = 0.0;          // s
   double end_time = 0.0;           // s
