@@ -13,4 +13,4 @@ add_dependencies(test_ns2d_cfd1 partita-fluid2d)
 # links partita_fem for that comparison only; partita_ns2d itself needs partita_mesh alone).
 partita_add_gtest(test_ns2d_gmsh
   SOURCES test_ns2d_gmsh.cpp
-  LIBS partita_ns2d partita_fem LABELS unit)
+  LIBS partita_ns2d partita_ns2d_participant partita_fem LABELS unit)

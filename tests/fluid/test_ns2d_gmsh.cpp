@@ -19,6 +19,7 @@
 #include "partita/fem/participant.hpp"
 #include "partita/ns2d/case.hpp"
 #include "partita/ns2d/gmsh_body.hpp"
+#include "partita/ns2d/participant.hpp"
 
 namespace fs = std::filesystem;
 using namespace partita::ns2d;
@@ -307,6 +308,56 @@ TEST(Ns2dGmshBody, SurfacePointsAreThoseOfPartitaSolidsIfemModeFromAGeo) {
                              "shape = \"gmsh\"\ngeometry = " + geo +
                                  "\ngroup = \"disc\"\nmesh_size = 0.01\nmesh_cells = \"quad\"\n",
                              "file = " + geo + "\nsize = 0.01\ncells = \"quad\"", "disc");
+}
+
+TEST(Ns2dGmshBody, ForceDrivenParticipantDeclaresPartitaSolidsIfemPoints) {
+  // The coupled fluid with the CSM flag's surface group as its force-driven body declares the
+  // group's nodes and HRZ areas: what partita-solid's IFEM mode declares for the same .msh,
+  // point for point (the coupler insists on identical meshes).
+  const fs::path dir = scratch();
+  const fs::path msh =
+      fs::path(PARTITA_SOURCE_DIR) / "tests/solid/data/turek_hron_flag_h0.01_quad9.msh";
+  std::ofstream(dir / "fluid.toml") << R"([fluid]
+density = 1000.0
+kinematic_viscosity = 1.0e-3
+[grid]
+origin = [0.0, 0.0]
+size = [2.5, 0.41]
+cells = [250, 41]
+[boundary]
+west = "inflow"
+east = "outflow"
+south = "wall"
+north = "wall"
+[inflow]
+profile = "parabolic"
+mean_velocity = 0.2
+[[body]]
+shape = "gmsh"
+geometry = )" << quoted(msh) << R"(
+group = "flag"
+coupling = "force"
+)";
+  const Config fs_ = Config::load(dir / "fluid.toml");
+  const CaseSpec spec = read_case(fs_, true);
+  const CoupledFluid fluid(spec, read_participant_settings(fs_));
+  std::ofstream(dir / "solid.toml") << "[participant]\nmode = \"ifem\"\nfluid_density = 1000.0\n"
+                                    << "[mesh]\nfile = " << quoted(msh) << R"(
+[[materials]]
+group = "flag"
+model = "saint-venant-kirchhoff"
+density = 1000.0
+youngs_modulus = 1.4e6
+poisson_ratio = 0.49
+)";
+  const Config s = Config::load(dir / "solid.toml");
+  const auto ps = partita::fem::read_participant_settings(s);
+  auto sc = partita::fem::setup_participant_case(s, ps);
+  const partita::fem::ImmersedSolid solid(sc, ps, s);
+  ASSERT_EQ(fluid.points(), solid.points());
+  EXPECT_EQ(fluid.points(), 365u);
+  EXPECT_TRUE(fluid.reference_coordinates() == solid.coordinates());
+  EXPECT_TRUE(fluid.weights() == solid.weights());
 }
 
 TEST(Ns2dGmshBody, ErrorsNameTheKeyTheGroupAndTheFix) {
