@@ -96,7 +96,10 @@ class CoupledFluid {
   const std::vector<double>& force() const { return force_; }        // N/m per point
   std::vector<double> traction() const;                              // Pa per point
   const std::vector<double>& velocity() const { return velocity_; }  // force mode, m/s
-  const std::vector<double>& positions() const { return x_; }        // force mode: X_{n+1}
+  // Force mode, the point positions after the last window: without a `displacement` field the
+  // trapezoid update X_{n+1} = X_n + W (U_n + U_{n+1})/2 (U_0 = 0); with one, X_ref + the
+  // displacement that window was given, i.e. the positions the force was spread at (X_n).
+  const std::vector<double>& positions() const { return x_; }
   std::array<double, 2> total_force() const;  // velocity: on the body; force: on the fluid
   std::array<double, 2> momentum() const;     // rho int u dA of the fluid, N s/m
   double courant() const { return courant_; }
@@ -114,7 +117,13 @@ class CoupledFluid {
   void restore_state(std::span<const std::uint8_t> blob, std::uint64_t window);
 
  private:
-  struct Memory {  // what a window reads from the windows before it
+  // What a window reads from the windows before it. Not in it: the DirectForcing body's own
+  // inertia bookkeeping (immersed.hpp: inertia_, mean_target_, have_mean_, which feed only
+  // DirectForcing::body_force()); the participant never calls body_force(), it computes the
+  // inertia term itself from u_start and the substep velocities (Memory), and place_body()
+  // builds a new DirectForcing for each moved substep. So "a restored window repeats bit for bit"
+  // holds for everything the participant writes, not for body_force() read on its bodies.
+  struct Memory {
     Solver::State solver;
     std::vector<double> u_start, d_start;  // velocity mode: window-start values
     std::vector<double> x, u_last;         // force mode: X_n, U_n
