@@ -3,7 +3,7 @@
 # case_ifem_disk.toml) and in-process CoupledFluid tests.
 partita_add_gtest(test_fluid_participant
   SOURCES test_fluid_participant.cpp
-  LIBS partita_ns2d partita_ns2d_participant partita_common partita_hdf5 partita_eigen
+  LIBS partita_ns2d partita_ns2d_participant partita_fem partita_common partita_hdf5 partita_eigen
   LABELS integration verification fault)
 target_include_directories(test_fluid_participant PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_fluid_participant fsi partita-coupler partita-fluid2d partita-solid)

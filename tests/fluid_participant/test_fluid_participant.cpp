@@ -17,7 +17,7 @@
 //  - errors: a conflicting time key, a wrong component count, a NaN from the partner, an unknown
 //    `coupling`.
 // In process (CoupledFluid): a window iterated again is bit for bit the first pass, the returned
-// velocity is J u and the points move by the trapezoid rule, inertia shares are exact for affine
+// velocity is J u and the points move as partita-solid's fem::ImmersedSolid moves its nodes, inertia shares are exact for affine
 // velocities, restart blobs of another window or grid are refused.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -38,6 +38,7 @@
 #include "integration/run_support.hpp"
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/fem/participant.hpp"
 #include "partita/ns2d/case.hpp"
 #include "partita/ns2d/participant.hpp"
 
@@ -67,10 +68,14 @@ Config fluid_settings(const fs::path& file, const std::string& extra = "") {
   return Config::parse(text + "\n" + extra, file.string());
 }
 
-std::string body(const std::string& more) {
-  return "participants.fluid.settings.body=[{shape=\"circle\",center=[0.0,0.0],radius=0.1,"
+std::string body(const std::string& more, const std::string& center = "[0.0,0.0]") {
+  return "participants.fluid.settings.body=[{shape=\"circle\",center=" + center + ",radius=0.1,"
          "coupling=\"velocity\"" + more + "}]";
 }
+// The spring: rigid_body.py starts at x0 = (0.01, 0) (case_cylinder.toml) and writes the
+// displacement x - x0 from there, so the fluid body is centred at x0.
+constexpr double kX0 = 0.01;  // m
+std::string spring_body() { return body(",forcing_iterations=0", "[0.01,0.0]"); }
 
 // ---------------------------------------------------------------------------------------------
 // 1. A prescribed motion through fsi equals the same motion driven in process.
@@ -146,12 +151,24 @@ TEST(FluidParticipant, PrescribedMotionMatchesInProcessSolver) {
   // std::, both libm) and the summation order of A/n against inertia_shares (relative 1e-16):
   // 1e-12 leaves room for such ulp differences amplified by 1/dt in the forcing (measured 5e-16).
   EXPECT_LT(err, 1e-12);
-  // And the total force is the added-mass reaction: at t = 0.2 s the acceleration is
-  // a omega^2 cos(omega t) ~ -0.81 a omega^2; F_x -C m_a0 a with C in [0.8, 3] (a sanity check of sign and size only).
+  // And the total force is the added-mass reaction, F_x = -C m_a0 a in the last window (mid-window
+  // t = 0.195 s, omega t = 2.45: a = a_x omega^2 cos = -0.77 a_x omega^2, v = a_x omega sin > 0).
+  // Estimate of C, as for the spring (docs/fluid_ns2d.md, "Verification of the coupled modes"):
+  // the confined potential value 1.03, Stokes' (1851) in-phase part 2 delta/R = 0.25 at
+  // omega = 4 pi (delta = sqrt(2 nu/omega) = 0.0126 m), and his out-of-phase (damping) part
+  // (2 delta/R + (delta/R)^2) omega v / a = 0.27 tan(omega t) = -0.22 here: 1.06 for the
+  // periodic motion; plus the diffuse interface's excess, 0.31 at h = R/8 (frequency test), about
+  // 0.31 2^0.8 = 0.54 at this grid's h = R/4 (its measured order 0.8): C ~ 1.6. Not included:
+  // the motion starts from rest 0.4 periods earlier (the Stokes layer's history term has not
+  // settled) and the excess's extrapolation from R/8 to R/4; [1.2, 2.2] allows +-25 % / +35 %
+  // for them. A factor 2 lost or doubled on the rho A dU/dt share (0.89 or 3.6) fails, as does a
+  // sign. Measured 1.78.
   const double fx = F.row(kWindows - 1)(Eigen::seq(0, Eigen::last, 2)).sum();
   const double acc = ax * om * om * std::cos(om * 0.195);  // window average, mid-window
-  EXPECT_GT(fx, 0.8 * kMa0 * -acc);
-  EXPECT_LT(fx, 3.0 * kMa0 * -acc);
+  const double c = fx / (kMa0 * -acc);
+  std::cout << "prescribed motion: F_x / (m_a0 (-a)) = " << c << " (estimated 1.6)\n";
+  EXPECT_GT(c, 1.2);
+  EXPECT_LT(c, 2.2);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -164,7 +181,8 @@ struct Oscillation {
 };
 
 Oscillation analyse(const fs::path& run) {
-  const Eigen::MatrixXd t = interface_field(run, "displacement");  // rows = windows
+  // rows = windows; the position from the spring's equilibrium: x0 + the displacement written
+  const Eigen::MatrixXd t = (interface_field(run, "displacement").array() + kX0).matrix();
   H5::H5File h5((run / "interface.h5").string(), H5F_ACC_RDONLY);
   H5::DataSet ds = h5.openDataSet("/time");
   hsize_t dims[2] = {0, 1};
@@ -232,7 +250,7 @@ TEST(FluidParticipant, SpringMountedCylinderFrequencyIsWithinFourPercentOfTheAdd
     const auto r = fsi("run", kCase,
                        {"run.end_time=2.3", "participants.body.settings.mode=\"spring\"",
                         "participants.body.settings.mass=" + std::to_string(m),
-                        body(",forcing_iterations=0"),
+                        spring_body(),
                         "participants.fluid.settings.grid.cells=[" + std::to_string(cells) + "," +
                             std::to_string(cells) + "]"},
                        "fluidpart-spring");
@@ -270,9 +288,13 @@ TEST(FluidParticipant, SpringMountedCylinderFrequencyIsWithinFourPercentOfTheAdd
 // 2005). m_a here is the fluid's response to a window-to-window alternating acceleration
 // (omega = pi/W): the confined potential value 1.03 m_a0, the Stokes layer at that frequency
 // 2 delta/R = 0.05 (delta = sqrt(2 nu W/pi)), and the diffuse interface's excess, measured by
-// the frequency test on this grid (C_a - 1.42 = 0.31): predicted C_a ~ 1.40, amplification -1.40
-// at m = m_a0. Measured (BENCHMARKS.md): -1.48; the threshold lies between m = 1.6 m_a0 (diverges
-// within 3 s) and 1.8 m_a0 (decays), so m = 2 m_a0 is the stable side with a margin.
+// the frequency test on this grid (C_a - 1.42 = 0.31): C_a ~ 1.40, amplification -1.40 at
+// m = m_a0. Of this, -m_a/m and the 1.03 + 0.05 are theory; the 0.31 is measured by this code
+// (the spring's frequency at 128^2), so -1.40 is an estimate partly from the code itself, not an
+// independent prediction. The theory part alone gives -1.08: the bracket below excludes it, i.e.
+// the test asserts the theory's form (|lambda| > 1, sign) and the measured size of the excess.
+// Measured (BENCHMARKS.md): -1.48; the threshold lies between m = 1.6 m_a0 (diverges within 3 s)
+// and 1.8 m_a0 (decays), so m = 2 m_a0 is the stable side with a margin.
 double amplification(const Eigen::MatrixXd& v, int from, int to) {  // median ratio, 2nd differences
   std::vector<double> r;
   for (int i = from; i < to; ++i) {
@@ -287,7 +309,7 @@ double amplification(const Eigen::MatrixXd& v, int from, int to) {  // median ra
 TEST(FluidParticipant, ExplicitCouplingIsUnstableBelowTheAddedMassAndIteratedCouplingConverges) {
   const std::vector<std::string> common = {"participants.body.settings.mode=\"spring\"",
                                            "participants.fluid.settings.grid.cells=[128,128]",
-                                           body(",forcing_iterations=0")};
+                                           spring_body()};
   auto with = [&](std::vector<std::string> more) {
     more.insert(more.end(), common.begin(), common.end());
     return more;
@@ -302,9 +324,10 @@ TEST(FluidParticipant, ExplicitCouplingIsUnstableBelowTheAddedMassAndIteratedCou
     const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
     ASSERT_EQ(v.rows(), 38);
     const double lambda = amplification(v, 28, 35);
-    std::cout << "explicit, m = m_a0: amplification " << lambda << " (predicted -1.40)\n";
+    std::cout << "explicit, m = m_a0: amplification " << lambda
+              << " (estimated -1.40: theory -1.08 + the measured grid excess)\n";
     EXPECT_LT(lambda, -1.25);  // |lambda| > 1: diverges
-    EXPECT_GT(lambda, -1.65);  // within 12 % of -1.40 + the measured -1.48
+    EXPECT_GT(lambda, -1.65);  // within 12 % of the estimate -1.40 and of the measured -1.48
     // The alternating part grew by |lambda|^n: it dominates the motion at the end.
     const double b_end = std::abs(v(37, 0) - 2 * v(36, 0) + v(35, 0));
     const double b_mid = std::abs(v(12, 0) - 2 * v(11, 0) + v(10, 0));
@@ -320,7 +343,7 @@ TEST(FluidParticipant, ExplicitCouplingIsUnstableBelowTheAddedMassAndIteratedCou
     const Eigen::MatrixXd d = interface_field(r.dir, "displacement");
     const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
     ASSERT_EQ(d.rows(), 100);
-    EXPECT_LT(d.col(0).cwiseAbs().maxCoeff(), 0.01 + 1e-12);  // never above x0
+    EXPECT_LT((d.col(0).array() + kX0).abs().maxCoeff(), kX0 + 1e-12);  // |x| never above x0
     auto alternating = [&](int from) {
       double b = 0;
       for (int i = from; i < from + 10; ++i)
@@ -346,7 +369,7 @@ TEST(FluidParticipant, ExplicitCouplingIsUnstableBelowTheAddedMassAndIteratedCou
     ASSERT_EQ(r.code, 0) << acc << "\n" << r.output;
     const Eigen::MatrixXd d = interface_field(r.dir, "displacement");
     ASSERT_EQ(d.rows(), 40);
-    EXPECT_LT(d.col(0).cwiseAbs().maxCoeff(), 0.01 + 1e-9) << acc;
+    EXPECT_LT((d.col(0).array() + kX0).abs().maxCoeff(), kX0 + 1e-9) << acc;
     const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
     const double b_end = std::abs(v(39, 0) - 2 * v(38, 0) + v(37, 0));
     EXPECT_LT(b_end, 1e-3) << acc;  // no alternating mode: |a| changes smoothly
@@ -515,7 +538,7 @@ TEST(FluidParticipant, RestartAfterSigkillGivesABitwiseIdenticalHistory) {
   const std::vector<std::string> sets = {
       "run.end_time=0.3", "run.checkpoint_interval=5", "participants.body.settings.mode=\"spring\"",
       "participants.body.settings.mass=" + std::to_string(2 * kMa0),
-      "participants.fluid.settings.grid.cells=[64,64]", body(",forcing_iterations=0"), "participants.fluid.settings.participant.fields_every=10",
+      "participants.fluid.settings.grid.cells=[64,64]", spring_body(), "participants.fluid.settings.participant.fields_every=10",
       "coupling.scheme=\"serial-implicit\"", "coupling.max_iterations=60",
       "coupling.convergence=[{field=\"force\",kind=\"relative\",limit=1e-6}]",
       "coupling.acceleration={kind=\"iqn-ils\",initial_relaxation=0.1}"};
@@ -574,7 +597,8 @@ TEST(FluidParticipant, ForceModeMomentumGrowsByTheImpulse) {
     const double t = vals[1];
     EXPECT_NEAR(vals[4], n * fx * t, 1e-13 * n * fx + 1e-15) << line;
     EXPECT_NEAR(vals[5], n * fy * t, 1e-13 * n * std::abs(fy) + 1e-15) << line;
-    EXPECT_NEAR(vals[2], n * fx, 1e-15) << line;
+    // (fx = vals[2] is not checked: in force mode total_force() is the sum of the forces the
+    // partner sent, an echo; the momentum above is the independent check of what the fluid felt.)
     ++w;
   }
   EXPECT_EQ(w, 10);
@@ -584,15 +608,68 @@ TEST(FluidParticipant, ForceModeMomentumGrowsByTheImpulse) {
   EXPECT_GT(v.row(9)(Eigen::seq(0, Eigen::last, 2)).mean(), mean);
 }
 
+// A partita-solid IFEM body (fem::ImmersedSolid, solid/fem/src/participant.cpp) on a tiny mesh
+// of 4 x 2 quad4 elements written here as MSH 2.2 (nodes 0..14 in mesh order), mode "ifem".
+fem::ImmersedSolid* make_ifem_solid(std::unique_ptr<fem::SolidCase>& sc,
+                                    std::unique_ptr<fem::ImmersedSolid>& solid) {
+  const fs::path dir = fresh_dir("fluidpart-ifem-solid");
+  {
+    std::ofstream m(dir / "block.msh");
+    m << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 1 \"block\"\n"
+         "$EndPhysicalNames\n$Nodes\n15\n";
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 5; ++i) m << j * 5 + i + 1 << " " << 0.05 * i << " " << 0.05 * j << " 0\n";
+    m << "$EndNodes\n$Elements\n8\n";
+    int e = 0;
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 4; ++i) {
+        const int a = j * 5 + i + 1;
+        m << ++e << " 3 2 1 1 " << a << " " << a + 1 << " " << a + 6 << " " << a + 5 << "\n";
+      }
+    m << "$EndElements\n";
+  }
+  std::ofstream(dir / "solid.toml") << R"([participant]
+mode = "ifem"
+fluid_density = 1.0
+[mesh]
+file = "block.msh"
+[[materials]]
+group = "block"
+model = "saint-venant-kirchhoff"
+density = 2.0
+youngs_modulus = 1.0e3
+poisson_ratio = 0.49
+)";
+  const Config s = Config::load(dir / "solid.toml", dir);
+  const fem::ParticipantSettings ps = fem::read_participant_settings(s);
+  sc = std::make_unique<fem::SolidCase>(fem::setup_participant_case(s, ps));
+  solid = std::make_unique<fem::ImmersedSolid>(*sc, ps, s);
+  return solid.get();
+}
+
 // In process: velocity = J u of the end-of-window field at the window-start points; the points
-// then move by the trapezoid rule with the velocities returned.
-TEST(FluidParticipant, ForceModeReturnsJuAndMovesThePointsByTheTrapezoidRule) {
+// then move as partita-solid's IFEM body moves its nodes: the same velocities fed to
+// fem::ImmersedSolid (its own update, u += dt (v_n + v_{n+1})/2 from v_0 = 0) give the same
+// displacements, X_{n+1} - X_ref.
+TEST(FluidParticipant, ForceModeReturnsJuAndMovesThePointsAsPartitaSolidsIfemBody) {
   const Config s = Config::load(kForceCase).table("participants").table("fluid").table("settings");
   CaseSpec spec = read_case(s, true);
   CoupledFluid f(spec, read_participant_settings(s));
   const std::size_t n = f.points();
+  std::unique_ptr<fem::SolidCase> sc;
+  std::unique_ptr<fem::ImmersedSolid> holder;
+  fem::ImmersedSolid& solid = *make_ifem_solid(sc, holder);
+  const std::size_t ns = solid.points();
+  ASSERT_EQ(ns, 15u);
+  ASSERT_GE(n, ns);
+  for (std::size_t i = 0; i < ns; ++i) {  // node i of the solid is DOFs 2i, 2i+1 (mesh order)
+    ASSERT_NEAR(solid.coordinates()[2 * i], 0.05 * static_cast<double>(i % 5), 1e-15);
+    ASSERT_NEAR(solid.coordinates()[2 * i + 1], 0.05 * static_cast<double>(i / 5), 1e-15);
+  }
   const auto force = per_point(n, 2e-3, -1e-3);
-  std::vector<double> x = f.reference_coordinates(), u(2 * n, 0.0);
+  const std::vector<double>& ref = f.reference_coordinates();
+  std::vector<double> x = ref;  // the window-start positions
+  double moved = 0, worst = 0;
   for (int w = 0; w < 4; ++w) {
     f.solve_window(0.01, {}, {}, force);
     LagrangianPoints p;
@@ -608,13 +685,20 @@ TEST(FluidParticipant, ForceModeReturnsJuAndMovesThePointsByTheTrapezoidRule) {
       EXPECT_EQ(f.velocity()[2 * k], jx[k]) << "window " << w << " point " << k;
       EXPECT_EQ(f.velocity()[2 * k + 1], jy[k]);
     }
-    for (std::size_t i = 0; i < 2 * n; ++i) {
-      x[i] = x[i] + 0.01 * (0.5 * (u[i] + f.velocity()[i]));
-      u[i] = f.velocity()[i];
+    solid.solve_window(std::span<const double>(f.velocity().data(), 2 * ns), 0.01);
+    for (std::size_t i = 0; i < 2 * ns; ++i) {
+      const double d = f.positions()[i] - ref[i];
+      const double u = solid.u()(static_cast<Eigen::Index>(i));
+      moved = std::max(moved, std::abs(u));
+      worst = std::max(worst, std::abs(d - u));
     }
-    expect_same_bits(f.positions(), x, "trapezoid positions");
+    x = f.positions();
   }
-  EXPECT_GT(std::abs(x[0] - f.reference_coordinates()[0]), 1e-8);  // they moved
+  std::cout << "force mode: |X - X_ref - u_solid| <= " << worst << " m, |u| up to " << moved
+            << " m\n";
+  EXPECT_GT(moved, 1e-8);  // they moved
+  // Same formula, other rounding: X_ref + d is O(0.5 m), so d carries ~1e-16 m of its rounding.
+  EXPECT_LT(worst, 1e-15);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -940,8 +1024,9 @@ TEST(FluidParticipant, PartnerValuesAreCheckedNamingTheFieldAndThePoint) {
   EXPECT_EQ(f.solver().time(), 0.0);
 }
 
-// `traction` is the force per arc length: F_k / w_k with w_k = dV_k / h, and the weights of a
-// circle's points sum to its circumference (circle_points: n equal arcs, dV = ds h).
+// `traction` is the force per arc length: the weights of a circle's points sum to its
+// circumference (circle_points: n equal arcs, dV = ds h), and the traction integrated along the
+// outline (chord lengths from the coordinates) gives the force.
 TEST(FluidParticipant, TractionIsTheForcePerArcLength) {
   CaseSpec spec = read_case(fluid_settings(kCase), true);
   spec.nx = spec.ny = 48;
@@ -955,15 +1040,28 @@ TEST(FluidParticipant, TractionIsTheForcePerArcLength) {
   const auto t = f.traction();
   ASSERT_EQ(t.size(), 2 * n);
   double fx = 0, tx = 0;
+  // The traction integrated along the outline with the outline's own geometry, not the weights:
+  // each point owns half of each adjacent chord |X_{k+1} - X_k|. For n equal arcs of a circle a
+  // chord is 2 R sin(pi/n) against the arc 2 pi R/n, so the integral is the total force times
+  // sin(pi/n)/(pi/n) (exactly: every point has the same share). A traction per dV or per h
+  // instead of per arc length would be off by h or 1/h.
+  const auto& X = f.reference_coordinates();
+  auto chord = [&](std::size_t a, std::size_t b) {
+    return std::hypot(X[2 * a] - X[2 * b], X[2 * a + 1] - X[2 * b + 1]);
+  };
+  double fy = 0, ty = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    EXPECT_EQ(t[2 * k], f.force()[2 * k] / f.weights()[k]);
-    EXPECT_EQ(t[2 * k + 1], f.force()[2 * k + 1] / f.weights()[k]);
+    const double ds = 0.5 * (chord(k, (k + 1) % n) + chord(k, (k + n - 1) % n));
     fx += f.force()[2 * k];
-    tx += t[2 * k] * f.weights()[k];
+    fy += f.force()[2 * k + 1];
+    tx += t[2 * k] * ds;
+    ty += t[2 * k + 1] * ds;
   }
-  EXPECT_NEAR(tx, fx, 1e-15 + 1e-13 * std::abs(fx));
+  const double ratio = std::sin(kPi / n) / (kPi / n);
   EXPECT_GT(std::abs(fx), 1e-4);  // the body was accelerated: a real force
-  EXPECT_EQ(f.total_force()[0], fx);
+  EXPECT_NEAR(tx, ratio * fx, 1e-12 * std::abs(fx));
+  EXPECT_NEAR(ty, ratio * fy, 1e-12 * std::abs(fx));
+  EXPECT_GT(1 - ratio, 1e-4);  // the chord rule is not the weights in disguise
 }
 
 // A standalone case refuses `coupling` other than "none", and a participant case the time keys
