@@ -12,7 +12,8 @@ case_file=$here/tests/fluid_participant/case_cylinder.toml
 out=${TMPDIR:-/tmp}/fluid_added_mass.$$
 mkdir -p "$out"
 ma0=0.031415926535897934
-body='participants.fluid.settings.body=[{shape="circle",center=[0.0,0.0],radius=0.1,coupling="velocity",forcing_iterations=0}]'
+# The fluid body starts where the body does (x0): rigid_body.py writes the displacement x - x0.
+body='participants.fluid.settings.body=[{shape="circle",center=[0.01,0.0],radius=0.1,coupling="velocity",forcing_iterations=0}]'
 run() {  # name, then --set arguments
   name=$1; shift
   if nice "$build/bin/fsi" run "$case_file" --quiet --run-dir "$out/$name" \
@@ -24,7 +25,8 @@ analyse() {  # run folder, mass
 import sys, h5py, numpy as np
 run, m = sys.argv[1], float(sys.argv[2])
 f = h5py.File(run + "/interface.h5", "r")
-t = f["/time"][:].ravel(); d = f["/fields/displacement"][:, 0]; v = f["/fields/velocity"][:, 0]
+t = f["/time"][:].ravel(); v = f["/fields/velocity"][:, 0]
+d = f["/fields/displacement"][:, 0] + 0.01  # x = x0 + the displacement written
 b = v[2:] - 2 * v[1:-1] + v[:-2]
 r = b[1:] / b[:-1]
 lam = np.median(r[27:34]) if len(r) > 34 else float("nan")

@@ -10,7 +10,10 @@ Settings (participants.body.settings):
               "spring":     m x'' + k x = F_fluid (F_fluid the sum of the fluid's point forces, the
                             window average), the trapezoidal rule on one window:
                               m (v1 - v0) / W = F - k (x0 + x1) / 2,   x1 = x0 + W (v0 + v1) / 2,
-                            from rest at x = x0;
+                            from rest at x = x0 (x measured from the spring's equilibrium);
+                            writes displacement = x - x0, measured from the start, so the fluid
+                            body must be centred at x0 (its reference is where the body starts:
+                            before the first window the fluid is at rest at its reference);
               "force":      writes a constant `force` per point (on the fluid), reads `velocity`.
   amplitude   [ax, ay] m;  frequency  Hz          (prescribed)
   mass        kg/m;  stiffness  N/m^2;  x0  [x, y] m   (spring)
@@ -70,7 +73,8 @@ def main():
         p.declare_restartable()
         p.initialize()
         # State at the start of the window: x, v (spring).
-        x = list(s.get("x0", [0.0, 0.0]))
+        x0 = [float(c) for c in s.get("x0", [0.0, 0.0])]
+        x = list(x0)
         v = [0.0, 0.0]
         if p.restarted():
             r = StateReader(p.restored_state(), "rigid_body.py state")
@@ -107,7 +111,9 @@ def main():
                 p.read("velocity")
                 out = {"force": list(s["force"]) * n}
             else:
-                out = {"velocity": v1 * n, "displacement": d1 * n}
+                # spring: x1 = d1 is the position from the equilibrium, written from the start x0
+                disp = d1 if mode == "prescribed" else [d1[c] - x0[c] for c in range(2)]
+                out = {"velocity": v1 * n, "displacement": disp * n}
             for w in writes:
                 vals = out[w] if ncomp == 2 else out[w][0::2]
                 if nan_at >= 0 and p.window() >= 1:
