@@ -81,10 +81,14 @@ def verdict(summary, doc):
             cls = "ok"
             lines.append(f"completed: {summary.get('windows')} windows, every window converged")
         probe = summary.get("probe_amplification", 0) or 0
-        if probe > 0.25:
+        if probe > 1:
             cls = "warn"
-            lines.append(f"stability probe |lambda| = {probe:.3g} > 1/4: explicit coupling is "
+            lines.append(f"stability probe |lambda| = {probe:.3g} > 1: explicit coupling is "
                          "unstable here, its results are not to be trusted")
+        elif probe > 0.25:
+            cls = "warn"
+            lines.append(f"stability probe |lambda| = {probe:.3g} > 1/4: explicit coupling may be "
+                         "unstable here (1/4 is the tube's bound, 1 that of a one-window lag)")
     else:
         cls = "bad"
         lines.append(f"{status}: {summary.get('error', '')}")

@@ -343,13 +343,21 @@ void CouplingScheme::probe_stability() {
   // scheme is stable only for |lambda| < 1/4 (docs/tube_stability.md, measured there too).
   std::ostringstream os;
   os.precision(3);
-  if (amp > 0.25) {
+  // Where the interface error is lagged by one window only (e^{n+1} = lambda e^n: a rigid body's
+  // added mass, IFEM's lagged inertia) the bound is |lambda| < 1 instead; between 1/4 and 1 the
+  // probe alone cannot tell which applies, so the warning says so.
+  if (amp > 1.0) {
     os << "WARNING: stability probe: one coupling pass amplifies interface perturbations by "
-       << amp << (amp > 1 ? " > 1" : " > 1/4 (the bound derived for the tube)")
-       << ". Explicit coupling ("
-       << to_string(spec_.scheme) << ") is unstable for this case (added-mass effect): its "
-       << "results will be wrong or diverge. Use scheme = \"serial-implicit\" with acceleration "
-       << "kind = \"iqn-ils\".";
+       << amp << " > 1. Explicit coupling (" << to_string(spec_.scheme)
+       << ") is unstable for this case (added-mass effect): its results will be wrong or "
+       << "diverge. Use scheme = \"serial-implicit\" with acceleration kind = \"iqn-ils\".";
+  } else if (amp > 0.25) {
+    os << "WARNING: stability probe: one coupling pass amplifies interface perturbations by "
+       << amp << " > 1/4, the explicit bound where the fluid responds to the second difference "
+       << "of the interface motion (the tube); where it responds with a lag of one window "
+       << "(a rigid body's added mass, IFEM) the bound is 1. Explicit coupling ("
+       << to_string(spec_.scheme) << ") may be unstable here (added-mass effect): check its "
+       << "history, or use scheme = \"serial-implicit\" with acceleration kind = \"iqn-ils\".";
   } else {
     os << "stability probe: amplification " << amp << " < 1/4: explicit coupling is stable here.";
   }

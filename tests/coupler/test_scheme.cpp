@@ -190,6 +190,16 @@ TEST(SerialExplicit, StabilityProbeWarnsWhenUnstableAndLeavesResultsUnchanged) {
   stable.run();
   EXPECT_NEAR(stable.totals.probe_amplification, 0.2, 1e-6);
   EXPECT_NE(stable.recorder.logs[0].find("stable here"), std::string::npos);
+
+  // Between 1/4 (the tube's explicit bound) and 1 (a one-window lag's) the probe cannot tell:
+  // a warning that says "may be", not "is", unstable.
+  Fixture between("serial-explicit", 1.0, -0.5, "stability_probe = 4");  // lambda = -0.5
+  between.run();
+  EXPECT_NEAR(between.totals.probe_amplification, 0.5, 1e-6);
+  EXPECT_NE(between.recorder.logs[0].find("WARNING: stability probe"), std::string::npos);
+  EXPECT_NE(between.recorder.logs[0].find("may be unstable"), std::string::npos);
+  EXPECT_EQ(between.recorder.logs[0].find("is unstable"), std::string::npos);
+  EXPECT_NE(probed.recorder.logs[0].find("is unstable"), std::string::npos);  // lambda = -3
 }
 
 TEST(SerialImplicit, UnstableMapWithoutAccelerationIsReportedAsDiverged) {
