@@ -79,7 +79,6 @@ struct HelmholtzSolver::Impl {
   SpMat lift;  // free rows x prescribed columns of W (I - a L), moved to the right-hand side
   // Iterative mode (cg_tolerance > 0): the matrix and Jacobi-preconditioned CG.
   SpMat matrix;
-  std::vector<Eigen::Index> diagonal;  // positions of the free rows' diagonals in `matrix`
   Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>>
       cg;
 };
@@ -90,16 +89,9 @@ HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
     : laplacian_(laplacian), impl_(std::make_unique<Impl>()), a_(a), prescribed_(prescribed),
       weight_(row_weight), cg_tolerance_(cg_tolerance) {
   const SpMat m = assemble(mass);
-  mass_ = mass.size() != 0 ? mass : Vec::Ones(laplacian.rows());
   if (cg_tolerance_ > 0.0) {
     impl_->matrix = m;
     impl_->matrix.makeCompressed();
-    for (Eigen::Index c = 0; c < m.outerSize(); ++c) {
-      if (prescribed_[static_cast<std::size_t>(c)]) continue;
-      for (SpMat::InnerIterator it(impl_->matrix, c); it; ++it) {
-        if (it.row() == c) impl_->diagonal.push_back(&it.valueRef() - impl_->matrix.valuePtr());
-      }
-    }
     impl_->cg.setTolerance(cg_tolerance_);
     impl_->cg.setMaxIterations(1000);
     impl_->cg.compute(impl_->matrix);
@@ -155,20 +147,19 @@ SpMat HelmholtzSolver::assemble(const Vec& mass) {
 
 double HelmholtzSolver::refactor(const Vec& mass) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (cg_tolerance_ > 0.0) {  // new diagonal only (in place); the preconditioner is rebuilt
+  if (cg_tolerance_ > 0.0) {
+    // The matrix is assembled again from `mass` (O(nnz)), as the constructor does, so that its
+    // bits are a function of the current density only: an in-place update of the diagonal by
+    // w (m_new - m_old) would carry the round-off of every density set before (rejected
+    // coupling iterates included), and a fresh solver restored from a State would differ.
     if (mass.size() != laplacian_.rows()) {
       throw Error("ns2d: internal error, Helmholtz mass diagonal of size " +
                   std::to_string(mass.size()) + " for " + std::to_string(laplacian_.rows()) +
                   " faces");
     }
-    double* val = impl_->matrix.valuePtr();
-    std::size_t k = 0;
-    for (Eigen::Index c = 0; c < laplacian_.rows(); ++c) {
-      if (prescribed_[static_cast<std::size_t>(c)]) continue;
-      val[impl_->diagonal[k++]] += weight_[c] * (mass[c] - mass_[c]);
-    }
-    mass_ = mass;
-    impl_->cg.compute(impl_->matrix);
+    impl_->matrix = assemble(mass);
+    impl_->matrix.makeCompressed();
+    impl_->cg.compute(impl_->matrix);  // the Jacobi preconditioner is rebuilt from it
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   const SpMat m = assemble(mass);
