@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
+#include <string>
 
 #include "partita/common/error.hpp"
 #include "partita/ns2d/solver.hpp"
@@ -703,6 +705,123 @@ TEST(Ns2dMixture, RestoredStateRepeatsTheStepsBitForBit) {
   for (int k = 0; k < 3; ++k) s.step(0.01);
   EXPECT_EQ((s.u() - u1).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((s.p() - p1).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(Ns2dMixture, RestoredStateRepeatsTheStepsBitForBitWhenTheSolidMoves) {
+  // The documented coupled use: set_solid at every window / coupling iteration, a rejected
+  // iterate with the solid elsewhere between save and restore, and a restart into a fresh
+  // solver. Each must repeat the uninterrupted run bit for bit, in both Helmholtz modes and
+  // both pressure modes: the Helmholtz matrix is a function of the current density only (not
+  // of the densities set before) and State carries the density, so restore() alone suffices.
+  // (Before the fix, jacobi_cg differed by ~2e-15 after a move and a restore without a new
+  // set_solid stepped with the rejected iterate's density, ~0.4 m/s off: review.md 1, 2.)
+  const Grid g = Grid::uniform(24, 24, 0.0, 0.0, 1.0, 1.0);
+  const auto disk = [&g](double cx) {
+    return lattice_points(g, 1, [cx](double x, double y) { return std::hypot(x - cx, y - 0.5) < 0.2; });
+  };
+  const auto bitwise = [](const Solver& a, const Solver& b) {
+    return a.u() == b.u() && a.v() == b.v() && a.p() == b.p() && a.time() == b.time();
+  };
+  for (const auto helm : {MixtureHelmholtz::jacobi_cg, MixtureHelmholtz::refactorize}) {
+    for (const auto pres :
+         {MixturePressure::constant_coefficient, MixturePressure::variable_coefficient}) {
+      SCOPED_TRACE(std::string(helm == MixtureHelmholtz::jacobi_cg ? "jacobi_cg" : "refactorize") +
+                   (pres == MixturePressure::constant_coefficient ? ", constant" : ", variable"));
+      const auto make = [&] {
+        auto s = std::make_unique<Solver>(MacLayout(g, closed_box(1.0)), 1e-2);
+        s->set_mixture_helmholtz(helm);
+        s->set_mixture_pressure(pres);
+        s->set_body_force({}, [](double, double, double) { return -1.0; });
+        return s;
+      };
+      const auto steps = [](Solver& s) {
+        for (int k = 0; k < 3; ++k) s.step(0.01);
+      };
+      // Uninterrupted: solid at 0.50 for 3 steps, then at 0.54 for 3 steps.
+      auto ref = make();
+      ref->set_solid(disk(0.50), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*ref);
+      const Solver::State saved = ref->state();
+      ref->set_solid(disk(0.54), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*ref);
+      // Same solver, a rejected iterate with the solid at 0.60 between save and restore.
+      auto a = make();
+      a->set_solid(disk(0.50), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*a);
+      const Solver::State sa = a->state();
+      a->set_solid(disk(0.60), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*a);
+      a->restore(sa);
+      a->set_solid(disk(0.54), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*a);
+      EXPECT_GT((a->u() - saved.u).cwiseAbs().maxCoeff(), 1e-3);  // it did step
+      EXPECT_TRUE(bitwise(*a, *ref)) << "rejected iterate: |du| = " << max_diff(*a, *ref);
+      // A restart: a fresh solver that never saw a solid, restored, then the solid moved.
+      auto c = make();
+      c->restore(saved);
+      c->set_solid(disk(0.54), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*c);
+      EXPECT_TRUE(bitwise(*c, *ref)) << "fresh solver: |du| = " << max_diff(*c, *ref);
+
+      // restore() alone returns the density: no set_solid after it. Reference: 6 steps at 0.50.
+      auto ref6 = make();
+      ref6->set_solid(disk(0.50), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*ref6);
+      steps(*ref6);
+      auto d = make();
+      d->set_solid(disk(0.50), DeltaKernel::roma3, 1.0, 100.0);
+      steps(*d);
+      const Solver::State sd = d->state();
+      d->set_solid(disk(0.60), DeltaKernel::roma3, 1.0, 100.0);  // rejected iterate
+      steps(*d);
+      d->restore(sd);
+      EXPECT_TRUE(d->density_ratio_u() == sd.r_u && d->indicator().v == sd.indicator.v);
+      steps(*d);
+      EXPECT_TRUE(bitwise(*d, *ref6)) << "restore without set_solid: |du| = " << max_diff(*d, *ref6);
+      auto e = make();  // the same into a fresh solver
+      e->restore(sd);
+      steps(*e);
+      EXPECT_TRUE(bitwise(*e, *ref6)) << "fresh, no set_solid: |du| = " << max_diff(*e, *ref6);
+    }
+  }
+}
+
+TEST(Ns2dMixture, RestoreRefusesAStateThatDoesNotFit) {
+  // A mis-sized field or a non-positive density ratio is an error naming the field, not a
+  // silently dropped history (review.md 2: p_prev used to be ignored when mis-sized).
+  const Grid g = Grid::uniform(16, 16, 0.0, 0.0, 1.0, 1.0);
+  Solver s(MacLayout(g, closed_box(1.0)), 1e-2);
+  s.set_solid(lattice_points(g, 1, [](double x, double y) { return std::hypot(x - 0.5, y - 0.5) < 0.2; }),
+              DeltaKernel::roma3, 1.0, 100.0);
+  s.step(0.01);
+  s.step(0.01);
+  const Solver::State good = s.state();
+  ASSERT_EQ(good.p_prev.size(), s.p().size());
+  const auto message = [&s](const Solver::State& bad) {
+    try {
+      s.restore(bad);
+    } catch (const partita::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  Solver::State bad = good;
+  bad.p_prev = Vec::Zero(good.p_prev.size() - 1);
+  EXPECT_NE(message(bad).find("p_prev"), std::string::npos) << message(bad);
+  bad = good;
+  bad.r_v = Vec();
+  EXPECT_NE(message(bad).find("mixture density"), std::string::npos) << message(bad);
+  bad = good;
+  bad.indicator.u = Vec::Zero(3);
+  EXPECT_NE(message(bad).find("indicator"), std::string::npos) << message(bad);
+  bad = good;
+  bad.r_u[5] = std::nan("");
+  EXPECT_NE(message(bad).find("x-face of index 5"), std::string::npos) << message(bad);
+  // After the refusals the solver still holds its own state and steps on.
+  EXPECT_TRUE(s.density_ratio_u() == good.r_u && s.p() == good.p);
+  s.restore(good);
+  s.step(0.01);
+  EXPECT_TRUE(s.u().allFinite());
 }
 
 TEST(Ns2dMixture, UniformHeavyFluidIsTheConstantDensitySolverInItsUnits) {

@@ -12,7 +12,7 @@ namespace partita::ns2d {
 namespace {
 
 std::string tag_of(BodyCoupling c) {
-  return std::string("partita-fluid2d ") + (c == BodyCoupling::force ? "force" : "velocity") + " 2";
+  return std::string("partita-fluid2d ") + (c == BodyCoupling::force ? "force" : "velocity") + " 3";
 }
 
 std::span<const double> span_of(const Vec& v) {
@@ -51,6 +51,10 @@ std::vector<std::uint8_t> CoupledFluid::save_state(std::uint64_t window) const {
   w.put(m.solver.p_time);
   w.put(m.solver.p_prev_time);
   w.put(static_cast<std::uint64_t>(m.solver.have_p_time ? 1 : 0));
+  w.put(span_of(m.solver.r_u));  // mixture density (blob version 3; empty otherwise)
+  w.put(span_of(m.solver.r_v));
+  w.put(span_of(m.solver.indicator.u));
+  w.put(span_of(m.solver.indicator.v));
   w.put(span_of(m.u_start));
   w.put(span_of(m.d_start));
   w.put(span_of(m.x));
@@ -92,6 +96,10 @@ void CoupledFluid::restore_state(std::span<const std::uint8_t> blob, std::uint64
   m.solver.p_time = r.get_double();
   m.solver.p_prev_time = r.get_double();
   m.solver.have_p_time = r.get_u64() != 0;
+  m.solver.r_u = get_vec(r, lay.n_u(), true);
+  m.solver.r_v = get_vec(r, lay.n_v(), true);
+  m.solver.indicator.u = get_vec(r, lay.n_u(), true);
+  m.solver.indicator.v = get_vec(r, lay.n_v(), true);
   for (auto* v : {&m.u_start, &m.d_start, &m.x, &m.u_last}) {
     v->assign(2 * points(), 0.0);
     r.get_doubles(std::span<double>(v->data(), v->size()));

@@ -154,7 +154,8 @@ void Solver::factor_helmholtz(double dt) {
     helm_v_ = std::make_unique<HelmholtzSolver>(op_.lap_v, a, fixed_v_, weight_v_, r_v_, tol);
     helm_iterative_ = iterative;
   }
-  if (density_changed_ && mixture_pressure_ == MixturePressure::variable_coefficient) {
+  if (density_changed_ && has_mixture() &&
+      mixture_pressure_ == MixturePressure::variable_coefficient) {
     const SpMat a_r = op_.div_u * r_u_.cwiseInverse().asDiagonal() * op_.grad_x +
                       op_.div_v * r_v_.cwiseInverse().asDiagonal() * op_.grad_y;
     if (!pressure_var_) {
@@ -213,6 +214,15 @@ void Solver::set_mixture_density(const Vec& rho_u, const Vec& rho_v, double rho_
   check(rho_v, false);
   r_u_ = rho_u / rho_fluid;
   r_v_ = rho_v / rho_fluid;
+  update_density_bounds();
+  density_changed_ = true;
+}
+
+void Solver::update_density_bounds() {
+  if (!has_mixture()) {
+    r0_ = r_max_ = 1.0;
+    return;
+  }
   // r0: the smallest ratio on the free faces (Dodd & Ferrante require r0 <= min r).
   r0_ = std::numeric_limits<double>::infinity();
   r_max_ = 0.0;
@@ -226,7 +236,6 @@ void Solver::set_mixture_density(const Vec& rho_u, const Vec& rho_v, double rho_
     r0_ = std::min(r0_, r_v_[k]);
     r_max_ = std::max(r_max_, r_v_[k]);
   }
-  density_changed_ = true;
 }
 
 void Solver::set_mixture_density(const Field& rho, double rho_fluid) {
@@ -357,7 +366,8 @@ void Solver::step(double dt) {
 
 Solver::State Solver::state() const {
   return State{u_,      v_,     p_,          nu_old_,      nv_old_,     dt_old_, t_,
-               times_.steps, p_prev_, p_time_, p_prev_time_, have_p_time_};
+               times_.steps, p_prev_, p_time_, p_prev_time_, have_p_time_, r_u_, r_v_,
+               indicator_};
 }
 
 void Solver::restore(const State& s) {
@@ -370,6 +380,31 @@ void Solver::restore(const State& s) {
                 " cells does not fit this grid (" + std::to_string(m.n_u()) + ", " +
                 std::to_string(m.n_v()) + ", " + std::to_string(m.n_p()) + ")");
   }
+  if (s.p_prev.size() != 0 && s.p_prev.size() != m.n_p()) {
+    throw Error("ns2d: a saved state's pressure history p_prev has " +
+                std::to_string(s.p_prev.size()) + " values, this grid has " +
+                std::to_string(m.n_p()) + " cells (empty when there is none)");
+  }
+  const bool mixture_ok = (s.r_u.size() == 0 && s.r_v.size() == 0) ||
+                          (s.r_u.size() == m.n_u() && s.r_v.size() == m.n_v());
+  const bool indicator_ok = (s.indicator.u.size() == 0 && s.indicator.v.size() == 0) ||
+                            (s.indicator.u.size() == m.n_u() && s.indicator.v.size() == m.n_v());
+  if (!mixture_ok || !indicator_ok) {
+    throw Error("ns2d: a saved state's mixture density has " + std::to_string(s.r_u.size()) +
+                " x-face and " + std::to_string(s.r_v.size()) + " y-face ratios and an indicator of " +
+                std::to_string(s.indicator.u.size()) + " and " +
+                std::to_string(s.indicator.v.size()) + " values; this grid has " +
+                std::to_string(m.n_u()) + " and " + std::to_string(m.n_v()) +
+                " faces (both empty without a mixture)");
+  }
+  for (const Vec* r : {&s.r_u, &s.r_v}) {
+    for (Eigen::Index k = 0; k < r->size(); ++k) {
+      if (std::isfinite((*r)[k]) && (*r)[k] > 0.0) continue;
+      throw Error("ns2d: a saved state's mixture density ratio rho_bar/rho_f on the " +
+                  std::string(r == &s.r_u ? "x" : "y") + "-face of index " + std::to_string(k) +
+                  " is " + std::to_string((*r)[k]) + "; it must be finite and positive");
+    }
+  }
   u_ = s.u;
   v_ = s.v;
   p_ = s.p;
@@ -380,10 +415,23 @@ void Solver::restore(const State& s) {
   times_.steps = s.steps;
   // Mixture density's pressure history (Dodd-Ferrante extrapolation); an empty p_prev means
   // none (the next mixture step then takes p^ = p).
-  p_prev_ = s.p_prev.size() == m.n_p() ? s.p_prev : Vec();
+  p_prev_ = s.p_prev;
   p_time_ = s.p_time;
   p_prev_time_ = s.p_prev_time;
   have_p_time_ = s.have_p_time;
+  // The density: the systems built from it are refreshed at the next step when it differs
+  // (their matrices are functions of r only, so the bits do not depend on the densities set
+  // in between).
+  const auto same = [](const Vec& a, const Vec& b) {
+    return a.size() == b.size() && (a.size() == 0 || a == b);
+  };
+  if (!same(r_u_, s.r_u) || !same(r_v_, s.r_v)) {
+    r_u_ = s.r_u;
+    r_v_ = s.r_v;
+    update_density_bounds();
+    density_changed_ = true;
+  }
+  indicator_ = s.indicator;
 }
 
 void Solver::step_mixture(double dt) {

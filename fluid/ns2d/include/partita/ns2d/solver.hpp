@@ -154,8 +154,9 @@ class Solver {
   std::vector<std::unique_ptr<ForcedPoints>>& forced_points() { return forced_; }
 
   // Everything a step reads from the past (coupled runs: checkpoints and restart blobs, so that
-  // a window solved again from a restored State repeats the same operations bit for bit). The
-  // bodies' and forced points' own data are their owner's (participant.hpp).
+  // a window solved again from a restored State repeats the same operations bit for bit, in
+  // this solver or a fresh one, whatever density was set in between). The bodies' and forced
+  // points' own data are their owner's (participant.hpp).
   struct State {
     Vec u, v, p;            // m/s, m/s, m^2/s^2 (p^{n-1/2})
     Vec nu_old, nv_old;     // convection of the previous step (empty before the first step)
@@ -167,13 +168,22 @@ class Solver {
     Vec p_prev;
     double p_time = 0.0, p_prev_time = 0.0;
     bool have_p_time = false;
+    // Mixture density of the last set_solid / set_mixture_density: the face ratios
+    // r = rho_bar/rho_f (both empty without a mixture) and the indicator (empty unless set by
+    // set_solid). r0 and r_max are recomputed from r.
+    Vec r_u, r_v;
+    Indicator indicator;
   };
   State state() const;
-  // Throws partita::Error when the sizes do not match this grid.
+  // Returns the solver to `s` exactly, its mixture density included (the Helmholtz and
+  // variable-coefficient pressure systems are rebuilt from it when it differs from the
+  // current one); a later set_solid replaces it as usual. Throws partita::Error naming the
+  // field when a size does not match this grid or a density ratio is not finite and positive.
   void restore(const State& s);
 
  private:
   void factor_helmholtz(double dt);
+  void update_density_bounds();  // r0_, r_max_ from r_u_, r_v_ (free faces)
   void step_mixture(double dt);
 
   MacLayout layout_;
