@@ -79,6 +79,10 @@ struct HelmholtzSolver::Impl {
   SpMat lift;  // free rows x prescribed columns of W (I - a L), moved to the right-hand side
   // Iterative mode (cg_tolerance > 0): the matrix and Jacobi-preconditioned CG.
   SpMat matrix;
+  // Free rows: the position of the diagonal in `matrix` and its part without the mass,
+  // -a L_cc w_c, computed as assemble() does, so that base + w_c m_c is assemble()'s value.
+  std::vector<Eigen::Index> diagonal;
+  std::vector<double> base;
   Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>>
       cg;
 };
@@ -92,6 +96,17 @@ HelmholtzSolver::HelmholtzSolver(const SpMat& laplacian, double a,
   if (cg_tolerance_ > 0.0) {
     impl_->matrix = m;
     impl_->matrix.makeCompressed();
+    for (Eigen::Index c = 0; c < m.outerSize(); ++c) {
+      if (prescribed_[static_cast<std::size_t>(c)]) continue;
+      double base = 0.0;
+      for (SpMat::InnerIterator it(laplacian_, c); it; ++it) {
+        if (it.row() == c) base = -a_ * it.value() * weight_[c];
+      }
+      for (SpMat::InnerIterator it(impl_->matrix, c); it; ++it) {
+        if (it.row() == c) impl_->diagonal.push_back(&it.valueRef() - impl_->matrix.valuePtr());
+      }
+      impl_->base.push_back(base);
+    }
     impl_->cg.setTolerance(cg_tolerance_);
     impl_->cg.setMaxIterations(1000);
     impl_->cg.compute(impl_->matrix);
@@ -148,17 +163,23 @@ SpMat HelmholtzSolver::assemble(const Vec& mass) {
 double HelmholtzSolver::refactor(const Vec& mass) {
   const auto t0 = std::chrono::steady_clock::now();
   if (cg_tolerance_ > 0.0) {
-    // The matrix is assembled again from `mass` (O(nnz)), as the constructor does, so that its
-    // bits are a function of the current density only: an in-place update of the diagonal by
-    // w (m_new - m_old) would carry the round-off of every density set before (rejected
-    // coupling iterates included), and a fresh solver restored from a State would differ.
+    // The diagonal is set to base + w m, the value assemble(mass) gives (setFromTriplets sums
+    // the Laplacian's and the mass's triplet), so the matrix is a function of the current
+    // density only, bit for bit the one a fresh solver builds: an update by w (m_new - m_old)
+    // would carry the round-off of every density set before (rejected coupling iterates
+    // included). O(n), no allocation (assembling again costs ~25 ms per move at 256^2).
     if (mass.size() != laplacian_.rows()) {
       throw Error("ns2d: internal error, Helmholtz mass diagonal of size " +
                   std::to_string(mass.size()) + " for " + std::to_string(laplacian_.rows()) +
                   " faces");
     }
-    impl_->matrix = assemble(mass);
-    impl_->matrix.makeCompressed();
+    double* val = impl_->matrix.valuePtr();
+    std::size_t k = 0;
+    for (Eigen::Index c = 0; c < laplacian_.rows(); ++c) {
+      if (prescribed_[static_cast<std::size_t>(c)]) continue;
+      val[impl_->diagonal[k]] = impl_->base[k] + weight_[c] * mass[c];
+      ++k;
+    }
     impl_->cg.compute(impl_->matrix);  // the Jacobi preconditioner is rebuilt from it
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }

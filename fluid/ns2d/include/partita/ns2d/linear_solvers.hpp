@@ -58,8 +58,9 @@ class HelmholtzSolver {
   // `cg_tolerance` > 0: no factorization; each solve is a Jacobi-preconditioned conjugate
   // gradient (Eigen) to that relative residual, warm-started from the x passed in (when it has
   // the right size), and
-  // refactor() only assembles the matrix again (no factorization; the matrix is a function of
-  // the current mass only, whatever was set before). With the Jacobi scaling the spectrum lies in
+  // refactor() only sets the diagonal to its value for the new mass (no factorization; the
+  // matrix is bit for bit the one the constructor assembles for that mass, whatever was set
+  // before). With the Jacobi scaling the spectrum lies in
   // [1 - g, 1 + g], g = S/(m_min + S) < 1, S = 2 a (1/hx^2 + 1/hy^2) (Gershgorin on a uniform
   // grid), condition number <= 1 + 2 S/m_min: few iterations while nu dt/h^2 is moderate.
   HelmholtzSolver(const SpMat& laplacian, double a, const std::vector<bool>& prescribed,
