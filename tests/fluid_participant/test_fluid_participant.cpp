@@ -889,6 +889,196 @@ TEST(FluidParticipant, IfemDiskNeutrallyBuoyantTranslatesWithAUniformFlow) {
   EXPECT_EQ(rows, 20);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Semi-implicit IFEM (case_ifem_disk_semi.toml): partita-solid `ifem-semi-implicit` returns
+// F = -f_int only; the fluid solves with the mixture density of the disk's nodes
+// (`solid_density`) and spreads the excess weight (rho_s - rho_f) dV_k g with it.
+
+const fs::path kSemiCase = kDir / "case_ifem_disk_semi.toml";
+
+struct DiskRun {
+  std::vector<double> fy, my, t;  // fluid.forces.csv
+  Eigen::MatrixXd v, F;           // interface.h5
+  std::vector<double> w;          // HRZ areas
+  double area = 0.0;
+  double mean_vy() const {  // area-weighted mean of the last window's velocity, m/s
+    double s = 0.0;
+    for (std::size_t b = 0; b < w.size(); ++b) s += w[b] * v(v.rows() - 1, static_cast<Eigen::Index>(2 * b + 1));
+    return s / area;
+  }
+};
+
+DiskRun read_disk_run(const fs::path& dir) {
+  DiskRun d;
+  std::stringstream ss(slurp(dir / "solid.interface.csv"));
+  std::string line;
+  std::getline(ss, line);
+  while (std::getline(ss, line)) d.w.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  for (double x : d.w) d.area += x;
+  std::ifstream in(dir / "fluid.forces.csv");
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    double vals[9];
+    std::stringstream row(line);
+    std::string cell;
+    for (double& x : vals) {
+      std::getline(row, cell, ',');
+      x = std::stod(cell);
+    }
+    d.t.push_back(vals[1]);
+    d.fy.push_back(vals[3]);
+    d.my.push_back(vals[5]);
+  }
+  d.v = interface_field(dir, "velocity");
+  d.F = interface_field(dir, "force");
+  return d;
+}
+
+// At q = rho_s / rho_f = 3, where plain explicit IFEM diverges
+// (IfemDiskExplicitCouplingAmplificationIsLinearInTheExcessDensity), the semi-implicit pairing
+// runs to the same end time and:
+//  - the solid's force is internal: sum_a F_a = -sum_a f_int,a = 0 (to round-off of the
+//    element forces); the fluid spreads it plus the excess weight, so fluid.forces.csv's total
+//    is exactly (rho_s - rho_f) A g (A = sum of the HRZ areas): this fails with a wrong sign of g
+//    or the weight left out;
+//  - the mixture momentum P = rho_f sum_f r_f u_f V_f (CoupledFluid::momentum) against the
+//    impulse (rho_s - rho_f) A g t. Not exact, derived: per step, sum_f V_f of the Helmholtz rows
+//    gives dP = dt sum_k F_k - dt rho_f sum_f V_f r_f N_f (sum V L u = sum V G p = 0 in the
+//    periodic box, the spread force sums to sum_k F_k); the Dodd-Ferrante projection adds
+//    (dt rho_f / r0) sum_f V_f (r_f - r0) G(p^ - p^{n+1/2}) (the splitting; p^ = p on the first
+//    step, so the start of gravity gives an O(W) defect), and the window-start set_solid jumps P
+//    by rho_f sum V (r_new - r_old) u. So |P - impulse| is O(W): measured at W and W/2 it halves
+//    (max over windows 2.16e-5, 1.09e-5 N s/m; ratio 1.99), about 0.28 of one window's impulse.
+//    Asserted: ratio in [1.8, 2.2] and below half a window's impulse.
+//  - the disk falls: mean v_y < 0; and it runs on to 0.5 s (plain IFEM's q = 3 run fails at 0.19 s).
+TEST(FluidParticipant, IfemSemiImplicitDiskIsStableAtThreeTimesTheFluidDensity) {
+  const fs::path home = fresh_dir("fluidpart-semi-home");
+  setenv("HOME", home.c_str(), 1);
+  const double g = -1.0, drho = 2.0;  // case_ifem_disk_semi.toml
+  double e_max[2] = {0.0, 0.0};
+  for (int pass = 0; pass < 2; ++pass) {
+    const double W = pass == 0 ? 0.005 : 0.0025;
+    const auto r = fsi("run", kSemiCase, {"run.window_size=" + std::to_string(W)},
+                       "fluidpart-semi-q3");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const DiskRun d = read_disk_run(r.dir);
+    const int windows = pass == 0 ? 20 : 40;
+    ASSERT_EQ(static_cast<int>(d.fy.size()), windows);
+    ASSERT_EQ(d.v.rows(), windows);
+    EXPECT_NEAR(d.t.back(), 0.1, 1e-12);
+    const double weight = drho * d.area * g;  // N/m
+    for (int R = 0; R < windows; ++R) {
+      const double solid = d.F.row(R)(Eigen::seq(1, Eigen::last, 2)).sum();
+      EXPECT_LT(std::abs(solid), 1e-12 * std::abs(weight)) << "window " << R;
+      EXPECT_NEAR(d.fy[static_cast<std::size_t>(R)], weight, 1e-13 * std::abs(weight)) << "window " << R;
+      const double e = std::abs(d.my[static_cast<std::size_t>(R)] - weight * d.t[static_cast<std::size_t>(R)]);
+      e_max[pass] = std::max(e_max[pass], e);
+    }
+    EXPECT_LT(e_max[pass], 0.5 * std::abs(weight) * W) << "W = " << W;
+    const double vy = d.mean_vy();
+    std::cout << "semi-implicit IFEM, q = 3, W = " << W << ": mean v_y(0.1 s) = " << vy
+              << " m/s, max |P - impulse| = " << e_max[pass] << " N s/m (one window's impulse "
+              << std::abs(weight) * W << "), probe amplification "
+              << partita::testing::summary_number(r.dir, "probe_amplification") << "\n";
+    EXPECT_LT(vy, 0.0);
+    EXPECT_TRUE(std::isfinite(vy));
+  }
+  const double ratio = e_max[0] / e_max[1];
+  EXPECT_GT(ratio, 1.8);
+  EXPECT_LT(ratio, 2.2);
+  // To 0.5 s, where plain explicit IFEM at q = 3 fails at 0.19 s (element inverted).
+  const auto r = fsi("run", kSemiCase, {"run.end_time=0.5"}, "fluidpart-semi-q3-long");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const DiskRun d = read_disk_run(r.dir);
+  ASSERT_EQ(d.v.rows(), 100);
+  EXPECT_TRUE(d.v.allFinite());
+  std::cout << "semi-implicit IFEM, q = 3: mean v_y(0.5 s) = " << d.mean_vy() << " m/s\n";
+  EXPECT_LT(d.mean_vy(), 0.0);
+}
+
+// At q = 1.5 both pairings are stable and model the same disk; the semi-implicit one carries the
+// excess inertia on the grid (rho_bar, spread from the HRZ areas), the plain one on the nodes
+// (consistent mass M, lagged by the window). Their mean disk velocities after 0.1 s must agree
+// within the plain IFEM's own window error, estimated by halving W (first order:
+// |v(W) - v(W/2)| ~ the error of v(W)). Measured: plain -0.0118714 (W), -0.0118481 (W/2),
+// semi -0.0118567 (W): difference 1.46e-5 m/s against the bound 2.33e-5 (the difference
+// also has a W-independent part from the two spatial representations: 9.5e-6 at W/4).
+// Without the mixture density (the solid's excess inertia left out) the semi-implicit disk
+// reaches -0.013348 m/s: 1.5e-3 off, so this fails.
+TEST(FluidParticipant, IfemSemiImplicitAgreesWithPlainIfemAtOneAndAHalf) {
+  const fs::path home = fresh_dir("fluidpart-semi-home2");
+  setenv("HOME", home.c_str(), 1);
+  const auto plain = fsi("run", kDir / "case_ifem_disk.toml", {}, "fluidpart-semi-plain");
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  const auto half = fsi("run", kDir / "case_ifem_disk.toml", {"run.window_size=0.0025"},
+                        "fluidpart-semi-plain-half");
+  ASSERT_EQ(half.code, 0) << half.output;
+  const auto semi = fsi(
+      "run", kSemiCase,
+      {"participants.solid.settings.materials=[{group=\"disk\",model=\"saint-venant-kirchhoff\","
+       "density=1.5,youngs_modulus=1.0,poisson_ratio=0.45}]",
+       "participants.fluid.settings.body=[{shape=\"gmsh\",geometry=\"disk.geo\",group=\"disk\","
+       "mesh_size=0.01,coupling=\"force\",solid_density=1.5}]"},
+      "fluidpart-semi-q15");
+  ASSERT_EQ(semi.code, 0) << semi.output;
+  const double vp = read_disk_run(plain.dir).mean_vy();
+  const double vh = read_disk_run(half.dir).mean_vy();
+  const double vs = read_disk_run(semi.dir).mean_vy();
+  const double bound = std::abs(vp - vh);
+  std::cout << "q = 1.5, mean v_y(0.1 s): plain IFEM " << vp << " (W = 0.005), " << vh
+            << " (W = 0.0025); semi-implicit " << vs << " (W = 0.005): |difference| "
+            << std::abs(vs - vp) << " m/s, bound |v(W) - v(W/2)| = " << bound << "\n";
+  EXPECT_LT(vp, 0.0);
+  EXPECT_LT(std::abs(vs - vp), bound);
+  EXPECT_GT(bound, 0.0);
+  EXPECT_LT(bound, 0.01 * std::abs(vp));  // the window error itself is small
+}
+
+TEST(FluidParticipant, SolidDensityAndGravityAreChecked) {
+  const fs::path home = fresh_dir("fluidpart-semi-home3");
+  setenv("HOME", home.c_str(), 1);
+  const std::string base = R"(
+[fluid]
+density = 1.0
+kinematic_viscosity = 1.0e-2
+gravity = [0.0, -1.0]
+[grid]
+origin = [0.0, 0.0]
+size = [0.4, 0.4]
+cells = [32, 32]
+[boundary]
+west = "periodic"
+east = "periodic"
+south = "periodic"
+north = "periodic"
+)";
+  const std::string file = (kDir / "semi_errors.toml").string();
+  auto expect_error = [&](const std::string& body, const std::string& key, const std::string& what) {
+    try {
+      read_case(Config::parse(base + body, file), true);
+      ADD_FAILURE() << "accepted:\n" << body;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  const std::string gmsh = "[[body]]\nshape = \"gmsh\"\ngeometry = \"" + (kDir / "disk.geo").string() +
+                           "\"\ngroup = \"disk\"\nmesh_size = 0.01\n";
+  expect_error("[[body]]\nshape = \"circle\"\ncenter = [0.2, 0.2]\nradius = 0.05\n"
+               "coupling = \"force\"\nsolid_density = 3.0\n",
+               "solid_density", "gmsh surface group only");
+  expect_error(gmsh + "coupling = \"velocity\"\nsolid_density = 3.0\n", "solid_density",
+               "force-coupled body");
+  expect_error(gmsh + "coupling = \"force\"\nsolid_density = 0.0\n", "solid_density", "0");
+  expect_error(gmsh + "coupling = \"force\"\nsolid_density = -2.0\n", "solid_density", "-2");
+  expect_error(gmsh + "coupling = \"force\"\n", "gravity", "solid_density");
+  // Accepted: gravity with a solid_density body.
+  const CaseSpec ok = read_case(Config::parse(base + gmsh + "coupling = \"force\"\nsolid_density = 3.0\n", file), true);
+  ASSERT_EQ(ok.bodies.size(), 1u);
+  EXPECT_EQ(ok.bodies[0].solid_density.value_or(0.0), 3.0);
+  EXPECT_EQ(ok.gravity[1], -1.0);
+}
+
 // `[initial] velocity` is a solution only in a periodic box.
 TEST(FluidParticipant, InitialVelocityNeedsAPeriodicBox) {
   const std::string extra = "\n[initial]\nvelocity = [1.0, -2.0]\n";

@@ -113,9 +113,14 @@ CaseSpec read_case(const Config& root, bool participant) {
   }
 
   const auto fl = root.table("fluid");
-  fl.check_keys({"density", "kinematic_viscosity"});
+  fl.check_keys({"density", "kinematic_viscosity", "gravity"});
   s.density = fl.number("density", kPositive);
   s.viscosity = fl.number("kinematic_viscosity", kPositive);
+  if (fl.has("gravity")) {
+    s.gravity = pair(fl, "gravity");
+    if (!(std::isfinite(s.gravity[0]) && std::isfinite(s.gravity[1])))
+      fl.fail("gravity", "must be two finite numbers [gx, gy] in m/s^2");
+  }
 
   const auto gr = root.table("grid");
   gr.check_keys({"origin", "size", "cells", "spacing", "block_x", "block_y", "growth",
@@ -222,7 +227,7 @@ CaseSpec read_case(const Config& root, bool participant) {
   for (const auto& b : root.tables("body")) {
     b.check_keys({"shape", "center", "radius", "kernel", "forcing_iterations", "point_spacing",
                   "retraction", "flag_length", "flag_thickness", "vertices", "coupling",
-                  "geometry", "group", "mesh_size", "mesh_order", "mesh_cells"});
+                  "geometry", "group", "mesh_size", "mesh_order", "mesh_cells", "solid_density"});
     const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon", "gmsh"});
     CircleBody c;
     if (shape != "gmsh") {
@@ -277,7 +282,25 @@ CaseSpec read_case(const Config& root, bool participant) {
                    : how == "force"  ? BodyCoupling::force
                                      : BodyCoupling::none;
     }
+    if (b.has("solid_density")) {
+      if (c.coupling != BodyCoupling::force || c.volume_points.x.empty()) {
+        b.fail("solid_density", "applies to a force-coupled body of a gmsh surface group only "
+                                "(`coupling = \"force\"`, `shape = \"gmsh\"`, a surface `group`: "
+                                "its nodes carry the solid's volume); remove it or couple the body "
+                                "by force");
+      }
+      c.solid_density = b.number("solid_density", kPositive);
+    }
     s.bodies.push_back(c);
+  }
+  {
+    bool mixture = false;
+    for (const auto& c : s.bodies) mixture = mixture || c.solid_density.has_value();
+    if ((s.gravity[0] != 0.0 || s.gravity[1] != 0.0) && !mixture) {
+      fl.fail("gravity", "acts only through the excess weight of a body with `solid_density` (the "
+                         "fluid's own weight is the hydrostatic pressure, left out of p); no body "
+                         "has one: remove `gravity` or give the force-coupled body `solid_density`");
+    }
   }
 
   if (auto out = root.optional_table("output")) {

@@ -88,6 +88,11 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
     bodies.erase(bodies.begin() + static_cast<std::ptrdiff_t>(body_index_));
     solver_->add_forced_points(ref_, kernel_, spec.density);
   }
+  if (body.solid_density) {
+    if (!volume) throw ConfigError(spec.file.string() + ": `solid_density` needs the volume points of a "
+                                   "force-coupled gmsh surface body");
+    solid_density_ = *body.solid_density;
+  }
   const double h = body_spacing(spec);
   const std::size_t n = ref_.size();
   ref_xy_.resize(2 * n);
@@ -258,10 +263,18 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
     }
     auto& slot = solver_->forced_points().front();
     slot = std::make_unique<ForcedPoints>(solver_->layout(), p, kernel_, rho);
+    // Semi-implicit IFEM: the mixture density of the window-start points, and the excess weight
+    // (rho_s - rho_f) dV_k g on each point (spread with the same kernel it is (rho_bar - rho_f) g
+    // on the faces exactly, the indicator being the spread of dV_k).
+    std::array<double, 2> weight{0.0, 0.0};
+    if (solid_density_ > 0.0) {
+      solver_->set_solid(p, kernel_, rho, solid_density_);
+      weight = {(solid_density_ - rho) * spec_.gravity[0], (solid_density_ - rho) * spec_.gravity[1]};
+    }
     Vec fx(ni), fy(ni);
     for (std::size_t k = 0; k < n; ++k) {
-      fx[static_cast<Eigen::Index>(k)] = force[2 * k];
-      fy[static_cast<Eigen::Index>(k)] = force[2 * k + 1];
+      fx[static_cast<Eigen::Index>(k)] = force[2 * k] + weight[0] * ref_.dv[k];
+      fy[static_cast<Eigen::Index>(k)] = force[2 * k + 1] + weight[1] * ref_.dv[k];
     }
     slot->set_force(fx, fy);
     for (int j = 1; j <= steps; ++j) step(j);
@@ -270,8 +283,8 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
       const auto kk = static_cast<Eigen::Index>(k);
       velocity_[2 * k] = fp.velocity_x()[kk];
       velocity_[2 * k + 1] = fp.velocity_y()[kk];
-      force_[2 * k] = force[2 * k];
-      force_[2 * k + 1] = force[2 * k + 1];
+      force_[2 * k] = fx[kk];  // what was spread: the partner's force + the excess weight
+      force_[2 * k + 1] = fy[kk];
     }
     for (std::size_t i = 0; i < 2 * n; ++i) {
       x_[i] = moves ? (i % 2 == 0 ? p.x[i / 2] : p.y[i / 2])
@@ -297,6 +310,10 @@ std::array<double, 2> CoupledFluid::total_force() const {
 
 std::array<double, 2> CoupledFluid::momentum() const {
   const auto& op = solver_->operators();
+  if (solver_->has_mixture()) {  // rho_bar u = rho_f r u
+    return {spec_.density * op.vol_u.dot(solver_->density_ratio_u().cwiseProduct(solver_->u())),
+            spec_.density * op.vol_v.dot(solver_->density_ratio_v().cwiseProduct(solver_->v()))};
+  }
   return {spec_.density * op.vol_u.dot(solver_->u()), spec_.density * op.vol_v.dot(solver_->v())};
 }
 

@@ -37,12 +37,21 @@ struct CircleBody {
   double point_spacing = 1.0;  // Lagrangian spacing, in grid spacings
   double retraction = 0.0;     // points moved inward by this many grid spacings (Breugem 2012)
   BodyCoupling coupling = BodyCoupling::none;  // `coupling`, participant runs only
+  // `solid_density` (kg/m^3; force-coupled gmsh surface bodies only): the semi-implicit IFEM
+  // pairing (partita-solid `ifem-semi-implicit`): the fluid solves with the mixture density
+  // rho_bar of the body's volume points at the window start and adds the excess weight
+  // (rho_s - rho_f) dV_k g (`[fluid] gravity`) to each point's force (participant.hpp).
+  std::optional<double> solid_density;
 };
 
 struct CaseSpec {
   std::filesystem::path file;
   double density = 1.0;                           // kg/m^3
   double viscosity = 0.0;                         // kinematic, m^2/s
+  // `[fluid] gravity` (m/s^2): acts only through the excess weight (rho_s - rho_f) g of a body
+  // with `solid_density`; the rho_f g part is balanced by the hydrostatic pressure, which p
+  // leaves out (p is the pressure minus rho_f g.x, per rho_f). Needs such a body.
+  std::array<double, 2> gravity{0.0, 0.0};
   double x0 = 0.0, y0 = 0.0, lx = 0.0, ly = 0.0;  // m
   int nx = 0, ny = 0;  // cells (uniform grid), or the counts the stretched grid came out with
   // Stretched grid ([grid] spacing, block_x, block_y, growth, max_spacing): when set, the

@@ -35,6 +35,11 @@
 //   `velocity` = J u at the end of the window at X_n. Without `displacement` the points move by
 //   the trapezoid rule with the velocities returned, X_{n+1} = X_n + W (U_n + U_{n+1}) / 2
 //   (partita-solid's IFEM update, so both sides agree on positions without exchanging them).
+//   With the body's `solid_density` rho_s (semi-implicit IFEM, partita-solid mode
+//   `ifem-semi-implicit`, whose force is -f_int only): at each window start the solver gets the
+//   mixture density of the points X_n (Solver::set_solid, dV_k = the HRZ areas) and each point's
+//   force gains the excess weight (rho_s - rho_f) dV_k g (`[fluid] gravity`); `force()` is then
+//   what was spread (partner's force + weight).
 //
 // Checkpoints (implicit coupling) and restart blobs (protocol 2) hold the solver state
 // (Solver::State) and the window-start values above: a window solved again repeats the first
@@ -101,7 +106,9 @@ class CoupledFluid {
   // displacement that window was given, i.e. the positions the force was spread at (X_n).
   const std::vector<double>& positions() const { return x_; }
   std::array<double, 2> total_force() const;  // velocity: on the body; force: on the fluid
-  std::array<double, 2> momentum() const;     // rho int u dA of the fluid, N s/m
+  // rho int u dA of the fluid, N s/m; with `solid_density` the mixture's rho_f sum_f r_f u_f V_f
+  // (r = rho_bar/rho_f of the last window's start points).
+  std::array<double, 2> momentum() const;
   double courant() const { return courant_; }
   double slip() const { return slip_; }
   int substeps() const { return substeps_; }
@@ -151,6 +158,7 @@ class CoupledFluid {
   int substeps_ = 0;
   std::vector<double> force_, velocity_;
   double courant_ = 0.0, slip_ = 0.0;
+  double solid_density_ = 0.0;  // kg/m^3, > 0: the body's `solid_density` (semi-implicit IFEM)
   std::unique_ptr<Memory> checkpoint_;
 };
 
