@@ -14,6 +14,9 @@
 //    solid's excess momentum is the impulse of the excess weight; another mesh is refused; the
 //    explicit coupling's amplification is linear in rho_s / rho_f - 1 and q = 3 diverges; a
 //    neutrally buoyant disk translates with a uniform flow (`[initial] velocity`);
+//  - semi-implicit IFEM (case_ifem_disk_semi.toml, partita-solid `ifem-semi-implicit` +
+//    `solid_density`): stable at q = 3, the spread total is the excess weight, the mixture
+//    momentum meets the impulse to O(W), q = 1.5 agrees with plain IFEM within its window error;
 //  - errors: a conflicting time key, a wrong component count, a NaN from the partner, an unknown
 //    `coupling`.
 // In process (CoupledFluid): a window iterated again is bit for bit the first pass, the returned
