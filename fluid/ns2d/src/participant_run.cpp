@@ -14,6 +14,7 @@
 
 #include "partita/common/error.hpp"
 #include "partita/interfaces/participant.hpp"
+#include "partita/interfaces/run_folder.hpp"
 #include "partita/ns2d/output.hpp"
 #include "partita/ns2d/participant.hpp"
 
@@ -23,32 +24,9 @@ namespace {
 
 std::span<const double> span_of(const std::vector<double>& v) { return {v.data(), v.size()}; }
 
-std::string participant_name() {
-  const char* name = std::getenv("PARTITA_NAME");
-  return name && *name ? name : "fluid";
-}
-
-// A file of this participant in the run folder (PARTITA_RUN_DIR, else the working folder).
+// A file of this participant in the run folder.
 std::filesystem::path run_file(const std::string& suffix) {
-  const char* run = std::getenv("PARTITA_RUN_DIR");
-  return std::filesystem::path(run && *run ? run : ".") / (participant_name() + "." + suffix);
-}
-
-// The declared points for a partner that must declare identical ones (no mapping yet):
-// `<name>.interface.csv`, x, y, weight (arc length, m); written under a temporary name and
-// renamed, so a partner waiting for it never reads half a file.
-void write_points(const std::vector<double>& xy, const std::vector<double>& weights) {
-  const std::filesystem::path file = run_file("interface.csv");
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  std::ofstream os(tmp);
-  os << std::setprecision(17) << "x,y,weight\n";
-  for (std::size_t i = 0; i < weights.size(); ++i)
-    os << xy[2 * i] << "," << xy[2 * i + 1] << "," << weights[i] << "\n";
-  os.close();
-  if (!os) throw Error("cannot write " + tmp.string());
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) throw Error("cannot rename " + tmp.string() + " to " + file.string() + ": " + ec.message());
+  return participant_file("fluid", suffix);
 }
 
 // `<name>.forces.csv`: one row per accepted window; a restart keeps the rows of the windows
@@ -57,20 +35,9 @@ class WindowOutput {
  public:
   WindowOutput(const ParticipantSettings& ps, double density, bool restarted, std::uint64_t window)
       : every_(ps.fields_every) {
-    const std::filesystem::path csv = run_file("forces.csv");
-    std::vector<std::string> kept;
-    if (restarted) {
-      std::ifstream in(csv);
-      std::string line;
-      while (std::getline(in, line))
-        if (kept.empty() || std::strtoull(line.c_str(), nullptr, 10) < window) kept.push_back(line);
-    }
-    csv_.open(csv, std::ios::trunc);
-    if (!csv_) throw Error("cannot write " + csv.string());
-    csv_ << std::setprecision(17);
-    if (kept.empty()) csv_ << "window,time,fx,fy,momentum_x,momentum_y,courant,slip,substeps\n";
-    for (const auto& l : kept) csv_ << l << "\n";
-    csv_.flush();
+    open_window_csv(csv_, run_file("forces.csv"),
+                    "window,time,fx,fy,momentum_x,momentum_y,courant,slip,substeps", restarted,
+                    window, 17);
     if (every_ > 0) {
       std::string stem = "fields";
       if (restarted) stem += "_from_w" + std::to_string(window);
@@ -129,7 +96,7 @@ int run_fluid_participant(Participant& p, const Config& settings) {
   std::cout << "partita-fluid2d: participant, " << spec.nx << " x " << spec.ny << " cells, body of "
             << fluid.points() << " points, coupling = " << (vel ? "velocity" : "force")
             << ", mesh `" << ps.mesh << "`" << std::endl;
-  write_points(fluid.reference_coordinates(), fluid.weights());
+  write_interface_points(run_file("interface.csv"), fluid.reference_coordinates(), fluid.weights());
   p.add_mesh(ps.mesh, 2, span_of(fluid.reference_coordinates()));
   const std::vector<double> zero(2 * fluid.points(), 0.0);
   for (const auto& w : ps.writes) p.write(w, span_of(zero));

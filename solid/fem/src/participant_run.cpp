@@ -15,6 +15,7 @@
 #include "partita/fem/field_output.hpp"
 #include "partita/fem/participant.hpp"
 #include "partita/interfaces/participant.hpp"
+#include "partita/interfaces/run_folder.hpp"
 
 namespace partita::fem {
 
@@ -24,10 +25,7 @@ std::span<const double> span_of(const std::vector<double>& v) { return {v.data()
 
 // A file of this participant in the run folder (PARTITA_RUN_DIR, else the working folder).
 std::filesystem::path run_file(const std::string& suffix) {
-  const char* name = std::getenv("PARTITA_NAME");
-  const char* run = std::getenv("PARTITA_RUN_DIR");
-  return std::filesystem::path(run && *run ? run : ".") /
-         (std::string(name && *name ? name : "solid") + "." + suffix);
+  return participant_file("solid", suffix);
 }
 
 // The Welcome's spec of `field` must have `components` per point; otherwise an error saying
@@ -52,26 +50,10 @@ void check_components(const std::vector<wire::FieldSpec>& specs, const std::stri
 class WindowOutput {
  public:
   WindowOutput(const SolidCase& sc, bool restarted, std::uint64_t window) : sc_(sc) {
-    const std::filesystem::path csv = run_file(sc.points_csv);
-    std::vector<std::string> kept;
-    if (restarted) {  // rows of windows before the restart window
-      std::ifstream in(csv);
-      std::string line;
-      while (std::getline(in, line))
-        if (kept.empty() || std::strtoull(line.c_str(), nullptr, 10) < window) kept.push_back(line);
-    }
-    csv_.open(csv, std::ios::trunc);
-    if (!csv_) throw Error("cannot write " + csv.string());
-    csv_ << std::setprecision(12);
-    if (kept.empty()) {
-      const char* comp[2] = {"ux", "uy"};
-      csv_ << "window,time";
-      for (const auto& p : sc.probes)
-        for (int k = 0; k < 2; ++k) csv_ << "," << p.name << "_" << comp[k];
-      csv_ << "\n";
-    }
-    for (const auto& l : kept) csv_ << l << "\n";
-    csv_.flush();
+    std::string header = "window,time";
+    for (const auto& p : sc.probes)
+      for (const char* c : {"ux", "uy"}) header += "," + p.name + "_" + c;
+    open_window_csv(csv_, run_file(sc.points_csv), header, restarted, window, 12);
     if (!sc.fields.empty()) {
       std::string stem = sc.fields;
       if (restarted) stem += "_from_w" + std::to_string(window);
@@ -100,22 +82,7 @@ class WindowOutput {
 // folder, x, y, weight and (Dirichlet-Neumann) the outward normal.
 void write_points(const std::vector<double>& xy, const std::vector<double>& weights,
                   const std::vector<double>* normals) {
-  // Written under a temporary name and renamed, so a partner waiting for it never reads half.
-  const std::filesystem::path file = run_file("interface.csv");
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  std::ofstream os(tmp);
-  os << std::setprecision(17) << "x,y,weight" << (normals ? ",nx,ny" : "") << "\n";
-  for (std::size_t i = 0; i < weights.size(); ++i) {
-    os << xy[2 * i] << "," << xy[2 * i + 1] << "," << weights[i];
-    if (normals) os << "," << (*normals)[2 * i] << "," << (*normals)[2 * i + 1];
-    os << "\n";
-  }
-  os.close();
-  if (!os) throw Error("cannot write " + tmp.string());
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec)
-    throw Error("cannot rename " + tmp.string() + " to " + file.string() + ": " + ec.message());
+  write_interface_points(run_file("interface.csv"), xy, weights, normals);
 }
 
 // initialize() with the fields of this mode named in any error about them; after it, every field
