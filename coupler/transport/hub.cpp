@@ -161,9 +161,15 @@ struct Hub::Impl {
       auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - Clock::now());
       if (nowait) left = std::chrono::milliseconds(0);
       if (left.count() <= 0 && !nowait) return false;
+      // Wait in slices of at most 100 ms, so a signal that lands between the check above and
+      // the poll (no EINTR then) is seen within 100 ms instead of at the deadline: fsi's Ctrl-C
+      // stops the participants too, so no message would come to end the wait (a flaky
+      // Faults.CtrlCStopsEverythingCleanly: the coupler was SIGKILLed after the 5 s grace
+      // without its summary).
+      const auto slice = std::min(left, std::chrono::milliseconds(100));
       int rc = 0;
       try {
-        rc = zmq::poll(&item, 1, left);
+        rc = zmq::poll(&item, 1, slice);
       } catch (const zmq::error_t& e) {
         if (e.num() == EINTR) {
           if (opt.interrupted && opt.interrupted()) {
