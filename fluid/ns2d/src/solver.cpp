@@ -268,6 +268,24 @@ void Solver::set_solid(const LagrangianPoints& points, DeltaKernel kernel, doubl
   indicator_ = std::move(ind);
 }
 
+void Solver::ab2_convection(double dt, Vec& au, Vec& av) {
+  Vec nu, nv;
+  convection(layout_, u_, v_, t_, nu, nv);
+  if (nu_old_.size() == 0) {  // first step: forward Euler
+    nu_old_ = nu;
+    nv_old_ = nv;
+    dt_old_ = dt;
+  }
+  const double w = dt / dt_old_;
+  const double c1 = 1.0 + 0.5 * w;
+  const double c0 = -0.5 * w;
+  au = -(c1 * nu + c0 * nu_old_);
+  av = -(c1 * nv + c0 * nv_old_);
+  nu_old_ = std::move(nu);
+  nv_old_ = std::move(nv);
+  dt_old_ = dt;
+}
+
 void Solver::step(double dt) {
   if (!(dt > 0.0)) throw NumericalError("ns2d: time step must be positive");
   if (has_mixture()) {
@@ -283,20 +301,10 @@ void Solver::step(double dt) {
   const double t1 = t_ + dt;
 
   // 1. Provisional velocity.
-  Vec nu, nv;
-  convection(m, u_, v_, t_, nu, nv);
-  if (nu_old_.size() == 0) {
-    nu_old_ = nu;
-    nv_old_ = nv;
-    dt_old_ = dt;
-  }
-  const double w = dt / dt_old_;
-  const double c1 = 1.0 + 0.5 * w;
-  const double c0 = -0.5 * w;
-  Vec ru = u_ + dt * (-(c1 * nu + c0 * nu_old_) - op_.grad_x * p_ + 0.5 * nu_ * (op_.lap_u * u_) +
-                      nu_ * op_.bc_u);
-  Vec rv = v_ + dt * (-(c1 * nv + c0 * nv_old_) - op_.grad_y * p_ + 0.5 * nu_ * (op_.lap_v * v_) +
-                      nu_ * op_.bc_v);
+  Vec au, av;
+  ab2_convection(dt, au, av);
+  Vec ru = u_ + dt * (au - op_.grad_x * p_ + 0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
+  Vec rv = v_ + dt * (av - op_.grad_y * p_ + 0.5 * nu_ * (op_.lap_v * v_) + nu_ * op_.bc_v);
   if (fx_ || fy_) {
     const double th = t_ + 0.5 * dt;
     for (int j = 0; j < m.nuy(); ++j) {
@@ -309,9 +317,6 @@ void Solver::step(double dt) {
       for (int i = 0; i < m.nvx(); ++i) rv[m.v_index(i, j)] += dt * fy_(g.xc(i), g.yf(j), th);
     }
   }
-  nu_old_ = std::move(nu);
-  nv_old_ = std::move(nv);
-  dt_old_ = dt;
   const auto t_forcing = std::chrono::steady_clock::now();
 
   // Immersed bodies: force from the explicit predictor, into the momentum right-hand side.
@@ -445,18 +450,8 @@ void Solver::step_mixture(double dt) {
   const double th = t_ + 0.5 * dt;
 
   // 1. Provisional velocity, rows multiplied by r = rho_bar/rho_f (header comment).
-  Vec nu, nv;
-  convection(m, u_, v_, t_, nu, nv);
-  if (nu_old_.size() == 0) {
-    nu_old_ = nu;
-    nv_old_ = nv;
-    dt_old_ = dt;
-  }
-  const double w = dt / dt_old_;
-  const double c1 = 1.0 + 0.5 * w;
-  const double c0 = -0.5 * w;
-  Vec au = -(c1 * nu + c0 * nu_old_);  // accelerations per unit mass, m/s^2
-  Vec av = -(c1 * nv + c0 * nv_old_);
+  Vec au, av;  // accelerations per unit mass, m/s^2
+  ab2_convection(dt, au, av);
   if (fx_) {
     for (int j = 0; j < m.nuy(); ++j) {
       for (int i = 0; i < m.nux(); ++i) {
@@ -474,9 +469,6 @@ void Solver::step_mixture(double dt) {
            dt * (-(op_.grad_x * p_) + 0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
   Vec rv = r_v_.cwiseProduct(v_ + dt * av) +
            dt * (-(op_.grad_y * p_) + 0.5 * nu_ * (op_.lap_v * v_) + nu_ * op_.bc_v);
-  nu_old_ = std::move(nu);
-  nv_old_ = std::move(nv);
-  dt_old_ = dt;
   const auto t_forcing = std::chrono::steady_clock::now();
 
   if (!bodies_.empty()) {  // direct forcing: accelerations, so multiplied by r

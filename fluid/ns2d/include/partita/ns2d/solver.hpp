@@ -183,6 +183,9 @@ class Solver {
 
  private:
   void factor_helmholtz(double dt);
+  // Variable-step AB2 convection -[(1 + w/2) N^n - (w/2) N^{n-1}], w = dt/dt_old (forward Euler
+  // on the first step), as accelerations on the faces; then N^n becomes the history.
+  void ab2_convection(double dt, Vec& au, Vec& av);
   void update_density_bounds();  // r0_, r_max_ from r_u_, r_v_ (free faces)
   void step_mixture(double dt);
 
