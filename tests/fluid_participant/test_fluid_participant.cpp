@@ -53,6 +53,7 @@ using partita::testing::binary;
 using partita::testing::fresh_dir;
 using partita::testing::fsi;
 using partita::testing::interface_field;
+using partita::testing::run_and_kill;
 using partita::testing::slurp;
 using partita::testing::source;
 
@@ -495,48 +496,6 @@ TEST(FluidParticipant, IteratingAWindowReproducesTheFirstPassBitForBit) {
   }
 }
 
-// As tests/restart/test_restart.cpp: every process of the run SIGKILLed once coupling.csv has
-// `kill_after` rows, then `fsi run --restart`.
-int rows(const fs::path& csv) {
-  std::ifstream in(csv);
-  int n = -1;
-  std::string line;
-  while (std::getline(in, line)) ++n;
-  return std::max(n, 0);
-}
-void descendants(pid_t pid, std::vector<pid_t>& out) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
-  pid_t c;
-  while (in >> c) descendants(c, out);
-  out.push_back(pid);
-}
-int run_and_kill(const std::string& command, const fs::path& run_dir, int kill_after) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::setpgid(0, 0);
-    const std::string cmd = "exec " + command + " > /dev/null 2>&1";
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  int seen = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    seen = rows(run_dir / "coupling.csv");
-    if (seen >= kill_after) break;
-    int status;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return -1;
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
-  }
-  std::vector<pid_t> all;
-  descendants(pid, all);
-  for (pid_t p : all) ::kill(p, SIGKILL);
-  ::waitpid(pid, nullptr, 0);
-  for (pid_t p : all)
-    for (int i = 0; i < 2000 && ::kill(p, 0) == 0; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  return seen;
-}
-
 TEST(FluidParticipant, RestartAfterSigkillGivesABitwiseIdenticalHistory) {
   const std::vector<std::string> sets = {
       "run.end_time=0.3", "run.checkpoint_interval=5", "participants.body.settings.mode=\"spring\"",
@@ -554,7 +513,7 @@ TEST(FluidParticipant, RestartAfterSigkillGivesABitwiseIdenticalHistory) {
   for (const auto& s : sets) cmd += " --set '" + s + "'";
   std::mt19937 rng(std::random_device{}());
   const int kill_after = 12 + static_cast<int>(rng() % 12);
-  const int seen = run_and_kill(cmd, run, kill_after);
+  const int seen = run_and_kill(run, cmd, kill_after);
   ASSERT_GE(seen, kill_after) << "the run ended or stalled before the kill";
   std::cout << "killed after " << seen << " windows\n";
   const int status = std::system(("'" + binary("fsi").string() + "' run --restart '" + run.string() +
