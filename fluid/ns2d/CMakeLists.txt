@@ -7,6 +7,7 @@ add_library(partita_ns2d STATIC
   src/operators.cpp
   src/convection.cpp
   src/linear_solvers.cpp
+  src/fast_poisson.cpp
   src/immersed.cpp
   src/mixture.cpp
   src/solver.cpp

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "partita/common/error.hpp"
+#include "partita/ns2d/fast_poisson.hpp"
 #include "partita/ns2d/gmsh_body.hpp"
 
 namespace partita::ns2d {
@@ -124,7 +125,10 @@ CaseSpec read_case(const Config& root, bool participant) {
 
   const auto gr = root.table("grid");
   gr.check_keys({"origin", "size", "cells", "spacing", "block_x", "block_y", "growth",
-                 "max_spacing"});
+                 "max_spacing", "pressure_solver"});
+  s.pressure_method = gr.choice("pressure_solver", {"cholmod", "fft"}, "cholmod") == "fft"
+                          ? PressureMethod::fft
+                          : PressureMethod::cholmod;
   const auto o = pair(gr, "origin");
   const auto l = pair(gr, "size");
   s.x0 = o[0];
@@ -187,6 +191,10 @@ CaseSpec read_case(const Config& root, bool participant) {
     s.bc.validate();
   } catch (const ConfigError& e) {
     bd.fail("west", e.what());
+  }
+  if (s.pressure_method == PressureMethod::fft) {
+    const auto why = FastPressureSolver::unsuitable(MacLayout(make_grid(s), s.bc));
+    if (!why.empty()) gr.fail("pressure_solver", "= \"fft\": " + why);
   }
   if (auto in = root.optional_table("initial")) {
     in->check_keys({"velocity"});
@@ -371,7 +379,7 @@ double body_spacing(const CaseSpec& spec) {
 
 std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   auto layout = MacLayout(make_grid(spec), spec.bc);
-  auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity);
+  auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity, spec.pressure_method);
   s->set_viscous_number(spec.viscous_number);
   const auto [u0, v0] = spec.initial_velocity;
   s->set_initial([u0](double, double) { return u0; }, [v0](double, double) { return v0; });

@@ -63,6 +63,11 @@ double PressureSolver::refactor(const SpMat& laplacian) {
 
 PressureSolver::~PressureSolver() = default;
 
+long PressureSolver::factor_nonzeros() const {
+  // "Fundamental" nonzeros of L from the analysis (cholmod_common.lnz, cholmod_core.h).
+  return static_cast<long>(impl_->llt.cholmod().lnz);
+}
+
 void PressureSolver::solve(const Vec& rhs, Vec& phi) const {
   Vec r = -rhs.cwiseProduct(weight_);
   if (singular_) r[0] = 0.0;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "partita/common/error.hpp"
+#include "partita/ns2d/fast_poisson.hpp"
 
 namespace partita::ns2d {
 namespace {
@@ -14,14 +15,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-Solver::Solver(MacLayout layout, double viscosity)
+Solver::Solver(MacLayout layout, double viscosity, PressureMethod pressure)
     : layout_(std::move(layout)), nu_(viscosity), op_(build_operators(layout_)) {
   if (!(viscosity > 0.0)) {
     throw ConfigError("ns2d: the kinematic viscosity must be positive, got " +
                       std::to_string(viscosity) + " m^2/s");
   }
-  pressure_ = std::make_unique<PressureSolver>(op_.pressure, op_.vol_p,
-                                               layout_.bc().pressure_singular());
+  set_pressure_method(pressure);
   const auto& m = layout_;
   fixed_u_.assign(static_cast<std::size_t>(m.n_u()), false);
   fixed_v_.assign(static_cast<std::size_t>(m.n_v()), false);
@@ -175,6 +175,16 @@ void Solver::set_mixture_helmholtz(MixtureHelmholtz mode, double cg_tolerance) {
   }
   mixture_helmholtz_ = mode;
   cg_tolerance_ = cg_tolerance;
+}
+
+void Solver::set_pressure_method(PressureMethod method) {
+  if (method == PressureMethod::fft) {
+    pressure_ = std::make_unique<FastPressureSolver>(layout_);
+  } else {
+    pressure_ = std::make_unique<PressureSolver>(op_.pressure, op_.vol_p,
+                                                 layout_.bc().pressure_singular());
+  }
+  pressure_method_ = method;
 }
 
 void Solver::set_mixture_pressure(MixturePressure mode) {

@@ -24,17 +24,30 @@
 
 namespace partita::ns2d {
 
-class PressureSolver {
+// What the time step needs of a pressure solver: PressureSolver (CHOLMOD, any grid) or
+// FastPressureSolver (fast_poisson.hpp: transform + tridiagonal, one uniform direction).
+class PressureSolverInterface {
+ public:
+  virtual ~PressureSolverInterface() = default;
+  // Solves A phi = rhs (A = D G); throws NumericalError on a failed solve.
+  virtual void solve(const Vec& rhs, Vec& phi) const = 0;
+  // Seconds spent in the one-time setup (factorization, or pivots and transform plans).
+  virtual double factorize_seconds() const = 0;
+};
+
+class PressureSolver final : public PressureSolverInterface {
  public:
   // `cell_weight`: the cell volumes W_c (any positive multiple).
   PressureSolver(const SpMat& laplacian, const Vec& cell_weight, bool singular);
-  ~PressureSolver();
+  ~PressureSolver() override;
   PressureSolver(const PressureSolver&) = delete;
   PressureSolver& operator=(const PressureSolver&) = delete;
 
   // Solves A phi = rhs. Throws NumericalError on a failed solve.
-  void solve(const Vec& rhs, Vec& phi) const;
-  double factorize_seconds() const { return factorize_seconds_; }
+  void solve(const Vec& rhs, Vec& phi) const override;
+  double factorize_seconds() const override { return factorize_seconds_; }
+  // Nonzeros of the Cholesky factor L (its memory: 12 bytes each, a double and an int index).
+  long factor_nonzeros() const;
   // Numeric refactorization with a new matrix of the same sparsity pattern (the symbolic
   // analysis and fill-reducing ordering are kept): the variable-coefficient pressure matrix
   // D R^-1 G of the mixture density when the density changes. Returns the seconds it took.

@@ -74,9 +74,17 @@ enum class MixturePressure {
   variable_coefficient,  // D R^-1 G, numerically refactorized when the density changes
 };
 
+// Solver of the constant-coefficient pressure system A phi = D u*/dt (docs/fluid_ns2d.md,
+// "Pressure solve"): the same discrete system either way, solved to round-off.
+enum class PressureMethod {
+  cholmod,  // PressureSolver: CHOLMOD, factorized once, any grid (default)
+  fft,      // FastPressureSolver: transform along a uniform direction + tridiagonal solves
+};
+
 class Solver {
  public:
-  Solver(MacLayout layout, double viscosity /* kinematic, m^2/s */);
+  Solver(MacLayout layout, double viscosity /* kinematic, m^2/s */,
+         PressureMethod pressure = PressureMethod::cholmod);
   ~Solver();
 
   const MacLayout& layout() const { return layout_; }
@@ -150,7 +158,12 @@ class Solver {
   // max |D u| over cells, 1/s.
   double max_divergence() const;
   const StepTimes& times() const { return times_; }
-  const PressureSolver& pressure_solver() const { return *pressure_; }
+  const PressureSolverInterface& pressure_solver() const { return *pressure_; }
+  // Replaces the pressure solver (before the first step or between steps; the fields are
+  // kept). PressureMethod::fft throws partita::Error naming the grid when no direction is
+  // uniformly spaced (fast_poisson.hpp).
+  void set_pressure_method(PressureMethod method);
+  PressureMethod pressure_method() const { return pressure_method_; }
   std::vector<std::unique_ptr<ForcedPoints>>& forced_points() { return forced_; }
 
   // Everything a step reads from the past (coupled runs: checkpoints and restart blobs, so that
@@ -192,7 +205,8 @@ class Solver {
   MacLayout layout_;
   double nu_;
   Operators op_;
-  std::unique_ptr<PressureSolver> pressure_;
+  std::unique_ptr<PressureSolverInterface> pressure_;
+  PressureMethod pressure_method_ = PressureMethod::cholmod;
   std::unique_ptr<PressureSolver> pressure_var_;  // D R^-1 G (MixturePressure::variable_...)
   std::unique_ptr<HelmholtzSolver> helm_u_, helm_v_;
   std::vector<bool> fixed_u_, fixed_v_;

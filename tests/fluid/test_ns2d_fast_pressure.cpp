@@ -1,0 +1,254 @@
+// FastPressureSolver (fast_poisson.hpp) solves the same discrete system as PressureSolver
+// (CHOLMOD, the reference): for every boundary combination the cases use, on uniform grids
+// (transforming x and y, even and odd cell counts: the odd DCT-IV and real-FFT paths) and on
+// grids stretched along the direction that is not transformed, to 1e-10 relative on random
+// right-hand sides (incompatible ones included in the singular cases, where both pin cell 0);
+// it refuses a grid stretched both ways; a run gives the same forces with either solver.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+
+#include "partita/common/error.hpp"
+#include "partita/ns2d/case.hpp"
+#include "partita/ns2d/fast_poisson.hpp"
+
+using namespace partita::ns2d;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+using Dir = FastPressureSolver::Direction;
+
+// Smoothly stretched faces on [0, length], spacing ratio up to (1+a)/(1-a).
+std::vector<double> stretched(int n, double length, double a) {
+  std::vector<double> f;
+  for (int i = 0; i <= n; ++i) {
+    const double xi = static_cast<double>(i) / n;
+    f.push_back(length * (xi + a * (std::sin(2 * kPi * xi + 0.7) - std::sin(0.7)) / (2 * kPi)));
+  }
+  f.back() = length;
+  return f;
+}
+
+std::vector<double> uniform(int n, double length) {
+  std::vector<double> f;
+  for (int i = 0; i <= n; ++i) f.push_back(length * i / n);
+  return f;
+}
+
+enum class Combo { channel, closed_box, periodic_x, doubly_periodic };
+
+BoundaryConditions bc_of(Combo c) {
+  BoundaryConditions bc;  // walls
+  switch (c) {
+    case Combo::channel:
+      bc.kind = {BoundaryKind::inflow, BoundaryKind::outflow, BoundaryKind::wall,
+                 BoundaryKind::wall};
+      bc.inflow = parabolic_inflow(1.0, 0.0, 0.41, 0.0);
+      break;
+    case Combo::closed_box:
+      break;
+    case Combo::periodic_x:
+      bc.kind = {BoundaryKind::periodic, BoundaryKind::periodic, BoundaryKind::wall,
+                 BoundaryKind::wall};
+      break;
+    case Combo::doubly_periodic:
+      bc.kind = {BoundaryKind::periodic, BoundaryKind::periodic, BoundaryKind::periodic,
+                 BoundaryKind::periodic};
+      break;
+  }
+  return bc;
+}
+
+const char* name_of(Combo c) {
+  switch (c) {
+    case Combo::channel:
+      return "channel";
+    case Combo::closed_box:
+      return "closed box";
+    case Combo::periodic_x:
+      return "periodic x";
+    case Combo::doubly_periodic:
+      return "doubly periodic";
+  }
+  return "";
+}
+
+constexpr Combo kCombos[] = {Combo::channel, Combo::closed_box, Combo::periodic_x,
+                             Combo::doubly_periodic};
+
+// Largest relative difference |phi_fft - phi_cholmod| / |phi_cholmod| over three random
+// right-hand sides.
+double mismatch(const MacLayout& m, Dir dir, bool expect_x) {
+  const Operators op = build_operators(m);
+  const PressureSolver ref(op.pressure, op.vol_p, m.bc().pressure_singular());
+  const FastPressureSolver fast(m, dir);
+  EXPECT_EQ(fast.transforms_x(), expect_x);
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 3; ++trial) {
+    Vec r(m.n_p());
+    for (auto& x : r) x = u(rng);
+    Vec a, b;
+    ref.solve(r, a);
+    fast.solve(r, b);
+    worst = std::max(worst, (b - a).norm() / a.norm());
+  }
+  std::printf("%d x %d, transform %s: relative difference %.2e\n", m.nx(), m.ny(),
+              expect_x ? "x" : "y", worst);
+  return worst;
+}
+
+}  // namespace
+
+TEST(Ns2dFastPressure, MatchesCholmodOnUniformGridsTransformingEitherDirection) {
+  for (const Combo c : kCombos) {
+    for (const auto& [nx, ny] : {std::pair{32, 16}, std::pair{27, 13}, std::pair{30, 14}}) {
+      const MacLayout m(Grid::from_faces(uniform(nx, 2.5), uniform(ny, 0.41)), bc_of(c));
+      const double ex = mismatch(m, Dir::x, true);
+      const double ey = mismatch(m, Dir::y, false);
+      const double ea = mismatch(m, Dir::automatic, true);  // x when uniform
+      EXPECT_LT(ex, 1e-10) << name_of(c) << " " << nx << "x" << ny << " transform x";
+      EXPECT_LT(ey, 1e-10) << name_of(c) << " " << nx << "x" << ny << " transform y";
+      EXPECT_LT(ea, 1e-10) << name_of(c) << " " << nx << "x" << ny << " automatic";
+    }
+  }
+}
+
+TEST(Ns2dFastPressure, MatchesCholmodOnGridsStretchedAlongTheOtherDirection) {
+  for (const Combo c : kCombos) {
+    for (const auto& [nx, ny] : {std::pair{32, 20}, std::pair{25, 15}}) {
+      // Stretched y: the automatic choice transforms x, tridiagonal along the stretched y.
+      const MacLayout sy(Grid::from_faces(uniform(nx, 2.5), stretched(ny, 0.41, 0.6)), bc_of(c));
+      EXPECT_LT(mismatch(sy, Dir::automatic, true), 1e-10) << name_of(c) << " stretched y";
+      // Stretched x: it transforms y.
+      const MacLayout sx(Grid::from_faces(stretched(nx, 2.5, 0.6), uniform(ny, 0.41)), bc_of(c));
+      EXPECT_LT(mismatch(sx, Dir::automatic, false), 1e-10) << name_of(c) << " stretched x";
+    }
+  }
+}
+
+TEST(Ns2dFastPressure, SingularCaseGivesThePinnedSolutionOfACompatibleRightHandSide) {
+  // r = D u for a random u (compatible: sum W_c r = 0 without outflow): phi(cell 0) = 0 and
+  // A phi = r to round-off, on a closed box stretched in y.
+  const MacLayout m(Grid::from_faces(uniform(24, 1.0), stretched(18, 1.0, 0.5)),
+                    bc_of(Combo::closed_box));
+  const Operators op = build_operators(m);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Vec fu(m.n_u()), fv(m.n_v());
+  for (auto& x : fu) x = u(rng);
+  for (auto& x : fv) x = u(rng);
+  for (int j = 0; j < m.ny(); ++j) {  // wall faces carry no flux
+    fu[m.u_index(0, j)] = fu[m.u_index(m.nx(), j)] = 0.0;
+  }
+  for (int i = 0; i < m.nx(); ++i) fv[m.v_index(i, 0)] = fv[m.v_index(i, m.ny())] = 0.0;
+  const Vec r = op.div_u * fu + op.div_v * fv;
+  EXPECT_LT(std::abs(op.vol_p.dot(r)), 1e-12 * op.vol_p.cwiseProduct(r).cwiseAbs().sum());
+  const FastPressureSolver fast(m);
+  Vec phi;
+  fast.solve(r, phi);
+  EXPECT_EQ(phi[0], 0.0);
+  EXPECT_LT((op.pressure * phi - r).norm(), 1e-10 * r.norm());
+}
+
+TEST(Ns2dFastPressure, RefusesAGridStretchedBothWays) {
+  const MacLayout m(Grid::from_faces(stretched(20, 2.5, 0.5), stretched(12, 0.41, 0.5)),
+                    bc_of(Combo::channel));
+  try {
+    const FastPressureSolver fast(m);
+    FAIL() << "no error";
+  } catch (const partita::Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("stretched in both"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("20 x 12 cells"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("cholmod"), std::string::npos) << msg;
+  }
+  // A requested direction that is not uniform is refused too.
+  const MacLayout sy(Grid::from_faces(uniform(20, 2.5), stretched(12, 0.41, 0.5)),
+                     bc_of(Combo::channel));
+  EXPECT_THROW(FastPressureSolver(sy, Dir::y), partita::Error);
+  EXPECT_EQ(FastPressureSolver::unsuitable(sy), "");
+}
+
+namespace {
+
+const char* kChannel = R"(
+[fluid]
+density = 1000.0
+kinematic_viscosity = 1.0e-3
+[grid]
+origin = [0.0, 0.0]
+size = [1.0, 0.4]
+cells = [100, 40]
+%SOLVER%
+[boundary]
+west = "inflow"
+east = "outflow"
+south = "wall"
+north = "wall"
+[inflow]
+profile = "parabolic"
+mean_velocity = 0.2
+ramp_time = 0.0
+[time]
+end = 1.0
+[[body]]
+shape = "circle"
+center = [0.3, 0.19]
+radius = 0.05
+)";
+
+std::string channel_case(const std::string& solver_line) {
+  std::string s = kChannel;
+  s.replace(s.find("%SOLVER%"), 8, solver_line);
+  return s;
+}
+
+std::string config_error(const std::string& text) {
+  try {
+    read_case(partita::Config::parse(text, "case.toml"));
+  } catch (const partita::ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(Ns2dFastPressure, ShortRunGivesTheSameForcesWithEitherSolver) {
+  // 40 steps of flow past a cylinder: the two solvers differ by round-off per solve, which the
+  // run carries (measured: a few 1e-13 relative).
+  std::array<double, 2> f[2];
+  for (int k = 0; k < 2; ++k) {
+    const auto spec = read_case(partita::Config::parse(
+        channel_case(k == 0 ? "" : "pressure_solver = \"fft\""), "case.toml"));
+    EXPECT_EQ(spec.pressure_method, k == 0 ? PressureMethod::cholmod : PressureMethod::fft);
+    auto s = make_solver(spec);
+    EXPECT_EQ(s->pressure_method(), spec.pressure_method);
+    for (int n = 0; n < 40; ++n) s->step(0.005);
+    f[k] = s->bodies().at(0)->body_force(spec.density);
+  }
+  std::printf("drag %.15g | %.15g, lift %.15g | %.15g N/m\n", f[0][0], f[1][0], f[0][1], f[1][1]);
+  EXPECT_GT(f[0][0], 0.0);
+  EXPECT_NEAR(f[1][0], f[0][0], 1e-9 * std::abs(f[0][0]));
+  EXPECT_NEAR(f[1][1], f[0][1], 1e-9 * std::abs(f[0][0]));
+}
+
+TEST(Ns2dFastPressure, CaseKeyErrorsNameTheValueAndTheFix) {
+  std::string msg = config_error(channel_case("pressure_solver = \"fftw\""));
+  EXPECT_NE(msg.find("`grid.pressure_solver`"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("\"fftw\""), std::string::npos) << msg;
+  EXPECT_NE(msg.find("cholmod"), std::string::npos) << msg;
+  // A stretched case (both directions) cannot use it.
+  std::string text = channel_case("pressure_solver = \"fft\"");
+  text.replace(text.find("cells = [100, 40]"), 17,
+               "spacing = 0.01\nblock_x = [0.2, 0.4]\nblock_y = [0.1, 0.3]\ngrowth = 1.1");
+  msg = config_error(text);
+  EXPECT_NE(msg.find("`grid.pressure_solver`"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stretched in both"), std::string::npos) << msg;
+}
