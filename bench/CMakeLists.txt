@@ -4,3 +4,5 @@ target_link_libraries(bench_transport_roundtrip PRIVATE partita_transport partit
   partita_zmq partita_warnings)
 add_executable(bench_ns2d_mixture_cost ns2d_mixture_cost.cpp)
 target_link_libraries(bench_ns2d_mixture_cost PRIVATE partita_ns2d partita_warnings)
+add_executable(bench_ns2d_pressure_solvers ns2d_pressure_solvers.cpp)
+target_link_libraries(bench_ns2d_pressure_solvers PRIVATE partita_ns2d partita_warnings)

@@ -111,12 +111,18 @@ TEST(Ns2dFastPressure, MatchesCholmodOnUniformGridsTransformingEitherDirection) 
       const MacLayout m(Grid::from_faces(uniform(nx, 2.5), uniform(ny, 0.41)), bc_of(c));
       const double ex = mismatch(m, Dir::x, true);
       const double ey = mismatch(m, Dir::y, false);
-      const double ea = mismatch(m, Dir::automatic, true);  // x when uniform
+      const double ea = mismatch(m, Dir::automatic, true);  // x: nx has no larger prime factor
       EXPECT_LT(ex, 1e-10) << name_of(c) << " " << nx << "x" << ny << " transform x";
       EXPECT_LT(ey, 1e-10) << name_of(c) << " " << nx << "x" << ny << " transform y";
       EXPECT_LT(ea, 1e-10) << name_of(c) << " " << nx << "x" << ny << " automatic";
     }
   }
+}
+
+TEST(Ns2dFastPressure, AutomaticChoiceAvoidsTheLargerPrimeFactor) {
+  // 26 = 2 x 13 against 16 = 2^4: both uniform, it transforms y.
+  const MacLayout m(Grid::uniform(26, 16, 0.0, 0.0, 2.5, 0.41), bc_of(Combo::channel));
+  EXPECT_LT(mismatch(m, Dir::automatic, false), 1e-10);
 }
 
 TEST(Ns2dFastPressure, MatchesCholmodOnGridsStretchedAlongTheOtherDirection) {
@@ -244,11 +250,21 @@ TEST(Ns2dFastPressure, CaseKeyErrorsNameTheValueAndTheFix) {
   EXPECT_NE(msg.find("`grid.pressure_solver`"), std::string::npos) << msg;
   EXPECT_NE(msg.find("\"fftw\""), std::string::npos) << msg;
   EXPECT_NE(msg.find("cholmod"), std::string::npos) << msg;
-  // A stretched case (both directions) cannot use it.
+  // A stretched case (both directions) cannot use it: make_solver (after the command-line
+  // overrides) names the file, the key and the fix; --cells makes it uniform and it runs.
   std::string text = channel_case("pressure_solver = \"fft\"");
   text.replace(text.find("cells = [100, 40]"), 17,
                "spacing = 0.01\nblock_x = [0.2, 0.4]\nblock_y = [0.1, 0.3]\ngrowth = 1.1");
-  msg = config_error(text);
-  EXPECT_NE(msg.find("`grid.pressure_solver`"), std::string::npos) << msg;
+  auto spec = read_case(partita::Config::parse(text, "case.toml"));
+  try {
+    make_solver(spec);
+    ADD_FAILURE() << "no error";
+  } catch (const partita::ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("case.toml: `grid.pressure_solver` = \"fft\""), std::string::npos) << msg;
   EXPECT_NE(msg.find("stretched in both"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--cells"), std::string::npos) << msg;
+  override_cells(spec, "60x24");
+  EXPECT_EQ(make_solver(spec)->pressure_method(), PressureMethod::fft);
 }

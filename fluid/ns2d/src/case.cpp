@@ -192,10 +192,6 @@ CaseSpec read_case(const Config& root, bool participant) {
   } catch (const ConfigError& e) {
     bd.fail("west", e.what());
   }
-  if (s.pressure_method == PressureMethod::fft) {
-    const auto why = FastPressureSolver::unsuitable(MacLayout(make_grid(s), s.bc));
-    if (!why.empty()) gr.fail("pressure_solver", "= \"fft\": " + why);
-  }
   if (auto in = root.optional_table("initial")) {
     in->check_keys({"velocity"});
     s.initial_velocity = pair(*in, "velocity");
@@ -379,6 +375,12 @@ double body_spacing(const CaseSpec& spec) {
 
 std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   auto layout = MacLayout(make_grid(spec), spec.bc);
+  if (spec.pressure_method == PressureMethod::fft) {
+    // Checked here, not in read_case, so that --cells can make a stretched case uniform.
+    if (const auto why = FastPressureSolver::unsuitable(layout); !why.empty()) {
+      throw ConfigError(spec.file.string() + ": `grid.pressure_solver` = \"fft\": " + why);
+    }
+  }
   auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity, spec.pressure_method);
   s->set_viscous_number(spec.viscous_number);
   const auto [u0, v0] = spec.initial_velocity;

@@ -1,5 +1,6 @@
 #include "partita/ns2d/fast_poisson.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -32,6 +33,19 @@ bool uniform_along(const Grid& g, bool along_x) {
     if (std::abs((along_x ? g.hx(i) : g.hy(i)) - h) > 1e-12 * h) return false;
   }
   return true;
+}
+
+// Largest prime factor of n (kissfft has fast radix 2, 3, 4, 5 butterflies; any other prime p
+// costs O(p) per element and stage).
+int largest_prime_factor(int n) {
+  int largest = 1;
+  for (int p = 2; p * p <= n; ++p) {
+    while (n % p == 0) {
+      largest = p;
+      n /= p;
+    }
+  }
+  return n > 1 ? std::max(largest, n) : largest;
 }
 
 // Transform along a uniform direction of n cells: forward() replaces a row by its coefficients
@@ -257,7 +271,13 @@ FastPressureSolver::FastPressureSolver(const MacLayout& m, Direction dir)
   const Grid& g = m.grid();
   s.nx = g.nx();
   s.ny = g.ny();
-  s.along_x = dir == Direction::x || (dir == Direction::automatic && uniform_along(g, true));
+  if (dir == Direction::automatic) {
+    const bool ux = uniform_along(g, true);
+    const bool uy = uniform_along(g, false);
+    s.along_x = ux && (!uy || largest_prime_factor(s.nx) <= largest_prime_factor(s.ny));
+  } else {
+    s.along_x = dir == Direction::x;
+  }
   s.nt = s.along_x ? s.nx : s.ny;
   s.no = s.along_x ? s.ny : s.nx;
   s.singular = m.bc().pressure_singular();

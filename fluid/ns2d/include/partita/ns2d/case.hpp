@@ -57,7 +57,8 @@ struct CaseSpec {
   // Stretched grid ([grid] spacing, block_x, block_y, growth, max_spacing): when set, the
   // grid is uniform with this spacing over the block and grows geometrically outside it.
   std::optional<Stretch> stretch_x, stretch_y;
-  // `[grid] pressure_solver` = "cholmod" (default) | "fft" (needs one uniform direction).
+  // `[grid] pressure_solver` = "cholmod" (default) | "fft" (needs one uniform direction;
+  // make_solver checks the grid, after the command-line overrides, and throws ConfigError).
   PressureMethod pressure_method = PressureMethod::cholmod;
   BoundaryConditions bc;
   std::array<double, 2> initial_velocity{0.0, 0.0};  // m/s, `[initial] velocity` (periodic box)

@@ -44,8 +44,11 @@
 // nonsingular tridiagonal system; row 0 follows from compatibility), and phi(cell 0) is
 // subtracted from phi at the end (the null space is the constants).
 //
-// Which direction: x when its spacing is uniform (rows are contiguous in memory), else y; the
-// constructor refuses (partita::Error naming the grid) when neither is uniform.
+// Which direction: the uniform one; when both are, the one whose cell count has the smaller
+// largest prime factor (kissfft has fast radix 2-5 butterflies, a prime p costs O(p) per element:
+// ny = 164 = 4 x 41 makes the transform several times slower, BENCHMARKS.md), x on a tie (its
+// rows are contiguous; transforming y transposes). The constructor refuses (partita::Error
+// naming the grid) when neither direction is uniform.
 #include <memory>
 #include <string>
 
