@@ -64,7 +64,8 @@ class FastPressureSolver final : public PressureSolverInterface {
   FastPressureSolver(const FastPressureSolver&) = delete;
   FastPressureSolver& operator=(const FastPressureSolver&) = delete;
 
-  // Solves A phi = rhs. Throws NumericalError on a non-finite result.
+  // Solves A phi = rhs. Throws NumericalError on a non-finite result. Uses the solver's own
+  // work arrays and FFT plans: one solve at a time per object (not reentrant).
   void solve(const Vec& rhs, Vec& phi) const override;
   double factorize_seconds() const override { return setup_seconds_; }
   bool transforms_x() const;
