@@ -9,6 +9,7 @@ add_library(partita_ns2d STATIC
   src/linear_solvers.cpp
   src/fast_poisson.cpp
   src/immersed.cpp
+  src/sharp.cpp
   src/mixture.cpp
   src/solver.cpp
   src/case.cpp

@@ -18,6 +18,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include "partita/common/error.hpp"
@@ -50,6 +51,11 @@ int usage(const std::string& why) {
 std::array<double, 2> forces(Solver& s, double rho) {
   std::array<double, 2> f{0.0, 0.0};
   for (auto& b : s.bodies()) {
+    const auto fb = b->body_force(rho);
+    f[0] += fb[0];
+    f[1] += fb[1];
+  }
+  for (auto& b : s.sharp_bodies()) {
     const auto fb = b->body_force(rho);
     f[0] += fb[0];
     f[1] += fb[1];
@@ -96,6 +102,7 @@ int run(const Args& a) {
   bool steady = false;
   std::array<double, 2> f{0.0, 0.0};
   double slip = 0.0;
+  double first_dt = 0.0;
   while (s.time() < spec.end_time * (1.0 - 1e-12)) {
     if (spec.fixed_dt) {
       s.check_dt(dt, spec.max_cfl);
@@ -104,11 +111,23 @@ int run(const Args& a) {
       // Courant number leaves [0.7, 1.1] x cfl.
       const double target = s.stable_dt(spec.cfl, spec.velocity_scale);
       if (dt == 0.0 || dt > 1.1 * target || dt < 0.7 * target) dt = target;
+      if (first_dt == 0.0) first_dt = dt;
+      // The CFL step shrinks with the speed: a thousandfold smaller step than at the start is a
+      // flow blowing up, not a resolution need (velocity_scale already bounded the first step).
+      if (dt < 1e-3 * first_dt) {
+        std::ostringstream os;
+        os << "ns2d: the flow is blowing up at t = " << s.time() << " s (step " << s.steps()
+           << "): the CFL time step fell to " << dt << " s, below 1/1000 of the first step ("
+           << first_dt << " s), so the largest velocity grew a thousandfold; the last forces "
+              "are in forces.csv";
+        throw partita::NumericalError(os.str());
+      }
     }
     s.step(dt);
     f = forces(s, spec.density);
     slip = 0.0;
     for (auto& b : s.bodies()) slip = std::max(slip, b->slip());
+    for (auto& b : s.sharp_bodies()) slip = std::max(slip, b->slip());
     if (s.steps() % spec.forces_every == 0) {
       csv << s.time() << ',' << dt << ',' << f[0] << ',' << f[1] << ',' << s.courant(dt) << ','
           << slip << ',' << s.max_divergence() << '\n';

@@ -229,7 +229,8 @@ CaseSpec read_case(const Config& root, bool participant) {
   s.viscous_number = tm.number("viscous_number", 0.0, at_least(0.0));
 
   for (const auto& b : root.tables("body")) {
-    b.check_keys({"shape", "center", "radius", "kernel", "forcing_iterations", "point_spacing",
+    b.check_keys({"shape", "forcing", "center", "radius", "kernel", "forcing_iterations",
+                  "point_spacing",
                   "retraction", "flag_length", "flag_thickness", "vertices", "coupling",
                   "geometry", "group", "mesh_size", "mesh_order", "mesh_cells", "solid_density"});
     const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon", "gmsh"});
@@ -269,6 +270,20 @@ CaseSpec read_case(const Config& root, bool participant) {
       c.radius = b.number("radius", kPositive);
       if (c.flag_thickness >= 2.0 * c.radius) {
         b.fail("flag_thickness", "must be below the diameter");
+      }
+    }
+    c.sharp = b.choice("forcing", {"diffuse", "sharp"}, "diffuse") == "sharp";
+    if (c.sharp) {
+      for (const char* k : {"kernel", "forcing_iterations", "point_spacing", "retraction"}) {
+        if (b.has(k)) {
+          b.fail(k, "applies to `forcing = \"diffuse\"` (delta-function points) only; a sharp "
+                    "body is imposed on the grid faces (docs/fluid_ns2d.md, \"Sharp bodies\")");
+        }
+      }
+      if (b.has("coupling") || b.has("solid_density")) {
+        b.fail(b.has("coupling") ? "coupling" : "solid_density",
+               "does not apply to a sharp body: `forcing = \"sharp\"` holds a body fixed in "
+               "the grid; couple a body through `forcing = \"diffuse\"`");
       }
     }
     c.kernel = delta_kernel_from_name(b.choice("kernel", {"roma3", "peskin4"}, "roma3"));
@@ -387,6 +402,17 @@ std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   s->set_initial([u0](double, double) { return u0; }, [v0](double, double) { return v0; });
   const double h = body_spacing(spec);
   for (const auto& b : spec.bodies) {
+    if (b.sharp) {  // the outline, its arcs resolved to h/4 (chord error h^2/(128 r))
+      if (!b.vertices.empty()) {
+        s->add_sharp_body(b.vertices);
+      } else if (b.flag_length > 0.0) {
+        s->add_sharp_body(cylinder_flag_outline(b.cx, b.cy, b.radius, b.flag_length,
+                                                b.flag_thickness, 0.25 * h));
+      } else {
+        s->add_sharp_body(circle_outline(b.cx, b.cy, b.radius, 0.25 * h));
+      }
+      continue;
+    }
     // dV = arc length x h (the forcing shell is one cell thick), whatever the point spacing.
     if (!b.vertices.empty()) {
       s->add_body(curve_points(b.vertices, b.point_spacing * h, h, b.retraction * h), b.kernel,

@@ -76,7 +76,8 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
   iterations_ = body.forcing_iterations;
   solver_ = make_solver(spec);
   auto& bodies = solver_->bodies();
-  body_index_ = coupled;  // make_solver adds every body in order
+  body_index_ = 0;  // make_solver adds every diffuse body in order (sharp ones apart)
+  for (std::size_t b = 0; b < coupled; ++b) body_index_ += spec.bodies[b].sharp ? 0 : 1;
   ref_ = bodies[body_index_]->points();
   area_ = bodies[body_index_]->body_area();
   // A force-coupled body from a gmsh surface group is the solid's volume: its points are the

@@ -1,5 +1,7 @@
 #include "partita/ns2d/solver.hpp"
 
+#include <algorithm>
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -99,6 +101,61 @@ DirectForcing& Solver::add_body(LagrangianPoints points, DeltaKernel kernel, int
   return *bodies_.back();
 }
 
+SharpBody& Solver::add_sharp_body(std::vector<std::array<double, 2>> outline) {
+  if (has_mixture()) {
+    throw Error("ns2d: a sharp-interface body cannot be combined with a mixture density");
+  }
+  auto body = std::make_unique<SharpBody>(layout_, op_, std::move(outline));
+  for (const auto& b : sharp_) body->check_apart(*b);
+  sharp_.push_back(std::move(body));
+  // The projection of the fluid around every sharp body (solver.hpp): forced faces prescribed.
+  const auto& m = layout_;
+  std::vector<char> fu(static_cast<std::size_t>(m.n_u()), 0), fv(static_cast<std::size_t>(m.n_v()), 0);
+  for (const auto& b : sharp_) b->mark_forced(fu, fv);
+  Vec zu(m.n_u()), zv(m.n_v());
+  for (int k = 0; k < m.n_u(); ++k) zu[k] = fu[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
+  for (int k = 0; k < m.n_v(); ++k) zv[k] = fv[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
+  grad_x_sharp_ = zu.asDiagonal() * op_.grad_x;
+  grad_y_sharp_ = zv.asDiagonal() * op_.grad_y;
+  grad_x_sharp_.prune(0.0);
+  grad_y_sharp_.prune(0.0);
+  SpMat a = op_.div_u * grad_x_sharp_ + op_.div_v * grad_y_sharp_;
+  a.prune(0.0);
+  decoupled_.assign(static_cast<std::size_t>(m.n_p()), 1);
+  for (int k = 0; k < a.outerSize(); ++k) {
+    for (SpMat::InnerIterator it(a, k); it; ++it) decoupled_[static_cast<std::size_t>(it.row())] = 0;
+  }
+  // Without an outflow the pressure is pinned, in the first coupled cell (PressureSolver pins
+  // cell 0, which a body may cover): that cell is treated like a decoupled one, phi = 0.
+  sharp_pin_ = -1;
+  if (m.bc().pressure_singular()) {
+    for (int c = 0; c < m.n_p() && sharp_pin_ < 0; ++c) {
+      if (!decoupled_[static_cast<std::size_t>(c)]) sharp_pin_ = c;
+    }
+    for (int k = 0; k < a.outerSize(); ++k) {
+      for (SpMat::InnerIterator it(a, k); it; ++it) {
+        if (it.row() == sharp_pin_ || it.col() == sharp_pin_) it.valueRef() = 0.0;
+      }
+    }
+    a.prune(0.0);
+  }
+  std::vector<Eigen::Triplet<double>> diag;
+  for (int c = 0; c < m.n_p(); ++c) {
+    if (decoupled_[static_cast<std::size_t>(c)] || c == sharp_pin_) diag.emplace_back(c, c, -1.0);
+  }
+  SpMat d(m.n_p(), m.n_p());
+  d.setFromTriplets(diag.begin(), diag.end());
+  try {
+    pressure_sharp_ = std::make_unique<PressureSolver>(SpMat(a + d), op_.vol_p, false);
+  } catch (const NumericalError& e) {
+    throw Error(std::string("ns2d: the pressure around the sharp bodies is not determined: "
+                            "some fluid cells are enclosed by forced faces (a gap or slot "
+                            "narrower than about two cells); refine the grid or close the gap (") +
+                e.what() + ")");
+  }
+  return *sharp_.back();
+}
+
 ForcedPoints& Solver::add_forced_points(const LagrangianPoints& points, DeltaKernel kernel,
                                         double density) {
   forced_.push_back(std::make_unique<ForcedPoints>(layout_, points, kernel, density));
@@ -121,7 +178,19 @@ double Solver::stable_dt(double cfl, double speed_floor) const {
     const double hy = g.min_hy();
     dt = std::min(dt, viscous_number_ / (nu_ * (1.0 / (hx * hx) + 1.0 / (hy * hy))));
   }
+  if (!sharp_.empty()) dt = std::min(dt, sharp_viscous_dt());
   return dt;
+}
+
+double Solver::sharp_viscous_dt() const {
+  // The sharp forcing reads the explicit predictor u + dt (nu L u + ...), whose diffusion part
+  // is stable for nu dt (2/hx^2 + 2/hy^2) <= 1 (forward Euler on the 5-point Laplacian); above
+  // it the targets amplify grid-scale noise (measured: the immersed Poiseuille test blows up at
+  // nu dt/h^2 = 1.6 and is stable at 0.8 only because the noise decays there).
+  const auto& g = layout_.grid();
+  const double hx = g.min_hx();
+  const double hy = g.min_hy();
+  return 0.5 / (nu_ * (1.0 / (hx * hx) + 1.0 / (hy * hy)));
 }
 
 void Solver::check_dt(double dt, double cfl_max) const {
@@ -132,6 +201,14 @@ void Solver::check_dt(double dt, double cfl_max) const {
        << " at t = " << t_ << " s (step " << times_.steps << "), above the limit " << cfl_max
        << " of AB2 convection; the largest admissible step now is " << stable_dt(cfl_max, 0.0)
        << " s. Reduce dt (or let the fluid choose it)";
+    throw NumericalError(os.str());
+  }
+  if (!sharp_.empty() && dt > sharp_viscous_dt() * (1.0 + 1e-12)) {
+    std::ostringstream os;
+    os << "ns2d: the fixed time step dt = " << dt
+       << " s is above the explicit viscous limit of the sharp bodies' forcing, "
+          "nu dt (1/hx^2 + 1/hy^2) <= 1/2, here dt <= "
+       << sharp_viscous_dt() << " s; reduce dt (or let the fluid choose it)";
     throw NumericalError(os.str());
   }
 }
@@ -193,6 +270,9 @@ void Solver::set_mixture_pressure(MixturePressure mode) {
 }
 
 void Solver::set_mixture_density(const Vec& rho_u, const Vec& rho_v, double rho_fluid) {
+  if (!sharp_.empty()) {
+    throw Error("ns2d: a mixture density cannot be combined with a sharp-interface body");
+  }
   const auto& m = layout_;
   const auto& g = m.grid();
   if (!(std::isfinite(rho_fluid) && rho_fluid > 0.0)) {
@@ -330,13 +410,14 @@ void Solver::step(double dt) {
   const auto t_forcing = std::chrono::steady_clock::now();
 
   // Immersed bodies: force from the explicit predictor, into the momentum right-hand side.
-  if (!bodies_.empty()) {
+  if (!bodies_.empty() || !sharp_.empty()) {
     Vec up = ru + (0.5 * nu_ * dt) * (op_.lap_u * u_);
     Vec vp = rv + (0.5 * nu_ * dt) * (op_.lap_v * v_);
     apply_dirichlet(m, t1, up, vp);
     Vec gu = Vec::Zero(m.n_u());
     Vec gv = Vec::Zero(m.n_v());
     for (auto& b : bodies_) b->compute_force(up, vp, dt, gu, gv);
+    for (auto& b : sharp_) b->compute_force(up, vp, dt, gu, gv);
     ru += dt * gu;
     rv += dt * gv;
   }
@@ -361,12 +442,32 @@ void Solver::step(double dt) {
   // 2. Projection.
   const Vec div = op_.div_u * us + op_.div_v * vs;
   Vec phi;
-  pressure_->solve(div / dt, phi);
-  times_.pressure += seconds_since(t_proj);
-  u_ = us - dt * (op_.grad_x * phi);
-  v_ = vs - dt * (op_.grad_y * phi);
-  p_ += phi - 0.5 * nu_ * div;
+  if (sharp_.empty()) {
+    pressure_->solve(div / dt, phi);
+    times_.pressure += seconds_since(t_proj);
+    u_ = us - dt * (op_.grad_x * phi);
+    v_ = vs - dt * (op_.grad_y * phi);
+    p_ += phi - 0.5 * nu_ * div;
+  } else {  // forced faces prescribed, decoupled cells hold phi = 0 (solver.hpp)
+    Vec rhs = div / dt;
+    for (int c = 0; c < m.n_p(); ++c) {
+      if (decoupled_[static_cast<std::size_t>(c)]) rhs[c] = 0.0;
+    }
+    if (sharp_pin_ >= 0) rhs[sharp_pin_] = 0.0;
+    pressure_sharp_->solve(rhs, phi);
+    times_.pressure += seconds_since(t_proj);
+    const Vec gx = op_.grad_x * phi;
+    const Vec gy = op_.grad_y * phi;
+    for (auto& b : sharp_) b->add_projection_force(gx, gy);
+    u_ = us - dt * (grad_x_sharp_ * phi);
+    v_ = vs - dt * (grad_y_sharp_ * phi);
+    p_ += phi - 0.5 * nu_ * div;
+    for (int c = 0; c < m.n_p(); ++c) {
+      if (decoupled_[static_cast<std::size_t>(c)]) p_[c] = 0.0;
+    }
+  }
   for (auto& b : bodies_) b->measure_slip(u_, v_);
+  for (auto& b : sharp_) b->measure_slip(u_, v_);
   for (auto& f : forced_) f->interpolate(u_, v_);
   t_ = t1;
   ++times_.steps;
@@ -564,7 +665,17 @@ void Solver::step_mixture(double dt) {
 }
 
 double Solver::max_divergence() const {
-  return (op_.div_u * u_ + op_.div_v * v_).cwiseAbs().maxCoeff();
+  Vec d = op_.div_u * u_ + op_.div_v * v_;
+  if (!decoupled_.empty()) {
+    for (int c = 0; c < layout_.n_p(); ++c) {
+      if (decoupled_[static_cast<std::size_t>(c)]) d[c] = 0.0;
+    }
+  }
+  return d.cwiseAbs().maxCoeff();
+}
+
+std::size_t Solver::decoupled_cells() const {
+  return static_cast<std::size_t>(std::count(decoupled_.begin(), decoupled_.end(), char{1}));
 }
 
 }  // namespace partita::ns2d

@@ -32,6 +32,9 @@ struct CircleBody {
   double radius = 0.0;          // m
   double flag_length = 0.0;     // m, from the rightmost point of the circle
   double flag_thickness = 0.0;  // m
+  // `forcing = "sharp"`: held fixed by sharp-interface forcing on the faces (sharp.hpp); the
+  // delta-function keys below do not apply. Default "diffuse": Lagrangian points.
+  bool sharp = false;
   DeltaKernel kernel = DeltaKernel::roma3;
   int forcing_iterations = 3;
   double point_spacing = 1.0;  // Lagrangian spacing, in grid spacings

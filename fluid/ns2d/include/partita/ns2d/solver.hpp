@@ -47,6 +47,7 @@
 #include "partita/ns2d/linear_solvers.hpp"
 #include "partita/ns2d/mixture.hpp"
 #include "partita/ns2d/operators.hpp"
+#include "partita/ns2d/sharp.hpp"
 
 namespace partita::ns2d {
 
@@ -99,6 +100,10 @@ class Solver {
   DirectForcing& add_body(LagrangianPoints points, DeltaKernel kernel, int iterations,
                           double body_area);
   std::vector<std::unique_ptr<DirectForcing>>& bodies() { return bodies_; }
+  // Body fixed in the grid with sharp-interface forcing on the faces (sharp.hpp); not with a
+  // mixture density. The solver owns it.
+  SharpBody& add_sharp_body(std::vector<std::array<double, 2>> outline);
+  std::vector<std::unique_ptr<SharpBody>>& sharp_bodies() { return sharp_; }
   // Force-driven points (IFEM); their force enters each step's right-hand side and their
   // velocity is interpolated from the end-of-step field. The solver owns them.
   ForcedPoints& add_forced_points(const LagrangianPoints& points, DeltaKernel kernel,
@@ -155,8 +160,11 @@ class Solver {
   const Vec& p() const { return p_; }
   Vec& u() { return u_; }
   Vec& v() { return v_; }
-  // max |D u| over cells, 1/s.
+  // max |D u| over cells, 1/s (cells decoupled by sharp bodies left out: their divergence is
+  // the forcing's mass source, solver.hpp).
   double max_divergence() const;
+  // Cells all of whose faces a sharp body forces (0 without sharp bodies).
+  std::size_t decoupled_cells() const;
   const StepTimes& times() const { return times_; }
   const PressureSolverInterface& pressure_solver() const { return *pressure_; }
   // Replaces the pressure solver (before the first step or between steps; the fields are
@@ -196,6 +204,7 @@ class Solver {
 
  private:
   void factor_helmholtz(double dt);
+  double sharp_viscous_dt() const;  // explicit viscous limit of the sharp forcing, s
   // Variable-step AB2 convection -[(1 + w/2) N^n - (w/2) N^{n-1}], w = dt/dt_old (forward Euler
   // on the first step), as accelerations on the faces; then N^n becomes the history.
   void ab2_convection(double dt, Vec& au, Vec& av);
@@ -215,6 +224,14 @@ class Solver {
   double viscous_number_ = 0.0;
   TimeField fx_, fy_;
   std::vector<std::unique_ptr<DirectForcing>> bodies_;
+  std::vector<std::unique_ptr<SharpBody>> sharp_;
+  // With sharp bodies the projection treats their forced faces as prescribed: G with those rows
+  // emptied, its pressure matrix D Z G factorized once, and the cells all of whose faces are
+  // forced (decoupled: phi = 0, p = 0 there; their divergence is the forcing's mass source).
+  SpMat grad_x_sharp_, grad_y_sharp_;
+  std::unique_ptr<PressureSolver> pressure_sharp_;
+  std::vector<char> decoupled_;
+  int sharp_pin_ = -1;  // the pinned cell of a singular (no outflow) pressure, or -1
   std::vector<std::unique_ptr<ForcedPoints>> forced_;
   Vec u_, v_, p_;
   Vec nu_old_, nv_old_;

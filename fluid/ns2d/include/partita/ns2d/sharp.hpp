@@ -1,0 +1,115 @@
+#pragma once
+// Sharp-interface direct forcing of a body held fixed in the grid (rigid walls, the Turek-Hron
+// cylinder and flag): no delta function; the no-slip condition is imposed on the MAC faces
+// themselves (Fadlun, Verzicco, Orlandi & Mohd-Yusof 2000, doi:10.1006/jcph.2000.6484, the
+// "linear interpolation" variant of their sec. 3; Balaras 2004, doi:10.1016/S0045-7930(03)
+// 00058-6, for the choice of direction).
+//
+// Every stored face (x-faces and y-faces separately) is classified against the closed outline:
+//   solid     inside the outline (horizontal-ray crossing rule, half-open in y, so a face lying
+//             exactly on a horizontal edge counts as inside the edge above it): target 0;
+//   interface outside, with a solid neighbour of the same kind ACROSS its grid line (x-faces:
+//             the faces above and below; y-faces: left and right), where the component is
+//             tangential to the wall: its target comes from the line through the boundary point
+//             B (velocity 0) and the next face E outward along that direction,
+//                 u_F = w u_E,   w = a / (a + |FE|),   0 <= w <= 1/2,
+//             a = |FB| < |FI|, found by bisection of the same inside test along F->I so the
+//             crossing and the classification never disagree (I exactly on the boundary: F is
+//             left free, I's own target is the exact condition). Of two solid neighbours the
+//             one with the smaller a is used. When E is itself an interface face (concave
+//             corners) its target, not its predictor, is used (rows ordered along the chains);
+//   fluid     the rest, untouched. A face whose solid neighbour lies along its own direction
+//             carries the wall-normal component: it stays free, the solid face beyond (0)
+//             closes its stencil (the normal velocity at a no-slip wall grows like n^2, so this
+//             is second order too), and the cell beside the wall keeps a free face.
+// The target is a linear reconstruction of a field that vanishes at B: it misses a parabola by
+// |u''| a (a + h)/2, so the wall velocity error is O(h^2) (measured 2.06-2.11 on an immersed
+// channel, tests/fluid/test_ns2d_sharp.cpp), against O(h) for a delta-function body.
+//
+// As for DirectForcing (immersed.hpp), the forcing is computed on the explicit predictor u~ of
+// the step, g_f = (target_f(u~) - u~_f)/dt on solid and interface faces, and enters the
+// right-hand side of the implicit momentum solve, so a steady state satisfies it exactly.
+// The projection treats forced faces as prescribed (Solver, solver.hpp), so the pressure sees
+// the body as a wall and the forced faces keep their targets through it (the faces E they
+// read still move, by dt |G phi|: slip() measures the miss at the end of a step); the explicit
+// predictor needs the viscous limit nu dt (1/hx^2 + 1/hy^2) <= 1/2 (Solver::stable_dt).
+// Force of the fluid on the body per unit depth (N/m): the momentum the forcing removes plus
+// the pressure correction the projection did not apply on the forced faces,
+//     F_body = -rho [sum_f g_f V_f + sum_f (G phi)_f V_f]     (V_f the face control volumes),
+// exact by the discrete momentum balance (the fluid inside is held at rest, so its inertia
+// term vanishes for a fixed body; tested against the driving force of an immersed channel).
+//
+// A body may reach through the domain's sides and across a periodic direction (vessel walls,
+// channel walls): prescribed faces inside it keep their boundary values.
+// Limits (refused with partita::Error): each interface face needs its outward face E inside
+// the grid and outside the body (bodies and the gaps between them at least two cells wide
+// along every grid line), and the interpolation chains of concave corners must not loop.
+#include <array>
+#include <vector>
+
+#include "partita/ns2d/operators.hpp"
+
+namespace partita::ns2d {
+
+class SharpBody {
+ public:
+  // `outline`: closed counter-clockwise polygon, m (no repeated closing vertex); `op` the
+  // solver's operators (for the face control volumes).
+  SharpBody(const MacLayout& layout, const Operators& op,
+            std::vector<std::array<double, 2>> outline);
+
+  // Adds g (m/s^2) computed from the predictor (u, v) to (gu, gv).
+  void compute_force(const Vec& u, const Vec& v, double dt, Vec& gu, Vec& gv);
+  // The projection leaves the forced (solid and interface) faces alone, so their pressure
+  // correction -dt G phi is momentum the body takes: adds sum_forced V_f (G phi)_f to the force
+  // of this step (call after compute_force, with the step's G phi on the x- and y-faces).
+  void add_projection_force(const Vec& gx_phi, const Vec& gy_phi);
+  // Throws partita::Error when this body and `other` force a common face or one interpolates
+  // from a face the other forces (bodies closer than two cells).
+  void check_apart(const SharpBody& other) const;
+  // Sets forced[f] = 1 for every solid and interface face (x-faces in u, y-faces in v).
+  void mark_forced(std::vector<char>& u, std::vector<char>& v) const;
+  // Records the largest miss of the end-of-step field (m/s): |u_F - w u_E| on interface faces,
+  // |u| on solid faces.
+  void measure_slip(const Vec& u, const Vec& v);
+  // Force of the fluid on the body per unit depth, N/m, for fluid density rho (kg/m^3).
+  std::array<double, 2> body_force(double rho) const;
+  double slip() const { return slip_; }
+
+  // Face counts (diagnostics and tests): solid and interface faces, x- and y-faces together.
+  std::size_t solid_faces() const { return solid_u_.size() + solid_v_.size(); }
+  std::size_t interface_faces() const { return iface_u_.size() + iface_v_.size(); }
+  // Inside test used for the classification (the half-open crossing rule above).
+  bool inside(double x, double y) const;
+
+  struct Row {
+    int face;    // the interface face F
+    int outer;   // the face E beyond it, or -1 when a = 0 (F on the boundary: target 0)
+    double w;    // u_F = w u_E
+    // When E is itself an interface face (concave corners): the index of its row, whose
+    // target is used for u_E (the predictor of a forced face is not a fluid value); rows are
+    // ordered so that this row comes first.
+    int chain = -1;
+  };
+  const std::vector<Row>& interface_u() const { return iface_u_; }
+  const std::vector<Row>& interface_v() const { return iface_v_; }
+
+ private:
+  void classify(const MacLayout& layout, bool x_faces);
+  static void order_chains(std::vector<Row>& rows, int n_faces, const char* kind);
+
+  std::vector<std::array<double, 2>> outline_;
+  std::array<double, 4> box_{};  // x_min, x_max, y_min, y_max of the outline
+  std::vector<int> solid_u_, solid_v_;
+  std::vector<Row> iface_u_, iface_v_;
+  Vec vol_u_, vol_v_;
+  std::vector<double> target_;  // scratch: the targets of one component's rows
+  std::array<double, 2> sum_{0.0, 0.0};  // sum_f g_f V_f, m^3/s^2 per depth
+  double slip_ = 0.0;
+};
+
+// Closed polygon approximating a circle of radius r about (cx, cy), vertices every <= ds (m),
+// counter-clockwise: the outline a sharp circle body is classified against.
+std::vector<std::array<double, 2>> circle_outline(double cx, double cy, double r, double ds);
+
+}  // namespace partita::ns2d

@@ -1,0 +1,340 @@
+#include "partita/ns2d/sharp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "partita/common/error.hpp"
+
+namespace partita::ns2d {
+
+namespace {
+
+// Positions of the stored values along one direction: faces (xf) or centres (xc) of the grid,
+// wrapped by whole periods when periodic; `valid` says whether an unwrapped index exists.
+struct Line {
+  const Grid& g;
+  bool along_x;
+  bool faces;
+  bool periodic;
+  int cells() const { return along_x ? g.nx() : g.ny(); }
+  int stored() const { return periodic ? cells() : (faces ? cells() + 1 : cells()); }
+  bool valid(int i) const { return periodic || (i >= 0 && i < stored()); }
+  int wrap(int i) const {
+    const int n = stored();
+    return periodic ? ((i % n) + n) % n : i;
+  }
+  double pos(int i) const {
+    const int n = cells();
+    if (!periodic && (i < 0 || i >= stored())) {  // extrapolated beyond the grid (never used)
+      const int e = i < 0 ? 0 : stored() - 1;
+      const int e1 = i < 0 ? 1 : stored() - 2;
+      return at(e) + (i - e) * (at(e) - at(e1)) / (e - e1);
+    }
+    int k = 0;
+    if (periodic) {
+      k = (i >= 0) ? i / n : -((-i + n - 1) / n);
+      i -= k * n;
+    }
+    return at(i) + k * (along_x ? g.lx() : g.ly());
+  }
+  double at(int i) const {  // stored position i
+    return along_x ? (faces ? g.xf(i) : g.xc(i)) : (faces ? g.yf(i) : g.yc(i));
+  }
+};
+
+}  // namespace
+
+std::vector<std::array<double, 2>> circle_outline(double cx, double cy, double r, double ds) {
+  const int n = std::max(16, static_cast<int>(std::ceil(2.0 * std::numbers::pi * r / ds)));
+  std::vector<std::array<double, 2>> out;
+  out.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / n;
+    out.push_back({cx + r * std::cos(a), cy + r * std::sin(a)});
+  }
+  return out;
+}
+
+SharpBody::SharpBody(const MacLayout& layout, const Operators& op,
+                     std::vector<std::array<double, 2>> outline)
+    : outline_(std::move(outline)), vol_u_(op.vol_u), vol_v_(op.vol_v) {
+  if (outline_.size() < 3) throw Error("ns2d sharp body: the outline needs at least 3 vertices");
+  box_ = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const auto& p : outline_) {
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1])) {
+      throw Error("ns2d sharp body: an outline vertex is not finite");
+    }
+    box_ = {std::min(box_[0], p[0]), std::max(box_[1], p[0]), std::min(box_[2], p[1]),
+            std::max(box_[3], p[1])};
+  }
+  classify(layout, true);
+  classify(layout, false);
+  order_chains(iface_u_, layout.n_u(), "x-face");
+  order_chains(iface_v_, layout.n_v(), "y-face");
+  if (solid_faces() + interface_faces() == 0) {
+    std::ostringstream os;
+    os << "ns2d sharp body: the outline (x " << box_[0] << " to " << box_[1] << " m, y "
+       << box_[2] << " to " << box_[3]
+       << " m) holds no face of the grid and touches none; refine the grid or check the body's "
+          "position";
+    throw Error(os.str());
+  }
+}
+
+bool SharpBody::inside(double x, double y) const {
+  if (x < box_[0] || x > box_[1] || y < box_[2] || y > box_[3]) return false;
+  bool in = false;
+  const std::size_t n = outline_.size();
+  for (std::size_t k = 0, l = n - 1; k < n; l = k++) {
+    const auto& a = outline_[k];
+    const auto& b = outline_[l];
+    if ((a[1] > y) == (b[1] > y)) continue;  // half-open in y: horizontal edges never count
+    const double xc = a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+    if (x < xc) in = !in;
+  }
+  return in;
+}
+
+void SharpBody::classify(const MacLayout& m, bool x_faces) {
+  const Grid& g = m.grid();
+  const bool px = m.bc().periodic_x();
+  const bool py = m.bc().periodic_y();
+  // x-faces sit at (xf_i, yc_j), y-faces at (xc_i, yf_j).
+  const Line lx{g, true, x_faces, px};
+  const Line ly{g, false, !x_faces, py};
+  auto index = [&](int i, int j) {
+    return x_faces ? m.u_index(lx.wrap(i), ly.wrap(j)) : m.v_index(lx.wrap(i), ly.wrap(j));
+  };
+  auto prescribed = [&](int i, int j) {
+    return x_faces ? m.u_dirichlet(lx.wrap(i)) : m.v_dirichlet(ly.wrap(j));
+  };
+  const char* kind = x_faces ? "x-face" : "y-face";
+  auto where = [&](int i, int j) {
+    std::ostringstream os;
+    os << kind << " at (" << lx.pos(i) << ", " << ly.pos(j) << ") m";
+    return os.str();
+  };
+  // Index range holding the outline's box, two positions wider each side.
+  auto range = [](const Line& l, double lo, double hi) {
+    // Unwrapped indices a <= b with pos(a) <= lo and pos(b) >= hi where they exist.
+    int a = 0, b = l.stored() - 1;
+    if (l.periodic) {
+      const int n = l.cells();
+      const double len = l.pos(n) - l.pos(0);
+      a = static_cast<int>(std::floor((lo - l.pos(0)) / len * n));
+      b = static_cast<int>(std::ceil((hi - l.pos(0)) / len * n));
+      while (l.pos(a) > lo) --a;
+      while (l.pos(a + 1) <= lo) ++a;
+      while (l.pos(b) < hi) ++b;
+      while (l.pos(b - 1) >= hi) --b;
+    } else {
+      while (a < b && l.pos(a + 1) <= lo) ++a;
+      while (b > a && l.pos(b - 1) >= hi) --b;
+    }
+    // A body across a whole period (a channel wall along a periodic direction): each stored
+    // position once, neighbours wrapped.
+    if (l.periodic && b - a + 5 > l.stored()) return std::array<int, 3>{0, l.stored() - 1, 1};
+    return std::array<int, 3>{a - 2, b + 2, 0};
+  };
+  const auto ri = range(lx, box_[0], box_[1]);
+  const auto rj = range(ly, box_[2], box_[3]);
+  const int ni = ri[1] - ri[0] + 1;
+  const int nj = rj[1] - rj[0] + 1;
+  std::vector<char> solid(static_cast<std::size_t>(ni) * static_cast<std::size_t>(nj), 0);
+  auto is_solid = [&](int i, int j) {
+    if (ri[2]) i = lx.wrap(i);
+    if (rj[2]) j = ly.wrap(j);
+    if (i < ri[0] || i > ri[1] || j < rj[0] || j > rj[1]) return false;  // beyond the box
+    return solid[static_cast<std::size_t>(i - ri[0]) + static_cast<std::size_t>(ni) *
+                                                            static_cast<std::size_t>(j - rj[0])] !=
+           0;
+  };
+  auto& solid_out = x_faces ? solid_u_ : solid_v_;
+  auto& rows = x_faces ? iface_u_ : iface_v_;
+  for (int j = rj[0]; j <= rj[1]; ++j) {
+    for (int i = ri[0]; i <= ri[1]; ++i) {
+      if (!lx.valid(i) || !ly.valid(j) || !inside(lx.pos(i), ly.pos(j))) continue;
+      solid[static_cast<std::size_t>(i - ri[0]) +
+            static_cast<std::size_t>(ni) * static_cast<std::size_t>(j - rj[0])] = 1;
+      // A wall, inflow or outflow face inside the body keeps its boundary value (a body may
+      // join the domain's sides, as vessel walls do).
+      if (!prescribed(i, j)) solid_out.push_back(index(i, j));
+    }
+  }
+  // Interpolation across the grid line of the component only (x-faces along y, y-faces along
+  // x): there the component is tangential to a wall parallel to the line. Along its own
+  // direction a component is the wall-normal one; it is left free, and the solid face beyond
+  // (value 0) closes its stencil: the normal velocity of a no-slip wall grows like n^2, so that
+  // is second order too, and the cells beside a wall keep a free face, hence their pressure.
+  const std::array<std::array<int, 2>, 2> dirs =
+      x_faces ? std::array<std::array<int, 2>, 2>{{{0, 1}, {0, -1}}}
+              : std::array<std::array<int, 2>, 2>{{{1, 0}, {-1, 0}}};
+  for (int j = rj[0]; j <= rj[1]; ++j) {
+    for (int i = ri[0]; i <= ri[1]; ++i) {
+      if (is_solid(i, j) || !lx.valid(i) || !ly.valid(j) || prescribed(i, j)) continue;
+      double best_a = std::numeric_limits<double>::infinity();
+      Row best{index(i, j), -1, 0.0};
+      const double xf = lx.pos(i), yf = ly.pos(j);
+      for (const auto& d : dirs) {
+        const int ii = i + d[0], jj = j + d[1];
+        if (!is_solid(ii, jj)) continue;
+        const double xi = lx.pos(ii), yi = ly.pos(jj);
+        // Bisection of the inside test on F -> I: lo outside, hi inside.
+        double lo = 0.0, hi = 1.0;
+        for (int it = 0; it < 48; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (inside(xf + mid * (xi - xf), yf + mid * (yi - yf)) ? hi : lo) = mid;
+        }
+        const double fi = std::hypot(xi - xf, yi - yf);
+        const double a = hi * fi;
+        // I on the boundary itself (a face on an edge aligned with the grid): I's own target 0
+        // is the exact condition there, and F is a free fluid face.
+        if (lo >= 1.0 - 1e-9) continue;
+        if (!(a < best_a)) continue;
+        best_a = a;
+        const int ei = i - d[0], ej = j - d[1];
+        if (!lx.valid(ei) || !ly.valid(ej)) {
+          throw Error("ns2d sharp body: the " + where(i, j) +
+                      " next to the body has no face beyond it inside the grid; keep every body "
+                      "at least two cells from the domain's sides");
+        }
+        if (is_solid(ei, ej) || inside(lx.pos(ei), ly.pos(ej))) {
+          throw Error("ns2d sharp body: the " + where(i, j) +
+                      " lies between two parts of the body one cell apart; the body must be at "
+                      "least two cells thick (and its gaps two cells wide) along every grid "
+                      "line: refine the grid");
+        }
+        const double fe = std::hypot(lx.pos(ei) - xf, ly.pos(ej) - yf);
+        if (a <= 1e-12 * fi) {
+          best = Row{index(i, j), -1, 0.0};
+        } else {
+          best = Row{index(i, j), index(ei, ej), a / (a + fe)};
+        }
+      }
+      if (std::isfinite(best_a)) rows.push_back(best);
+    }
+  }
+}
+
+void SharpBody::order_chains(std::vector<Row>& rows, int n_faces, const char* kind) {
+  std::vector<int> row_of(static_cast<std::size_t>(n_faces), -1);
+  for (std::size_t r = 0; r < rows.size(); ++r) row_of[static_cast<std::size_t>(rows[r].face)] = static_cast<int>(r);
+  // Depth of each row along its chain of outer faces (0: E is a free fluid face).
+  std::vector<int> depth(rows.size(), -1);
+  for (std::size_t r0 = 0; r0 < rows.size(); ++r0) {
+    std::vector<int> path;
+    int r = static_cast<int>(r0);
+    while (r >= 0 && depth[static_cast<std::size_t>(r)] < 0) {
+      if (std::find(path.begin(), path.end(), r) != path.end() ||
+          path.size() > rows.size()) {
+        throw Error(std::string("ns2d sharp body: the interpolation of ") + kind +
+                    "s near the body forms a loop (a concave corner narrower than the grid "
+                    "resolves); refine the grid");
+      }
+      path.push_back(r);
+      const int e = rows[static_cast<std::size_t>(r)].outer;
+      r = e < 0 ? -1 : row_of[static_cast<std::size_t>(e)];
+    }
+    int d = r < 0 ? -1 : depth[static_cast<std::size_t>(r)];
+    for (auto it = path.rbegin(); it != path.rend(); ++it) depth[static_cast<std::size_t>(*it)] = ++d;
+  }
+  std::vector<std::size_t> order(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) order[r] = r;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
+  std::vector<Row> sorted;
+  sorted.reserve(rows.size());
+  for (const auto r : order) sorted.push_back(rows[r]);
+  for (std::size_t r = 0; r < sorted.size(); ++r) row_of[static_cast<std::size_t>(sorted[r].face)] = static_cast<int>(r);
+  for (auto& row : sorted) row.chain = row.outer < 0 ? -1 : row_of[static_cast<std::size_t>(row.outer)];
+  rows = std::move(sorted);
+}
+
+void SharpBody::compute_force(const Vec& u, const Vec& v, double dt, Vec& gu, Vec& gv) {
+  sum_ = {0.0, 0.0};
+  auto apply = [&](const Vec& w, const std::vector<int>& solid, const std::vector<Row>& rows,
+                   const Vec& vol, Vec& g, double& sum) {
+    for (const int f : solid) {
+      const double a = -w[f] / dt;
+      g[f] += a;
+      sum += a * vol[f];
+    }
+    target_.resize(rows.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& r = rows[k];
+      const double ue = r.chain >= 0 ? target_[static_cast<std::size_t>(r.chain)]
+                                     : (r.outer < 0 ? 0.0 : w[r.outer]);
+      const double target = r.w * ue;
+      target_[k] = target;
+      const double a = (target - w[r.face]) / dt;
+      g[r.face] += a;
+      sum += a * vol[r.face];
+    }
+  };
+  apply(u, solid_u_, iface_u_, vol_u_, gu, sum_[0]);
+  apply(v, solid_v_, iface_v_, vol_v_, gv, sum_[1]);
+}
+
+void SharpBody::add_projection_force(const Vec& gx_phi, const Vec& gy_phi) {
+  auto add = [](const Vec& g, const std::vector<int>& solid, const std::vector<Row>& rows,
+                const Vec& vol, double& sum) {
+    for (const int f : solid) sum += g[f] * vol[f];
+    for (const auto& r : rows) sum += g[r.face] * vol[r.face];
+  };
+  add(gx_phi, solid_u_, iface_u_, vol_u_, sum_[0]);
+  add(gy_phi, solid_v_, iface_v_, vol_v_, sum_[1]);
+}
+
+void SharpBody::check_apart(const SharpBody& other) const {
+  auto check = [](const SharpBody& a, const SharpBody& b, bool x_faces) {
+    const auto& sa = x_faces ? a.solid_u_ : a.solid_v_;
+    const auto& ra = x_faces ? a.iface_u_ : a.iface_v_;
+    const auto& sb = x_faces ? b.solid_u_ : b.solid_v_;
+    const auto& rb = x_faces ? b.iface_u_ : b.iface_v_;
+    std::vector<int> forced(sb.begin(), sb.end());
+    for (const auto& r : rb) forced.push_back(r.face);
+    std::sort(forced.begin(), forced.end());
+    auto hit = [&](int f) { return f >= 0 && std::binary_search(forced.begin(), forced.end(), f); };
+    bool clash = std::any_of(sa.begin(), sa.end(), hit);
+    for (const auto& r : ra) clash = clash || hit(r.face) || hit(r.outer);
+    if (clash) {
+      throw Error("ns2d sharp bodies: two bodies are less than two cells apart (they force the "
+                  "same faces, or one interpolates from a face the other holds); refine the grid "
+                  "or merge them into one outline");
+    }
+  };
+  for (bool x : {true, false}) {
+    check(*this, other, x);
+    check(other, *this, x);
+  }
+}
+
+void SharpBody::mark_forced(std::vector<char>& u, std::vector<char>& v) const {
+  for (const int f : solid_u_) u[static_cast<std::size_t>(f)] = 1;
+  for (const auto& r : iface_u_) u[static_cast<std::size_t>(r.face)] = 1;
+  for (const int f : solid_v_) v[static_cast<std::size_t>(f)] = 1;
+  for (const auto& r : iface_v_) v[static_cast<std::size_t>(r.face)] = 1;
+}
+
+void SharpBody::measure_slip(const Vec& u, const Vec& v) {
+  double s = 0.0;
+  auto miss = [&](const Vec& w, const std::vector<int>& solid, const std::vector<Row>& rows) {
+    for (const int f : solid) s = std::max(s, std::abs(w[f]));
+    for (const auto& r : rows) {
+      s = std::max(s, std::abs(w[r.face] - (r.outer < 0 ? 0.0 : r.w * w[r.outer])));
+    }
+  };
+  miss(u, solid_u_, iface_u_);
+  miss(v, solid_v_, iface_v_);
+  slip_ = s;
+}
+
+std::array<double, 2> SharpBody::body_force(double rho) const {
+  return {-rho * sum_[0], -rho * sum_[1]};
+}
+
+}  // namespace partita::ns2d
