@@ -179,6 +179,12 @@ int run(const Args& a) {
       << "drag = " << f[0] << "  # N/m\n"
       << "lift = " << f[1] << "  # N/m\n"
       << "slip = " << slip << "  # m/s\n";
+  if (!s.sharp_bodies().empty()) {
+    sum << "decoupled_cells = " << s.decoupled_cells()
+        << "  # every face forced by a sharp body: no continuity equation there\n"
+        << "decoupled_fluid_cells = " << s.decoupled_cells(true)
+        << "  # of those, centre outside the bodies (mass sources at concave corners)\n";
+  }
   if (spec.reference_drag) {
     sum << "drag_error = " << (f[0] - *spec.reference_drag) / *spec.reference_drag << "\n";
   }

@@ -203,3 +203,48 @@ TEST(Ns2dCase, PolygonOfManySidesDragsLikeTheCircle) {
   EXPECT_NEAR(ccw, circle, 0.01 * circle);
   EXPECT_NEAR(cw, circle, 0.01 * circle);
 }
+
+namespace {
+// body_case() without its delta-function key, for `forcing = "sharp"` bodies.
+std::string sharp_case(const std::string& body) {
+  std::string s = body_case(body);
+  s.erase(s.find("forcing_iterations = 0\n"), 23);
+  return s;
+}
+
+double sharp_drag_after(const std::string& text, int steps) {
+  auto spec = read_case(partita::Config::parse(text, "case.toml"));
+  auto s = make_solver(spec);
+  EXPECT_TRUE(s->bodies().empty());
+  for (int k = 0; k < steps; ++k) s->step(0.005);
+  EXPECT_LT(s->sharp_bodies().at(0)->slip(), 1e-3);  // m/s at the end of the step
+  return s->sharp_bodies().at(0)->body_force(spec.density)[0];
+}
+}  // namespace
+
+TEST(Ns2dCase, SharpBodiesFromTheCaseFile) {
+  // The analytic circle (outline to h/4) and the inscribed 96-gon (0.07 % less area) are
+  // classified against nearly the same curve, so the same faces are forced and the forces agree
+  // far closer than the delta-function points do (1 % above): 0.2 % allowed.
+  const double circle = sharp_drag_after(
+      sharp_case("shape = \"circle\"\ncenter = [0.3, 0.2]\nradius = 0.05\nforcing = \"sharp\"\n"),
+      200);
+  const double gon = sharp_drag_after(sharp_case(ngon(96, false) + "forcing = \"sharp\"\n"), 200);
+  std::printf("sharp drag: circle %.5f, 96-gon %.5f N/m\n", circle, gon);
+  EXPECT_GT(circle, 0.0);
+  EXPECT_NEAR(gon, circle, 0.002 * circle);
+}
+
+TEST(Ns2dCase, SharpBodyKeysThatDoNotApplyAreErrors) {
+  const std::string circle = "shape = \"circle\"\ncenter = [0.3, 0.2]\nradius = 0.05\n";
+  std::string msg = error_of(body_case(circle + "forcing = \"sharp\"\n"));
+  EXPECT_NE(msg.find("forcing_iterations"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("diffuse"), std::string::npos) << msg;
+  msg = error_of(sharp_case(circle + "forcing = \"sharp\"\nkernel = \"roma3\"\n"));
+  EXPECT_NE(msg.find("kernel"), std::string::npos) << msg;
+  msg = error_of(sharp_case(circle + "forcing = \"sharpe\"\n"));
+  EXPECT_NE(msg.find("forcing"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("sharp"), std::string::npos) << msg;
+  msg = error_of(sharp_case(circle + "forcing = \"sharp\"\ncoupling = \"velocity\"\n"));
+  EXPECT_NE(msg.find("coupling"), std::string::npos) << msg;
+}

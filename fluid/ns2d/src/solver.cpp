@@ -674,8 +674,18 @@ double Solver::max_divergence() const {
   return d.cwiseAbs().maxCoeff();
 }
 
-std::size_t Solver::decoupled_cells() const {
-  return static_cast<std::size_t>(std::count(decoupled_.begin(), decoupled_.end(), char{1}));
+std::size_t Solver::decoupled_cells(bool fluid_only) const {
+  const auto& g = layout_.grid();
+  std::size_t n = 0;
+  for (int j = 0; j < layout_.ny() && !decoupled_.empty(); ++j) {
+    for (int i = 0; i < layout_.nx(); ++i) {
+      if (!decoupled_[static_cast<std::size_t>(layout_.p_index(i, j))]) continue;
+      bool outside = true;
+      for (const auto& b : sharp_) outside = outside && !(fluid_only && b->inside(g.xc(i), g.yc(j)));
+      n += outside ? 1 : 0;
+    }
+  }
+  return n;
 }
 
 }  // namespace partita::ns2d

@@ -163,8 +163,10 @@ class Solver {
   // max |D u| over cells, 1/s (cells decoupled by sharp bodies left out: their divergence is
   // the forcing's mass source, solver.hpp).
   double max_divergence() const;
-  // Cells all of whose faces a sharp body forces (0 without sharp bodies).
-  std::size_t decoupled_cells() const;
+  // Cells all of whose faces a sharp body forces (0 without sharp bodies); `fluid_only`: only
+  // those whose centre lies outside every body (their divergence is a mass source of the
+  // forcing, at concave corners).
+  std::size_t decoupled_cells(bool fluid_only = false) const;
   const StepTimes& times() const { return times_; }
   const PressureSolverInterface& pressure_solver() const { return *pressure_; }
   // Replaces the pressure solver (before the first step or between steps; the fields are
