@@ -1,6 +1,8 @@
-// Verification: cases/turek_hron_cfd1 and cfd2 at the CI grid (250 x 41 cells, h = D/10), run
-// as real processes the way a user runs them. The expected values are the first rows of the
-// grid-convergence tables in the cases' READMEs (steady values, measured), not the reference:
+// Verification: cases/turek_hron_cfd1 and cfd2 at the CI grid, run as real processes the way a
+// user runs them.
+// The delta-function variant (case_diffuse.toml) at 250 x 41 cells, h = D/10: the expected
+// values are the first rows of the grid-convergence tables in the cases' READMEs (steady
+// values, measured), not the reference:
 // at h = D/10 the diffuse immersed boundary is still 9.5 % high in CFD1 drag (CFD2, whose points
 // are retracted by 0.3 h, is 1.2 % low).
 // The runs stop early (CFD1 t = 8 s, CFD2 t = 4 s), where drag is within 0.01 % and lift within
@@ -36,7 +38,7 @@ partita::Config run_case(const std::string& name, const std::string& end,
 }  // namespace
 
 TEST(Ns2dVerification, TurekHronCfd1CoarseGrid) {
-  const auto s = run_case("turek_hron_cfd1", "8");
+  const auto s = run_case("turek_hron_cfd1", "8", "--cells 250x41", "case_diffuse.toml");
   const double drag = s.number("drag");
   const double lift = s.number("lift");
   std::printf("CFD1 at 250 x 41: drag %.5f N/m, lift %.5f N/m, %.1f s cpu\n", drag, lift,
@@ -48,7 +50,7 @@ TEST(Ns2dVerification, TurekHronCfd1CoarseGrid) {
 }
 
 TEST(Ns2dVerification, TurekHronCfd2CoarseGrid) {
-  const auto s = run_case("turek_hron_cfd2", "4");
+  const auto s = run_case("turek_hron_cfd2", "4", "--cells 250x41", "case_diffuse.toml");
   const double drag = s.number("drag");
   const double lift = s.number("lift");
   std::printf("CFD2 at 250 x 41: drag %.4f N/m, lift %.4f N/m, %.1f s cpu\n", drag, lift,
@@ -65,7 +67,7 @@ TEST(Ns2dVerification, TurekHronCfd1StretchedCoarseGrid) {
   // t = 26.2 s): drag 15.624, lift 2.1896 N/m; at t = 8 s the run is within 0.001 % (drag) and
   // 0.23 % (lift) of them. Bounds as above, 1 % and 3 %. The uniform grid at the same h gives
   // 15.648 and 2.192: stretching the far field moves the forces by 0.15 %.
-  const auto s = run_case("turek_hron_cfd1", "8", "--spacing 0.01");
+  const auto s = run_case("turek_hron_cfd1", "8", "--spacing 0.01", "case_diffuse.toml");
   const double drag = s.number("drag");
   const double lift = s.number("lift");
   std::printf("CFD1 stretched, h = 10 mm: drag %.5f N/m, lift %.5f N/m, %.1f s cpu\n", drag, lift,
@@ -88,7 +90,7 @@ TEST(Ns2dVerification, TurekHronCfd1GmshBodyMatchesTheAnalyticBody) {
   // points sit up to ds/2 = h/2 apart along the surface. Measured on this machine: drag
   // 15.62407 vs 15.62432 N/m (-0.0016 %), lift 2.18447 vs 2.18454 N/m (-0.0033 %). Bounds
   // 0.02 % and 0.05 %, ten times that: the body's sampling, not the mesh reader, sets them.
-  const auto a = run_case("turek_hron_cfd1", "8", "--spacing 0.01");
+  const auto a = run_case("turek_hron_cfd1", "8", "--spacing 0.01", "case_diffuse.toml");
   const auto g = run_case("turek_hron_cfd1", "8", "--spacing 0.01", "case_gmsh.toml");
   const double da = a.number("drag"), la = a.number("lift");
   const double dg = g.number("drag"), lg = g.number("lift");
@@ -99,4 +101,35 @@ TEST(Ns2dVerification, TurekHronCfd1GmshBodyMatchesTheAnalyticBody) {
   EXPECT_NEAR(dg, da, 2e-4 * da);
   EXPECT_NEAR(lg, la, 5e-4 * la);
   EXPECT_LT(g.number("slip"), 1e-5);
+}
+
+// The shipped cases (case.toml: sharp-interface body, grid uniform in y) at D/20 (h = 5 mm,
+// 237 x 82 cells), where both already meet the issue's targets against the reference
+// (shared/reference/turek_hron.toml; drag within 1 %, lift within 5 %). Measured on this
+// machine (BENCHMARKS.md, "Sharp bodies"): CFD1 at t = 8 s drag 14.38610 (+0.652 %), lift
+// 1.11984 N/m (+0.07 %; steady at t = 9.86 s: 1.12027); CFD2 at t = 4 s drag 136.8954 (+0.143 %),
+// lift 10.0510 N/m (-4.59 %; steady 10.0465). Regression bounds 0.2 % (drag) and 1 % (lift):
+// platform round-off moves them by far less, a change in the numerics by more.
+TEST(Ns2dVerification, TurekHronCfd1SharpD20MeetsTheTargets) {
+  const auto s = run_case("turek_hron_cfd1", "8", "--spacing 0.005");
+  const double drag = s.number("drag"), lift = s.number("lift");
+  std::printf("CFD1 sharp, h = 5 mm: drag %.5f N/m, lift %.5f N/m, %.1f s cpu\n", drag, lift,
+              s.number("cpu_seconds"));
+  EXPECT_NEAR(drag, 14.38610, 0.002 * 14.38610);
+  EXPECT_NEAR(lift, 1.11984, 0.01 * 1.11984);
+  EXPECT_NEAR(drag, 14.2929, 0.01 * 14.2929);   // reference, issue target 1 %
+  EXPECT_NEAR(lift, 1.11905, 0.05 * 1.11905);   // reference, issue target 5 %
+  EXPECT_LT(s.number("slip"), 1e-6);  // m/s at the steady state, peak inflow 0.3 m/s
+  EXPECT_LT(s.number("decoupled_fluid_cells"), 5.0);  // concave corners only (the flag root)
+}
+
+TEST(Ns2dVerification, TurekHronCfd2SharpD20MeetsTheTargets) {
+  const auto s = run_case("turek_hron_cfd2", "4", "--spacing 0.005");
+  const double drag = s.number("drag"), lift = s.number("lift");
+  std::printf("CFD2 sharp, h = 5 mm: drag %.4f N/m, lift %.4f N/m, %.1f s cpu\n", drag, lift,
+              s.number("cpu_seconds"));
+  EXPECT_NEAR(drag, 136.8954, 0.002 * 136.8954);
+  EXPECT_NEAR(lift, 10.0510, 0.01 * 10.0510);
+  EXPECT_NEAR(drag, 136.700, 0.01 * 136.700);    // reference, issue target 1 %
+  EXPECT_NEAR(lift, 10.5343, 0.05 * 10.5343);    // reference, issue target 5 %
 }
