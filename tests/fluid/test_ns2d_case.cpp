@@ -248,3 +248,53 @@ TEST(Ns2dCase, SharpBodyKeysThatDoNotApplyAreErrors) {
   msg = error_of(sharp_case(circle + "forcing = \"sharp\"\ncoupling = \"velocity\"\n"));
   EXPECT_NE(msg.find("coupling"), std::string::npos) << msg;
 }
+
+TEST(Ns2dCase, PerturbationIsAnImpulseInItsDiskAndWindowOnly) {
+  // Doubly periodic box: the total momentum changes only by the applied impulse, a |disk|_h
+  // (t_end - t_start), |disk|_h the volume of the y-faces inside the disk.
+  const std::string text = R"(
+[fluid]
+density = 1.0
+kinematic_viscosity = 1.0e-3
+[grid]
+origin = [0.0, 0.0]
+size = [1.0, 1.0]
+cells = [32, 32]
+[boundary]
+west = "periodic"
+east = "periodic"
+south = "periodic"
+north = "periodic"
+[time]
+end = 1.0
+dt = 0.01
+[perturbation]
+acceleration = [0.0, 2.0]
+center = [0.5, 0.5]
+radius = 0.2
+start = 0.05
+duration = 0.1
+)";
+  auto spec = read_case(partita::Config::parse(text, "case.toml"));
+  ASSERT_TRUE(spec.perturbation.has_value());
+  auto s = make_solver(spec);
+  const auto& m = s->layout();
+  double disk = 0.0;
+  for (int j = 0; j < m.nvy(); ++j) {
+    for (int i = 0; i < m.nvx(); ++i) {
+      if (std::hypot(m.grid().xc(i) - 0.5, m.grid().yf(j) - 0.5) < 0.2) {
+        disk += s->operators().vol_v[m.v_index(i, j)];
+      }
+    }
+  }
+  auto momentum = [&] { return s->operators().vol_v.dot(s->v()); };
+  for (int k = 0; k < 4; ++k) s->step(0.01);  // t^{n+1/2} = 0.005 ... 0.035: before the window
+  EXPECT_EQ(momentum(), 0.0);
+  for (int k = 0; k < 16; ++k) s->step(0.01);  // through the window, t = 0.05 to 0.15 (10 steps)
+  EXPECT_NEAR(momentum(), 2.0 * disk * 0.1, 1e-12);
+  EXPECT_NEAR(s->operators().vol_u.dot(s->u()), 0.0, 1e-12);
+  // Bad input names the key.
+  std::string bad = text;
+  bad.replace(bad.find("radius = 0.2"), 12, "radius = -1.0");
+  EXPECT_NE(error_of(bad).find("perturbation.radius"), std::string::npos) << error_of(bad);
+}

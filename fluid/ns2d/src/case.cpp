@@ -110,7 +110,20 @@ CaseSpec read_case(const Config& root, bool participant) {
     }
   } else {
     root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "output", "reference",
-                     "initial"});
+                     "initial", "perturbation"});
+  }
+  if (auto pt = root.optional_table("perturbation")) {
+    pt->check_keys({"acceleration", "center", "radius", "start", "duration"});
+    Perturbation q;
+    q.acceleration = pair(*pt, "acceleration");
+    q.center = pair(*pt, "center");
+    for (double a : {q.acceleration[0], q.acceleration[1], q.center[0], q.center[1]}) {
+      if (!std::isfinite(a)) pt->fail("acceleration", "and `center` must be finite numbers");
+    }
+    q.radius = pt->number("radius", kPositive);
+    q.start = pt->number("start", at_least(0.0));
+    q.duration = pt->number("duration", kPositive);
+    s.perturbation = q;
   }
 
   const auto fl = root.table("fluid");
@@ -400,6 +413,16 @@ std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   s->set_viscous_number(spec.viscous_number);
   const auto [u0, v0] = spec.initial_velocity;
   s->set_initial([u0](double, double) { return u0; }, [v0](double, double) { return v0; });
+  if (spec.perturbation) {
+    const Perturbation q = *spec.perturbation;
+    // Inside the disk, during [start, start + duration): a uniform acceleration.
+    auto on = [q](double x, double y, double t) {
+      return t >= q.start && t < q.start + q.duration &&
+             std::hypot(x - q.center[0], y - q.center[1]) < q.radius;
+    };
+    s->set_body_force([q, on](double x, double y, double t) { return on(x, y, t) ? q.acceleration[0] : 0.0; },
+                      [q, on](double x, double y, double t) { return on(x, y, t) ? q.acceleration[1] : 0.0; });
+  }
   const double h = body_spacing(spec);
   for (const auto& b : spec.bodies) {
     if (b.sharp) {  // the outline, its arcs resolved to h/4 (chord error h^2/(128 r))

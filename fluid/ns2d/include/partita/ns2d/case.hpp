@@ -47,6 +47,18 @@ struct CircleBody {
   std::optional<double> solid_density;
 };
 
+// `[perturbation]` (standalone cases): a uniform acceleration (m/s^2) on the fluid inside a disk
+// (centre m, radius m) during [start, start + duration) s, to start the shedding of a wake
+// that would otherwise wait for round-off to grow (CFD3); the periodic state after it does not
+// depend on it.
+struct Perturbation {
+  std::array<double, 2> acceleration{0.0, 0.0};
+  std::array<double, 2> center{0.0, 0.0};
+  double radius = 0.0;
+  double start = 0.0;
+  double duration = 0.0;
+};
+
 struct CaseSpec {
   std::filesystem::path file;
   double density = 1.0;                           // kg/m^3
@@ -64,6 +76,7 @@ struct CaseSpec {
   // make_solver checks the grid, after the command-line overrides, and throws ConfigError).
   PressureMethod pressure_method = PressureMethod::cholmod;
   BoundaryConditions bc;
+  std::optional<Perturbation> perturbation;
   std::array<double, 2> initial_velocity{0.0, 0.0};  // m/s, `[initial] velocity` (periodic box)
   double mean_inflow = 0.0;        // m/s
   double ramp_time = 0.0;          // s
