@@ -171,7 +171,7 @@ int run(const Args& a) {
       << "wall_seconds = " << wall << "\n"
       << "cpu_seconds = " << cpu_seconds() << "  # user + system; wall time counts waiting\n"
       << "setup_seconds = " << setup_s << "\n"
-      << "factorize_seconds = " << tm.factorize + s.pressure_solver().factorize_seconds()
+      << "factorize_seconds = " << tm.factorize + s.pressure_factorize_seconds()
       << "  # pressure once, Helmholtz per dt change\n"
       << "seconds_per_step = " << tm.total / std::max(1L, tm.steps) << "\n"
       << "pressure_share = " << tm.pressure / std::max(tm.total, 1e-300) << "\n"

@@ -106,17 +106,18 @@ TEST(Ns2dVerification, TurekHronCfd1GmshBodyMatchesTheAnalyticBody) {
 // The shipped cases (case.toml: sharp-interface body, grid uniform in y) at D/20 (h = 5 mm,
 // 237 x 82 cells), where both already meet the issue's targets against the reference
 // (shared/reference/turek_hron.toml; drag within 1 %, lift within 5 %). Measured on this
-// machine (BENCHMARKS.md, "Sharp bodies"): CFD1 at t = 8 s drag 14.38610 (+0.652 %), lift
-// 1.11984 N/m (+0.07 %; steady at t = 9.86 s: 1.12027); CFD2 at t = 4 s drag 136.8954 (+0.143 %),
-// lift 10.0510 N/m (-4.59 %; steady 10.0465). Regression bounds 0.2 % (drag) and 1 % (lift):
-// platform round-off moves them by far less, a change in the numerics by more.
+// machine (BENCHMARKS.md, "Sharp bodies"): CFD1 at t = 8 s drag 14.4156 (+0.86 %), lift
+// 1.12363 N/m (+0.41 %; steady at t = 9.89 s: 14.41557, 1.12408); CFD2 at t = 4 s drag
+// 137.0709 (+0.27 %), lift 10.2267 N/m (-2.92 %; steady at t = 5.70 s: 137.0692, 10.2219).
+// Regression bounds 0.2 % (drag) and 1 % (lift): platform round-off moves them by far less, a
+// change in the numerics by more.
 TEST(Ns2dVerification, TurekHronCfd1SharpD20MeetsTheTargets) {
   const auto s = run_case("turek_hron_cfd1", "8", "--spacing 0.005");
   const double drag = s.number("drag"), lift = s.number("lift");
   std::printf("CFD1 sharp, h = 5 mm: drag %.5f N/m, lift %.5f N/m, %.1f s cpu\n", drag, lift,
               s.number("cpu_seconds"));
-  EXPECT_NEAR(drag, 14.38610, 0.002 * 14.38610);
-  EXPECT_NEAR(lift, 1.11984, 0.01 * 1.11984);
+  EXPECT_NEAR(drag, 14.4156, 0.002 * 14.4156);
+  EXPECT_NEAR(lift, 1.12363, 0.01 * 1.12363);
   EXPECT_NEAR(drag, 14.2929, 0.01 * 14.2929);   // reference, issue target 1 %
   EXPECT_NEAR(lift, 1.11905, 0.05 * 1.11905);   // reference, issue target 5 %
   EXPECT_LT(s.number("slip"), 1e-6);  // m/s at the steady state, peak inflow 0.3 m/s
@@ -128,8 +129,8 @@ TEST(Ns2dVerification, TurekHronCfd2SharpD20MeetsTheTargets) {
   const double drag = s.number("drag"), lift = s.number("lift");
   std::printf("CFD2 sharp, h = 5 mm: drag %.4f N/m, lift %.4f N/m, %.1f s cpu\n", drag, lift,
               s.number("cpu_seconds"));
-  EXPECT_NEAR(drag, 136.8954, 0.002 * 136.8954);
-  EXPECT_NEAR(lift, 10.0510, 0.01 * 10.0510);
+  EXPECT_NEAR(drag, 137.0709, 0.002 * 137.0709);
+  EXPECT_NEAR(lift, 10.2267, 0.01 * 10.2267);
   EXPECT_NEAR(drag, 136.700, 0.01 * 136.700);    // reference, issue target 1 %
   EXPECT_NEAR(lift, 10.5343, 0.05 * 10.5343);    // reference, issue target 5 %
 }

@@ -145,7 +145,8 @@ TEST(Ns2dSharp, RefusesBodiesTheGridCannotResolve) {
                       {0.8, 0.8}, {0.2, 0.8}});
     FAIL() << "a slot narrower than two cells was accepted";
   } catch (const partita::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("narrower than about two cells"), std::string::npos)
+    // The slot's cells are cut off from the rest of the fluid: the pressure check names one.
+    EXPECT_NE(std::string(e.what()).find("is enclosed by the faces"), std::string::npos)
         << e.what();
   }
   // Two bodies closer than two cells: the same test across bodies.
@@ -155,7 +156,9 @@ TEST(Ns2dSharp, RefusesBodiesTheGridCannotResolve) {
     s2.add_sharp_body(rectangle(0.3, 0.52, 0.7, 0.8));
     FAIL() << "two bodies 0.03 m apart were accepted on a 0.05 m grid";
   } catch (const partita::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("two cells"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("two bodies are less than two cells apart"),
+              std::string::npos)
+        << e.what();
   }
   // Too small to touch any face.
   try {
@@ -164,4 +167,103 @@ TEST(Ns2dSharp, RefusesBodiesTheGridCannotResolve) {
   } catch (const partita::Error& e) {
     EXPECT_NE(std::string(e.what()).find("no face"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+// Faces of one kind whose position lies inside (or on) any periodic copy of the rectangle.
+std::size_t faces_in_rectangle_copies(const MacLayout& m, bool x_faces, double x0, double y0,
+                                      double x1, double y1) {
+  std::size_t n = 0;
+  const auto& g = m.grid();
+  const int ni = x_faces ? m.nux() : m.nvx(), nj = x_faces ? m.nuy() : m.nvy();
+  for (int j = 0; j < nj; ++j) {
+    for (int i = 0; i < ni; ++i) {
+      const double x = x_faces ? g.xf(i) : g.xc(i);
+      const double y = x_faces ? g.yc(j) : g.yf(j);
+      bool in = false;
+      for (int k = -2; k <= 2; ++k) {
+        in = in || (x + k * g.lx() >= x0 && x + k * g.lx() <= x1 && y >= y0 && y <= y1);
+      }
+      n += in ? 1 : 0;
+    }
+  }
+  return n;
+}
+}  // namespace
+
+TEST(Ns2dSharp, AWallAcrossThePeriodicSeamIsWholeWhereverItStarts) {
+  // A slab along the periodic x direction is the same wall whether given as [-0.1, 1.1],
+  // [0.5, 1.5] or (shorter than the period) across the seam as [0.3, 1.1]: every face inside a
+  // periodic copy is solid (review finding: the wrap mode once tested only one copy).
+  // Doubly periodic, so the fluid either side of the slab is one region (with walls south and
+  // north the slab would cut the box in two closed regions, refused: each needs its own level).
+  BoundaryConditions bc;
+  bc.kind = {BoundaryKind::periodic, BoundaryKind::periodic, BoundaryKind::periodic,
+             BoundaryKind::periodic};
+  const MacLayout m(Grid::uniform(20, 20, 0.0, 0.0, 1.0, 1.0), bc);
+  for (const auto& [x0, x1] : {std::pair{-0.1, 1.1}, std::pair{0.5, 1.5}, std::pair{0.3, 1.1}}) {
+    Solver s(m, 1e-2);
+    const auto& b = s.add_sharp_body(rectangle(x0, 0.31, x1, 0.62));
+    const std::size_t solid = b.solid_faces();
+    const std::size_t expect = faces_in_rectangle_copies(m, true, x0, 0.31, x1, 0.62) +
+                               faces_in_rectangle_copies(m, false, x0, 0.31, x1, 0.62);
+    EXPECT_EQ(solid, expect) << "slab x in [" << x0 << ", " << x1 << "]";
+  }
+}
+
+TEST(Ns2dSharp, BodyWithEdgesOnGridLinesHasNoSpuriousLift) {
+  // A square centred in a symmetric channel, its edges on grid lines (h = 0.05 m): by symmetry
+  // the lift vanishes. Faces on the top and bottom edges must be held alike (review finding:
+  // the half-open inside rule held one and freed the other, lift/drag -4e-2 at this h).
+  BoundaryConditions bc;
+  bc.kind = {BoundaryKind::inflow, BoundaryKind::outflow, BoundaryKind::wall, BoundaryKind::wall};
+  bc.inflow = parabolic_inflow(1.0, 0.0, 1.0, 0.0);
+  Solver s(MacLayout(Grid::uniform(40, 20, 0.0, 0.0, 2.0, 1.0), bc), 0.05);
+  auto& b = s.add_sharp_body(rectangle(0.4, 0.4, 0.6, 0.6));
+  const double dt = s.stable_dt(0.5, 1.5);
+  for (int k = 0; k < 100; ++k) s.step(dt);
+  const auto f = b.body_force(1.0);
+  std::printf("square on grid lines: drag %.6e, lift %.3e N/m\n", f[0], f[1]);
+  EXPECT_GT(f[0], 0.0);
+  EXPECT_LT(std::abs(f[1]), 1e-10 * f[0]);
+}
+
+TEST(Ns2dSharp, ClosedBoxSpreadsTheForcingsNetFluxInsteadOfMakingAPointSource) {
+  // Lid-driven box with a circle: no outflow, so the pressure is pinned. The forced faces'
+  // targets need not carry zero net flux into the fluid (interpolated values, the implicit
+  // solve's misses); the imbalance is spread over the fluid region instead of landing in the
+  // pinned cell (review finding: |D u| grew to 0.16 1/s there over 200 steps). Measured now:
+  // 4.4e-4 1/s, uniform, against U/h = 32 1/s; the bound 1e-3 is twice that.
+  BoundaryConditions bc;
+  bc.wall_speed = {0.0, 0.0, 0.0, 1.0};  // north lid
+  Solver s(MacLayout(Grid::uniform(32, 32, 0.0, 0.0, 1.0, 1.0), bc), 1e-2);
+  s.add_sharp_body(circle_outline(0.5, 0.45, 0.2, 0.25 / 32));
+  const double dt = s.stable_dt(0.5, 1.0);
+  for (int k = 0; k < 200; ++k) s.step(dt);
+  std::printf("closed box: max |D u| over the coupled cells %.3e 1/s\n", s.max_divergence());
+  EXPECT_LT(s.max_divergence(), 1e-3);
+}
+
+TEST(Ns2dSharp, RefusalLeavesTheSolverAsItWasAndTheViscousLimitIsChecked) {
+  BoundaryConditions bc;
+  bc.kind = {BoundaryKind::periodic, BoundaryKind::periodic, BoundaryKind::periodic,
+             BoundaryKind::periodic};
+  Solver s(MacLayout(Grid::uniform(20, 20, 0.0, 0.0, 1.0, 1.0), bc), 1e-2);
+  s.add_sharp_body(rectangle(0.1, 0.1, 0.3, 0.3));
+  const std::size_t decoupled = s.decoupled_cells();
+  // Too close to the first body: refused, and the solver keeps one body and its projection.
+  EXPECT_THROW(s.add_sharp_body(rectangle(0.32, 0.1, 0.5, 0.3)), partita::Error);
+  EXPECT_EQ(s.sharp_bodies().size(), 1u);
+  EXPECT_EQ(s.decoupled_cells(), decoupled);
+  const double limit = 0.5 / (1e-2 * 2.0 * 400.0);  // nu dt (1/h^2 + 1/h^2) <= 1/2
+  EXPECT_NO_THROW(s.check_dt(0.99 * limit, 0.8));
+  try {
+    s.check_dt(1.5 * limit, 0.8);
+    FAIL() << "a step above the sharp forcing's viscous limit was accepted";
+  } catch (const partita::NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("explicit viscous limit"), std::string::npos) << e.what();
+  }
+  EXPECT_LE(s.stable_dt(0.5, 1e-6), limit * (1.0 + 1e-12));
+  s.step(0.5 * limit);  // still steps with the first body
+  EXPECT_TRUE(s.u().allFinite());
 }

@@ -326,8 +326,14 @@ CaseSpec read_case(const Config& root, bool participant) {
     s.bodies.push_back(c);
   }
   {
-    bool mixture = false;
+    bool mixture = false, sharp = false;
     for (const auto& c : s.bodies) mixture = mixture || c.solid_density.has_value();
+    for (const auto& c : s.bodies) sharp = sharp || c.sharp;
+    if (mixture && sharp) {
+      throw ConfigError(s.file.string() + ": a body with `solid_density` (the mixture density of "
+                        "the semi-implicit IFEM) and a body with `forcing = \"sharp\"` cannot "
+                        "share a fluid; make the fixed body `forcing = \"diffuse\"`");
+    }
     if ((s.gravity[0] != 0.0 || s.gravity[1] != 0.0) && !mixture) {
       fl.fail("gravity", "acts only through the excess weight of a body with `solid_density` (the "
                          "fluid's own weight is the hydrostatic pressure, left out of p); no body "

@@ -71,10 +71,9 @@ SharpBody::SharpBody(const MacLayout& layout, const Operators& op,
     box_ = {std::min(box_[0], p[0]), std::max(box_[1], p[0]), std::min(box_[2], p[1]),
             std::max(box_[3], p[1])};
   }
+  tol_ = 1e-9 * std::hypot(box_[1] - box_[0], box_[3] - box_[2]);
   classify(layout, true);
   classify(layout, false);
-  order_chains(iface_u_, layout.n_u(), "x-face");
-  order_chains(iface_v_, layout.n_v(), "y-face");
   if (solid_faces() + interface_faces() == 0) {
     std::ostringstream os;
     os << "ns2d sharp body: the outline (x " << box_[0] << " to " << box_[1] << " m, y "
@@ -86,14 +85,25 @@ SharpBody::SharpBody(const MacLayout& layout, const Operators& op,
 }
 
 bool SharpBody::inside(double x, double y) const {
-  if (x < box_[0] || x > box_[1] || y < box_[2] || y > box_[3]) return false;
+  // Points on the outline (within tol_) count as inside: their target, 0, is exact there, and
+  // edges on grid lines are then treated alike on both sides (a face on the top edge of the
+  // flag is held like one on its bottom edge; the half-open crossing rule alone would leave
+  // one of them free and bias the lift).
+  if (x < box_[0] - tol_ || x > box_[1] + tol_ || y < box_[2] - tol_ || y > box_[3] + tol_) {
+    return false;
+  }
   bool in = false;
   const std::size_t n = outline_.size();
   for (std::size_t k = 0, l = n - 1; k < n; l = k++) {
     const auto& a = outline_[k];
     const auto& b = outline_[l];
+    const double ex = b[0] - a[0], ey = b[1] - a[1];
+    const double len2 = ex * ex + ey * ey;
+    const double t = len2 > 0.0 ? std::clamp(((x - a[0]) * ex + (y - a[1]) * ey) / len2, 0.0, 1.0)
+                                : 0.0;
+    if (std::hypot(x - a[0] - t * ex, y - a[1] - t * ey) <= tol_) return true;
     if ((a[1] > y) == (b[1] > y)) continue;  // half-open in y: horizontal edges never count
-    const double xc = a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+    const double xc = a[0] + (y - a[1]) * ex / ey;
     if (x < xc) in = !in;
   }
   return in;
@@ -142,6 +152,21 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
   };
   const auto ri = range(lx, box_[0], box_[1]);
   const auto rj = range(ly, box_[2], box_[3]);
+  // In wrap mode the positions are those of one period; the body may cover them through any of
+  // its periodic copies (a wall across the seam).
+  auto in = [&](double x, double y) {
+    const double px = ri[2] ? g.lx() : 0.0, py = rj[2] ? g.ly() : 0.0;
+    const int kx0 = ri[2] ? static_cast<int>(std::floor((box_[0] - x) / px)) : 0;
+    const int kx1 = ri[2] ? static_cast<int>(std::ceil((box_[1] - x) / px)) : 0;
+    const int ky0 = rj[2] ? static_cast<int>(std::floor((box_[2] - y) / py)) : 0;
+    const int ky1 = rj[2] ? static_cast<int>(std::ceil((box_[3] - y) / py)) : 0;
+    for (int kx = kx0; kx <= kx1; ++kx) {
+      for (int ky = ky0; ky <= ky1; ++ky) {
+        if (inside(x + kx * px, y + ky * py)) return true;
+      }
+    }
+    return false;
+  };
   const int ni = ri[1] - ri[0] + 1;
   const int nj = rj[1] - rj[0] + 1;
   std::vector<char> solid(static_cast<std::size_t>(ni) * static_cast<std::size_t>(nj), 0);
@@ -157,7 +182,7 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
   auto& rows = x_faces ? iface_u_ : iface_v_;
   for (int j = rj[0]; j <= rj[1]; ++j) {
     for (int i = ri[0]; i <= ri[1]; ++i) {
-      if (!lx.valid(i) || !ly.valid(j) || !inside(lx.pos(i), ly.pos(j))) continue;
+      if (!lx.valid(i) || !ly.valid(j) || !in(lx.pos(i), ly.pos(j))) continue;
       solid[static_cast<std::size_t>(i - ri[0]) +
             static_cast<std::size_t>(ni) * static_cast<std::size_t>(j - rj[0])] = 1;
       // A wall, inflow or outflow face inside the body keeps its boundary value (a body may
@@ -187,7 +212,7 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
         double lo = 0.0, hi = 1.0;
         for (int it = 0; it < 48; ++it) {
           const double mid = 0.5 * (lo + hi);
-          (inside(xf + mid * (xi - xf), yf + mid * (yi - yf)) ? hi : lo) = mid;
+          (in(xf + mid * (xi - xf), yf + mid * (yi - yf)) ? hi : lo) = mid;
         }
         const double fi = std::hypot(xi - xf, yi - yf);
         const double a = hi * fi;
@@ -199,14 +224,18 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
         const int ei = i - d[0], ej = j - d[1];
         if (!lx.valid(ei) || !ly.valid(ej)) {
           throw Error("ns2d sharp body: the " + where(i, j) +
-                      " next to the body has no face beyond it inside the grid; keep every body "
-                      "at least two cells from the domain's sides");
+                      " next to the body has no face beyond it inside the grid (the body's edge "
+                      "runs less than two cells from a side of the domain it does not cross); "
+                      "move it, let it reach through that side, or refine the grid");
         }
-        if (is_solid(ei, ej) || inside(lx.pos(ei), ly.pos(ej))) {
+        // E must be a free fluid face: outside, and with no body beyond it on this line (else
+        // E would itself be forced, from F: the gap is two faces wide or less).
+        const bool beyond = lx.valid(ei - d[0]) && ly.valid(ej - d[1]) &&
+                            in(lx.pos(ei - d[0]), ly.pos(ej - d[1]));
+        if (is_solid(ei, ej) || in(lx.pos(ei), ly.pos(ej)) || beyond) {
           throw Error("ns2d sharp body: the " + where(i, j) +
-                      " lies between two parts of the body one cell apart; the body must be at "
-                      "least two cells thick (and its gaps two cells wide) along every grid "
-                      "line: refine the grid");
+                      " lies in a gap of the body no more than two faces wide (body on both "
+                      "sides along the grid line); refine the grid or close the gap");
         }
         const double fe = std::hypot(lx.pos(ei) - xf, ly.pos(ej) - yf);
         if (a <= 1e-12 * fi) {
@@ -220,40 +249,6 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
   }
 }
 
-void SharpBody::order_chains(std::vector<Row>& rows, int n_faces, const char* kind) {
-  std::vector<int> row_of(static_cast<std::size_t>(n_faces), -1);
-  for (std::size_t r = 0; r < rows.size(); ++r) row_of[static_cast<std::size_t>(rows[r].face)] = static_cast<int>(r);
-  // Depth of each row along its chain of outer faces (0: E is a free fluid face).
-  std::vector<int> depth(rows.size(), -1);
-  for (std::size_t r0 = 0; r0 < rows.size(); ++r0) {
-    std::vector<int> path;
-    int r = static_cast<int>(r0);
-    while (r >= 0 && depth[static_cast<std::size_t>(r)] < 0) {
-      if (std::find(path.begin(), path.end(), r) != path.end() ||
-          path.size() > rows.size()) {
-        throw Error(std::string("ns2d sharp body: the interpolation of ") + kind +
-                    "s near the body forms a loop (a concave corner narrower than the grid "
-                    "resolves); refine the grid");
-      }
-      path.push_back(r);
-      const int e = rows[static_cast<std::size_t>(r)].outer;
-      r = e < 0 ? -1 : row_of[static_cast<std::size_t>(e)];
-    }
-    int d = r < 0 ? -1 : depth[static_cast<std::size_t>(r)];
-    for (auto it = path.rbegin(); it != path.rend(); ++it) depth[static_cast<std::size_t>(*it)] = ++d;
-  }
-  std::vector<std::size_t> order(rows.size());
-  for (std::size_t r = 0; r < rows.size(); ++r) order[r] = r;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
-  std::vector<Row> sorted;
-  sorted.reserve(rows.size());
-  for (const auto r : order) sorted.push_back(rows[r]);
-  for (std::size_t r = 0; r < sorted.size(); ++r) row_of[static_cast<std::size_t>(sorted[r].face)] = static_cast<int>(r);
-  for (auto& row : sorted) row.chain = row.outer < 0 ? -1 : row_of[static_cast<std::size_t>(row.outer)];
-  rows = std::move(sorted);
-}
-
 void SharpBody::compute_force(const Vec& u, const Vec& v, double dt, Vec& gu, Vec& gv) {
   sum_ = {0.0, 0.0};
   auto apply = [&](const Vec& w, const std::vector<int>& solid, const std::vector<Row>& rows,
@@ -263,13 +258,8 @@ void SharpBody::compute_force(const Vec& u, const Vec& v, double dt, Vec& gu, Ve
       g[f] += a;
       sum += a * vol[f];
     }
-    target_.resize(rows.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      const auto& r = rows[k];
-      const double ue = r.chain >= 0 ? target_[static_cast<std::size_t>(r.chain)]
-                                     : (r.outer < 0 ? 0.0 : w[r.outer]);
-      const double target = r.w * ue;
-      target_[k] = target;
+    for (const auto& r : rows) {
+      const double target = r.outer < 0 ? 0.0 : r.w * w[r.outer];
       const double a = (target - w[r.face]) / dt;
       g[r.face] += a;
       sum += a * vol[r.face];
@@ -289,8 +279,8 @@ void SharpBody::add_projection_force(const Vec& gx_phi, const Vec& gy_phi) {
   add(gy_phi, solid_v_, iface_v_, vol_v_, sum_[1]);
 }
 
-void SharpBody::check_apart(const SharpBody& other) const {
-  auto check = [](const SharpBody& a, const SharpBody& b, bool x_faces) {
+void SharpBody::check_apart(const SharpBody& other, const MacLayout& m) const {
+  auto check = [&m](const SharpBody& a, const SharpBody& b, bool x_faces) {
     const auto& sa = x_faces ? a.solid_u_ : a.solid_v_;
     const auto& ra = x_faces ? a.iface_u_ : a.iface_v_;
     const auto& sb = x_faces ? b.solid_u_ : b.solid_v_;
@@ -299,13 +289,22 @@ void SharpBody::check_apart(const SharpBody& other) const {
     for (const auto& r : rb) forced.push_back(r.face);
     std::sort(forced.begin(), forced.end());
     auto hit = [&](int f) { return f >= 0 && std::binary_search(forced.begin(), forced.end(), f); };
-    bool clash = std::any_of(sa.begin(), sa.end(), hit);
-    for (const auto& r : ra) clash = clash || hit(r.face) || hit(r.outer);
-    if (clash) {
-      throw Error("ns2d sharp bodies: two bodies are less than two cells apart (they force the "
-                  "same faces, or one interpolates from a face the other holds); refine the grid "
-                  "or merge them into one outline");
+    int clash = -1;
+    for (const int f : sa) clash = (clash < 0 && hit(f)) ? f : clash;
+    for (const auto& r : ra) {
+      if (clash < 0 && hit(r.face)) clash = r.face;
+      if (clash < 0 && hit(r.outer)) clash = r.outer;
     }
+    if (clash < 0) return;
+    const auto& g = m.grid();
+    const int nrow = x_faces ? m.nux() : m.nvx();
+    const int i = clash % nrow, j = clash / nrow;
+    std::ostringstream os;
+    os << "ns2d sharp bodies: two bodies are less than two cells apart: both force, or one "
+          "forces and the other interpolates from, the "
+       << (x_faces ? "x-face" : "y-face") << " at (" << (x_faces ? g.xf(i) : g.xc(i)) << ", "
+       << (x_faces ? g.yc(j) : g.yf(j)) << ") m; refine the grid or merge them into one outline";
+    throw Error(os.str());
   };
   for (bool x : {true, false}) {
     check(*this, other, x);

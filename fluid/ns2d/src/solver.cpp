@@ -105,54 +105,114 @@ SharpBody& Solver::add_sharp_body(std::vector<std::array<double, 2>> outline) {
   if (has_mixture()) {
     throw Error("ns2d: a sharp-interface body cannot be combined with a mixture density");
   }
-  auto body = std::make_unique<SharpBody>(layout_, op_, std::move(outline));
-  for (const auto& b : sharp_) body->check_apart(*b);
-  sharp_.push_back(std::move(body));
-  // The projection of the fluid around every sharp body (solver.hpp): forced faces prescribed.
   const auto& m = layout_;
+  const auto& g = m.grid();
+  auto body = std::make_unique<SharpBody>(layout_, op_, std::move(outline));
+  for (const auto& b : sharp_) body->check_apart(*b, layout_);
+  // The projection of the fluid around every sharp body (solver.hpp): forced faces prescribed.
+  // Built into locals first, so a refusal leaves the solver as it was.
   std::vector<char> fu(static_cast<std::size_t>(m.n_u()), 0), fv(static_cast<std::size_t>(m.n_v()), 0);
   for (const auto& b : sharp_) b->mark_forced(fu, fv);
+  body->mark_forced(fu, fv);
   Vec zu(m.n_u()), zv(m.n_v());
   for (int k = 0; k < m.n_u(); ++k) zu[k] = fu[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
   for (int k = 0; k < m.n_v(); ++k) zv[k] = fv[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
-  grad_x_sharp_ = zu.asDiagonal() * op_.grad_x;
-  grad_y_sharp_ = zv.asDiagonal() * op_.grad_y;
-  grad_x_sharp_.prune(0.0);
-  grad_y_sharp_.prune(0.0);
-  SpMat a = op_.div_u * grad_x_sharp_ + op_.div_v * grad_y_sharp_;
+  SpMat gx = zu.asDiagonal() * op_.grad_x;
+  SpMat gy = zv.asDiagonal() * op_.grad_y;
+  gx.prune(0.0);
+  gy.prune(0.0);
+  SpMat a = op_.div_u * gx + op_.div_v * gy;
   a.prune(0.0);
-  decoupled_.assign(static_cast<std::size_t>(m.n_p()), 1);
+  std::vector<char> decoupled(static_cast<std::size_t>(m.n_p()), 1);
   for (int k = 0; k < a.outerSize(); ++k) {
-    for (SpMat::InnerIterator it(a, k); it; ++it) decoupled_[static_cast<std::size_t>(it.row())] = 0;
+    for (SpMat::InnerIterator it(a, k); it; ++it) decoupled[static_cast<std::size_t>(it.row())] = 0;
   }
-  // Without an outflow the pressure is pinned, in the first coupled cell (PressureSolver pins
-  // cell 0, which a body may cover): that cell is treated like a decoupled one, phi = 0.
-  sharp_pin_ = -1;
-  if (m.bc().pressure_singular()) {
-    for (int c = 0; c < m.n_p() && sharp_pin_ < 0; ++c) {
-      if (!decoupled_[static_cast<std::size_t>(c)]) sharp_pin_ = c;
+  // Regions of coupled cells joined through open faces (a row of Z G holds the cells either
+  // side of a face, or one cell at the outflow, where p = 0 fixes the level).
+  std::vector<int> root(static_cast<std::size_t>(m.n_p()));
+  for (int c = 0; c < m.n_p(); ++c) root[static_cast<std::size_t>(c)] = c;
+  auto find = [&root](int c) {
+    while (root[static_cast<std::size_t>(c)] != c) {
+      root[static_cast<std::size_t>(c)] = root[static_cast<std::size_t>(root[static_cast<std::size_t>(c)])];
+      c = root[static_cast<std::size_t>(c)];
+    }
+    return c;
+  };
+  std::vector<char> outflow(static_cast<std::size_t>(m.n_p()), 0);
+  for (const SpMat* gm : {&gx, &gy}) {
+    const SpMat rows = SpMat(gm->transpose());  // column k of rows = face k's cells
+    for (int k = 0; k < rows.outerSize(); ++k) {
+      int first = -1, count = 0;
+      for (SpMat::InnerIterator it(rows, k); it; ++it) {
+        const int c = static_cast<int>(it.row());
+        if (first < 0) {
+          first = c;
+        } else {
+          root[static_cast<std::size_t>(find(c))] = find(first);
+        }
+        ++count;
+      }
+      if (count == 1) outflow[static_cast<std::size_t>(first)] = 1;
+    }
+  }
+  std::vector<char> region_outflow(static_cast<std::size_t>(m.n_p()), 0);
+  std::vector<int> region_size(static_cast<std::size_t>(m.n_p()), 0);
+  for (int c = 0; c < m.n_p(); ++c) {
+    if (decoupled[static_cast<std::size_t>(c)]) continue;
+    const auto r = static_cast<std::size_t>(find(c));
+    region_outflow[r] = region_outflow[r] || outflow[static_cast<std::size_t>(c)];
+    ++region_size[r];
+  }
+  const bool singular = m.bc().pressure_singular();
+  int main_region = -1;  // without an outflow: the largest region, where the pressure is pinned
+  if (singular) {
+    for (int c = 0; c < m.n_p(); ++c) {
+      if (main_region < 0 || region_size[static_cast<std::size_t>(c)] >
+                                 region_size[static_cast<std::size_t>(main_region)]) {
+        main_region = c;
+      }
+    }
+  }
+  for (int c = 0; c < m.n_p(); ++c) {
+    if (decoupled[static_cast<std::size_t>(c)]) continue;
+    const int r = find(c);
+    if (singular ? r == main_region : region_outflow[static_cast<std::size_t>(r)] != 0) continue;
+    std::ostringstream os;
+    os << "ns2d: the fluid cell at (" << g.xc(c % m.nx()) << ", " << g.yc(c / m.nx())
+       << ") m is enclosed by the faces the sharp bodies force ("
+       << region_size[static_cast<std::size_t>(r)]
+       << " cells cut off from the rest of the fluid, so their pressure is not determined): a "
+          "gap or slot narrower than about two cells, or fluid trapped inside a body; refine the "
+          "grid or close the gap";
+    throw Error(os.str());
+  }
+  // Without an outflow the level is pinned in the first cell of the main region (PressureSolver
+  // pins cell 0, which a body may cover): that cell is then treated like a decoupled one.
+  int pin = -1;
+  if (singular) {
+    for (int c = 0; c < m.n_p() && pin < 0; ++c) {
+      if (!decoupled[static_cast<std::size_t>(c)]) pin = c;
     }
     for (int k = 0; k < a.outerSize(); ++k) {
       for (SpMat::InnerIterator it(a, k); it; ++it) {
-        if (it.row() == sharp_pin_ || it.col() == sharp_pin_) it.valueRef() = 0.0;
+        if (it.row() == pin || it.col() == pin) it.valueRef() = 0.0;
       }
     }
     a.prune(0.0);
   }
   std::vector<Eigen::Triplet<double>> diag;
   for (int c = 0; c < m.n_p(); ++c) {
-    if (decoupled_[static_cast<std::size_t>(c)] || c == sharp_pin_) diag.emplace_back(c, c, -1.0);
+    if (decoupled[static_cast<std::size_t>(c)] || c == pin) diag.emplace_back(c, c, -1.0);
   }
   SpMat d(m.n_p(), m.n_p());
   d.setFromTriplets(diag.begin(), diag.end());
-  try {
-    pressure_sharp_ = std::make_unique<PressureSolver>(SpMat(a + d), op_.vol_p, false);
-  } catch (const NumericalError& e) {
-    throw Error(std::string("ns2d: the pressure around the sharp bodies is not determined: "
-                            "some fluid cells are enclosed by forced faces (a gap or slot "
-                            "narrower than about two cells); refine the grid or close the gap (") +
-                e.what() + ")");
-  }
+  auto solver = std::make_unique<PressureSolver>(SpMat(a + d), op_.vol_p, false);
+  sharp_.push_back(std::move(body));
+  grad_x_sharp_ = std::move(gx);
+  grad_y_sharp_ = std::move(gy);
+  decoupled_ = std::move(decoupled);
+  sharp_pin_ = pin;
+  pressure_sharp_ = std::move(solver);
   return *sharp_.back();
 }
 
@@ -453,7 +513,21 @@ void Solver::step(double dt) {
     for (int c = 0; c < m.n_p(); ++c) {
       if (decoupled_[static_cast<std::size_t>(c)]) rhs[c] = 0.0;
     }
-    if (sharp_pin_ >= 0) rhs[sharp_pin_] = 0.0;
+    if (sharp_pin_ >= 0) {
+      // Without an outflow the coupled region's right-hand side must sum to zero (its net flux
+      // through the forced faces, which need not vanish: targets and the implicit solve's
+      // misses); spread the imbalance over the region instead of into the pinned cell.
+      double sum = 0.0, vol = 0.0;
+      for (int c = 0; c < m.n_p(); ++c) {
+        if (decoupled_[static_cast<std::size_t>(c)]) continue;
+        sum += op_.vol_p[c] * rhs[c];
+        vol += op_.vol_p[c];
+      }
+      for (int c = 0; c < m.n_p(); ++c) {
+        if (!decoupled_[static_cast<std::size_t>(c)]) rhs[c] -= sum / vol;
+      }
+      rhs[sharp_pin_] = 0.0;
+    }
     pressure_sharp_->solve(rhs, phi);
     times_.pressure += seconds_since(t_proj);
     const Vec gx = op_.grad_x * phi;
@@ -512,6 +586,10 @@ void Solver::restore(const State& s) {
                 std::to_string(s.indicator.v.size()) + " values; this grid has " +
                 std::to_string(m.n_u()) + " and " + std::to_string(m.n_v()) +
                 " faces (both empty without a mixture)");
+  }
+  if (s.r_u.size() != 0 && !sharp_.empty()) {
+    throw Error("ns2d: a saved state with a mixture density cannot be restored into a solver with "
+                "sharp-interface bodies (the two are not combined)");
   }
   for (const Vec* r : {&s.r_u, &s.r_v}) {
     for (Eigen::Index k = 0; k < r->size(); ++k) {

@@ -6,8 +6,8 @@
 // 00058-6, for the choice of direction).
 //
 // Every stored face (x-faces and y-faces separately) is classified against the closed outline:
-//   solid     inside the outline (horizontal-ray crossing rule, half-open in y, so a face lying
-//             exactly on a horizontal edge counts as inside the edge above it): target 0;
+//   solid     inside the outline or on it (within 1e-9 of the body's size; so faces on edges
+//             that lie on grid lines are held alike on every side): target 0;
 //   interface outside, with a solid neighbour of the same kind ACROSS its grid line (x-faces:
 //             the faces above and below; y-faces: left and right), where the component is
 //             tangential to the wall: its target comes from the line through the boundary point
@@ -16,8 +16,8 @@
 //             a = |FB| < |FI|, found by bisection of the same inside test along F->I so the
 //             crossing and the classification never disagree (I exactly on the boundary: F is
 //             left free, I's own target is the exact condition). Of two solid neighbours the
-//             one with the smaller a is used. When E is itself an interface face (concave
-//             corners) its target, not its predictor, is used (rows ordered along the chains);
+//             one with the smaller a is used. E must be a free fluid face (no body beyond it
+//             on the line), so no target reads another forced face's predictor;
 //   fluid     the rest, untouched. A face whose solid neighbour lies along its own direction
 //             carries the wall-normal component: it stays free, the solid face beyond (0)
 //             closes its stencil (the normal velocity at a no-slip wall grows like n^2, so this
@@ -41,9 +41,9 @@
 //
 // A body may reach through the domain's sides and across a periodic direction (vessel walls,
 // channel walls): prescribed faces inside it keep their boundary values.
-// Limits (refused with partita::Error): each interface face needs its outward face E inside
-// the grid and outside the body (bodies and the gaps between them at least two cells wide
-// along every grid line), and the interpolation chains of concave corners must not loop.
+// Limits (refused with partita::Error naming the face): each interface face needs its outward
+// face E inside the grid and free (gaps of a body, and between bodies, more than two faces wide
+// along every grid line).
 #include <array>
 #include <vector>
 
@@ -66,7 +66,7 @@ class SharpBody {
   void add_projection_force(const Vec& gx_phi, const Vec& gy_phi);
   // Throws partita::Error when this body and `other` force a common face or one interpolates
   // from a face the other forces (bodies closer than two cells).
-  void check_apart(const SharpBody& other) const;
+  void check_apart(const SharpBody& other, const MacLayout& layout) const;
   // Sets forced[f] = 1 for every solid and interface face (x-faces in u, y-faces in v).
   void mark_forced(std::vector<char>& u, std::vector<char>& v) const;
   // Records the largest miss of the end-of-step field (m/s): |u_F - w u_E| on interface faces,
@@ -79,31 +79,26 @@ class SharpBody {
   // Face counts (diagnostics and tests): solid and interface faces, x- and y-faces together.
   std::size_t solid_faces() const { return solid_u_.size() + solid_v_.size(); }
   std::size_t interface_faces() const { return iface_u_.size() + iface_v_.size(); }
-  // Inside test used for the classification (the half-open crossing rule above).
+  // Inside test used for the classification: on the outline counts as inside.
   bool inside(double x, double y) const;
 
   struct Row {
     int face;    // the interface face F
     int outer;   // the face E beyond it, or -1 when a = 0 (F on the boundary: target 0)
     double w;    // u_F = w u_E
-    // When E is itself an interface face (concave corners): the index of its row, whose
-    // target is used for u_E (the predictor of a forced face is not a fluid value); rows are
-    // ordered so that this row comes first.
-    int chain = -1;
   };
   const std::vector<Row>& interface_u() const { return iface_u_; }
   const std::vector<Row>& interface_v() const { return iface_v_; }
 
  private:
   void classify(const MacLayout& layout, bool x_faces);
-  static void order_chains(std::vector<Row>& rows, int n_faces, const char* kind);
 
   std::vector<std::array<double, 2>> outline_;
   std::array<double, 4> box_{};  // x_min, x_max, y_min, y_max of the outline
+  double tol_ = 0.0;             // m: points this close to the outline count as inside
   std::vector<int> solid_u_, solid_v_;
   std::vector<Row> iface_u_, iface_v_;
   Vec vol_u_, vol_v_;
-  std::vector<double> target_;  // scratch: the targets of one component's rows
   std::array<double, 2> sum_{0.0, 0.0};  // sum_f g_f V_f, m^3/s^2 per depth
   double slip_ = 0.0;
 };

@@ -169,6 +169,12 @@ class Solver {
   std::size_t decoupled_cells(bool fluid_only = false) const;
   const StepTimes& times() const { return times_; }
   const PressureSolverInterface& pressure_solver() const { return *pressure_; }
+  // Seconds spent factorizing the pressure system the steps use (the masked one of the sharp
+  // bodies when there are any, plus the constructor's).
+  double pressure_factorize_seconds() const {
+    return pressure_->factorize_seconds() +
+           (pressure_sharp_ ? pressure_sharp_->factorize_seconds() : 0.0);
+  }
   // Replaces the pressure solver (before the first step or between steps; the fields are
   // kept). PressureMethod::fft throws partita::Error naming the grid when no direction is
   // uniformly spaced (fast_poisson.hpp).
