@@ -37,3 +37,10 @@ foreach(t wire hub)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(fuzz.${t} PROPERTIES LABELS "fuzz;fault" TIMEOUT 300)
 endforeach()
+# An ordered replay (libFuzzer runs files given by name in that order, a corpus folder by size):
+# the sequence that once completed the hub's handshake (fuzz_seeds.cpp, hub_sequence).
+add_test(NAME fuzz.hub_sequence
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
+    sh -c "rm -rf sequence-hub && mkdir -p sequence-hub && '$<TARGET_FILE:fuzz_seeds>' --hub-sequence sequence-hub && '${CMAKE_BINARY_DIR}/bin/fuzz_hub' sequence-hub/in-*"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(fuzz.hub_sequence PROPERTIES LABELS "fuzz;fault" TIMEOUT 120)

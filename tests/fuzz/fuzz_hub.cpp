@@ -3,12 +3,21 @@
 // sent to it as a ZeroMQ message from a DEALER: byte 0 chooses how the rest is cut into 1-4
 // frames. The hub must answer or ignore, never crash, never stop serving: every 64 inputs a
 // well-formed Hello with a wrong token must still get its BadToken reply.
+//
+// The token is drawn at random when the harness starts, so neither the seeds nor anything the
+// fuzzer can learn hold it. With a fixed token the seeds also carried (once "the-right-token"),
+// a mutated seed Hello joined `solid` after a bit-7 input had joined `fluid`: join() returned
+// as it should, the hub ended, and the liveness check reported a hub that stopped answering
+// (a rare CI failure, seed 3371747047). tests/fuzz/CMakeLists.txt replays that sequence
+// (fuzz.hub_sequence).
 #include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <random>
+#include <sstream>
 #include <thread>
 #include <zmq.hpp>
 
@@ -22,6 +31,15 @@ zmq::context_t* g_ctx = nullptr;
 zmq::socket_t* g_dealer = nullptr;
 std::uint64_t g_inputs = 0;
 std::string g_endpoint;
+std::string g_token;
+
+std::string random_token() {
+  std::random_device rd;
+  std::ostringstream out;
+  out << std::hex;
+  for (int i = 0; i < 4; ++i) out << rd();
+  return "fuzz-" + out.str();
+}
 
 bool await_reply(int ms) {
   zmq::pollitem_t item{g_dealer->handle(), 0, ZMQ_POLLIN, 0};
@@ -40,15 +58,19 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   if (!mkdtemp(tmpl)) std::abort();
   const std::string endpoint = std::string("ipc://") + tmpl + "/hub.sock";
   g_endpoint = endpoint;
-  std::thread([endpoint] {
+  g_token = random_token();
+  std::thread([endpoint, token = g_token] {
     try {
       partita::coupler::Hub::Options o;
       o.endpoint = endpoint;
-      o.token = "the-right-token";
+      o.token = token;
       o.join_timeout_seconds = 1e6;
       o.log = [](const std::string&) {};
       partita::coupler::Hub hub(o, {"fluid", "solid"});
       hub.join();
+      // Only a peer with the token can join, and only the harness has it: say so if it happens.
+      std::cerr << "hub stopped: join() returned, every participant joined (the token leaked "
+                   "to the fuzzer?)" << std::endl;
     } catch (const std::exception& e) {
       // join() may end legitimately (a peer reported failure): that is not a crash, but it
       // ends the hub, so the liveness check below would then abort with this message.
@@ -64,15 +86,15 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  // The token is compared in constant time, so the fuzzer cannot learn it: with bit 7 of byte 0
-  // set, a fresh peer first joins properly as `fluid`, and the input then exercises what comes
+  // The token is random and compared in constant time, so the fuzzer cannot learn it: with bit
+  // 7 of byte 0 set, a fresh peer first joins properly as `fluid`, and the input then exercises what comes
   // after the handshake (order of messages, field checks, early Finalize).
   if (data[0] & 0x80) {
     delete g_dealer;
     g_dealer = new zmq::socket_t(*g_ctx, zmq::socket_type::dealer);
     g_dealer->set(zmq::sockopt::linger, 0);
     g_dealer->connect(g_endpoint);
-    const auto hello = w::encode(w::Hello{"fluid", "the-right-token", {{"tube", 1, {0.0, 1.0}}}});
+    const auto hello = w::encode(w::Hello{"fluid", g_token, {{"tube", 1, {0.0, 1.0}}}});
     g_dealer->send(zmq::buffer(hello.data(), hello.size()), zmq::send_flags::none);
   }
   const int frames = 1 + data[0] % 4;

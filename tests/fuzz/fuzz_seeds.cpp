@@ -1,14 +1,48 @@
 // Writes one valid frame of every message type into the folder given, as a fuzz seed corpus.
+// With --hub-sequence, writes instead the ordered inputs of fuzz.hub_sequence (see main).
+#include <cstring>
 #include <fstream>
 #include <iostream>
+#include <string>
 
 #include "partita/interfaces/wire.hpp"
 
 namespace w = partita::wire;
 
+namespace {
+void write(const std::string& path, const std::vector<std::byte>& bytes) {
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+// The inputs that once stopped fuzz_hub's hub, in the order fuzz_hub is to run them (file names
+// sort in that order): a bit-7 input joins `fluid` with the harness's token, a seed's Hello as
+// `solid` with the seeds' token follows as one frame (byte 0 = 0), then 64 junk frames bring the
+// liveness check. While the harness's token was the seeds' token, `solid` joined and the hub
+// ended; now the Hello must get BadToken and the check must pass.
+void hub_sequence(const std::string& folder) {
+  std::vector<std::byte> in{std::byte{0x80}, std::byte{'x'}};
+  write(folder + "/in-000", in);
+  const auto hello = w::encode(
+      w::Hello{"solid", "the-right-token", {{"tube", 1, {0.0, 0.5, 1.0}}}, w::kCanSaveState});
+  in.assign(1, std::byte{0});
+  in.insert(in.end(), hello.begin(), hello.end());
+  write(folder + "/in-001", in);
+  for (int i = 2; i < 66; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "/in-%03d", i);
+    write(folder + name, {std::byte{0}, std::byte{'j'}, static_cast<std::byte>(i)});
+  }
+}
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc == 3 && std::strcmp(argv[1], "--hub-sequence") == 0) {
+    hub_sequence(argv[2]);
+    return 0;
+  }
   if (argc != 2) {
-    std::cerr << "usage: fuzz_seeds <folder>\n";
+    std::cerr << "usage: fuzz_seeds <folder> | fuzz_seeds --hub-sequence <folder>\n";
     return 2;
   }
   const std::vector<w::Message> seeds = {
@@ -31,10 +65,7 @@ int main(int argc, char** argv) {
       w::Step{w::kOngoing | w::kWindowComplete | w::kWriteCheckpoint | w::kSaveState, 10, 0, 0.1,
               {{"pressure", 1, {1.0, 1.0, 1.0}}}},
   };
-  for (std::size_t i = 0; i < seeds.size(); ++i) {
-    const auto bytes = w::encode(seeds[i]);
-    std::ofstream(std::string(argv[1]) + "/seed-" + std::to_string(i), std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  }
+  for (std::size_t i = 0; i < seeds.size(); ++i)
+    write(std::string(argv[1]) + "/seed-" + std::to_string(i), w::encode(seeds[i]));
   return 0;
 }
