@@ -304,12 +304,13 @@ TEST(Ns2dVerification, SigtermStopsWithTheStateWrittenAndStatus3) {
                            out.string() + ".err";
   // The D/20 run to steady takes about 14 s of CPU. It is stopped once it has taken a step (the
   // progress line of step 1 is flushed), not after a fixed time: under load the set-up alone
-  // took longer than the 2 s this test once slept. The wait gives up after 120 s.
+  // took longer than the 2 s this test once slept. The wait gives up after 120 s, or at once if
+  // the program has ended.
   const std::string log = out.string() + ".log";
   std::filesystem::remove(log);  // a stale one from an earlier run would end the wait at once
   const std::string cmd = "sh -c '" + prog + " & p=$!; i=0; while [ ! -s " + log +
-                          " ] && [ $i -lt 1200 ]; do sleep 0.1; i=$((i+1)); done; sleep 0.3; " +
-                          "kill -TERM $p; wait $p; exit $?'";
+                          " ] && [ $i -lt 1200 ] && kill -0 $p 2>/dev/null; do sleep 0.1; " +
+                          "i=$((i+1)); done; kill -TERM $p; wait $p; exit $?'";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status)) << cmd;
   EXPECT_EQ(WEXITSTATUS(status), 3) << cmd;

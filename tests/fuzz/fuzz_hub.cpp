@@ -2,17 +2,23 @@
 // waits for participants `fluid` and `solid` that never complete a handshake) while each input is
 // sent to it as a ZeroMQ message from a DEALER: byte 0 chooses how the rest is cut into 1-4
 // frames. The hub must answer or ignore, never crash, never stop serving: every 64 inputs a
-// well-formed Hello with a wrong token must still get its BadToken reply.
+// well-formed Hello with a wrong token must still get a reply.
+//
+// join() may end legitimately: an Error (or an early Finalize) from a joined participant stops
+// the run with that participant's reason, as it should. The thread then starts a fresh Hub on the
+// same endpoint (the dealers reconnect), as a new run of the coupler would be; only a crash, a
+// hang or join() returning (every participant joined) is a finding.
 //
 // The token is drawn at random when the harness starts, so neither the seeds nor anything the
 // fuzzer can learn hold it. With a fixed token the seeds also carried (once "the-right-token"),
-// a mutated seed Hello joined `solid` after a bit-7 input had joined `fluid`: join() returned
-// as it should, the hub ended, and the liveness check reported a hub that stopped answering
+// a seed Hello as `solid` from a fresh connection joined after a bit-7 input had joined `fluid`:
+// join() returned, the hub ended, and the liveness check reported a hub that stopped answering
 // (a rare CI failure, seed 3371747047). tests/fuzz/CMakeLists.txt replays that sequence
 // (fuzz.hub_sequence).
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -32,6 +38,7 @@ zmq::socket_t* g_dealer = nullptr;
 std::uint64_t g_inputs = 0;
 std::string g_endpoint;
 std::string g_token;
+std::atomic<std::uint64_t> g_hub_ends{0};  // runs of the hub that ended legitimately
 
 std::string random_token() {
   std::random_device rd;
@@ -60,21 +67,24 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   g_endpoint = endpoint;
   g_token = random_token();
   std::thread([endpoint, token = g_token] {
-    try {
-      partita::coupler::Hub::Options o;
-      o.endpoint = endpoint;
-      o.token = token;
-      o.join_timeout_seconds = 1e6;
-      o.log = [](const std::string&) {};
-      partita::coupler::Hub hub(o, {"fluid", "solid"});
-      hub.join();
-      // Only a peer with the token can join, and only the harness has it: say so if it happens.
-      std::cerr << "hub stopped: join() returned, every participant joined (the token leaked "
-                   "to the fuzzer?)" << std::endl;
-    } catch (const std::exception& e) {
-      // join() may end legitimately (a peer reported failure): that is not a crash, but it
-      // ends the hub, so the liveness check below would then abort with this message.
-      std::cerr << "hub stopped: " << e.what() << std::endl;
+    for (int run = 1;; ++run) {
+      try {
+        partita::coupler::Hub::Options o;
+        o.endpoint = endpoint;
+        o.token = token;
+        o.join_timeout_seconds = 1e6;
+        o.log = [](const std::string&) {};
+        partita::coupler::Hub hub(o, {"fluid", "solid"});
+        hub.join();
+        // Only a peer with the token can join both, and only the harness has it.
+        std::cerr << "hub run " << run << ": join() returned, every participant joined (the "
+                     "token leaked to the fuzzer?)" << std::endl;
+        std::abort();
+      } catch (const std::exception& e) {
+        // A legitimate end of the run (a participant's Error, an early Finalize): start again.
+        g_hub_ends.fetch_add(1);
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
     }
   }).detach();
   g_ctx = new zmq::context_t;
@@ -87,8 +97,9 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   // The token is random and compared in constant time, so the fuzzer cannot learn it: with bit
-  // 7 of byte 0 set, a fresh peer first joins properly as `fluid`, and the input then exercises what comes
-  // after the handshake (order of messages, field checks, early Finalize).
+  // 7 of byte 0 set, a fresh peer first joins properly as `fluid` (or is refused as a duplicate),
+  // and the input then exercises what a joined peer may send while its Hello is unanswered (the
+  // hub never sends Welcome here): refusals, and an Error or Finalize that ends the run.
   if (data[0] & 0x80) {
     delete g_dealer;
     g_dealer = new zmq::socket_t(*g_ctx, zmq::socket_type::dealer);
@@ -108,10 +119,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   await_reply(5);
   if (++g_inputs % 64 == 0) {
+    // Sent up to three times: a Hello written into the connection of a hub that has just ended
+    // is lost with it (the dealer reconnects to the next one within ~100 ms).
     const auto hello = w::encode(w::Hello{"fluid", "a-wrong-token", {}});
-    g_dealer->send(zmq::buffer(hello.data(), hello.size()), zmq::send_flags::none);
-    if (!await_reply(5000)) {
-      std::cerr << "the hub stopped answering after " << g_inputs << " inputs" << std::endl;
+    bool answered = false;
+    for (int attempt = 0; attempt < 3 && !answered; ++attempt) {
+      g_dealer->send(zmq::buffer(hello.data(), hello.size()), zmq::send_flags::none);
+      answered = await_reply(2000);
+    }
+    if (!answered) {
+      std::cerr << "the hub stopped answering after " << g_inputs << " inputs ("
+                << g_hub_ends.load() << " runs of it ended legitimately before)" << std::endl;
       std::abort();
     }
   }

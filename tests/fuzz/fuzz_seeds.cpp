@@ -16,19 +16,28 @@ void write(const std::string& path, const std::vector<std::byte>& bytes) {
 }
 
 // The inputs that once stopped fuzz_hub's hub, in the order fuzz_hub is to run them (file names
-// sort in that order): a bit-7 input joins `fluid` with the harness's token, a seed's Hello as
-// `solid` with the seeds' token follows as one frame (byte 0 = 0), then 64 junk frames bring the
-// liveness check. While the harness's token was the seeds' token, `solid` joined and the hub
-// ended; now the Hello must get BadToken and the check must pass.
+// sort in that order), then 64 inputs in all for the liveness check:
+//   in-000  bit 7: a fresh connection joins `fluid` with the harness's token and sends an Error:
+//           the hub's run ends, as it should (the harness starts a fresh Hub; before this, the
+//           hub was gone for good);
+//   in-001  bit 7: `fluid` joins the fresh hub;
+//   in-002  bit 7: another connection (its `fluid` Hello refused as a duplicate) sends a seed's
+//           Hello as `solid` with the seeds' token. While the harness's token was the seeds',
+//           `solid` joined and join() returned; now it gets BadToken;
+//   in-003.. junk frames.
 void hub_sequence(const std::string& folder) {
-  std::vector<std::byte> in{std::byte{0x80}, std::byte{'x'}};
-  write(folder + "/in-000", in);
-  const auto hello = w::encode(
-      w::Hello{"solid", "the-right-token", {{"tube", 1, {0.0, 0.5, 1.0}}}, w::kCanSaveState});
-  in.assign(1, std::byte{0});
-  in.insert(in.end(), hello.begin(), hello.end());
-  write(folder + "/in-001", in);
-  for (int i = 2; i < 66; ++i) {
+  auto with = [](std::byte first, const std::vector<std::byte>& body) {
+    std::vector<std::byte> in{first};
+    in.insert(in.end(), body.begin(), body.end());
+    return in;
+  };
+  write(folder + "/in-000",
+        with(std::byte{0x80}, w::encode(w::ErrorMsg{w::ErrorCode::ParticipantFailed, "solver failed"})));
+  write(folder + "/in-001", with(std::byte{0x80}, {std::byte{'x'}}));
+  write(folder + "/in-002",
+        with(std::byte{0x80}, w::encode(w::Hello{"solid", "the-right-token",
+                                                 {{"tube", 1, {0.0, 0.5, 1.0}}}, w::kCanSaveState})));
+  for (int i = 3; i < 64; ++i) {
     char name[16];
     std::snprintf(name, sizeof name, "/in-%03d", i);
     write(folder + name, {std::byte{0}, std::byte{'j'}, static_cast<std::byte>(i)});
