@@ -12,7 +12,8 @@ namespace w = partita::wire;
 namespace {
 void write(const std::string& path, const std::vector<std::byte>& bytes) {
   std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
 }
 
 // The inputs that once stopped fuzz_hub's hub, in the order fuzz_hub is to run them (file names
@@ -31,12 +32,12 @@ void hub_sequence(const std::string& folder) {
     in.insert(in.end(), body.begin(), body.end());
     return in;
   };
-  write(folder + "/in-000",
-        with(std::byte{0x80}, w::encode(w::ErrorMsg{w::ErrorCode::ParticipantFailed, "solver failed"})));
+  const auto error = w::encode(w::ErrorMsg{w::ErrorCode::ParticipantFailed, "solver failed"});
+  write(folder + "/in-000", with(std::byte{0x80}, error));
   write(folder + "/in-001", with(std::byte{0x80}, {std::byte{'x'}}));
-  write(folder + "/in-002",
-        with(std::byte{0x80}, w::encode(w::Hello{"solid", "the-right-token",
-                                                 {{"tube", 1, {0.0, 0.5, 1.0}}}, w::kCanSaveState})));
+  const auto solid = w::encode(w::Hello{"solid", "the-right-token", {{"tube", 1, {0.0, 0.5, 1.0}}},
+                                        w::kCanSaveState});
+  write(folder + "/in-002", with(std::byte{0x80}, solid));
   for (int i = 3; i < 64; ++i) {
     char name[16];
     std::snprintf(name, sizeof name, "/in-%03d", i);
