@@ -48,6 +48,14 @@ std::string random_token() {
   return "fuzz-" + out.str();
 }
 
+// A fresh DEALER connected to the hub (its previous one, if any, closed first).
+void fresh_dealer() {
+  delete g_dealer;
+  g_dealer = new zmq::socket_t(*g_ctx, zmq::socket_type::dealer);
+  g_dealer->set(zmq::sockopt::linger, 0);
+  g_dealer->connect(g_endpoint);
+}
+
 bool await_reply(int ms) {
   zmq::pollitem_t item{g_dealer->handle(), 0, ZMQ_POLLIN, 0};
   bool got = false;
@@ -80,7 +88,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
         std::cerr << "hub run " << run << ": join() returned, every participant joined (the "
                      "token leaked to the fuzzer?)" << std::endl;
         std::abort();
-      } catch (const std::exception& e) {
+      } catch (const std::exception&) {
         // A legitimate end of the run (a participant's Error, an early Finalize): start again.
         g_hub_ends.fetch_add(1);
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -88,9 +96,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     }
   }).detach();
   g_ctx = new zmq::context_t;
-  g_dealer = new zmq::socket_t(*g_ctx, zmq::socket_type::dealer);
-  g_dealer->set(zmq::sockopt::linger, 0);
-  g_dealer->connect(endpoint);
+  fresh_dealer();
   return 0;
 }
 
@@ -101,10 +107,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // and the input then exercises what a joined peer may send while its Hello is unanswered (the
   // hub never sends Welcome here): refusals, and an Error or Finalize that ends the run.
   if (data[0] & 0x80) {
-    delete g_dealer;
-    g_dealer = new zmq::socket_t(*g_ctx, zmq::socket_type::dealer);
-    g_dealer->set(zmq::sockopt::linger, 0);
-    g_dealer->connect(g_endpoint);
+    fresh_dealer();
     const auto hello = w::encode(w::Hello{"fluid", g_token, {{"tube", 1, {0.0, 1.0}}}});
     g_dealer->send(zmq::buffer(hello.data(), hello.size()), zmq::send_flags::none);
   }
