@@ -410,6 +410,11 @@ int run(const Args& args) {
     if (!coupler.running) {
       progress.clear();
       if (!exited_ok(coupler.status)) {
+        // The coupler's abort reaches the participants at once; a participant whose own refusal
+        // stopped the run may still be writing its account to its log. A moment to exit by
+        // themselves (they normally do within milliseconds) before stop_all's SIGTERM, which
+        // could cut that account off (seen: the solid's message missing from solid.log).
+        wait_all(children, 2.0);
         const std::string summary = read_file(rf.dir / "summary.json");
         const std::string err = json_value(summary, "error");
         failure = "the coupler " + describe_status(coupler.status) +
@@ -450,14 +455,7 @@ int run(const Args& args) {
   }
   // Participants get a moment to finish after a successful coupler; anything left is stopped.
   if (failure.empty()) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (std::chrono::steady_clock::now() < deadline) {
-      reap(children);
-      bool any = false;
-      for (const auto& c : children) any = any || c.running;
-      if (!any) break;
-      ::usleep(20000);
-    }
+    wait_all(children, 10.0);
     for (std::size_t i = 1; i < children.size(); ++i) {
       if (!children[i].running && !exited_ok(children[i].status)) {
         failure = "participant `" + children[i].name + "` " + describe_status(children[i].status) +

@@ -101,18 +101,23 @@ void reap(std::vector<Child>& children) {
   }
 }
 
+bool wait_all(std::vector<Child>& children, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (true) {
+    reap(children);
+    bool any = false;
+    for (const auto& c : children) any = any || c.running;
+    if (!any) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 void stop_all(std::vector<Child>& children, double grace_seconds) {
   for (auto& c : children) {
     if (c.running) ::kill(-c.pid, SIGTERM);  // the whole group: a wrapper script's children too
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_seconds);
-  while (std::chrono::steady_clock::now() < deadline) {
-    reap(children);
-    bool any = false;
-    for (const auto& c : children) any = any || c.running;
-    if (!any) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  if (wait_all(children, grace_seconds)) return;
   for (auto& c : children) {
     if (c.running) {
       ::kill(-c.pid, SIGKILL);

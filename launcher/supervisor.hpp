@@ -32,6 +32,8 @@ struct Child {
 Child spawn(const ProcessSpec& spec);
 // Non-blocking: updates `running` and `status` of children that have exited.
 void reap(std::vector<Child>& children);
+// Up to `seconds` for every running child to exit by itself (no signal); true if none runs.
+bool wait_all(std::vector<Child>& children, double seconds);
 // SIGTERM to each running child, up to `grace_seconds` for them to exit, then SIGKILL.
 void stop_all(std::vector<Child>& children, double grace_seconds);
 // "exited with status 3", "was killed by signal 11 (Segmentation fault)".
