@@ -163,6 +163,30 @@ TEST(Ns2dChannel, InflowOutflowKeepsParabola) {
   EXPECT_LT(s.max_divergence(), 1e-10);
 }
 
+TEST(Ns2dChannel, InflowRampIsTheCosineRampOfTheTurekHronProfile) {
+  // Turek & Hron 2006 (shared/reference/turek_hron.toml): U(y, t) = 1.5 Ubar 4 y (H - y) / H^2
+  // times (1 - cos(pi t / T)) / 2 for t < T, then the full parabola; mean Ubar, peak 1.5 Ubar.
+  const double ubar = 2.0, y0 = 0.1, H = 0.41, T = 2.0;
+  const auto u = parabolic_inflow(ubar, y0, H, T);
+  EXPECT_EQ(u(y0, 5.0), 0.0);       // no slip at both walls
+  EXPECT_NEAR(u(y0 + H, 5.0), 0.0, 1e-14);
+  EXPECT_NEAR(u(y0 + H / 2, T), 1.5 * ubar, 1e-13);  // the peak, reached at t = T
+  EXPECT_NEAR(u(y0 + H / 2, 10 * T), 1.5 * ubar, 1e-13);
+  EXPECT_EQ(u(y0 + H / 2, 0.0), 0.0);  // starts from rest
+  EXPECT_NEAR(u(y0 + H / 2, T / 2), 0.75 * ubar, 1e-13);  // half way in time: half the peak
+  // Smooth at t = T (zero slope): 1 - f(T - e) = (pi e / T)^2 / 4 to leading order.
+  const double e = 1e-3 * T;
+  EXPECT_NEAR(1.0 - u(y0 + H / 2, T - e) / (1.5 * ubar), std::pow(std::numbers::pi * 1e-3, 2) / 4,
+              1e-9);
+  // The mean over the channel is Ubar (midpoint rule, exact to O(n^-2) for a parabola).
+  const int n = 1000;
+  double mean = 0.0;
+  for (int k = 0; k < n; ++k) mean += u(y0 + (k + 0.5) * H / n, T) / n;
+  EXPECT_NEAR(mean, ubar, 1e-5);
+  // No ramp: the full profile from t = 0.
+  EXPECT_NEAR(parabolic_inflow(ubar, y0, H, 0.0)(y0 + H / 2, 0.0), 1.5 * ubar, 1e-13);
+}
+
 TEST(Ns2dTimeStep, FixedStepAboveCourantLimitIsAnError) {
   auto s = taylor_green(16, 0.05, 0.1);
   try {
