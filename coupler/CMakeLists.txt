@@ -1,6 +1,7 @@
 # The coupler, one folder and one library per concept (each may be tested alone):
 #   acceleration/  partita_acceleration   constant, Aitken, IQN-ILS
 #   transport/     partita_transport      ZeroMQ hub the participants connect to
+#   mapping/       partita_mapping        data mapping between non-matching interface points
 #   convergence/ predictor/ scheme/ output/ config/  partita_coupler_core
 # partita-coupler (app/) is the process the launcher starts.
 function(partita_coupler_lib name)
@@ -21,8 +22,10 @@ endfunction()
 partita_coupler_lib(partita_acceleration acceleration)
 partita_coupler_lib(partita_transport transport)
 target_link_libraries(partita_transport PUBLIC partita_interfaces PRIVATE partita_zmq)
+partita_coupler_lib(partita_mapping mapping)
 partita_coupler_lib(partita_coupler_core convergence predictor scheme output config)
 target_link_libraries(partita_coupler_core PUBLIC partita_acceleration partita_transport
+  partita_mapping
   PRIVATE partita_hdf5)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
