@@ -5,3 +5,4 @@ partita_add_gtest(test_acceleration_state SOURCES test_acceleration_state.cpp LI
 partita_add_gtest(test_scheme_restart SOURCES test_scheme_restart.cpp LIBS partita_coupler_core)
 partita_add_gtest(test_mapping SOURCES test_mapping.cpp LIBS partita_mapping)
 partita_add_gtest(test_mapping_flag SOURCES test_mapping_flag.cpp LIBS partita_mapping)
+partita_add_gtest(test_mapping_errors SOURCES test_mapping_errors.cpp LIBS partita_mapping LABELS unit fault)
