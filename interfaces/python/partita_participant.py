@@ -40,7 +40,7 @@ except ImportError:  # numpy is optional
     _np = None
 
 MAGIC = 0x41545250  # bytes "PRTA"
-VERSION = 2
+VERSION = 3
 HEADER_BYTES = 16
 DEFAULT_MAX_MESSAGE_BYTES = 1 << 30  # 1 GiB, as the C++ side
 LINGER_MS = 1000  # time a last Error/Finalize may take to leave at close
@@ -257,13 +257,24 @@ def decode(frame, max_message_bytes=DEFAULT_MAX_MESSAGE_BYTES):
     elif mtype == HELLO:
         m = {"participant": r.string("participant name"), "token": r.string("token"),
              "meshes": []}
-        for i in range(r.count(16, "mesh count")):
+        for i in range(r.count(28, "mesh count")):
             name = r.string("mesh #%d name" % (i + 1))
             dim = r.u32("mesh `%s` dim" % name)
             n = r.u64("mesh `%s` coordinate count" % name)
             if dim not in (1, 2, 3) or n % dim:
                 r.fail(CODE["Malformed"], "mesh `%s`: dim %d with %d coordinates" % (name, dim, n))
-            m["meshes"].append((name, dim, r.f64s(n, "mesh `%s` coordinates" % name)))
+            coords = r.f64s(n, "mesh `%s` coordinates" % name)
+            cv = r.u32("mesh `%s` cell vertices" % name)
+            k = r.u64("mesh `%s` cell index count" % name)
+            if cv not in (0, 2, 3) or (cv == 0 and k) or (cv and k % cv):
+                r.fail(CODE["Malformed"], "mesh `%s`: %d cell vertices with %d indices"
+                       % (name, cv, k))
+            r.claim(k, 4, "mesh `%s` cell index count" % name, "indices")
+            cells = [r.u32("mesh `%s` cell index" % name) for _ in range(k)]
+            if any(c >= n // dim for c in cells):
+                r.fail(CODE["Malformed"], "mesh `%s`: a cell index is not one of its %d points"
+                       % (name, n // dim))
+            m["meshes"].append((name, dim, coords, cv, cells))
         m["capabilities"] = r.u32("capabilities")
     elif mtype == INITIAL:
         m = {"fields": r.fields()}
@@ -310,6 +321,7 @@ class Participant:
         self._state = self.CREATED
         self._failure = ""
         self._mesh_order, self._meshes = [], {}  # name -> (dim, coords list)
+        self._cells = {}  # name -> (vertices per cell, indices), optional
         self._welcome = None
         self._written, self._received = {}, {}
         self._step = {"flags": 0, "window": 0, "iteration": 0, "time": 0.0}
@@ -525,6 +537,31 @@ class Participant:
         self._meshes[name] = (dim, coords)
         self._mesh_order.append(name)
 
+    def set_mesh_cells(self, name, vertices_per_cell, indices):
+        """Optional, after add_mesh(name), before initialize(): the mesh's cells (segments of 2
+        indices for a 2D mesh, triangles of 3 for a 3D one), for the coupler's projection mapping."""
+        self._require_usable("set_mesh_cells")
+        if self._state != self.CREATED:
+            raise PartitaError("%s: set_mesh_cells(`%s`) after initialize(); give the cells before "
+                               "initialize()" % (self._who(), name))
+        if name not in self._meshes:
+            raise PartitaError("%s: set_mesh_cells(`%s`) before add_mesh() of that mesh; declare "
+                               "the mesh first" % (self._who(), name))
+        dim, coords = self._meshes[name]
+        if (vertices_per_cell, dim) not in ((2, 2), (3, 3)):
+            raise PartitaError("%s: mesh `%s` of dim %d takes cells of %d vertices, not %r"
+                               % (self._who(), name, dim, dim, vertices_per_cell))
+        indices = [int(i) for i in indices]
+        if not indices or len(indices) % vertices_per_cell:
+            raise PartitaError("%s: mesh `%s` cells: %d indices, expected a positive multiple of %d"
+                               % (self._who(), name, len(indices), vertices_per_cell))
+        points = len(coords) // dim
+        for i, c in enumerate(indices):
+            if not 0 <= c < points:
+                raise PartitaError("%s: mesh `%s` cell index #%d is %d, but the mesh has %d points "
+                                   "(indices start at 0)" % (self._who(), name, i, c, points))
+        self._cells[name] = (vertices_per_cell, indices)
+
     def initialize(self):
         self._require_usable("initialize")
         if self._state != self.CREATED:
@@ -536,7 +573,10 @@ class Participant:
                 struct.pack("<I", len(self._mesh_order))]
         for name in self._mesh_order:
             dim, coords = self._meshes[name]
-            body.append(_pack_str(name) + struct.pack("<IQ", dim, len(coords)) + _pack_f64s(coords))
+            cv, cells = self._cells.get(name, (0, []))
+            body.append(_pack_str(name) + struct.pack("<IQ", dim, len(coords)) + _pack_f64s(coords)
+                        + struct.pack("<IQ", cv, len(cells))
+                        + struct.pack("<%dI" % len(cells), *cells))
         body.append(struct.pack("<I", CAN_SAVE_STATE if self._restartable else 0))
         self._send(encode(HELLO, b"".join(body)))
         self._state = self.JOINING

@@ -55,6 +55,8 @@ struct Participant::Impl {
   struct Mesh {
     int dim = 1;
     std::vector<double> coords;
+    std::uint32_t cell_vertices = 0;
+    std::vector<std::uint32_t> cells;
     std::size_t points() const { return coords.size() / static_cast<std::size_t>(dim); }
   };
 
@@ -410,6 +412,36 @@ void Participant::add_mesh(const std::string& name, int dim, std::span<const dou
   d.mesh_order.push_back(name);
 }
 
+void Participant::set_mesh_cells(const std::string& name, int vertices_per_cell,
+                                 std::span<const std::uint32_t> indices) {
+  Impl& d = *impl_;
+  d.require_usable("set_mesh_cells");
+  if (d.state != Impl::State::Created)
+    throw Error(d.who() + ": set_mesh_cells(" + backticked(name) +
+                ") after initialize(); give the cells before initialize()");
+  const auto it = d.meshes.find(name);
+  if (it == d.meshes.end())
+    throw Error(d.who() + ": set_mesh_cells(" + backticked(name) +
+                ") before add_mesh() of that mesh; declare the mesh first");
+  Impl::Mesh& m = it->second;
+  const bool fits = (vertices_per_cell == 2 && m.dim == 2) || (vertices_per_cell == 3 && m.dim == 3);
+  if (!fits)
+    throw Error(d.who() + ": mesh " + backticked(name) + " of dim " + std::to_string(m.dim) +
+                " takes cells of " + (m.dim == 3 ? "3 vertices (triangles)" : "2 vertices (segments)") +
+                ", not " + std::to_string(vertices_per_cell));
+  if (indices.empty() || indices.size() % static_cast<std::size_t>(vertices_per_cell) != 0)
+    throw Error(d.who() + ": mesh " + backticked(name) + " cells: " +
+                std::to_string(indices.size()) + " indices, expected a positive multiple of " +
+                std::to_string(vertices_per_cell));
+  for (std::size_t i = 0; i < indices.size(); ++i)
+    if (indices[i] >= m.points())
+      throw Error(d.who() + ": mesh " + backticked(name) + " cell index #" + std::to_string(i) +
+                  " is " + std::to_string(indices[i]) + ", but the mesh has " +
+                  std::to_string(m.points()) + " points (indices start at 0)");
+  m.cell_vertices = static_cast<std::uint32_t>(vertices_per_cell);
+  m.cells.assign(indices.begin(), indices.end());
+}
+
 void Participant::initialize() {
   Impl& d = *impl_;
   d.require_usable("initialize");
@@ -420,7 +452,8 @@ void Participant::initialize() {
   wire::Hello hello{d.opt.name, d.opt.token, {}, d.restartable ? wire::kCanSaveState : 0u};
   for (const auto& name : d.mesh_order) {
     const auto& m = d.meshes.at(name);
-    hello.meshes.push_back({name, static_cast<std::uint32_t>(m.dim), m.coords});
+    hello.meshes.push_back(
+        {name, static_cast<std::uint32_t>(m.dim), m.coords, m.cell_vertices, m.cells});
   }
   d.send(hello);
   d.state = Impl::State::Joining;

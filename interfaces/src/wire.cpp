@@ -38,6 +38,29 @@ T load_le(const std::byte* p) {
   throw ProtocolError(ErrorCode::Malformed, "cannot encode: " + what);
 }
 
+// What is wrong with a mesh's cells (empty when nothing): cell_vertices 0 (no cells, then no
+// indices), 2 (segments) or 3 (triangles); the index count a multiple of it; every index a point.
+std::string cells_problem(std::uint32_t cell_vertices, const std::vector<std::uint32_t>& cells,
+                          std::size_t points) {
+  if (cell_vertices == 0) {
+    if (!cells.empty())
+      return "cell vertices is 0 (no cells) but " + std::to_string(cells.size()) +
+             " cell indices follow";
+    return {};
+  }
+  if (cell_vertices != 2 && cell_vertices != 3)
+    return "cell vertices is " + std::to_string(cell_vertices) +
+           " (accepted: 0 = no cells, 2 = segments, 3 = triangles)";
+  if (cells.size() % cell_vertices != 0)
+    return "cell index count " + std::to_string(cells.size()) + " is not a multiple of " +
+           std::to_string(cell_vertices) + " cell vertices";
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (cells[i] >= points)
+      return "cell index #" + std::to_string(i) + " is " + std::to_string(cells[i]) +
+             ", but the mesh has " + std::to_string(points) + " points";
+  return {};
+}
+
 // Counts bytes; validates what decode() would reject so a bad message fails at the sender.
 class Sizer {
  public:
@@ -51,6 +74,7 @@ class Sizer {
     n_ += 4 + s.size();
   }
   void f64s(const std::vector<double>& v) { n_ += 8 * v.size(); }
+  void u32s(const std::vector<std::uint32_t>& v) { n_ += 4 * v.size(); }
   void blob(const std::vector<std::uint8_t>& b) { n_ += 8 + b.size(); }
   template <class C>
   void count(const C& c) {
@@ -85,6 +109,9 @@ class Writer {
       for (std::size_t i = 0; i < v.size(); ++i)
         store_le(dst + 8 * i, std::bit_cast<std::uint64_t>(v[i]));
     }
+  }
+  void u32s(const std::vector<std::uint32_t>& v) {
+    for (const std::uint32_t x : v) u32(x);
   }
   void blob(const std::vector<std::uint8_t>& b) {
     u64(b.size());
@@ -128,11 +155,17 @@ void layout(S& s, const MeshDecl& m) {
     if (m.coords.size() % m.dim != 0)
       encode_fail("mesh `" + m.name + "` has " + std::to_string(m.coords.size()) +
                   " coordinates, not a multiple of its dim " + std::to_string(m.dim));
+    if (const std::string why = cells_problem(m.cell_vertices, m.cells, m.coords.size() / m.dim);
+        !why.empty())
+      encode_fail("mesh `" + m.name + "`: " + why);
   }
   s.str(m.name);
   s.u32(m.dim);
   s.u64(m.coords.size());
   s.f64s(m.coords);
+  s.u32(m.cell_vertices);
+  s.u64(m.cells.size());
+  s.u32s(m.cells);
 }
 
 template <class S>
@@ -279,6 +312,15 @@ class Reader {
     return v;
   }
 
+  std::vector<std::uint32_t> u32s(std::uint64_t count, const char* what) {
+    check_claim(count, 4, what, "indices");
+    const std::size_t n = static_cast<std::size_t>(count);
+    std::vector<std::uint32_t> v(n);
+    const std::byte* src = take(4 * n, what);
+    for (std::size_t i = 0; i < n; ++i) v[i] = load_le<std::uint32_t>(src + 4 * i);
+    return v;
+  }
+
   // A u64-counted byte blob.
   std::vector<std::uint8_t> blob(const char* what) {
     const std::uint64_t n = u64(what);
@@ -350,7 +392,7 @@ class Reader {
 
 // Smallest encodings, used to bound element counts before allocating.
 constexpr std::size_t kMinFieldBytes = 4 + 4 + 8;  // empty name, components, count
-constexpr std::size_t kMinMeshBytes = 4 + 4 + 8;   // empty name, dim, count
+constexpr std::size_t kMinMeshBytes = 4 + 4 + 8 + 4 + 8;  // empty name, dim, counts, cells
 constexpr std::size_t kMinSpecBytes = 4 + 4 + 4;   // two empty strings, components
 
 std::string backticked(const std::string& s) { return "`" + s + "`"; }
@@ -394,6 +436,12 @@ MeshDecl read_mesh(Reader& r, std::size_t index) {
     r.fail(ErrorCode::Malformed, "coordinate count " + std::to_string(n) +
                                      " is not a multiple of dim " + std::to_string(m.dim));
   m.coords = r.f64s(n, "coordinate count");
+  m.cell_vertices = r.u32("cell vertices");
+  const std::uint64_t k = r.u64("cell index count");
+  m.cells = r.u32s(k, "cell index count");
+  if (const std::string why = cells_problem(m.cell_vertices, m.cells, m.coords.size() / m.dim);
+      !why.empty())
+    r.fail(ErrorCode::Malformed, why);
   return m;
 }
 

@@ -74,6 +74,8 @@ int main(int argc, char** argv) {
                  {'P', 'S', 'B', '1', 'd', 0, 0, 0, 0, 0, 0, 0xf0, 0x3f}},
       w::Step{w::kOngoing | w::kWindowComplete | w::kWriteCheckpoint | w::kSaveState, 10, 0, 0.1,
               {{"pressure", 1, {1.0, 1.0, 1.0}}}},
+      // Protocol 3: a mesh with its segments.
+      w::Hello{"fluid", "the-right-token", {{"flag", 2, {0, 0, 1, 0, 1, 1}, 2, {0, 1, 1, 2}}}},
   };
   for (std::size_t i = 0; i < seeds.size(); ++i)
     write(std::string(argv[1]) + "/seed-" + std::to_string(i), w::encode(seeds[i]));

@@ -127,7 +127,7 @@ def fuzz():
                   + pp._pack_field("a", 1, [1, 2]) + pp._pack_state(1, b"\x00\x01\x02")),
         pp.encode(pp.HELLO, pp._pack_str("solid") + pp._pack_str("t") + struct.pack("<I", 1)
                   + pp._pack_str("m") + struct.pack("<IQ", 1, 1) + pp._pack_f64s([0.5])
-                  + struct.pack("<I", pp.CAN_SAVE_STATE)),
+                  + struct.pack("<IQ", 0, 0) + struct.pack("<I", pp.CAN_SAVE_STATE)),
         pp.encode(pp.ERROR, struct.pack("<I", 9) + pp._pack_str("boom")),
         pp.encode(pp.BYE, b""),
     ]

@@ -102,7 +102,7 @@ TEST(HubFaults, GarbageGetsAClearErrorAndTheRunStillCompletes) {
   put_u16(v1, 4, 1);  // a participant built against protocol 1
   raw.send_bytes(v1);
   check("version 1", w::ErrorCode::VersionMismatch,
-        "peer speaks Partita wire version 1, this side speaks version 2");
+        "peer speaks Partita wire version 1, this side speaks version 3");
 
   raw.send(w::Hello{"solid", "guessed", {{"tube", 1, kTube}}});
   check("wrong token", w::ErrorCode::BadToken, "token refused");

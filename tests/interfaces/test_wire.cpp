@@ -32,6 +32,9 @@ std::vector<w::Message> samples() {
       w::Welcome{0.01, 1.0, 100, 0, {}, {}, 1, {}},  // restarted with an empty state
       w::Advance{0.01, 0.5, {{"area", 1, {1.0}}}, 1, std::vector<std::uint8_t>(300, 0xab)},
       w::Step{w::kOngoing | w::kWindowComplete | w::kSaveState, 20, 0, 0.2, {}},
+      // Protocol 3: meshes with segments and triangles.
+      w::Hello{"fluid", "t", {{"flag", 2, {0, 0, 1, 0, 1, 1}, 2, {0, 1, 1, 2, 2, 0}},
+                              {"skin", 3, {0, 0, 0, 1, 0, 0, 0, 1, 0}, 3, {0, 1, 2}}}},
   };
 }
 
@@ -89,9 +92,9 @@ TEST(Wire, EveryMessageTypeRoundTrips) {
 
 TEST(Wire, HeaderLayoutIsLittleEndianAsDocumented) {
   const auto f = w::encode(w::ErrorMsg{w::ErrorCode::BadToken, "no"});
-  // "PRTA", version 2, type 8, body 4 (code) + 4 (length) + 2 (text) = 10 bytes.
+  // "PRTA", version 3, type 8, body 4 (code) + 4 (length) + 2 (text) = 10 bytes.
   const auto expected = bytes(
-      {'P', 'R', 'T', 'A', 2, 0, 8, 0, 10, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 2, 0, 0, 0, 'n', 'o'});
+      {'P', 'R', 'T', 'A', 3, 0, 8, 0, 10, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 2, 0, 0, 0, 'n', 'o'});
   EXPECT_EQ(f, expected);
 }
 
@@ -124,17 +127,57 @@ TEST(Wire, VersionMismatchNamesBothVersions) {
   auto f = w::encode(w::Bye{});
   put_u16(f, 4, 1);  // a peer built before restart support
   EXPECT_WIRE_ERROR(f, VersionMismatch,
-                    "peer speaks Partita wire version 1, this side speaks version 2");
-  put_u16(f, 4, 3);
+                    "peer speaks Partita wire version 1, this side speaks version 3");
+  put_u16(f, 4, 2);  // a peer built before meshes had cells
   EXPECT_WIRE_ERROR(f, VersionMismatch,
-                    "peer speaks Partita wire version 3, this side speaks version 2");
+                    "peer speaks Partita wire version 2, this side speaks version 3");
+  put_u16(f, 4, 4);
+  EXPECT_WIRE_ERROR(f, VersionMismatch,
+                    "peer speaks Partita wire version 4, this side speaks version 3");
+}
+
+// Version 3: a mesh ends with u32 cell vertices | u64 index count | u32 indices.
+TEST(Wire, Version3MeshCarriesItsCells) {
+  const w::MeshDecl m{"m", 2, {0.0, 0.0, 1.0, 0.0, 1.0, 1.0}, 2, {0, 1, 1, 2}};
+  const auto h = w::encode(w::Hello{"a", "b", {m}, 0});
+  // header | 'a' | 'b' | u32 1 mesh | u32 1 'm' | u32 2 | u64 6 | 6 f64 | u32 2 | u64 4 | 4 u32 | caps
+  ASSERT_EQ(h.size(), 16u + 5 + 5 + 4 + 5 + 4 + 8 + 48 + 4 + 8 + 16 + 4);
+  EXPECT_EQ(std::vector<std::byte>(h.end() - 32, h.end() - 4),
+            bytes({2, 0, 0, 0, 4, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0}));
+  const auto back = std::get<w::Hello>(w::decode(h));
+  EXPECT_EQ(back.meshes.at(0), m);
+  // A mesh without cells sends 0, 0.
+  const auto plain = w::encode(w::Hello{"a", "b", {{"m", 1, {0.5}}}, 0});
+  EXPECT_EQ(std::vector<std::byte>(plain.end() - 16, plain.end() - 4),
+            bytes({0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
+  // What decode refuses, the encoder refuses too: an index past the points, a count that is not
+  // a multiple of the cell size, indices with no cells, a cell size other than 0, 2, 3.
+  const std::size_t cv_at = h.size() - 32;  // the u32 cell vertices
+  auto f = h;
+  put_u32(f, h.size() - 8, 3);
+  EXPECT_WIRE_ERROR(f, Malformed, "cell index #3 is 3, but the mesh has 3 points");
+  f = h;
+  put_u32(f, cv_at, 3);
+  EXPECT_WIRE_ERROR(f, Malformed, "cell index count 4 is not a multiple of 3 cell vertices");
+  f = h;
+  put_u32(f, cv_at, 0);
+  EXPECT_WIRE_ERROR(f, Malformed, "cell vertices is 0 (no cells) but 4 cell indices follow");
+  f = h;
+  put_u32(f, cv_at, 4);
+  EXPECT_WIRE_ERROR(f, Malformed, "cell vertices is 4 (accepted: 0 = no cells, 2 = segments");
+  f = h;
+  put_u64(f, cv_at + 4, std::uint64_t{1} << 61);
+  EXPECT_WIRE_ERROR(f, Oversized, "cell index count claims");
+  EXPECT_THROW(w::encode(w::Hello{"a", "b", {{"m", 2, {0.0, 0.0}, 2, {0, 1}}}, 0}),
+               w::ProtocolError);
+  EXPECT_THROW(w::encode(w::Hello{"a", "b", {{"m", 2, {0.0, 0.0}, 0, {0}}}, 0}), w::ProtocolError);
 }
 
 // Version 2's body layouts, byte by byte: Hello ends with its capabilities, Welcome with
 // restarted | state, Advance with has_state | state.
 TEST(Wire, Version2BodyLayouts) {
   const auto h = w::encode(w::Hello{"a", "b", {}, w::kCanSaveState});
-  // u32 1 'a' | u32 1 'b' | u32 0 meshes | u32 capabilities
+  // u32 1 'a' | u32 1 'b' | u32 0 meshes | u32 capabilities (layout unchanged in version 3)
   EXPECT_EQ(std::vector<std::byte>(h.begin() + 16, h.end()),
             bytes({1, 0, 0, 0, 'a', 1, 0, 0, 0, 'b', 0, 0, 0, 0, 1, 0, 0, 0}));
   const auto a = w::encode(w::Advance{0.5, 0.25, {}, 1, {9, 8}});
@@ -231,13 +274,14 @@ TEST(Wire, HostileCountsAreCheckedBeforeAllocating) {
   EXPECT_WIRE_ERROR(f, Oversized, "mesh count claims 4294967295 elements");
   // A coordinate count of 2^60 doubles inside a small frame.
   auto g = w::encode(w::Hello{"f", "t", {{"m", 1, {1.0}}}});
-  const std::size_t count_at = g.size() - 20;  // u64 count, one double, u32 capabilities
+  // u64 count, one double, u32 cell vertices, u64 index count, u32 capabilities
+  const std::size_t count_at = g.size() - 32;
   put_u64(g, count_at, std::uint64_t{1} << 60);
   EXPECT_WIRE_ERROR(g, Oversized,
                     "mesh #1 `m`: coordinate count claims 1152921504606846976 doubles");
   // A count below the limit but beyond the frame is Truncated, and says how much is left.
   put_u64(g, count_at, 1000);
-  EXPECT_WIRE_ERROR(g, Truncated, "claims 1000 doubles (at least 8000 bytes) but only 12 bytes");
+  EXPECT_WIRE_ERROR(g, Truncated, "claims 1000 doubles (at least 8000 bytes) but only 24 bytes");
   // A string longer than the frame.
   auto s = w::encode(w::ErrorMsg{w::ErrorCode::Unexpected, "abc"});
   put_u32(s, 20, 4000);
@@ -253,7 +297,7 @@ TEST(Wire, InconsistentCountsAreMalformed) {
   put_u32(f, components_at, 0);
   EXPECT_WIRE_ERROR(f, Malformed, "components is 0");
   auto m = w::encode(w::Hello{"f", "t", {{"m", 1, {1.0}}}});
-  put_u32(m, m.size() - 24, 5);  // dim (then u64 count, one double, u32 capabilities)
+  put_u32(m, m.size() - 36, 5);  // dim (then u64 count, one double, 12 bytes of cells, u32 caps)
   EXPECT_WIRE_ERROR(m, Malformed, "dim is 5 (accepted: 1, 2, 3)");
 }
 

@@ -59,6 +59,11 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   void add_mesh(const std::string& name, int dim, std::span<const double> coords);
+  // Optional, after add_mesh(name) and before initialize(): the mesh's cells, so the coupler can
+  // project onto them (mapping "nearest-projection"): segments (2 indices each) for a 2D mesh,
+  // triangles (3) for a 3D one, indices into the mesh's points from 0.
+  void set_mesh_cells(const std::string& name, int vertices_per_cell,
+                      std::span<const std::uint32_t> indices);
   void initialize();
 
   bool ongoing() const;

@@ -7,7 +7,8 @@
 //   string: u32 byte count | UTF-8 bytes (no terminator)
 //   field:  string name | u32 components | u64 value count | f64 values[count]
 //           (count = points * components, point-major: x0 y0 x1 y1 ...)
-//   mesh:   string name | u32 dim | u64 coordinate count | f64 coords[count] (point-major)
+//   mesh:   string name | u32 dim | u64 coordinate count | f64 coords[count] (point-major) |
+//           u32 cell vertices (0 none, 2 segments, 3 triangles) | u64 index count | u32 indices
 //   list:   u32 element count | elements
 //   bytes:  u64 byte count | bytes (an opaque participant state blob)
 //   Bodies (in order): Hello    string participant | string token | list<mesh> | u32 capabilities
@@ -23,7 +24,8 @@
 // Structural rules decode() enforces (semantic ones, such as which fields a participant may
 // write, belong to Participant and Hub): strings are valid UTF-8; components >= 1 and the value
 // count a multiple of it; mesh dim 1..3 and the coordinate count a multiple of it; no bytes
-// after the last element; restarted and has_state are 0 or 1, and 0 comes with an empty state.
+// after the last element; restarted and has_state are 0 or 1, and 0 comes with an empty state;
+// mesh cells as described above, every index below the mesh's point count.
 // Non-finite doubles pass: the coupler judges them, with diagnostics.
 //
 // decode() never trusts a length: it checks every count against the bytes left and against the
@@ -40,7 +42,7 @@
 namespace partita::wire {
 
 inline constexpr std::uint32_t kMagic = 0x41545250u;  // bytes 'P' 'R' 'T' 'A'
-inline constexpr std::uint16_t kVersion = 2;
+inline constexpr std::uint16_t kVersion = 3;  // 3: meshes carry cells (segments, triangles)
 inline constexpr std::size_t kHeaderBytes = 16;
 inline constexpr std::size_t kDefaultMaxMessageBytes = std::size_t{1} << 30;  // 1 GiB
 
@@ -90,6 +92,10 @@ struct MeshDecl {
   std::string name;
   std::uint32_t dim = 1;
   std::vector<double> coords;  // points * dim
+  // Optional cells for mappings that project onto the partner's elements: 0 (none), 2
+  // (segments) or 3 (triangles) indices per cell, into this mesh's points.
+  std::uint32_t cell_vertices = 0;
+  std::vector<std::uint32_t> cells;
   bool operator==(const MeshDecl&) const = default;
 };
 
