@@ -23,6 +23,7 @@
 #include "coupler/config/case_spec.hpp"
 #include "coupler/output/checkpoint.hpp"
 #include "coupler/output/run_output.hpp"
+#include "coupler/scheme/mapped_link.hpp"
 #include "coupler/scheme/scheme.hpp"
 #include "coupler/transport/hub.hpp"
 #include "partita/common/error.hpp"
@@ -85,6 +86,9 @@ struct Summary {
   double loop_seconds = 0;     // the time-window loop alone
   double loop_wait_seconds = 0;  // of which blocked waiting for participants
   std::uint64_t restarted_from = 0;  // the checkpoint's window, 0 for a fresh run
+  std::vector<std::string> mappings;  // "field: method, constraint, n -> m points"
+  double mapping_setup_seconds = 0;   // computing the mappings, once
+  double mapping_seconds = 0;         // applying them, every iteration (part of coupler_seconds)
 
   void write(const std::filesystem::path& file) const {
     std::ofstream os(file);
@@ -124,6 +128,12 @@ struct Summary {
     os << "  \"startup_seconds\": " << Num{startup_seconds} << ",\n";
     os << "  \"loop_seconds\": " << Num{loop_seconds} << ",\n";
     os << "  \"coupler_seconds\": " << Num{coupler} << ",\n";
+    os << "  \"mapping_seconds\": " << Num{mapping_seconds} << ",\n";
+    os << "  \"mapping_setup_seconds\": " << Num{mapping_setup_seconds} << ",\n";
+    os << "  \"mappings\": [";
+    for (std::size_t i = 0; i < mappings.size(); ++i)
+      os << (i ? ", " : "") << "\"" << json_escape(mappings[i]) << "\"";
+    os << "],\n";
     os << "  \"wait_seconds\": " << Num{loop_wait_seconds} << ",\n";
     os << "  \"communication_seconds\": " << Num{comm} << ",\n";
     os << "  \"outside_solvers_fraction\": "
@@ -210,7 +220,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     }
 
     // Meshes: each participant declares the one the case names.
-    std::map<std::string, std::pair<int, std::vector<double>>> meshes;
+    std::map<std::string, InterfaceMesh> meshes;
     for (const auto& [name, p] : spec.participants) {
       const auto& hello = hellos.at(name);
       const wire::MeshDecl* m = nullptr;
@@ -228,32 +238,25 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
         throw ConfigError("participant `" + name + "` declared mesh `" + p.mesh +
                           "` with no points: an interface needs at least one.");
       }
-      meshes[name] = {static_cast<int>(m->dim), m->coords};
+      meshes[name] = InterfaceMesh{static_cast<int>(m->dim), m->coords,
+                                   static_cast<int>(m->cell_vertices), m->cells};
     }
-    // Non-matching meshes need a mapping, which the coupler does not have yet: insist on
-    // identical interface points and say so.
-    const auto& ma = meshes.at(spec.first);
-    const auto& mb = meshes.at(spec.second);
-    double scale = 0, diff = 0;
-    if (ma.first == mb.first && ma.second.size() == mb.second.size()) {
-      for (std::size_t i = 0; i < ma.second.size(); ++i) {
-        scale = std::max(scale, std::abs(ma.second[i]));
-        diff = std::max(diff, std::abs(ma.second[i] - mb.second[i]));
+    // Each field lives on its writer's points; the reader's link maps it (docs/mapping.md).
+    const auto map_start = std::chrono::steady_clock::now();
+    const MappingPlan plan = plan_mappings(spec, meshes);
+    summary.mapping_setup_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - map_start).count();
+    for (const auto& [reader, fields] : plan) {
+      for (const auto& [field, m] : fields) {
+        summary.mappings.push_back(field + ": " + mapping::to_string(m->options().method) + ", " +
+                                   mapping::to_string(m->options().constraint) + ", " +
+                                   std::to_string(m->from_points()) + " -> " +
+                                   std::to_string(m->to_points()) + " points");
       }
-    }
-    if (ma.first != mb.first || ma.second.size() != mb.second.size() ||
-        diff > 1e-10 * std::max(1.0, scale)) {
-      throw ConfigError("the interface meshes of `" + spec.first + "` and `" + spec.second +
-                        "` differ (" + std::to_string(ma.second.size() / ma.first) + " and " +
-                        std::to_string(mb.second.size() / mb.first) +
-                        " points, largest coordinate difference " + std::to_string(diff) +
-                        "). Mapping between non-matching meshes is not implemented yet: give "
-                        "both participants the same interface points.");
     }
     std::map<std::string, Eigen::Index> sizes;
     for (const auto& x : spec.exchanges) {
-      const auto& m = meshes.at(x.from);
-      sizes[x.field] = static_cast<Eigen::Index>(m.second.size() / m.first * x.components);
+      sizes[x.field] = static_cast<Eigen::Index>(meshes.at(x.from).points() * x.components);
     }
     for (const auto& [name, p] : spec.participants) {
       wire::Welcome w;
@@ -312,8 +315,12 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     ro.case_name = spec.name;
     ro.window_size = spec.window_size;
     if (restart) ro.resume_window = restart->scheme.window;
+    // interface.h5's /mesh: one entry per declared mesh name while the points match (the tube);
+    // with a mapping, one per participant (each field lives on its writer's points).
     std::map<std::string, std::pair<int, std::vector<double>>> mesh_by_name;
-    for (const auto& [name, p] : spec.participants) mesh_by_name[p.mesh] = meshes.at(name);
+    const bool matching = meshes.at(spec.first).same_points(meshes.at(spec.second));
+    for (const auto& [name, p] : spec.participants)
+      mesh_by_name[matching ? p.mesh : name] = {meshes.at(name).dim, meshes.at(name).coords};
     auto history = restart ? std::make_unique<InterfaceHistory>(
                                  run_dir / "interface.h5", sizes,
                                  interface_rows_before(spec, restart->scheme.window))
@@ -321,7 +328,13 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
                                                                 mesh_by_name, sizes);
     RunRecorder recorder(ro, std::move(history));
     for (const auto& note : spec.notes) recorder.log(note);
-    HubLink la(hub, spec.first), lb(hub, spec.second);
+    HubLink ha(hub, spec.first), hb(hub, spec.second);
+    auto maps_of = [&](const std::string& who) {
+      const auto it = plan.find(who);
+      return it == plan.end() ? std::map<std::string, std::shared_ptr<const mapping::Mapping>>{}
+                              : it->second;
+    };
+    MappedLink la(ha, maps_of(spec.first)), lb(hb, maps_of(spec.second));
     CouplingScheme scheme(spec, {{spec.first, &la}, {spec.second, &lb}}, sizes, std::move(acc),
                           recorder);
     if (restart) {
@@ -338,6 +351,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     summary.startup_seconds = std::chrono::duration<double>(loop_start - t0).count();
     auto loop_done = [&] {
       summary.totals = scheme.totals();
+      summary.mapping_seconds = la.apply_seconds() + lb.apply_seconds();
       summary.loop_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
       summary.loop_wait_seconds = hub.stats().wait_seconds - wait_before;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "coupler/acceleration/acceleration.hpp"
+#include "coupler/mapping/mapping.hpp"
 #include "partita/common/error.hpp"
 #include "partita/common/strings.hpp"
 
@@ -102,6 +103,32 @@ void parse_participants(const Config& root, CaseSpec& spec) {
   }
 }
 
+// The mapping keys of one [[coupling.exchange]] (docs/mapping.md). Without `mapping` the other
+// keys are refused: they would silently do nothing.
+MappingSpec parse_mapping(const Config& e) {
+  MappingSpec m;
+  if (!e.has("mapping")) {
+    for (const char* k : {"constraint", "support_radius", "polynomial"}) {
+      if (e.has(k))
+        e.fail(k, "applies to a mapping only; add `mapping = \"...\"` (one of " +
+                      join_quoted(mapping::method_names()) + ") or remove it.");
+    }
+    return m;
+  }
+  m.method = e.choice("mapping", mapping::method_names());
+  m.constraint = e.choice("constraint", {"consistent", "conservative"}, "consistent");
+  const bool rbf = m.method.rfind("rbf-", 0) == 0;
+  if (e.has("support_radius") && m.method != "rbf-wendland-c2")
+    e.fail("support_radius", "applies to mapping = \"rbf-wendland-c2\" only (here \"" + m.method +
+                                 "\"); remove it.");
+  m.support_radius = e.number("support_radius", 0.0, {.min = 0.0});
+  if (e.has("polynomial") && !rbf)
+    e.fail("polynomial", "applies to the RBF mappings only (here \"" + m.method +
+                             "\"); remove it.");
+  m.polynomial = e.boolean("polynomial", true);
+  return m;
+}
+
 void parse_coupling(const Config& root, CaseSpec& spec) {
   const Config c = root.table("coupling");
   c.check_keys({"scheme", "first", "second", "max_iterations", "min_iterations",
@@ -145,13 +172,15 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
   }
 
   for (const auto& e : c.tables("exchange")) {
-    e.check_keys({"field", "from", "to", "components"});
+    e.check_keys({"field", "from", "to", "components", "mapping", "constraint", "support_radius",
+                  "polynomial"});
     ExchangeSpec x;
     x.field = e.string("field");
     x.from = participant_name(e, "from", names);
     x.to = participant_name(e, "to", names);
     if (x.from == x.to) e.fail("to", "a field is exchanged between two different participants.");
     x.components = static_cast<std::uint32_t>(e.integer("components", 1, {.min = 1, .max = 3}));
+    x.mapping = parse_mapping(e);
     for (const auto& y : spec.exchanges) {
       if (y.field == x.field) e.fail("field", "is exchanged twice; each field has one writer.");
     }

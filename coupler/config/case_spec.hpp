@@ -9,7 +9,8 @@
 //   [participants.<name>]  program, args, mesh, launch = "fsi" | "external", settings = {...}
 //   [coupling]     scheme, first, second, max_iterations, min_iterations, on_max_iterations,
 //                  divergence_limit, predictor, stability_probe
-//   [[coupling.exchange]]     field, from, to, components
+//   [[coupling.exchange]]     field, from, to, components, mapping, constraint,
+//                             support_radius, polynomial (docs/mapping.md)
 //   [[coupling.convergence]]  field, kind = "relative" | "absolute", limit
 //   [coupling.acceleration]   kind, ... (see coupler/acceleration/README.md)
 #include <filesystem>
@@ -43,10 +44,21 @@ struct ParticipantSpec {
   std::string settings_toml;  // its [participants.<name>.settings] table, as TOML text
 };
 
+// How a field goes from its writer's interface points to its reader's (coupler/mapping/).
+// Empty method: no mapping, the two participants must declare the same points.
+struct MappingSpec {
+  std::string method;                      // mapping::method_names(), or "" (identical points)
+  std::string constraint = "consistent";   // "consistent" | "conservative"
+  double support_radius = 0.0;             // m, rbf-wendland-c2; 0: automatic
+  bool polynomial = true;                  // RBF: with the linear polynomial
+  bool operator==(const MappingSpec&) const = default;
+};
+
 struct ExchangeSpec {
   std::string field;
   std::string from, to;
   std::uint32_t components = 1;
+  MappingSpec mapping;
 };
 
 struct ConvergenceSpec {

@@ -6,3 +6,4 @@ partita_add_gtest(test_scheme_restart SOURCES test_scheme_restart.cpp LIBS parti
 partita_add_gtest(test_mapping SOURCES test_mapping.cpp LIBS partita_mapping)
 partita_add_gtest(test_mapping_flag SOURCES test_mapping_flag.cpp LIBS partita_mapping)
 partita_add_gtest(test_mapping_errors SOURCES test_mapping_errors.cpp LIBS partita_mapping LABELS unit fault)
+partita_add_gtest(test_mapped_link SOURCES test_mapped_link.cpp LIBS partita_coupler_core)

@@ -753,8 +753,8 @@ TEST(FluidParticipant, IfemDiskWithPartitaSolidConservesMomentumAndFalls) {
 }
 
 // The same pairing with the fluid meshing disk.geo coarser (mesh_size 0.02 m: 74 nodes against
-// the solid's 123): other nodes, which the coupler refuses (no mapping yet) instead of
-// exchanging per-node values between different points.
+// the solid's 123): other nodes, which the coupler refuses without a `mapping` on the exchange
+// instead of exchanging per-node values between different points, naming the fix.
 TEST(FluidParticipant, IfemDiskOfAnotherMeshSizeIsRefusedByTheCoupler) {
   const fs::path home = fresh_dir("fluidpart-ifem-home2");
   setenv("HOME", home.c_str(), 1);
@@ -763,8 +763,9 @@ TEST(FluidParticipant, IfemDiskOfAnotherMeshSizeIsRefusedByTheCoupler) {
                       "group=\"disk\",mesh_size=0.02,coupling=\"force\"}]"},
                      "fluidpart-ifem-disk-coarse");
   EXPECT_NE(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("interface meshes of `fluid` and `solid` differ"), std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find("the interface points differ (`"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("declares 74 points in 2D"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("add `mapping = ` one of"), std::string::npos) << r.output;
 }
 
 // Explicit IFEM passes the excess inertia lagged by one window: a perturbation of the disk's
