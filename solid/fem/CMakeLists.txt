@@ -6,6 +6,7 @@ add_library(partita_fem STATIC
   src/kernel.cpp
   src/model.cpp
   src/follower_pressure.cpp
+  src/follower_traction.cpp
   src/linear_solver.cpp
   src/static_solver.cpp
   src/dynamic_solver.cpp

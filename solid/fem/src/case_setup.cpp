@@ -105,7 +105,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
 
   const auto materials = s.tables("materials");
   if (materials.empty()) s.fail("materials", "at least one [[materials]] entry is required");
-  std::vector<std::pair<std::string, double>> densities;
+  std::string massless;  // a material group of density 0 (a free body needs mass everywhere)
   for (const auto& mat : materials) {
     std::string group;
     checked_group(mat, "group", m, group);
@@ -116,6 +116,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     }
     const std::string kind = mat.choice("model", kMaterialModels);
     const double rho = mat.number("density", 0.0, {.min = 0.0});
+    if (rho == 0.0 && massless.empty()) massless = group;
     const double eta = mat.number("viscosity", 0.0, {.min = 0.0});  // Pa s, Kelvin-Voigt
     model.add_region(group, read_material(mat, kind), rho, eta);
   }
@@ -154,11 +155,20 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
       pr.fail("group", e.what());
     }
   }
+  // A static equilibrium needs every rigid-body mode held; in dynamics the mass restrains them
+  // (the Newton matrix c M + K is regular), so a free body (no [[dirichlet]]) is accepted.
+  const bool dynamic = out.analysis == Analysis::dynamic;
   try {
-    model.finalize(over.rigid_modes);
+    model.finalize(dynamic ? Model::RigidModes::allowed : over.rigid_modes);
   } catch (const NumericalError& e) {
     s.fail("dirichlet", e.what());
   }
+  if (dynamic && model.rigid_modes_free() && !massless.empty() &&
+      over.rigid_modes == Model::RigidModes::must_be_restrained)
+    s.fail("dirichlet", "the Dirichlet conditions leave a rigid-body mode free and the material "
+                        "of group `" + massless + "` has density 0: a free body needs mass to "
+                        "restrain it in dynamics; give [[materials]] density > 0 or hold the "
+                        "body with a [[dirichlet]] table");
 
   out.loads.force = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()));
   for (const auto& tr : s.tables("traction")) {

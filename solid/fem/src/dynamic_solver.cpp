@@ -30,6 +30,18 @@ GeneralizedAlpha::GeneralizedAlpha(const Model& model, Eigen::VectorXd f_ext,
 
 GeneralizedAlpha::~GeneralizedAlpha() = default;
 
+void GeneralizedAlpha::set_follower_load(FollowerLoad load) {
+  if (load && opt_.linear_solver == LinearSolverKind::cholmod)
+    throw Error(
+        "linear_solver = \"cholmod\" needs a symmetric tangent; a follower load (the coupled "
+        "solid's participant.load = \"follower\") makes it unsymmetric: use \"umfpack\" or "
+        "\"automatic\"");
+  // The constructor chose CHOLMOD-first for a symmetric model: LU from here on.
+  if (load && !follower_ && model_.symmetric())
+    solver_ = std::make_unique<SparseDirectSolver>(LinearSolverKind::umfpack);
+  follower_ = std::move(load);
+}
+
 void GeneralizedAlpha::start(const Eigen::VectorXd& u0, const Eigen::VectorXd& v0) {
   u_ = u0;
   v_ = v0;
@@ -42,10 +54,16 @@ void GeneralizedAlpha::start(const Eigen::VectorXd& u0, const Eigen::VectorXd& v
   }
   Eigen::VectorXd f_int;
   model_.assemble(u_, f_int, nullptr, 1.0, model_.viscous() ? &v_ : nullptr);
+  Eigen::VectorXd rhs = f_ext_ - model_.restrict_free(f_int);
+  if (follower_) {
+    Eigen::VectorXd g;
+    follower_(u_, g, nullptr);
+    rhs += model_.restrict_free(g);
+  }
   SparseDirectSolver mass_solver(LinearSolverKind::automatic);
   mass_solver.factorize(M_);
   a_ = Eigen::VectorXd::Zero(u_.size());
-  model_.add_free(mass_solver.solve(f_ext_ - model_.restrict_free(f_int)), 1.0, a_);
+  model_.add_free(mass_solver.solve(rhs), 1.0, a_);
   t_ = 0.0;
   step_ = 0;
 }
@@ -62,8 +80,8 @@ StepReport GeneralizedAlpha::step() {
   };
   StepReport rep;
   rep.load_factor = t_ + dt;
-  SparseMatrix K;
-  Eigen::VectorXd f_int;
+  SparseMatrix K, G;
+  Eigen::VectorXd f_int, g;
   double scale = 0.0;
   bool converged = false;
   for (int it = 0;; ++it) {
@@ -77,11 +95,16 @@ StepReport GeneralizedAlpha::step() {
     } else {
       model_.assemble(ua, f_int, &K);
     }
+    Eigen::VectorXd f_ext = f_ext_;
+    if (follower_) {
+      follower_(ua, g, &G);
+      f_ext += model_.restrict_free(g);
+    }
     const Eigen::VectorXd inertia = M_ * model_.restrict_free((1.0 - am_) * a1 + am_ * an);
-    const Eigen::VectorXd r = inertia + model_.restrict_free(f_int) - f_ext_;
+    const Eigen::VectorXd r = inertia + model_.restrict_free(f_int) - f_ext;
     const double rn = r.norm();
     rep.residuals.push_back(rn);
-    if (it == 0) scale = std::max({f_ext_.norm(), inertia.norm(), rn});
+    if (it == 0) scale = std::max({f_ext.norm(), inertia.norm(), rn});
     if (!std::isfinite(rn)) break;
     if (rn <= opt_.tolerance * scale) {
       a_ = a1;
@@ -89,6 +112,7 @@ StepReport GeneralizedAlpha::step() {
       break;
     }
     if (it >= opt_.max_iterations) break;
+    if (follower_) K -= G;  // d(f_int - g)/du: same pattern
     SparseMatrix S = (1.0 - am_) * c_a * M_ + (1.0 - af_) * K;
     solver_->factorize(S);
     const Eigen::VectorXd du = solver_->solve(-r);

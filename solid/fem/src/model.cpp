@@ -67,6 +67,44 @@ Eigen::MatrixXd Model::coordinates(const std::vector<std::size_t>& nodes) const 
   return X;
 }
 
+// Rigid-body modes (2D: 2 translations + 1 rotation; 3D: 3 + 3) evaluated on the prescribed
+// DOFs; a mode that vanishes on all of them is not restrained and K_ff is singular. Returns the
+// index of the dominant component of such a mode (translations first), -1 when all are held.
+int Model::free_rigid_mode(const std::vector<bool>& active) const {
+  const int d = dim();
+  const int nmodes = d == 2 ? 3 : 6;
+  std::vector<std::size_t> fixed_dofs;
+  for (std::size_t i = 0; i < num_dofs(); ++i)
+    if (fixed_[i] && active[i]) fixed_dofs.push_back(i);
+  if (fixed_dofs.empty()) return 0;  // a free body: every mode (no rows to decompose)
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& x : mesh_.nodes) c += Eigen::Vector3d(x[0], x[1], x[2]);
+  c /= static_cast<double>(std::max<std::size_t>(1, mesh_.nodes.size()));
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(fixed_dofs.size()), nmodes);
+  for (std::size_t r = 0; r < fixed_dofs.size(); ++r) {
+    const std::size_t node = fixed_dofs[r] / static_cast<std::size_t>(d);
+    const int comp = static_cast<int>(fixed_dofs[r] % static_cast<std::size_t>(d));
+    const auto& x = mesh_.nodes[node];
+    const Eigen::Vector3d X = Eigen::Vector3d(x[0], x[1], x[2]) - c;
+    const auto row = static_cast<Eigen::Index>(r);
+    R(row, comp) = 1.0;  // translations
+    if (d == 2) {
+      R(row, 2) = comp == 0 ? -X(1) : X(0);  // rotation about z: (-Y, X)
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d w = Eigen::Vector3d::Unit(k).cross(X);
+        R(row, 3 + k) = w(comp);
+      }
+    }
+  }
+  const double scale = R.cwiseAbs().maxCoeff() + 1.0;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R.transpose() * R, Eigen::ComputeFullV);
+  if (svd.singularValues()(nmodes - 1) >= 1e-12 * scale * scale) return -1;
+  Eigen::Index k = 0;
+  svd.matrixV().col(nmodes - 1).cwiseAbs().maxCoeff(&k);
+  return static_cast<int>(k);
+}
+
 void Model::finalize(RigidModes rigid_modes) {
   if (elements_.empty()) throw Error("the solid has no elements: name at least one body group");
   const int d = dim();
@@ -79,49 +117,27 @@ void Model::finalize(RigidModes rigid_modes) {
     if (active[i] && !fixed_[i]) free_[i] = static_cast<int>(num_free_++);
   }
 
-  // Rigid-body modes (2D: 2 translations + 1 rotation; 3D: 3 + 3) evaluated on the prescribed
-  // DOFs; a mode that vanishes on all of them is not restrained and K_ff is singular.
-  const int nmodes = d == 2 ? 3 : 6;
-  // Rigid modes allowed (an immersed solid): no prescribed DOF is needed.
-  if (rigid_modes == RigidModes::must_be_restrained) {
-    std::vector<std::size_t> fixed_dofs;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < num_dofs(); ++i)
-      if (fixed_[i] && active[i]) fixed_dofs.push_back(i);
-    for (const auto& x : mesh_.nodes) c += Eigen::Vector3d(x[0], x[1], x[2]);
-    c /= static_cast<double>(std::max<std::size_t>(1, mesh_.nodes.size()));
-    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(fixed_dofs.size()), nmodes);
-    for (std::size_t r = 0; r < fixed_dofs.size(); ++r) {
-      const std::size_t node = fixed_dofs[r] / static_cast<std::size_t>(d);
-      const int comp = static_cast<int>(fixed_dofs[r] % static_cast<std::size_t>(d));
-      const auto& x = mesh_.nodes[node];
-      const Eigen::Vector3d X = Eigen::Vector3d(x[0], x[1], x[2]) - c;
-      const auto row = static_cast<Eigen::Index>(r);
-      R(row, comp) = 1.0;  // translations
-      if (d == 2) {
-        R(row, 2) = comp == 0 ? -X(1) : X(0);  // rotation about z: (-Y, X)
-      } else {
-        for (int k = 0; k < 3; ++k) {
-          const Eigen::Vector3d w = Eigen::Vector3d::Unit(k).cross(X);
-          R(row, 3 + k) = w(comp);
-        }
-      }
+  rigid_mode_ = free_rigid_mode(active);
+  if (rigid_mode_ >= 0 && rigid_modes == RigidModes::must_be_restrained) {
+    static const char* names2[3] = {"translation x", "translation y", "rotation"};
+    static const char* names3[6] = {"translation x", "translation y", "translation z",
+                                    "rotation x",    "rotation y",    "rotation z"};
+    const char* mode = d == 2 ? names2[rigid_mode_] : names3[rigid_mode_];
+    std::ostringstream msg;
+    bool any_fixed = false;
+    for (std::size_t i = 0; i < num_dofs(); ++i) any_fixed = any_fixed || (fixed_[i] && active[i]);
+    if (!any_fixed) {
+      msg << "singular stiffness: the body has no Dirichlet condition, so its " << (d == 2 ? 3 : 6)
+          << " rigid-body modes (" << (d == 2 ? "translations x and y, rotation" : "3 translations, "
+                                                "3 rotations")
+          << ") are free and a static equilibrium is not unique; add a [[dirichlet]] table "
+             "(e.g. group = \"clamp\", all components) on a group that holds them, or use "
+             "analysis = \"dynamic\" (the mass restrains a free body)";
+    } else {
+      msg << "singular stiffness: the Dirichlet conditions leave a rigid-body mode free ("
+          << mode << " dominates it); constrain more components or more points of a clamp group";
     }
-    const double scale = R.cwiseAbs().maxCoeff() + 1.0;
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(R.transpose() * R, Eigen::ComputeFullV);
-    if (fixed_dofs.empty() || svd.singularValues()(nmodes - 1) < 1e-12 * scale * scale) {
-      const Eigen::VectorXd v = svd.matrixV().col(nmodes - 1);
-      static const char* names[6] = {"translation x", "translation y", "rotation", "", "", ""};
-      static const char* names3[6] = {"translation x", "translation y", "translation z",
-                                      "rotation x",    "rotation y",    "rotation z"};
-      std::ostringstream msg;
-      msg << "singular stiffness: the Dirichlet conditions leave a rigid-body mode free (";
-      Eigen::Index k = 0;
-      v.cwiseAbs().maxCoeff(&k);
-      msg << (d == 2 ? names[k] : names3[k])
-          << " dominates it); constrain more components or more points of a clamp group";
-      throw NumericalError(msg.str());
-    }
+    throw NumericalError(msg.str());
   }
 
   std::vector<Eigen::Triplet<double>> trip;

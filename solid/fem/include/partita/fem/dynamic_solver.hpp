@@ -15,6 +15,7 @@
 // Usage: GeneralizedAlpha ga(model, f_ext, options); ga.start(u0, v0);
 //        while (ga.time() < t_end) ga.step();   // ga.u(), ga.v(), ga.a()
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 
 #include "partita/fem/linear_solver.hpp"
@@ -48,6 +49,14 @@ class GeneralizedAlpha {
   // checkpoints. A restored state continues exactly as the saved one did.
   void set_external_force(const Eigen::VectorXd& f_ext) { f_ext_ = model_.restrict_free(f_ext); }
   double alpha_f() const { return af_; }
+  // A configuration-dependent external force g(u) (all DOFs, N/m: a follower load such as
+  // Model::follower_traction_load) added to f_ext, evaluated at u_{n+1-af} like f_int; dg, when
+  // asked for, is dg/du over the free DOFs in the model's tangent pattern. The Newton matrix
+  // becomes (1-am)/(beta dt^2) M + (1-af) (K - dg), unsymmetric: LU from then on
+  // (linear_solver = "cholmod" is refused). An empty function removes it.
+  using FollowerLoad =
+      std::function<void(const Eigen::VectorXd& u, Eigen::VectorXd& g, SparseMatrix* dg)>;
+  void set_follower_load(FollowerLoad load);
   struct State {
     Eigen::VectorXd u, v, a;  // all DOFs
     double t = 0.0;
@@ -77,6 +86,7 @@ class GeneralizedAlpha {
   double t_ = 0.0;
   Eigen::VectorXd u_, v_, a_;  // all DOFs
   SparseMatrix M_;             // free DOFs
+  FollowerLoad follower_;
   std::unique_ptr<SparseDirectSolver> solver_;
   int step_ = 0;
 };

@@ -50,11 +50,14 @@ class Model {
   bool symmetric() const { return pressures_.empty() && !viscous_; }
   bool has_follower_pressure() const { return !pressures_.empty(); }
   bool viscous() const { return viscous_; }
-  // Throws NumericalError when the constraints leave a rigid-body mode, unless `rigid_modes`
-  // allows them (an immersed solid, IFEM, moves with the fluid's velocities and never solves
-  // with K_ff alone).
+  // Throws NumericalError when the constraints leave a rigid-body mode (a free body: no
+  // constraint at all), unless `rigid_modes` allows them: a dynamic analysis, whose Newton
+  // matrix c M + K is regular with a positive mass, and an immersed solid (IFEM), which moves
+  // with the fluid's velocities and never solves with K_ff alone.
   enum class RigidModes { must_be_restrained, allowed };
   void finalize(RigidModes rigid_modes = RigidModes::must_be_restrained);
+  // After finalize: some rigid-body mode is not held by the Dirichlet conditions.
+  bool rigid_modes_free() const { return rigid_mode_ >= 0; }
 
   const Mesh& mesh() const { return mesh_; }
   int dim() const { return mesh_.dim; }
@@ -99,6 +102,20 @@ class Model {
   // facets: f_a = sum_b int N_a N_b dA t_b (exact quadrature, degree 2p). For a uniform t this
   // is traction_load(group, t).
   Eigen::VectorXd nodal_traction_load(const std::string& group, const Eigen::VectorXd& t) const;
+  // Follower (Cauchy) traction given per node (Pa = N/m^2, force per CURRENT area; all DOFs,
+  // node-major, only the group's nodes are used) on the current facets of a 2D boundary curve:
+  //   f_a = int N_a t |dx/dxi| dxi,   x = X + u,   t = sum_b N_b t_b,
+  // assigned to f (all DOFs, N/m). With dfdu: d f / d u over the free DOFs in the tangent's
+  // pattern, int N_a t (x' / |x'|)^T dN_b/dxi dxi per node pair (unsymmetric). The traction
+  // keeps its direction (a fluid gives it in the current configuration); only the length
+  // element follows the deformation. Facets must lie on the body (boundary_nodes checks).
+  void follower_traction_load(const std::string& group, const Eigen::VectorXd& u,
+                              const Eigen::VectorXd& t, Eigen::VectorXd& f,
+                              SparseMatrix* dfdu = nullptr) const;
+  // The facets of a 2D boundary curve as segments of mesh nodes, oriented counterclockwise
+  // about the body (the body on the left, the outward normal (tau_y, -tau_x)); a 3-node
+  // (quadratic) facet gives two segments split at its midside node. In the group's facet order.
+  std::vector<std::array<std::size_t, 2>> boundary_segments(const std::string& group) const;
   // The nodes of a boundary group (2D: a curve group) with their outward unit normals (away from
   // the adjacent body element) and weights w_a = int N_a dA (m in 2D) on the reference
   // boundary, so that sum_a w_a t_a approximates int t dA and the normals those of the area
@@ -138,6 +155,7 @@ class Model {
   void assemble_pressure(const Eigen::VectorXd& u, Eigen::VectorXd& f, SparseMatrix* K,
                          double load_factor) const;
   std::vector<int> element_dofs(const Element& e) const;
+  int free_rigid_mode(const std::vector<bool>& active) const;
 
   Mesh mesh_;
   std::vector<std::shared_ptr<const Material>> materials_;
@@ -149,6 +167,7 @@ class Model {
   std::size_t num_free_ = 0;
   SparseMatrix pattern_;
   bool finalized_ = false;
+  int rigid_mode_ = -1;  // a free rigid-body mode (finalize), -1 if none
   bool viscous_ = false;
 };
 
