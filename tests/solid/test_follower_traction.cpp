@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "fem_test_util.hpp"
+#include "partita/fem/dynamic_solver.hpp"
 #include "partita/fem/gmsh_reader.hpp"
 #include "partita/fem/model.hpp"
 
@@ -165,6 +166,67 @@ TEST(FollowerTraction, PressureOnAStretchedEdgeActsOnTheStretchedLength) {
   // Consistent nodal forces: lambda times those of the reference edge.
   const Eigen::VectorXd dead = model.nodal_traction_load("top", t);
   EXPECT_LT((f - lambda * dead).cwiseAbs().maxCoeff(), 1e-12 * p);
+}
+
+// The follower-load hook of generalized-alpha (GeneralizedAlpha::set_follower_load): test_dynamics'
+// one-mode bar (two free DOFs moving together, m q'' + k q = f) with a configuration-dependent
+// load g(u) = -k_s u on them, a ground spring of k_s = 20 k: the mode becomes
+// m q'' + (k + k_s) q = f, q = f/(k + k_s) (1 - cos w t), w^2 = (k + k_s)/m. The problem is
+// linear, so with the load's tangent in the Newton matrix every step converges after one
+// update; with the tangent left out (dg = 0) Newton iterates as a fixed point (more iterations).
+struct SpringRun {
+  double error = 0.0;  // |q(t) - exact| / (f/(k + k_s)) at 1.3 periods
+  int max_updates = 0;  // the most Newton updates in a step
+};
+SpringRun ground_spring(bool with_tangent) {
+  Model model(test::bar_mesh());
+  model.add_region("body", make_linear_elastic(0.0, 5e5), 1000.0);
+  model.constrain("clamp", {true, false, false}, {0, 0, 0});
+  model.constrain("all", {false, true, false}, {0, 0, 0});
+  model.finalize();
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(8), fint;
+  f(2) = f(4) = 10.0;  // N/m
+  SparseMatrix K;
+  model.assemble(Eigen::VectorXd::Zero(8), fint, &K);
+  const Eigen::Vector2d one(1.0, 1.0);
+  const double k = one.dot(K * one), m = one.dot(model.mass() * one), fq = 20.0;
+  const double ks = 20.0 * k / 2.0;  // per DOF: 1^T (ks I) 1 = 2 ks = 20 k
+  const double omega = std::sqrt((k + 2.0 * ks) / m), period = 2 * M_PI / omega;
+  DynamicOptions opt;
+  opt.time_step = period / 40;
+  opt.rho_inf = 0.8;
+  opt.tolerance = 1e-12;
+  GeneralizedAlpha ga(model, f, opt);
+  ga.set_follower_load([&](const Eigen::VectorXd& u, Eigen::VectorXd& g, SparseMatrix* dg) {
+    g = Eigen::VectorXd::Zero(u.size());
+    g(2) = -ks * u(2);
+    g(4) = -ks * u(4);
+    if (!dg) return;
+    *dg = K;  // the model's pattern (free DOFs 0 and 1 are u(2), u(4))
+    std::fill(dg->valuePtr(), dg->valuePtr() + dg->nonZeros(), 0.0);
+    if (with_tangent) dg->coeffRef(0, 0) = dg->coeffRef(1, 1) = -ks;
+  });
+  ga.start(Eigen::VectorXd::Zero(8), Eigen::VectorXd::Zero(8));
+  SpringRun out;
+  const int steps = 52;  // 1.3 periods
+  for (int n = 0; n < steps; ++n)
+    out.max_updates = std::max(out.max_updates, static_cast<int>(ga.step().residuals.size()) - 1);
+  const double q_exact = fq / (k + 2.0 * ks) * (1.0 - std::cos(omega * ga.time()));
+  out.error = std::abs(0.5 * (ga.u()(2) + ga.u()(4)) - q_exact) / (fq / (k + 2.0 * ks));
+  return out;
+}
+
+TEST(GeneralizedAlphaFollowerLoad, TangentGivesNewtonsOneStepConvergence) {
+  const SpringRun with = ground_spring(true), without = ground_spring(false);
+  std::cout << "ground spring k_s = 20 k: error at 1.3 periods " << with.error
+            << " (40 steps per period), Newton updates per step at most " << with.max_updates
+            << " with the load's tangent, " << without.max_updates << " without\n";
+  // A linear problem: one update, then the residual is round-off (the second evaluation stops).
+  EXPECT_LE(with.max_updates, 1);
+  EXPECT_GT(without.max_updates, with.max_updates + 2);
+  // The load acts at u_{n+1-af} like f_int: generalized-alpha's second-order phase error at 40
+  // steps per period, (w dt)^2 / 12 ~ 2e-3 of the phase after 1.3 periods: ~2e-2 of q.
+  EXPECT_LT(with.error, 5e-2);
 }
 
 }  // namespace

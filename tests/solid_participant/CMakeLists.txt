@@ -2,7 +2,7 @@
 # Dirichlet-Neumann mode through real `fsi run` processes with a Python traction "fluid"
 # (traction_fluid.py), and the IFEM mode in process (about 10 s).
 partita_add_gtest(test_solid_participant
-  SOURCES test_solid_participant.cpp
+  SOURCES test_solid_participant.cpp test_interface_loads.cpp test_ifem_clamp.cpp
   LIBS partita_fem partita_fem_participant partita_common partita_hdf5 partita_eigen
   LABELS integration verification fault)
 target_include_directories(test_solid_participant PRIVATE ${CMAKE_SOURCE_DIR}/tests)

@@ -959,14 +959,16 @@ poisson_ratio = 0.49
 
 TEST(Ifem, SettingsItDoesNotTakeAreRefused) {
   {
-    const Config s = ifem_settings("ifem", "[[dirichlet]]\ngroup = \"clamp\"\n");
+    // (Clamps are taken: test_ifem_clamp.cpp.)
+    const Config s =
+        ifem_settings("ifem", "[[pressure]]\ngroup = \"interface\"\nvalue = 1.0\n");
     const ParticipantSettings ps = read_participant_settings(s);
     SolidCase sc = setup_participant_case(s, ps);
     try {
       ImmersedSolid solid(sc, ps, s);
-      FAIL() << "a Dirichlet condition on an immersed solid was accepted";
+      FAIL() << "a pressure on an immersed solid was accepted";
     } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("no [[dirichlet]] condition"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("no [[pressure]] condition"), std::string::npos)
           << e.what();
     }
   }

@@ -3,10 +3,12 @@
 // is in participant_run.cpp.
 #include "partita/fem/participant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 
 #include "partita/common/error.hpp"
 
@@ -56,7 +58,8 @@ ParticipantSettings read_participant_settings(const Config& settings) {
   ParticipantSettings ps;
   const auto t = settings.optional_table("participant");
   if (!t) return ps;
-  t->check_keys({"mode", "interface", "substeps", "geometry_fields", "fluid_density"});
+  t->check_keys(
+      {"mode", "interface", "substeps", "geometry_fields", "fluid_density", "reads", "load"});
   const std::string mode =
       t->choice("mode", {"dirichlet-neumann", "ifem", "ifem-semi-implicit"}, "dirichlet-neumann");
   ps.mode = mode == "ifem"                 ? CouplingMode::ifem
@@ -70,6 +73,8 @@ ParticipantSettings read_participant_settings(const Config& settings) {
   };
   only("interface", dn, "an immersed solid couples at all of its nodes");
   only("substeps", dn, "an immersed solid integrates the fluid's velocity once per window");
+  only("reads", dn, "an immersed solid reads the fluid's `velocity`");
+  only("load", dn, "an immersed solid reads the fluid's `velocity`, no traction");
   only("fluid_density", ps.mode == CouplingMode::ifem,
        "only the original IFEM subtracts the fluid's inertia; the semi-implicit variant leaves "
        "inertia and gravity to the fluid's mixture density, Dirichlet-Neumann has no fluid inside");
@@ -83,6 +88,16 @@ ParticipantSettings read_participant_settings(const Config& settings) {
             "force holds the inertia and weight in excess of the fluid's, "
             "(rho_s - rho_f); give the fluid's density");
   ps.fluid_density = t->number("fluid_density", 0.0, {.min = 0.0});
+  ps.reads = t->choice("reads", {"traction", "force"}, "traction") == "force"
+                 ? InterfaceReads::force
+                 : InterfaceReads::traction;
+  if (ps.reads == InterfaceReads::force && t->has("load"))
+    t->fail("load",
+            "is not used with reads = \"force\": nodal forces are added to the load vector as "
+            "they are (the fluid integrated them on its current geometry, so they follow the "
+            "deformation by construction); remove it");
+  ps.load = t->choice("load", {"follower", "dead"}, "follower") == "dead" ? InterfaceLoad::dead
+                                                                          : InterfaceLoad::follower;
   return ps;
 }
 
@@ -148,7 +163,12 @@ SolidCase setup_participant_case(const Config& settings, const ParticipantSettin
 
 DirichletNeumannSolid::DirichletNeumannSolid(SolidCase& sc, const ParticipantSettings& ps,
                                              const Config& settings)
-    : sc_(sc), model_(*sc.model), group_(ps.interface_group), substeps_(ps.substeps) {
+    : sc_(sc),
+      model_(*sc.model),
+      group_(ps.interface_group),
+      substeps_(ps.substeps),
+      reads_(ps.reads),
+      load_(ps.load) {
   const Config t = settings.has("participant") ? settings.table("participant") : settings;
   const std::string key = settings.has("participant") ? "interface" : "participant";
   const Mesh& mesh = model_.mesh();
@@ -166,10 +186,14 @@ DirichletNeumannSolid::DirichletNeumannSolid(SolidCase& sc, const ParticipantSet
   } catch (const Error& e) {
     t.fail(key, e.what());
   }
+  std::unordered_map<std::size_t, std::uint32_t> point_of;  // mesh node -> declared point
   for (std::size_t n : nodes_.nodes) {
+    point_of[n] = static_cast<std::uint32_t>(coords_.size() / 2);
     coords_.push_back(mesh.nodes[n][0]);
     coords_.push_back(mesh.nodes[n][1]);
   }
+  for (const auto& seg : model_.boundary_segments(group_))
+    for (std::size_t n : seg) segments_.push_back(point_of.at(n));
   last_load_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
 }
 
@@ -202,19 +226,38 @@ void DirichletNeumannSolid::start(double window_size) {
   have_load_ = false;
 }
 
-Eigen::VectorXd DirichletNeumannSolid::load_of(std::span<const double> traction) const {
+Eigen::VectorXd DirichletNeumannSolid::load_of(std::span<const double> values) const {
   Eigen::VectorXd t = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
   for (std::size_t i = 0; i < nodes_.nodes.size(); ++i)
     for (int c = 0; c < 2; ++c)
       t(static_cast<Eigen::Index>(nodes_.nodes[i]) * 2 + c) =
-          traction[2 * i + static_cast<std::size_t>(c)];
+          values[2 * i + static_cast<std::size_t>(c)];
+  if (reads_ == InterfaceReads::force || load_ == InterfaceLoad::follower) return t;
   return model_.nodal_traction_load(group_, t);
 }
 
-void DirichletNeumannSolid::solve_window(std::span<const double> traction) {
+void DirichletNeumannSolid::apply_load(const Eigen::VectorXd& f0, const Eigen::VectorXd& f1,
+                                       double s) {
+  if (reads_ == InterfaceReads::force || load_ == InterfaceLoad::dead) {
+    ga_->set_external_force(sc_.loads.force + (1.0 - s) * f0 + s * f1);
+    return;
+  }
+  // Follower: the nodal traction at s, integrated on the configuration of each Newton iterate.
+  ga_->set_external_force(sc_.loads.force);
+  ga_->set_follower_load([this, t = Eigen::VectorXd((1.0 - s) * f0 + s * f1)](
+                             const Eigen::VectorXd& u, Eigen::VectorXd& g, SparseMatrix* dg) {
+    model_.follower_traction_load(group_, u, t, g, dg);
+  });
+}
+
+void DirichletNeumannSolid::solve_window(std::span<const double> values) {
   if (!ga_) throw Error("internal: DirichletNeumannSolid::solve_window before start()");
-  require_size(traction, points(), "traction", "Pa");
-  const Eigen::VectorXd f1 = load_of(traction);
+  if (reads_ == InterfaceReads::force) {
+    require_size(values, points(), "force", "N/m");
+  } else {
+    require_size(values, points(), "traction", "Pa");
+  }
+  const Eigen::VectorXd f1 = load_of(values);
   // From rest with the first window's load already on at t = 0 (as the standalone program's
   // "loads on at t = 0"): the initial acceleration balances it.
   if (!have_load_) {
@@ -222,7 +265,7 @@ void DirichletNeumannSolid::solve_window(std::span<const double> traction) {
     have_load_ = true;
   }
   if (!started_) {
-    ga_->set_external_force(sc_.loads.force + f1);
+    apply_load(f1, f1, 1.0);
     const Eigen::VectorXd zero =
         Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
     ga_->start(zero, zero);
@@ -230,13 +273,15 @@ void DirichletNeumannSolid::solve_window(std::span<const double> traction) {
   }
   const double af = ga_->alpha_f();
   const Eigen::VectorXd f0 = last_load_;
+  newton_iterations_ = 0;
   for (int k = 0; k < substeps_; ++k) {
     // Load at t_{k+1-af} within the window, linear between the window's end values.
     const double s0 = static_cast<double>(k) / substeps_,
                  s1 = static_cast<double>(k + 1) / substeps_;
     const double s = (1.0 - af) * s1 + af * s0;
-    ga_->set_external_force(sc_.loads.force + (1.0 - s) * f0 + s * f1);
-    ga_->step();
+    apply_load(f0, f1, s);
+    const StepReport rep = ga_->step();
+    newton_iterations_ = std::max(newton_iterations_, static_cast<int>(rep.residuals.size()) - 1);
   }
   last_load_ = f1;
 }
@@ -271,11 +316,12 @@ void DirichletNeumannSolid::restore_checkpoint() {
 
 ImmersedSolid::ImmersedSolid(SolidCase& sc, const ParticipantSettings& ps, const Config& settings)
     : model_(*sc.model), mode_(ps.mode), rho_f_(ps.fluid_density) {
-  for (const char* key : {"dirichlet", "traction", "pressure"})
+  for (const char* key : {"traction", "pressure"})
     if (!settings.tables(key).empty())
       settings.fail(key, std::string("an immersed (IFEM) solid moves with the fluid's velocity at "
                                      "all of its nodes: it takes no [[") +
-                             key + "]] condition (hold or load it through the fluid); remove it");
+                             key + "]] condition (load it through the fluid; [[dirichlet]] "
+                                   "clamps are taken); remove it");
   for (const std::string& w : ifem_material_warnings(settings)) std::cerr << w << "\n";
   const int d = model_.dim();
   if (d != 2)
@@ -291,6 +337,10 @@ ImmersedSolid::ImmersedSolid(SolidCase& sc, const ParticipantSettings& ps, const
   }
   const auto nd = static_cast<Eigen::Index>(model_.num_dofs());
   u_ = v_ = Eigen::VectorXd::Zero(nd);
+  // Clamped DOFs sit at their prescribed displacement from the start (as in the standalone
+  // program) and stay there.
+  for (Eigen::Index i = 0; i < nd; ++i)
+    if (model_.is_prescribed()[static_cast<std::size_t>(i)]) u_(i) = model_.prescribed()(i);
   gravity_ = Eigen::VectorXd::Zero(nd);
   if (mode_ == CouplingMode::ifem) {
     if (const auto bf = settings.optional_table("body_force")) {
@@ -308,6 +358,8 @@ std::vector<double> ImmersedSolid::weights() const {
   return w;
 }
 
+// On every DOF, clamped ones included: there F is minus the nodal residual of the whole solid,
+// f_int + (rho_s - rho_f) M a - G, the reaction that holds the node, so the fluid feels the clamp.
 void ImmersedSolid::evaluate(const Eigen::VectorXd& a) {
   model_.assemble(u_, f_int_, nullptr, 1.0, model_.viscous() ? &v_ : nullptr);
   const bool full = mode_ == CouplingMode::ifem;
@@ -321,10 +373,14 @@ void ImmersedSolid::solve_window(std::span<const double> velocity, double dt) {
   require_size(velocity, points(), "velocity", "m/s");
   if (!(dt > 0.0)) throw Error("internal: window size must be > 0");
   Eigen::VectorXd v1 = v_;
+  const std::vector<bool>& clamped = model_.is_prescribed();
   for (std::size_t i = 0; i < nodes_.size(); ++i)
-    for (int c = 0; c < 2; ++c)
-      v1(static_cast<Eigen::Index>(nodes_[i]) * 2 + c) =
-          velocity[2 * i + static_cast<std::size_t>(c)];
+    for (int c = 0; c < 2; ++c) {
+      const std::size_t dof = nodes_[i] * 2 + static_cast<std::size_t>(c);
+      // A clamp's velocity replaces the fluid's: 0, its value being constant in time.
+      v1(static_cast<Eigen::Index>(dof)) =
+          clamped[dof] ? 0.0 : velocity[2 * i + static_cast<std::size_t>(c)];
+    }
   const Eigen::VectorXd a = (v1 - v_) / dt;
   u_ += 0.5 * dt * (v_ + v1);
   v_ = v1;

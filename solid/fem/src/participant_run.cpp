@@ -133,11 +133,12 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
     p.write("weight", span_of(solid.weights()));
   }
   p.declare_restartable();
-  initialize(p, "dirichlet-neumann", "traction",
+  const std::string read = solid.reads_field();
+  initialize(p, "dirichlet-neumann", read,
              ps.geometry_fields ? "`displacement`, `velocity`, `normal` and `weight`"
                                 : "`displacement` and `velocity` (`normal` and `weight` too with "
                                   "participant.geometry_fields = true)");
-  check_components(p.reads(), "traction", 2, "read");
+  check_components(p.reads(), read, 2, "read");
   for (const char* f : {"displacement", "velocity", "normal"})
     check_components(p.writes(), f, 2, "written");
   check_components(p.writes(), "weight", 1, "written");
@@ -148,8 +149,7 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
     if (p.requires_saving_state()) p.save_state(solid.save_state(p.window()));
     if (p.requires_writing_checkpoint()) solid.save_checkpoint();
     const std::uint64_t window = p.window();
-    const auto t = p.read("traction");
-    solid.solve_window(t);
+    solid.solve_window(p.read(read));
     p.write("displacement", span_of(solid.displacement()));
     p.write("velocity", span_of(solid.velocity()));
     p.advance(p.window_size());

@@ -11,8 +11,17 @@ namespace partita::fem {
 
 namespace {
 
-constexpr const char* kDnTag = "partita-solid dirichlet-neumann 1";
+constexpr const char* kDnTag = "partita-solid dirichlet-neumann 1";  // a dead traction
+// The last input's meaning differs with participant.reads and .load (a load vector or a nodal
+// traction): each has its own tag, so a blob is not restored into another kind.
+constexpr const char* kDnFollowerTag = "partita-solid dirichlet-neumann follower 1";
+constexpr const char* kDnForceTag = "partita-solid dirichlet-neumann force 1";
 constexpr const char* kIfemTag = "partita-solid ifem 1";
+
+const char* dn_tag(InterfaceReads reads, InterfaceLoad load) {
+  if (reads == InterfaceReads::force) return kDnForceTag;
+  return load == InterfaceLoad::follower ? kDnFollowerTag : kDnTag;
+}
 
 std::span<const double> span_of(const Eigen::VectorXd& v) {
   return {v.data(), static_cast<std::size_t>(v.size())};
@@ -29,7 +38,7 @@ void check_header(StateReader& r, const char* tag, std::uint64_t window, std::si
   const std::string got = r.get_string();
   if (got != tag)
     throw Error("restart state: written by `" + got + "`, this is `" + std::string(tag) +
-                "` (the case's participant.mode changed?)");
+                "` (the case's participant.mode changed, or its reads or load?)");
   const std::uint64_t w = r.get_u64();
   if (w != window)
     throw Error("restart state: saved at the start of window " + std::to_string(w) +
@@ -49,7 +58,7 @@ void get_vector(StateReader& r, Eigen::VectorXd& v, std::size_t n) {
 
 std::vector<std::uint8_t> DirichletNeumannSolid::save_state(std::uint64_t window) const {
   StateWriter w;
-  put_header(w, kDnTag, window, model_.num_dofs());
+  put_header(w, dn_tag(reads_, load_), window, model_.num_dofs());
   w.put(static_cast<std::uint64_t>(started_ ? 1 : 0));
   w.put(static_cast<std::uint64_t>(have_load_ ? 1 : 0));
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
@@ -68,7 +77,7 @@ void DirichletNeumannSolid::restore_state(std::span<const std::uint8_t> blob,
   if (!ga_) throw Error("internal: DirichletNeumannSolid::restore_state before start()");
   StateReader r(blob, "partita-solid restart state");
   const std::size_t n = model_.num_dofs();
-  check_header(r, kDnTag, window, n);
+  check_header(r, dn_tag(reads_, load_), window, n);
   const bool started = r.get_u64() != 0;
   const bool have_load = r.get_u64() != 0;
   GeneralizedAlpha::State st;

@@ -6,13 +6,19 @@
 //   mode = "dirichlet-neumann" | "ifem" | "ifem-semi-implicit"
 //
 // Dirichlet-Neumann (DirichletNeumannSolid): mesh `interface` = the nodes of the boundary group
-//   `participant.interface` (2D coordinates), reads `traction` (Pa, 2 components per node,
-//   integrated consistently over the reference facets as a dead load), writes `displacement`
-//   and `velocity` (m, m/s, 2 components) at the end of the window; with
-//   `participant.geometry_fields = true` also the constant `normal` (outward unit, 2 components)
-//   and `weight` (int N_a dA, m). Generalized-alpha with `participant.substeps` steps per window;
-//   the load at the generalized-alpha point t_{n+1-af} is interpolated linearly between the
-//   traction of the previous window and the one received. Checkpoints: (u, v, a, t, last load).
+//   `participant.interface` (2D coordinates; segments() gives its facets as point pairs). Reads
+//   `participant.reads` = "traction" (default; Pa, 2 components per node) or "force" (nodal
+//   forces, N/m per unit depth, 2 components per node, what a conservative mapping produces:
+//   added to the load vector as they are, no integration). A traction is integrated with
+//   `participant.load` = "follower" (default: a Cauchy traction, force per CURRENT length, on
+//   the current facets, with its tangent in Newton; what a fluid computes on the deformed
+//   interface) or "dead" (over the reference facets). Writes `displacement` and `velocity` (m,
+//   m/s, 2 components) at the end of the window; with `participant.geometry_fields = true` also
+//   the constant `normal` (outward unit, 2 components) and `weight` (int N_a dA, m), both of
+//   the reference configuration. Generalized-alpha with `participant.substeps` steps per
+//   window; the input at the generalized-alpha point t_{n+1-af} is interpolated linearly
+//   between the previous window's and the one received. Checkpoints: (u, v, a, t, last input).
+//   A free body (no [[dirichlet]]) is accepted: the mass restrains its rigid modes.
 //
 // Immersed, IFEM (ImmersedSolid; Zhang, Gerstenberger, Wang & Liu 2004,
 //   doi:10.1016/j.cma.2003.12.044): mesh `solid` = every node of the body (2D), reads `velocity`
@@ -29,7 +35,10 @@
 //   Ifem.ForceIsFirstOrderInTheWindowSize). The body's nodes are every node of an element
 //   (tri6 and quad8 corners included, whose int N_a dV is 0 or negative). Optional constant
 //   field `weight` (m^2): the HRZ-lumped nodal area (Model::lumped_volumes: positive, sums to
-//   the body's area). Checkpoints: (u, v, t).
+//   the body's area). [[dirichlet]] clamps: their DOFs keep the prescribed displacement (the
+//   velocity read there is replaced by 0) and their force is the same formula, i.e. minus the
+//   nodal residual of the full system there, which holds the reaction the clamp needs: the
+//   fluid sees the clamp. Checkpoints: (u, v, t).
 //
 // Both modes declare themselves restartable (protocol 2): their state at the start of a window
 // goes to the coupler's restart checkpoints and comes back on `fsi run --restart`.
@@ -51,6 +60,10 @@ class Participant;
 namespace partita::fem {
 
 enum class CouplingMode { dirichlet_neumann, ifem, ifem_semi_implicit };
+// Dirichlet-Neumann: what the solid reads (participant.reads) and, for a traction, on which
+// configuration it is integrated (participant.load).
+enum class InterfaceReads { traction, force };
+enum class InterfaceLoad { follower, dead };
 
 struct ParticipantSettings {
   CouplingMode mode = CouplingMode::dirichlet_neumann;
@@ -58,6 +71,8 @@ struct ParticipantSettings {
   int substeps = 1;                           // generalized-alpha steps per coupling window
   bool geometry_fields = false;               // also write `normal` (DN) and `weight`
   double fluid_density = 0.0;                 // kg/m^3, IFEM: rho_f
+  InterfaceReads reads = InterfaceReads::traction;  // Dirichlet-Neumann
+  InterfaceLoad load = InterfaceLoad::follower;     // Dirichlet-Neumann, reads = traction
 };
 
 // Reads the `participant` table of the solid's settings (defaults when absent) and checks it
@@ -82,13 +97,22 @@ class DirichletNeumannSolid {
   std::vector<double> weights() const;
   std::vector<double> displacement() const;  // at the interface nodes, point-major
   std::vector<double> velocity() const;
+  // The interface's boundary facets as segments, 2 indices per segment into the declared points
+  // (0 .. points()-1, the order of coordinates()): linear facets give one segment, quadratic
+  // (3-node) facets two, split at the midside node; each oriented counterclockwise about the
+  // body (the body on its left, outward normal (tau_y, -tau_x)), in the group's facet order.
+  std::vector<std::uint32_t> segments() const { return segments_; }
+  const char* reads_field() const {
+    return reads_ == InterfaceReads::force ? "force" : "traction";
+  }
 
   // Sets the time step window / substeps and starts from rest (call once, before the first
   // window; the traction of the first window is also the load at t = 0).
   void start(double window_size);
-  // Solves one window from the current state under `traction` (Pa, point-major, at the end of
-  // the window). Throws partita::Error when the size is not 2 x points().
-  void solve_window(std::span<const double> traction);
+  // Solves one window from the current state under the field read at the end of the window
+  // (point-major): `traction` (Pa) or, with participant.reads = "force", nodal forces (N/m).
+  // Throws partita::Error when the size is not 2 x points() or a value is not finite.
+  void solve_window(std::span<const double> values);
   void save_checkpoint();
   void restore_checkpoint();
   // Restart (protocol 2; participant_state.cpp, partita_fem_participant): the state at the start
@@ -99,18 +123,28 @@ class DirichletNeumannSolid {
 
   const GeneralizedAlpha& integrator() const { return *ga_; }
   const Model& model() const { return model_; }
+  // The most Newton iterations a step of the last window took (diagnostics and tests).
+  int newton_iterations() const { return newton_iterations_; }
 
  private:
-  Eigen::VectorXd load_of(std::span<const double> traction) const;  // all DOFs, N/m
+  // The window-end input as all DOFs: dead traction and force: the load vector (N/m);
+  // follower traction: the nodal traction (Pa), integrated at every Newton iterate.
+  Eigen::VectorXd load_of(std::span<const double> values) const;
+  // Loads the integrator with the input at s in [0, 1] between the window's ends f0 and f1.
+  void apply_load(const Eigen::VectorXd& f0, const Eigen::VectorXd& f1, double s);
   SolidCase& sc_;
   const Model& model_;
   std::string group_;
   int substeps_ = 1;
+  InterfaceReads reads_ = InterfaceReads::traction;
+  InterfaceLoad load_ = InterfaceLoad::follower;
   Model::BoundaryNodes nodes_;
   std::vector<double> coords_;
+  std::vector<std::uint32_t> segments_;
   std::unique_ptr<GeneralizedAlpha> ga_;
-  Eigen::VectorXd last_load_;  // interface load at the end of the last window (all DOFs)
+  Eigen::VectorXd last_load_;  // load_of() of the last window's input (all DOFs)
   bool started_ = false, have_load_ = false;
+  int newton_iterations_ = 0;
   struct Checkpoint {
     GeneralizedAlpha::State state;
     Eigen::VectorXd last_load;
@@ -122,8 +156,9 @@ class DirichletNeumannSolid {
 // IFEM: the solid moves with the fluid's velocity at its nodes and returns the interaction force.
 class ImmersedSolid {
  public:
-  // Throws a ConfigError for settings IFEM does not take (Dirichlet, traction and pressure
-  // conditions: the solid is immersed and moves with the fluid).
+  // Throws a ConfigError for settings IFEM does not take (traction and pressure conditions:
+  // the solid is immersed and loaded through the fluid). [[dirichlet]] clamps are taken: their
+  // DOFs keep the prescribed displacement whatever velocity the fluid sends for them.
   ImmersedSolid(SolidCase& sc, const ParticipantSettings& ps, const Config& settings);
 
   std::size_t points() const { return nodes_.size(); }
@@ -131,7 +166,8 @@ class ImmersedSolid {
   std::vector<double> weights() const;  // HRZ-lumped nodal area (> 0, sums to the area), m^2
 
   // Integrates the window: u += dt (v_n + v_{n+1}) / 2, a = (v_{n+1} - v_n) / dt, and
-  // evaluates force() at the new state. velocity: point-major, size 2 x points().
+  // evaluates force() at the new state. velocity: point-major, size 2 x points(); at clamped
+  // DOFs it is replaced by the clamp's (0: the Dirichlet values are constant in time).
   void solve_window(std::span<const double> velocity, double dt);
   // The force on the fluid at the current state (point-major, N/m); before the first window,
   // the state at rest.
