@@ -17,6 +17,7 @@
 #include "partita/common/error.hpp"
 #include "partita/fem/case_setup.hpp"
 #include "partita/fem/dynamic_solver.hpp"
+#include "partita/fem/ida_integrator.hpp"
 
 namespace partita::fem {
 namespace {
@@ -83,6 +84,17 @@ TEST(FreeBody, DynamicBodyUnderGravityFallsRigidly) {
   // Round-off: a rigid translation has no strain (f_int ~ 1e-16 E h), and constant acceleration
   // is generalized-alpha's exact solution; Newton stops at a relative residual of 1e-10.
   EXPECT_LT(err, 1e-10 * 0.5 * g.norm() * t * t);
+  // IDA (BDF, variable order and step) on the same free body: a quadratic u is in the span
+  // of BDF2, so the error is the tolerance's (rtol 1e-6 relative).
+  IdaIntegrator ida(*sc.model, sc.loads.force, sc.ida);
+  ida.start(zero, zero);
+  ida.set_stop_time(0.1);
+  ida.advance_to(0.1);
+  double err_ida = 0.0;
+  for (Eigen::Index i = 0; i < ida.u().size(); ++i)
+    err_ida = std::max(err_ida, std::abs(ida.u()(i) - 0.5 * g(i % 2) * 0.01));
+  std::cout << "free body under gravity, IDA: max |u - g t^2/2| = " << err_ida << " m\n";
+  EXPECT_LT(err_ida, 1e-5 * 0.5 * g.norm() * 0.01);
 }
 
 TEST(FreeBody, DynamicBodyPulledAtOneEdgeMovesItsCentreOfMassAsFOverM) {

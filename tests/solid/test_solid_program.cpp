@@ -134,6 +134,49 @@ TEST(SolidProgram, FailedRunSaysWhyInItsSummary) {
             std::string::npos);
 }
 
+// A free body (no [[dirichlet]]) crashed the program in Model::finalize. Dynamic: it runs (the
+// mass restrains the rigid modes) and the corner falls as g t^2/2 (gravity only: a rigid
+// translation, exact for generalized-alpha); static: exit 1 with the singular-stiffness error.
+TEST(SolidProgram, FreeBodyRunsDynamicAndIsRefusedStatic) {
+  const fs::path dir = test::scratch_dir("program_free_body") / "free";
+  fs::create_directories(dir);
+  test::write_file(dir, "strip.geo", kStrip);
+  const std::string body = R"(
+[solid.mesh]
+file = "strip.geo"
+order = 2
+[[solid.materials]]
+group = "body"
+model = "saint-venant-kirchhoff"
+density = 1000.0
+youngs_modulus = 1e6
+poisson_ratio = 0.3
+[solid.body_force]
+gravity = [0.0, -9.81]
+[[solid.output.points]]
+name = "B"
+position = [1.0, 0.0]
+)";
+  test::write_file(dir, "dynamic.toml",
+                   "[solid]\nanalysis = \"dynamic\"\n" + body +
+                       "[solid.dynamic]\ntime_step = 0.01\nend_time = 0.1\n");
+  test::write_file(dir, "static.toml", "[solid]\nanalysis = \"static\"\n" + body);
+  std::string out;
+  ASSERT_EQ(run_solid(dir, "dynamic.toml --output " + (dir / "dyn").string(), out), 0) << out;
+  std::ifstream csv(dir / "dyn" / "points.csv");
+  std::string line, last;
+  while (std::getline(csv, line)) last = line;
+  double t = 0, iterations = 0, ux = 0, uy = 0;
+  ASSERT_EQ(std::sscanf(last.c_str(), "%lf,%lf,%lf,%lf", &t, &iterations, &ux, &uy), 4) << last;
+  EXPECT_NEAR(t, 0.1, 1e-12);
+  // 12 digits written; rigid translation: round-off (Newton's relative tolerance 1e-10).
+  EXPECT_NEAR(uy, -0.5 * 9.81 * t * t, 1e-10);
+  EXPECT_NEAR(ux, 0.0, 1e-12);
+  ASSERT_EQ(run_solid(dir, "static.toml --output " + (dir / "sta").string(), out), 1) << out;
+  EXPECT_NE(out.find("singular stiffness"), std::string::npos) << out;
+  EXPECT_NE(out.find("add a [[dirichlet]] table"), std::string::npos) << out;
+}
+
 // A .msh file is read without gmsh (the own reader; BENCHMARKS.md: gmsh and OpenCASCADE are
 // most of a small run's start-up), so a run from one works with no gmsh module at all; a .geo
 // needs the module, and its absence is an error saying what to do.

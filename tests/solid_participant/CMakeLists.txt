@@ -1,6 +1,7 @@
 # partita-solid as a participant (solid/fem/include/partita/fem/participant.hpp): the
 # Dirichlet-Neumann mode through real `fsi run` processes with a Python traction "fluid"
-# (traction_fluid.py), and the IFEM mode in process (about 10 s).
+# (traction_fluid.py), and the IFEM mode in process (about 20 s); test_interface_loads.cpp: free
+# bodies, follower / dead traction and nodal forces, segments; test_ifem_clamp.cpp: IFEM clamps.
 partita_add_gtest(test_solid_participant
   SOURCES test_solid_participant.cpp test_interface_loads.cpp test_ifem_clamp.cpp
   LIBS partita_fem partita_fem_participant partita_common partita_hdf5 partita_eigen
