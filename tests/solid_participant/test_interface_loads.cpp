@@ -331,5 +331,52 @@ TEST(InterfaceLoads, FreeBodyThroughFsiMatchesInProcess) {
   EXPECT_LT(worst, 1e-12 * scale);  // the same steps (as ConstantTractionMatchesStandalone...)
 }
 
+TEST(InterfaceLoads, FollowerTractionAndNodalForcesThroughFsiMatchInProcess) {
+  // The default load (follower) and reads = "force" through real processes: the coupled solid
+  // reads the field of its setting and takes the steps of the in-process one (round-off).
+  const std::string exchange_tail =
+      "{field=\"displacement\",from=\"solid\",to=\"fluid\",components=2},"
+      "{field=\"velocity\",from=\"solid\",to=\"fluid\",components=2}]";
+  struct Variant {
+    std::string tag, participant;
+    std::vector<std::string> sets;
+    std::vector<double> value;  // what the fluid sends every point
+  };
+  const std::vector<Variant> variants = {
+      {"follower", "", {"participants.solid.settings.participant.load=\"follower\""},
+       {0.0, -200.0}},
+      {"force",
+       "reads = \"force\"",
+       {"participants.solid.settings.participant={mode=\"dirichlet-neumann\","
+        "interface=\"interface\",reads=\"force\"}",
+        "participants.fluid.settings.field=\"force\"",
+        "participants.fluid.settings.traction=[0.5,-4.0]",
+        "coupling.exchange=[{field=\"force\",from=\"fluid\",to=\"solid\",components=2}," +
+            exchange_tail},
+       {0.5, -4.0}}};
+  for (const Variant& v : variants) {
+    const auto r = fsi("run", kDir / "case_dn.toml", v.sets, "fem-dn-" + v.tag);
+    ASSERT_EQ(r.code, 0) << v.tag << "\n" << r.output;
+    const Eigen::MatrixXd u = interface_field(r.dir, "displacement");
+    ASSERT_EQ(u.rows(), 20) << v.tag;
+    Dn dn(dn_settings(v.participant));
+    const auto t = uniform(dn.solid.points(), v.value[0], v.value[1]);
+    double worst = 0.0, scale = 0.0;
+    for (Eigen::Index n = 0; n < u.rows(); ++n) {
+      dn.solid.solve_window(t);
+      const auto d = dn.solid.displacement();
+      ASSERT_EQ(static_cast<std::size_t>(u.cols()), d.size());
+      for (std::size_t i = 0; i < d.size(); ++i) {
+        worst = std::max(worst, std::abs(u(n, static_cast<Eigen::Index>(i)) - d[i]));
+        scale = std::max(scale, std::abs(d[i]));
+      }
+    }
+    std::cout << v.tag << " through fsi vs in process: max |du| / max |u| = " << worst / scale
+              << " (max |u| = " << scale << " m)\n";
+    EXPECT_GT(scale, 1e-3) << v.tag;
+    EXPECT_LT(worst, 1e-12 * scale) << v.tag;  // the same steps
+  }
+}
+
 }  // namespace
 }  // namespace partita::fem

@@ -15,6 +15,8 @@ Settings (participants.fluid.settings):
   stiffness       Pa/m
   reference_file  CSV, row n = u_ref at the end of window n (point-major x0 y0 x1 y1 ...)
   components      of the traction it writes (default 2; 1 only to test the solid's refusal)
+  field           the name it writes: "traction" (default) or "force" (then `traction` holds
+                  the nodal force, N/m, every point gets, for participant.reads = "force")
 """
 import os
 import sys
@@ -25,7 +27,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
 from partita_participant import Participant, StateWriter  # noqa: E402
 
-KEYS = {"points_file", "mode", "traction", "stiffness", "reference_file", "components"}
+KEYS = {"points_file", "mode", "traction", "stiffness", "reference_file", "components", "field"}
 
 
 def read_rows(path):
@@ -63,8 +65,9 @@ def main():
         mode = s.get("mode", "constant")
         k = float(s.get("stiffness", 0.0))
         ref = read_rows(s["reference_file"]) if mode == "spring" else None
+        field = s.get("field", "traction")
         p.add_mesh("interface", 2, coords)
-        p.write("traction", base)
+        p.write(field, base)
         p.declare_restartable()  # stateless: its restart state is only the window it was saved at
         p.initialize()
         while p.ongoing():
@@ -78,7 +81,7 @@ def main():
                 t = [base[i] - k * (u[i] - r[i]) for i in range(len(base))]
             else:
                 t = base
-            p.write("traction", t)
+            p.write(field, t)
             p.advance(p.window_size())
         p.finalize()
     return 0
