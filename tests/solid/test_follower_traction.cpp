@@ -71,8 +71,8 @@ Eigen::VectorXd rotate_scale(const Model& model, double theta, double lambda) {
 TEST(FollowerTraction, TangentMatchesFiniteDifferences) {
   for (auto [cells, order] : {std::pair{CellShape::quad, 2}, std::pair{CellShape::simplex, 2},
                               std::pair{CellShape::quad, 1}}) {
-    const Model model = square("fd" + std::to_string(order) + (cells == CellShape::quad ? "q" : "t"),
-                               cells, order);
+    const Model model =
+        square("fd" + std::to_string(order) + (cells == CellShape::quad ? "q" : "t"), cells, order);
     const auto n = static_cast<Eigen::Index>(model.num_dofs());
     // A general configuration: curved facets (quadratic) of varying length.
     Eigen::VectorXd u(n);
@@ -118,8 +118,7 @@ TEST(FollowerTraction, TangentMatchesFiniteDifferences) {
 
 TEST(FollowerTraction, RigidRotationRotatesNothingAndScalingScalesTheForce) {
   for (auto [cells, order] : {std::pair{CellShape::quad, 2}, std::pair{CellShape::simplex, 1}}) {
-    const Model model =
-        square("rot" + std::to_string(order), cells, order);
+    const Model model = square("rot" + std::to_string(order), cells, order);
     const Eigen::VectorXd t = nodal_traction(model, "top", {2e3, -5e3}, {1e3, 3e3});
     const Eigen::VectorXd dead = model.nodal_traction_load("top", t);
     const double scale = dead.cwiseAbs().maxCoeff();
@@ -150,7 +149,8 @@ TEST(FollowerTraction, PressureOnAStretchedEdgeActsOnTheStretchedLength) {
   const double p = 2e4, lambda = 1.25;
   const Model model = square("stretch", CellShape::quad, 2);
   Eigen::VectorXd t = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()));
-  for (std::size_t n : model.mesh().group("top").nodes) t(static_cast<Eigen::Index>(2 * n + 1)) = -p;
+  for (std::size_t n : model.mesh().group("top").nodes)
+    t(static_cast<Eigen::Index>(2 * n + 1)) = -p;
   Eigen::VectorXd u = Eigen::VectorXd::Zero(t.size());
   for (std::size_t n = 0; n < model.mesh().nodes.size(); ++n)
     u(static_cast<Eigen::Index>(2 * n)) = (lambda - 1.0) * model.mesh().nodes[n][0];
@@ -175,7 +175,7 @@ TEST(FollowerTraction, PressureOnAStretchedEdgeActsOnTheStretchedLength) {
 // linear, so with the load's tangent in the Newton matrix every step converges after one
 // update; with the tangent left out (dg = 0) Newton iterates as a fixed point (more iterations).
 struct SpringRun {
-  double error = 0.0;  // |q(t) - exact| / (f/(k + k_s)) at 1.3 periods
+  double error = 0.0;   // |q(t) - exact| / (f/(k + k_s)) at 1.3 periods
   int max_updates = 0;  // the most Newton updates in a step
 };
 SpringRun ground_spring(bool with_tangent) {

@@ -26,7 +26,8 @@ namespace {
 std::string free_strip(const std::string& analysis, const std::string& loads) {
   return R"(
 [solid]
-analysis = ")" + analysis +
+analysis = ")" +
+         analysis +
          R"("
 [solid.mesh]
 file = "strip.geo"
@@ -50,28 +51,30 @@ Config load_case(const std::string& name, const std::string& text) {
 }
 
 TEST(FreeBody, StaticAnalysisIsRefusedAsSingular) {
-  const Config s = load_case("static", free_strip("static", "[solid.body_force]\n"
-                                                            "gravity = [0.0, -9.81]\n"));
+  const Config s = load_case("static", free_strip("static",
+                                                  "[solid.body_force]\n"
+                                                  "gravity = [0.0, -9.81]\n"));
   try {
     setup_solid_case(s);
     FAIL() << "a static free body was accepted";
   } catch (const ConfigError& e) {
     const std::string m = e.what();
-    for (const char* part : {"singular stiffness", "no Dirichlet condition", "rigid-body modes",
-                             "translations x and y, rotation", "add a [[dirichlet]] table",
-                             "analysis = \"dynamic\""})
+    for (const char* part :
+         {"singular stiffness", "no Dirichlet condition", "rigid-body modes",
+          "translations x and y, rotation", "add a [[dirichlet]] table", "analysis = \"dynamic\""})
       EXPECT_NE(m.find(part), std::string::npos) << part << "\n" << m;
   }
 }
 
 TEST(FreeBody, DynamicBodyUnderGravityFallsRigidly) {
   const Eigen::Vector2d g(0.3, -9.81);  // m/s^2
-  SolidCase sc = setup_solid_case(load_case(
-      "gravity", free_strip("dynamic", "[solid.body_force]\ngravity = [0.3, -9.81]\n")));
+  SolidCase sc = setup_solid_case(
+      load_case("gravity", free_strip("dynamic", "[solid.body_force]\ngravity = [0.3, -9.81]\n")));
   ASSERT_TRUE(sc.model->rigid_modes_free());
   EXPECT_EQ(sc.model->num_free(), sc.model->num_dofs());  // every DOF is an unknown
   GeneralizedAlpha ga(*sc.model, sc.loads.force, sc.dynamics);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.model->num_dofs()));
+  const Eigen::VectorXd zero =
+      Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sc.model->num_dofs()));
   ga.start(zero, zero);
   for (int n = 0; n < 10; ++n) ga.step();
   const double t = ga.time();
@@ -79,8 +82,8 @@ TEST(FreeBody, DynamicBodyUnderGravityFallsRigidly) {
   double err = 0.0;
   for (Eigen::Index i = 0; i < ga.u().size(); ++i)
     err = std::max(err, std::abs(ga.u()(i) - 0.5 * g(i % 2) * t * t));
-  std::cout << "free body under gravity: max |u - g t^2/2| = " << err << " m (g t^2/2 = "
-            << 0.5 * g.norm() * t * t << " m)\n";
+  std::cout << "free body under gravity: max |u - g t^2/2| = " << err
+            << " m (g t^2/2 = " << 0.5 * g.norm() * t * t << " m)\n";
   // Round-off: a rigid translation has no strain (f_int ~ 1e-16 E h), and constant acceleration
   // is generalized-alpha's exact solution; Newton stops at a relative residual of 1e-10.
   EXPECT_LT(err, 1e-10 * 0.5 * g.norm() * t * t);
@@ -102,9 +105,10 @@ TEST(FreeBody, DynamicBodyPulledAtOneEdgeMovesItsCentreOfMassAsFOverM) {
   // m = 100 kg/m; the strip bends and rotates while its centre of mass accelerates uniformly.
   const Eigen::Vector2d F(4.0, -10.0);
   const double m = 1000.0 * 0.1;
-  SolidCase sc = setup_solid_case(
-      load_case("traction", free_strip("dynamic", "[[solid.traction]]\ngroup = \"tip\"\n"
-                                                  "value = [40.0, -100.0]\n")));
+  SolidCase sc =
+      setup_solid_case(load_case("traction", free_strip("dynamic",
+                                                        "[[solid.traction]]\ngroup = \"tip\"\n"
+                                                        "value = [40.0, -100.0]\n")));
   const Model& model = *sc.model;
   // m_a: the consistent mass's row sums, rho int N_a dV (0 at tri6 corners).
   const Eigen::VectorXd ma = 1000.0 * model.nodal_volumes();

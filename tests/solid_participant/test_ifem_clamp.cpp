@@ -46,14 +46,15 @@ cells = "quad"
 [[materials]]
 group = "beam"
 model = "saint-venant-kirchhoff"
-density = )" << (ifem ? kRhoS : kRhoS - kRhoF)
-      << R"(
+density = )"
+      << (ifem ? kRhoS : kRhoS - kRhoF) << R"(
 youngs_modulus = 1.0e6
 poisson_ratio = 0.3
 [[dirichlet]]
 group = "clamp"
 [body_force]
-gravity = [0.0, )" << kG << "]\n"
+gravity = [0.0, )"
+      << kG << "]\n"
       << (ifem ? "" : "[static]\nload_steps = 2\ntolerance = 1e-12\n");
   return Config::load(dir / "solid.toml", kDir);
 }
@@ -91,8 +92,8 @@ TEST(IfemClamp, ClampedNodesHoldStillAndCarryTheWeightAtEquilibrium) {
       at_clamp(static_cast<Eigen::Index>(k % 2)) += F[k];
       ++n_clamped;
     } else {
-      du = std::max(du, std::abs(solid.u()(static_cast<Eigen::Index>(k)) -
-                                 us(static_cast<Eigen::Index>(k))));
+      du = std::max(
+          du, std::abs(solid.u()(static_cast<Eigen::Index>(k)) - us(static_cast<Eigen::Index>(k))));
       elsewhere(static_cast<Eigen::Index>(k % 2)) += F[k];
       free_force = std::max(free_force, std::abs(F[k]));
     }
@@ -114,7 +115,8 @@ TEST(IfemClamp, ClampedNodesHoldStillAndCarryTheWeightAtEquilibrium) {
 }
 
 TEST(IfemClamp, ClampsAreTakenByBothIfemModesTractionsAreNot) {
-  for (const char* mode : {"mode = \"ifem\"\nfluid_density = 400.0", "mode = \"ifem-semi-implicit\""}) {
+  for (const char* mode :
+       {"mode = \"ifem\"\nfluid_density = 400.0", "mode = \"ifem-semi-implicit\""}) {
     const Config s = clamped_beam(mode);
     const ParticipantSettings ps = read_participant_settings(s);
     SolidCase sc = setup_participant_case(s, ps);
@@ -137,8 +139,8 @@ TEST(IfemClamp, ClampsAreTakenByBothIfemModesTractionsAreNot) {
   }
   const Config bad = clamped_beam("mode = \"ifem-semi-implicit\"");
   const fs::path dir = fresh_dir("fem-ifem-traction");
-  std::ofstream(dir / "solid.toml") << testing::slurp(bad.file())
-                                    << "[[traction]]\ngroup = \"interface\"\nvalue = [0.0, 1.0]\n";
+  std::ofstream(dir / "solid.toml")
+      << testing::slurp(bad.file()) << "[[traction]]\ngroup = \"interface\"\nvalue = [0.0, 1.0]\n";
   const Config s = Config::load(dir / "solid.toml", kDir);
   const ParticipantSettings ps = read_participant_settings(s);
   SolidCase sc = setup_participant_case(s, ps);

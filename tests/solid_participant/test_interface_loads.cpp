@@ -30,7 +30,7 @@ using partita::testing::interface_field;
 using partita::testing::source;
 
 const fs::path kDir = source("tests/solid_participant");
-constexpr double kDt = 0.01;  // s
+constexpr double kDt = 0.01;                  // s
 constexpr double kMass = 1000.0 * 1.0 * 0.1;  // kg/m: rho A of the 1 m x 0.1 m beam
 
 // Settings of a Dirichlet-Neumann solid on beam.geo (quad9, SVK, E = 1 MPa): `participant`
@@ -60,7 +60,9 @@ rho_inf = 0.8
 
 struct Dn {
   explicit Dn(const Config& s)
-      : settings(s), ps(read_participant_settings(s)), sc(setup_participant_case(s, ps)),
+      : settings(s),
+        ps(read_participant_settings(s)),
+        sc(setup_participant_case(s, ps)),
         solid(sc, ps, s) {
     solid.start(kDt);
   }
@@ -118,9 +120,9 @@ TEST(InterfaceLoads, FreeBodyCentreOfMassMovesAsFOverM) {
   for (int n = 1; n <= 20; ++n) {
     dn.solid.solve_window(t);
     const double time = n * kDt;
-    worst = std::max(worst,
-                     (dn.centre_of_mass() - Eigen::Vector2d(30.0, -200.0) / kMass * 0.5 * time * time)
-                         .norm());
+    worst = std::max(
+        worst,
+        (dn.centre_of_mass() - Eigen::Vector2d(30.0, -200.0) / kMass * 0.5 * time * time).norm());
   }
   const double scale = 200.0 / kMass * 0.5 * 0.2 * 0.2;
   std::cout << "DN free body, dead traction: max |u_com - F t^2/(2m)| = " << worst << " m of "
@@ -145,13 +147,14 @@ TEST(InterfaceLoads, ForcesAreAddedAsReadAndEqualTheirConsistentTraction) {
     for (int n = 0; n < 10; ++n) dn.solid.solve_window(f);
     const Eigen::Vector2d expect = sum / kMass * 0.5 * 0.1 * 0.1;
     std::cout << "DN free body, nodal forces (sum " << sum.transpose()
-              << " N/m): u_com = " << dn.centre_of_mass().transpose() << " m, F t^2/(2m) = "
-              << expect.transpose() << " m\n";
+              << " N/m): u_com = " << dn.centre_of_mass().transpose()
+              << " m, F t^2/(2m) = " << expect.transpose() << " m\n";
     EXPECT_LT((dn.centre_of_mass() - expect).norm(), 1e-9 * expect.norm());
   }
   Dn by_traction(dn_settings("load = \"dead\"")), by_force(dn_settings("reads = \"force\""));
   const auto t = uniform(by_traction.solid.points(), 0.0, -200.0);
-  Eigen::VectorXd tn = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(by_traction.sc.model->num_dofs()));
+  Eigen::VectorXd tn =
+      Eigen::VectorXd::Zero(static_cast<Eigen::Index>(by_traction.sc.model->num_dofs()));
   const auto& nodes = by_traction.sc.model->boundary_nodes("interface").nodes;
   for (std::size_t n : nodes) tn(static_cast<Eigen::Index>(2 * n + 1)) = -200.0;
   const Eigen::VectorXd consistent = by_traction.sc.model->nodal_traction_load("interface", tn);
@@ -228,12 +231,13 @@ fs::path wet_u_geo() {
 TEST(InterfaceLoads, SegmentsChainAlongTheInterface) {
   const fs::path dir = wet_u_geo();
   for (const char* order : {"1", "2"}) {
-    const std::string mesh = std::string("\n[mesh]\nfile = \"beam_wet.geo\"\nsize = 0.05\norder = ") +
-                             order + "\ncells = \"quad\"\n";
+    const std::string mesh =
+        std::string("\n[mesh]\nfile = \"beam_wet.geo\"\nsize = 0.05\norder = ") + order +
+        "\ncells = \"quad\"\n";
     // dn_settings writes [mesh] itself: build this one by hand.
     const fs::path f = dir / (std::string("solid") + order + ".toml");
-    std::ofstream(f) << "analysis = \"dynamic\"\n[participant]\ninterface = \"wet\"\n" << mesh
-                     << R"([[materials]]
+    std::ofstream(f) << "analysis = \"dynamic\"\n[participant]\ninterface = \"wet\"\n"
+                     << mesh << R"([[materials]]
 group = "beam"
 model = "saint-venant-kirchhoff"
 density = 1000.0
@@ -261,7 +265,8 @@ rho_inf = 0.8
       ++degree[seg[k]];
       ++degree[seg[k + 1]];
       EXPECT_TRUE(next.emplace(seg[k], seg[k + 1]).second) << "two segments start at " << seg[k];
-      const double dx = x[2 * seg[k + 1]] - x[2 * seg[k]], dy = x[2 * seg[k + 1] + 1] - x[2 * seg[k] + 1];
+      const double dx = x[2 * seg[k + 1]] - x[2 * seg[k]],
+                   dy = x[2 * seg[k + 1] + 1] - x[2 * seg[k] + 1];
       length += std::hypot(dx, dy);
       // Counterclockwise about the body: the outward normal (dy, -dx) points away from the
       // beam's centre (0.5, 0.05).
@@ -343,7 +348,9 @@ TEST(InterfaceLoads, FollowerTractionAndNodalForcesThroughFsiMatchInProcess) {
     std::vector<double> value;  // what the fluid sends every point
   };
   const std::vector<Variant> variants = {
-      {"follower", "", {"participants.solid.settings.participant.load=\"follower\""},
+      {"follower",
+       "",
+       {"participants.solid.settings.participant.load=\"follower\""},
        {0.0, -200.0}},
       {"force",
        "reads = \"force\"",

@@ -109,8 +109,8 @@ std::vector<std::array<std::size_t, 2>> Model::boundary_segments(const std::stri
     // normal (tau_y, -tau_x)): flip the facet when its tangent has the body on its right.
     const Eigen::MatrixXd X = coordinates(nodes);
     const Eigen::Vector2d tau = X.row(1) - X.row(0);
-    const Eigen::Vector2d out_dir = X.colwise().mean().transpose() -
-                                    coordinates(owner->nodes).colwise().mean().transpose();
+    const Eigen::Vector2d out_dir =
+        X.colwise().mean().transpose() - coordinates(owner->nodes).colwise().mean().transpose();
     const bool flip = Eigen::Vector2d(tau(1), -tau(0)).dot(out_dir) < 0.0;
     // gmsh line2: (end0, end1); line3: (end0, end1, mid), split at the midside node.
     std::vector<std::size_t> chain = {nodes[0]};
