@@ -108,6 +108,18 @@ TEST(InterfaceLoads, DefaultIsAFollowerTractionAndBadCombinationsAreRefused) {
   m = error_of("[participant]\nmode = \"ifem-semi-implicit\"\nreads = \"force\"\n");
   EXPECT_NE(m.find("reads"), std::string::npos) << m;
   EXPECT_NE(m.find("velocity"), std::string::npos) << m;
+  // A follower load's tangent is unsymmetric: CHOLMOD is refused when the solid is built (the
+  // text after an unclamped dn_settings lands in its [dynamic] table).
+  try {
+    Dn dn(dn_settings("", false, "linear_solver = \"cholmod\"\n"));
+    FAIL() << "cholmod with a follower traction was accepted";
+  } catch (const ConfigError& e) {
+    m = e.what();
+    EXPECT_NE(m.find("linear_solver"), std::string::npos) << m;
+    EXPECT_NE(m.find("participant.load = \"dead\""), std::string::npos) << m;
+  }
+  Dn dead(dn_settings("load = \"dead\"", false, "linear_solver = \"cholmod\"\n"));
+  EXPECT_EQ(dead.ps.load, InterfaceLoad::dead);
 }
 
 TEST(InterfaceLoads, FreeBodyCentreOfMassMovesAsFOverM) {

@@ -195,6 +195,13 @@ DirichletNeumannSolid::DirichletNeumannSolid(SolidCase& sc, const ParticipantSet
   for (const auto& seg : model_.boundary_segments(group_))
     for (std::size_t n : seg) segments_.push_back(point_of.at(n));
   last_load_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_.num_dofs()));
+  if (reads_ == InterfaceReads::traction && load_ == InterfaceLoad::follower &&
+      sc.dynamics.linear_solver == LinearSolverKind::cholmod)
+    settings.table("dynamic").fail(
+        "linear_solver",
+        "\"cholmod\" needs a symmetric tangent; participant.load = \"follower\" (the default) "
+        "makes it unsymmetric: use \"umfpack\" or \"automatic\", or set participant.load = "
+        "\"dead\"");
 }
 
 std::vector<double> DirichletNeumannSolid::normals() const {
