@@ -669,6 +669,16 @@ def relative_error(run_dir, ref_dir, field, at="common"):
     return math.sqrt(num_ / den), len(idx)
 
 
+def work_precision_subject(base, swept):
+    """The case a work-precision chart is about: the tube's name, outlet and wall stiffness E
+    where the case has them (participants.solid.settings.young_modulus); any other case (the 2D
+    ones have no E) by its name and the keys its sweep varies."""
+    E = get_key(base, "participants.solid.settings.young_modulus")
+    if isinstance(E, (int, float)) and not isinstance(E, bool):
+        return f"{case_title(base)}, E = {E:g} Pa"
+    return f"{case_title(base)}, swept: {', '.join(short(k) for k in swept) or 'nothing'}"
+
+
 def chart_work_precision(sweep_dirs, reference, field="pressure", group="method",
                          label="run.window_size", at="common", out=None):
     pts, base = [], None
@@ -737,9 +747,9 @@ def chart_work_precision(sweep_dirs, reference, field="pressure", group="method"
     ref_txt = (f"reference: {method_of(ref_doc) if ref_doc else '?'} run, dt = "
                f"{get_key(ref_doc, 'run.window_size', '?')} s, "
                f"wall {ref_summary.get('wall_seconds', float('nan')):.3g} s")
-    E = get_key(base, "participants.solid.settings.young_modulus")
     lab = "window size dt [s]" if label == "run.window_size" else label
-    ax.set_title(f"Work-precision: {case_title(base)}, E = {E:g} Pa; point labels: {lab}\n"
+    swept = sorted({k for p in pts for k in p["values"]})
+    ax.set_title(f"Work-precision: {work_precision_subject(base, swept)}; point labels: {lab}\n"
                  f"{ref_txt}; x at the top: diverged or failed", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8.5, loc="upper right")

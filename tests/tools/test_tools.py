@@ -4,8 +4,9 @@
     test_tools.py unit --source SRC
     test_tools.py integration --source SRC --fsi BUILD/bin/fsi
 
-unit: the tube's closed-form boundaries, value parsing, the error measure and the run charts and
-report on a synthetic run folder (HTML escaping). integration: a 2x2 sweep of the tube through
+unit: the tube's closed-form boundaries, value parsing, the error measure, the run charts and
+report on a synthetic run folder (HTML escaping) and the work-precision chart of a synthetic 2D
+sweep (no tube keys). integration: a 2x2 sweep of the tube through
 fsi (plain Gauss-Seidel, fixed-pressure outlet, 3 windows a point), its stability map, the
 charts and reports of a run and of the sweep, and both reports rendered by headless Chromium
 (screenshot not blank, DOM holding the headings). Temporary HOME, MPLCONFIGDIR and
@@ -189,6 +190,72 @@ class Unit(unittest.TestCase):
         fake_run(a)
         err, n = self.chart.relative_error(a, a, "pressure")
         self.assertEqual((err, n), (0.0, 3))
+
+    def test_work_precision_of_a_2d_case(self):
+        # A 2D case has no participants.solid.settings.young_modulus (the tube's wall stiffness,
+        # which the title used to format): a synthetic sweep of a fluid2d-solid case over the
+        # window size, three points and a reference, charted without error; the CSV holds one
+        # row per point with the error of each against the reference.
+        import h5py
+        import numpy as np
+        sweep = os.path.join(self.tmp, "sweep2d")
+        case = os.path.join(self.tmp, "case2d.toml")
+        with open(case, "w") as f:
+            f.write('[run]\nname = "flag 2d"\nwindow_size = 0.004\nend_time = 0.02\n'
+                    '[participants.fluid]\nprogram = "partita-fluid2d"\n'
+                    '[participants.solid]\nprogram = "partita-solid"\n'
+                    '[participants.solid.settings.material]\nyoung_modulus = 1.4e6\n'
+                    '[coupling]\nscheme = "serial-implicit"\n'
+                    '[coupling.acceleration]\nkind = "iqn-ils"\n')
+        dts = ["0.002", "0.004", "0.008"]
+        os.makedirs(os.path.join(sweep, "points"))
+        with open(os.path.join(sweep, "sweep.json"), "w") as f:
+            json.dump({"case": case, "vary": {"run.window_size": dts}, "with": {}, "set": [],
+                       "points": [{"run.window_size": d} for d in dts]}, f)
+        times = np.array([0.008, 0.016])
+        x = np.linspace(0.0, 1.0, 6)
+
+        def interface(folder, shift):
+            with h5py.File(os.path.join(folder, "interface.h5"), "w") as f:
+                f["time"] = times.reshape(-1, 1)
+                f["fields/displacement"] = np.array([np.sin(x + t) + shift for t in times])
+                f["mesh/interface"] = np.stack([x, x], axis=1)
+
+        for i, d in enumerate(dts):
+            run = os.path.join(sweep, "points", f"{i:04d}")
+            os.makedirs(run)
+            with open(os.path.join(run, "summary.json"), "w") as f:
+                json.dump({"status": "completed", "wall_seconds": 10.0 / (i + 1),
+                           "mean_iterations": 4}, f)
+            interface(run, 0.01 * (i + 1))
+        ref = os.path.join(self.tmp, "ref2d")
+        os.makedirs(ref)
+        shutil.copy(case, os.path.join(ref, "case.toml"))
+        with open(os.path.join(ref, "summary.json"), "w") as f:
+            json.dump({"status": "completed", "wall_seconds": 40.0}, f)
+        interface(ref, 0.0)
+        files = self.chart.chart_work_precision([sweep], ref, field="displacement")
+        png = os.path.join(sweep, "charts", "work_precision.png")
+        csv_ = os.path.join(sweep, "charts", "work_precision.csv")
+        self.assertEqual(files, [png, csv_])
+        self.assertTrue(os.path.getsize(png) > 1000)
+        rows = read_rows(csv_)
+        self.assertEqual([r["run.window_size"] for r in rows], [str(float(d)) for d in dts])
+        # error = shift sqrt(6 points x 2 times) / ||sin(x + t)|| over both times; the CSV
+        # holds 10 significant digits (chart.fmt), hence the relative 1e-9
+        errs = [float(r["relative_error_displacement"]) for r in rows]
+        ref_norm = np.sqrt(sum(float(np.sum(np.sin(x + t) ** 2)) for t in times))
+        for i, e in enumerate(errs):
+            exact = 0.01 * (i + 1) * np.sqrt(12.0) / ref_norm
+            self.assertAlmostEqual(e / exact, 1.0, delta=1e-9)
+        self.assertEqual({r["outcome"] for r in rows}, {"converged"})
+        # The generic title names the swept key; the tube's still carries E.
+        self.assertEqual(self.chart.work_precision_subject(self.chart.load_toml(case),
+                                                           ["run.window_size"]),
+                         "flag 2d, swept: window size dt [s]")
+        tube = self.chart.load_toml(os.path.join(ARGS.source, "cases", "elastic_tube_1d",
+                                                 "case.toml"))
+        self.assertIn("E = ", self.chart.work_precision_subject(tube, ["run.window_size"]))
 
     def test_run_charts_and_escaped_report(self):
         run = os.path.join(self.tmp, "run")
