@@ -14,7 +14,8 @@ add_library(partita_ns2d STATIC
   src/solver.cpp
   src/case.cpp
   src/gmsh_body.cpp
-  src/output.cpp)
+  src/output.cpp
+  src/stress.cpp)
 target_include_directories(partita_ns2d PUBLIC include)
 target_link_libraries(partita_ns2d
   PUBLIC partita_common partita_mesh partita_eigen partita_suitesparse

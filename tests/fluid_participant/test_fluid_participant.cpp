@@ -543,13 +543,14 @@ TEST(FluidParticipant, ForceModeMomentumGrowsByTheImpulse) {
   std::ifstream in(r.dir / "fluid.forces.csv");
   std::string line;
   std::getline(in, line);
-  ASSERT_EQ(line, "window,time,fx,fy,momentum_x,momentum_y,courant,slip,substeps");
+  ASSERT_EQ(line, "window,time,body1_fx,body1_fy,fx,fy,momentum_x,momentum_y,courant,slip,"
+                  "substeps");
   const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
   const std::size_t n = static_cast<std::size_t>(v.cols() / 2);
   const double fx = 2e-3, fy = -1e-3;  // case_force.toml
   int w = 0;
   while (std::getline(in, line)) {
-    double vals[9];
+    double vals[11];
     std::stringstream ss(line);
     std::string cell;
     for (double& x : vals) {
@@ -557,9 +558,9 @@ TEST(FluidParticipant, ForceModeMomentumGrowsByTheImpulse) {
       x = std::stod(cell);
     }
     const double t = vals[1];
-    EXPECT_NEAR(vals[4], n * fx * t, 1e-13 * n * fx + 1e-15) << line;
-    EXPECT_NEAR(vals[5], n * fy * t, 1e-13 * n * std::abs(fy) + 1e-15) << line;
-    // (fx = vals[2] is not checked: in force mode total_force() is the sum of the forces the
+    EXPECT_NEAR(vals[6], n * fx * t, 1e-13 * n * fx + 1e-15) << line;
+    EXPECT_NEAR(vals[7], n * fy * t, 1e-13 * n * std::abs(fy) + 1e-15) << line;
+    // (body1_fx = vals[2] is not checked: in force mode it is minus the sum of the forces the
     // partner sent, an echo; the momentum above is the independent check of what the fluid felt.)
     ++w;
   }
@@ -706,15 +707,15 @@ TEST(FluidParticipant, IfemDiskWithPartitaSolidConservesMomentumAndFalls) {
   std::getline(in, line);
   std::vector<double> my, fy;
   while (std::getline(in, line)) {
-    double vals[9];
+    double vals[11];
     std::stringstream ss(line);
     std::string cell;
     for (double& x : vals) {
       std::getline(ss, cell, ',');
       x = std::stod(cell);
     }
-    fy.push_back(vals[3]);
-    my.push_back(vals[5]);
+    fy.push_back(-vals[3]);  // body1_fy: the fluid's force on the points, minus theirs on it
+    my.push_back(vals[7]);
   }
   const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
   const Eigen::MatrixXd F = interface_field(r.dir, "force");
@@ -880,7 +881,7 @@ DiskRun read_disk_run(const fs::path& dir) {
   std::ifstream in(dir / "fluid.forces.csv");
   std::getline(in, line);
   while (std::getline(in, line)) {
-    double vals[9];
+    double vals[11];
     std::stringstream row(line);
     std::string cell;
     for (double& x : vals) {
@@ -888,8 +889,8 @@ DiskRun read_disk_run(const fs::path& dir) {
       x = std::stod(cell);
     }
     d.t.push_back(vals[1]);
-    d.fy.push_back(vals[3]);
-    d.my.push_back(vals[5]);
+    d.fy.push_back(-vals[3]);  // body1_fy is the fluid's force on the points: minus the spread
+    d.my.push_back(vals[7]);
   }
   d.v = interface_field(dir, "velocity");
   d.F = interface_field(dir, "force");

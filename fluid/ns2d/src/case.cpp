@@ -261,7 +261,7 @@ CaseSpec read_case(const Config& root, bool participant) {
                   "point_spacing",
                   "retraction", "flag_length", "flag_thickness", "vertices", "coupling",
                   "geometry", "group", "mesh_size", "mesh_order", "mesh_cells", "solid_density",
-                  "continuity", "interpolation"});
+                  "continuity", "interpolation", "traction", "traction_probe"});
     const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon", "gmsh"});
     CircleBody c;
     if (shape != "gmsh") {
@@ -349,6 +349,19 @@ CaseSpec read_case(const Config& root, bool participant) {
       }
       c.solid_density = b.number("solid_density", kPositive);
     }
+    if ((b.has("traction") || b.has("traction_probe")) && c.coupling != BodyCoupling::velocity) {
+      b.fail(b.has("traction") ? "traction" : "traction_probe",
+             "applies to a body with `coupling = \"velocity\"` only (the traction it writes to "
+             "the solid); remove it or couple the body by velocity");
+    }
+    c.stress_traction = b.choice("traction", {"forcing", "stress"}, "forcing") == "stress";
+    if (b.has("traction_probe") && !c.stress_traction) {
+      b.fail("traction_probe", "applies to `traction = \"stress\"` only (the distance of the "
+                               "stress probes outside the outline)");
+    }
+    // Beyond the kernel's half width (1.5 h for roma3, 2 h for peskin4) the field is no longer
+    // smeared by the spreading directly; past 4 h the probe misses the wall's boundary layer.
+    c.traction_probe = b.number("traction_probe", 2.0, between(1.0, 4.0, false));
     s.bodies.push_back(c);
   }
   {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "partita/common/error.hpp"
+#include "partita/ns2d/stress.hpp"
 
 namespace partita::ns2d {
 
@@ -23,9 +24,10 @@ ParticipantSettings read_participant_settings(const Config& settings) {
   ps.fields_every = static_cast<int>(t->integer("fields_every", 0, r));
   ps.writes = t->strings("writes", {});
   for (const auto& w : ps.writes) {
-    if (w != "force" && w != "traction" && w != "velocity")
+    if (w != "force" && w != "traction" && w != "normal" && w != "weight" && w != "velocity")
       t->fail("writes", "names `" + w + "`, which the fluid does not write; accepted: \"force\", "
-                        "\"traction\" (coupling = \"velocity\"), \"velocity\" (coupling = \"force\")");
+                        "\"traction\", \"normal\", \"weight\" (coupling = \"velocity\"), "
+                        "\"velocity\" (coupling = \"force\")");
   }
   return ps;
 }
@@ -71,7 +73,9 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
                       "participant); found " + std::to_string(count));
   }
   const CircleBody& body = spec.bodies[coupled];
+  coupled_ = coupled;
   mode_ = body.coupling;
+  stress_traction_ = body.stress_traction;
   kernel_ = body.kernel;
   iterations_ = body.forcing_iterations;
   solver_ = make_solver(spec);
@@ -89,6 +93,18 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
     bodies.erase(bodies.begin() + static_cast<std::ptrdiff_t>(body_index_));
     solver_->add_forced_points(ref_, kernel_, spec.density);
   }
+  outline_ = !volume;
+  std::size_t sharp = 0, diffuse = 0;
+  for (std::size_t b = 0; b < spec.bodies.size(); ++b) {
+    if (spec.bodies[b].sharp) {
+      slots_.push_back({true, sharp++});
+    } else {
+      // Force mode removed the coupled body from bodies(): the diffuse bodies after it moved up.
+      const bool shifted = mode_ == BodyCoupling::force && b > coupled;
+      slots_.push_back({false, diffuse++ - (shifted ? 1 : 0)});
+    }
+  }
+  body_forces_.assign(spec.bodies.size(), {0.0, 0.0});
   if (body.solid_density) {
     if (!volume) throw ConfigError(spec.file.string() + ": `solid_density` needs the volume points of a "
                                    "force-coupled gmsh surface body");
@@ -103,6 +119,8 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
     ref_xy_[2 * k + 1] = ref_.y[k];
     weight_[k] = volume ? ref_.dv[k] : ref_.dv[k] / h;  // m^2 (HRZ area) or m (arc length)
   }
+  probe_ = body.traction_probe * h;
+  stress_.assign(2 * n, 0.0);
   u_start_.assign(2 * n, 0.0);
   d_start_.assign(2 * n, 0.0);
   x_ = ref_xy_;
@@ -212,9 +230,11 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
     solver_->step(dt);
   };
   const double rho = spec_.density;
+  std::vector<std::array<double, 2>> fixed(spec_.bodies.size(), {0.0, 0.0});
 
   if (mode_ == BodyCoupling::velocity) {
-    std::vector<double> sum(2 * n, 0.0), u_prev = u_start_, u_j(2 * n), x_j(2 * n);
+    std::vector<double> sum(2 * n, 0.0), u_prev = u_start_, u_j(2 * n), x_j = ref_xy_;
+    std::vector<double> stress(2 * n, 0.0);
     std::vector<double> shares = inertia_shares(ref_, area_);
     Vec ux(ni), uy(ni);
     for (int j = 1; j <= steps; ++j) {
@@ -243,6 +263,9 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
         solver_->bodies()[body_index_]->set_target_velocity(ux, uy);
       }
       step(j);
+      add_fixed_body_forces(fixed);
+      const std::vector<double> t_j = stress_at(x_j);
+      for (std::size_t i = 0; i < 2 * n; ++i) stress[i] += t_j[i];
       const DirectForcing& b = *solver_->bodies()[body_index_];
       for (std::size_t k = 0; k < n; ++k) {
         const auto kk = static_cast<Eigen::Index>(k);
@@ -252,7 +275,10 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
       }
       u_prev = u_j;
     }
-    for (std::size_t i = 0; i < 2 * n; ++i) force_[i] = sum[i] / steps;
+    for (std::size_t i = 0; i < 2 * n; ++i) {
+      force_[i] = sum[i] / steps;
+      stress_[i] = stress[i] / steps;
+    }
     slip_ = solver_->bodies()[body_index_]->slip();
     u_start_.assign(velocity.begin(), velocity.end());
     if (moves) d_start_.assign(displacement.begin(), displacement.end());
@@ -278,7 +304,10 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
       fy[static_cast<Eigen::Index>(k)] = force[2 * k + 1] + weight[1] * ref_.dv[k];
     }
     slot->set_force(fx, fy);
-    for (int j = 1; j <= steps; ++j) step(j);
+    for (int j = 1; j <= steps; ++j) {
+      step(j);
+      add_fixed_body_forces(fixed);
+    }
     const ForcedPoints& fp = *solver_->forced_points().front();
     for (std::size_t k = 0; k < n; ++k) {
       const auto kk = static_cast<Eigen::Index>(k);
@@ -295,9 +324,85 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
     slip_ = 0.0;
   }
   courant_ = solver_->courant(dt);
+  const std::array<double, 2> coupled = total_force();
+  const double sign = mode_ == BodyCoupling::velocity ? 1.0 : -1.0;  // force mode: on the fluid
+  for (std::size_t b = 0; b < fixed.size(); ++b) {
+    body_forces_[b] = b == coupled_ ? std::array<double, 2>{sign * coupled[0], sign * coupled[1]}
+                                    : std::array<double, 2>{fixed[b][0] / steps, fixed[b][1] / steps};
+  }
+}
+
+void CoupledFluid::add_fixed_body_forces(std::vector<std::array<double, 2>>& sum) const {
+  const double rho = spec_.density;
+  for (std::size_t b = 0; b < slots_.size(); ++b) {
+    if (b == coupled_) continue;
+    const std::array<double, 2> f = slots_[b].sharp
+                                        ? solver_->sharp_bodies()[slots_[b].index]->body_force(rho)
+                                        : solver_->bodies()[slots_[b].index]->body_force(rho);
+    sum[b][0] += f[0];
+    sum[b][1] += f[1];
+  }
+}
+
+std::array<double, 2> CoupledFluid::total_body_force() const {
+  std::array<double, 2> f{0.0, 0.0};
+  for (const auto& b : body_forces_) {
+    f[0] += b[0];
+    f[1] += b[1];
+  }
+  return f;
+}
+
+// t_k = sigma(P_k) n_k (w^P_k / w_k), P_k = X_k + d n_k: the force per unit outline length
+// that crosses the probe polygon, whose arc lengths w^P_k exceed the outline's w_k by about
+// 1 + d kappa (20 % on the D/20 cylinder at d = 2h). Then sum_k t_k w_k = sum_k sigma n w^P_k,
+// the momentum flux through the probe polygon (the convective part rho u (u.n) and the inertia
+// of the fluid between the polygons left out; docs/fluid_ns2d.md, "Stress traction").
+std::vector<double> CoupledFluid::stress_at(const std::vector<double>& xy) const {
+  const std::vector<double> nrm = outline_normals(xy);
+  std::vector<double> probe(xy.size());
+  for (std::size_t i = 0; i < xy.size(); ++i) probe[i] = xy[i] + probe_ * nrm[i];
+  const std::vector<double> w = outline_weights(xy), wp = outline_weights(probe);
+  const StressSampler sampler(solver_->layout());
+  std::vector<double> t(xy.size());
+  for (std::size_t k = 0; k < xy.size() / 2; ++k) {
+    const double nx = nrm[2 * k], ny = nrm[2 * k + 1], scale = wp[k] / w[k];
+    const auto s = sampler.stress(solver_->u(), solver_->v(), solver_->p(), spec_.density,
+                                  solver_->viscosity(), probe[2 * k], probe[2 * k + 1]);
+    t[2 * k] = (s[0] * nx + s[1] * ny) * scale;
+    t[2 * k + 1] = (s[1] * nx + s[2] * ny) * scale;
+  }
+  return t;
+}
+
+std::vector<double> CoupledFluid::current_positions() const {
+  if (mode_ == BodyCoupling::force) return x_;
+  std::vector<double> xy = ref_xy_;
+  for (std::size_t i = 0; i < xy.size(); ++i) xy[i] += d_start_[i];
+  return xy;
+}
+
+std::vector<double> CoupledFluid::current_normals() const { return outline_normals(current_positions()); }
+
+std::vector<double> CoupledFluid::current_weights() const { return outline_weights(current_positions()); }
+
+std::vector<std::uint32_t> CoupledFluid::interface_segments() const {
+  if (!outline_) return {};
+  const auto n = static_cast<std::uint32_t>(points());
+  std::vector<std::uint32_t> seg;
+  seg.reserve(2 * n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    seg.push_back(k);
+    seg.push_back((k + 1) % n);
+  }
+  return seg;
 }
 
 std::vector<double> CoupledFluid::traction() const {
+  return stress_traction_ ? stress_ : forcing_traction();
+}
+
+std::vector<double> CoupledFluid::forcing_traction() const {
   std::vector<double> t(force_.size());
   for (std::size_t i = 0; i < t.size(); ++i) t[i] = force_[i] / weight_[i / 2];
   return t;

@@ -29,15 +29,28 @@ std::filesystem::path run_file(const std::string& suffix) {
   return participant_file("fluid", suffix);
 }
 
-// `<name>.forces.csv`: one row per accepted window; a restart keeps the rows of the windows
-// before it. Fields every `fields_every` windows in `<name>.fields/` (a restart: `_from_w<N>`).
+// `<name>.forces.csv` header: window, time (s, the window's end), per [[body]] in case order
+// `body<k>_fx,body<k>_fy` (k from 1; the fluid's force on it, N/m, window average), the total
+// over all bodies `fx,fy` (Turek-Hron's drag and lift: cylinder + flag), then the fluid's
+// momentum (N s/m), Courant number, slip (m/s), substeps.
+std::string forces_header(std::size_t bodies) {
+  std::string h = "window,time";
+  for (std::size_t b = 1; b <= bodies; ++b)
+    h += ",body" + std::to_string(b) + "_fx,body" + std::to_string(b) + "_fy";
+  return h + ",fx,fy,momentum_x,momentum_y,courant,slip,substeps";
+}
+
+// `<name>.forces.csv`: one row per accepted window (written after the coupler accepted it, so an
+// iteration it repeats leaves none), flushed; a restart keeps the rows of the windows before it.
+// Fields every `fields_every` windows in `<name>.fields/` (a restart: `_from_w<N>`).
 class WindowOutput {
  public:
-  WindowOutput(const ParticipantSettings& ps, double density, bool restarted, std::uint64_t window)
+  WindowOutput(const ParticipantSettings& ps, const CaseSpec& spec, bool restarted,
+               std::uint64_t window)
       : every_(ps.fields_every) {
-    open_window_csv(csv_, run_file("forces.csv"),
-                    "window,time,fx,fy,momentum_x,momentum_y,courant,slip,substeps", restarted,
+    open_window_csv(csv_, run_file("forces.csv"), forces_header(spec.bodies.size()), restarted,
                     window, 17);
+    const double density = spec.density;
     if (every_ > 0) {
       std::string stem = "fields";
       if (restarted) stem += "_from_w" + std::to_string(window);
@@ -47,11 +60,12 @@ class WindowOutput {
     }
   }
   void write(std::uint64_t window, const CoupledFluid& f) {
-    const auto force = f.total_force();
+    const auto total = f.total_body_force();
     const auto mom = f.momentum();
-    csv_ << window << "," << f.solver().time() << "," << force[0] << "," << force[1] << ","
-         << mom[0] << "," << mom[1] << "," << f.courant() << "," << f.slip() << ","
-         << f.substeps() << "\n";
+    csv_ << window << "," << f.solver().time();
+    for (const auto& b : f.body_forces()) csv_ << "," << b[0] << "," << b[1];
+    csv_ << "," << total[0] << "," << total[1] << "," << mom[0] << "," << mom[1] << ","
+         << f.courant() << "," << f.slip() << "," << f.substeps() << "\n";
     csv_.flush();
     if (!csv_) throw Error("writing the fluid's forces.csv failed (disk full?)");
     if (fields_ && (window + 1) % static_cast<std::uint64_t>(every_) == 0) fields_->write(f.solver());
@@ -63,13 +77,26 @@ class WindowOutput {
   std::unique_ptr<FieldWriter> fields_;
 };
 
+// Every field is a 2D vector but `weight` (one arc length per point).
 void check_components(const std::vector<wire::FieldSpec>& specs, const char* direction) {
-  for (const auto& s : specs)
-    if (s.components != 2)
+  for (const auto& s : specs) {
+    const std::uint32_t want = s.name == "weight" ? 1 : 2;
+    if (s.components != want)
       throw Error("field `" + s.name + "` (" + direction + " by the fluid) has " +
-                  std::to_string(s.components) +
-                  " component(s) per point in the case; the fluid's fields are 2D vectors: set "
-                  "components = 2 in its [[coupling.exchange]]");
+                  std::to_string(s.components) + " component(s) per point in the case; " +
+                  (want == 2 ? "the fluid's fields are 2D vectors: set components = 2"
+                             : "`weight` is one arc length per point: set components = 1") +
+                  " in its [[coupling.exchange]]");
+  }
+}
+
+// A field the fluid writes, at the current state.
+std::vector<double> written(const std::string& w, const CoupledFluid& f) {
+  if (w == "force") return f.force();
+  if (w == "traction") return f.traction();
+  if (w == "normal") return f.current_normals();
+  if (w == "weight") return f.current_weights();
+  return f.velocity();
 }
 
 }  // namespace
@@ -85,21 +112,29 @@ int run_fluid_participant(Participant& p, const Config& settings) {
       throw ConfigError(settings.file().string() + ": `participant.writes` names `" + w +
                         "`, which a body with coupling = \"" + (vel ? "velocity" : "force") +
                         "\" does not write; it writes " +
-                        (vel ? "\"force\" and/or \"traction\"" : "\"velocity\""));
+                        (vel ? "\"force\", \"traction\", \"normal\", \"weight\"" : "\"velocity\""));
   }
   const std::string read_main = vel ? "velocity" : "force";
   const std::string fields =
       std::string("partita-fluid2d with a body of coupling = \"") + (vel ? "velocity" : "force") +
       "\" reads `" + read_main + "` (and optionally `displacement`) and writes " +
-      (vel ? "`force` and/or `traction` (participant.writes)" : "`velocity`") +
+      (vel ? "`force`, `traction`, `normal`, `weight` as participant.writes names them"
+           : "`velocity`") +
       "; change the case's [[coupling.exchange]] entries or participant.writes to match";
   std::cout << "partita-fluid2d: participant, " << spec.nx << " x " << spec.ny << " cells, body of "
             << fluid.points() << " points, coupling = " << (vel ? "velocity" : "force")
             << ", mesh `" << ps.mesh << "`" << std::endl;
   write_interface_points(run_file("interface.csv"), fluid.reference_coordinates(), fluid.weights());
   p.add_mesh(ps.mesh, 2, span_of(fluid.reference_coordinates()));
+  // Before the first window: zero forces, and the reference outline's normals and weights.
   const std::vector<double> zero(2 * fluid.points(), 0.0);
-  for (const auto& w : ps.writes) p.write(w, span_of(zero));
+  for (const auto& w : ps.writes) {
+    if (w == "normal" || w == "weight") {
+      p.write(w, span_of(written(w, fluid)));
+    } else {
+      p.write(w, span_of(zero));
+    }
+  }
   p.declare_restartable();
   try {
     p.initialize();
@@ -126,7 +161,7 @@ int run_fluid_participant(Participant& p, const Config& settings) {
     std::cout << "partita-fluid2d: restarted at window " << p.window() << ", t = " << p.time()
               << " s" << std::endl;
   }
-  WindowOutput output(ps, spec.density, p.restarted(), p.window());
+  WindowOutput output(ps, spec, p.restarted(), p.window());
   while (p.ongoing()) {
     if (p.requires_saving_state()) p.save_state(fluid.save_state(p.window()));
     if (p.requires_writing_checkpoint()) fluid.save_checkpoint();
@@ -135,11 +170,7 @@ int run_fluid_participant(Participant& p, const Config& settings) {
     const std::span<const double> disp = have_disp ? p.read("displacement") : std::span<const double>{};
     fluid.solve_window(p.window_size(), vel ? main_in : std::span<const double>{}, disp,
                        vel ? std::span<const double>{} : main_in);
-    for (const auto& w : ps.writes) {
-      if (w == "force") p.write(w, span_of(fluid.force()));
-      if (w == "traction") p.write(w, span_of(fluid.traction()));
-      if (w == "velocity") p.write(w, span_of(fluid.velocity()));
-    }
+    for (const auto& w : ps.writes) p.write(w, span_of(written(w, fluid)));
     p.advance(p.window_size());
     if (p.requires_reading_checkpoint()) {
       fluid.restore_checkpoint();

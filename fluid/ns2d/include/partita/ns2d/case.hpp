@@ -51,6 +51,12 @@ struct CircleBody {
   // rho_bar of the body's volume points at the window start and adds the excess weight
   // (rho_s - rho_f) dV_k g (`[fluid] gravity`) to each point's force (participant.hpp).
   std::optional<double> solid_density;
+  // `traction` of a velocity-coupled body (what participant.writes "traction" sends):
+  // "forcing" (default) the direct-forcing force per arc length F_k / w_k; "stress" the fluid
+  // stress sigma n at a probe point `traction_probe` grid spacings outside each current outline
+  // point along its outward normal (participant.hpp, docs/fluid_ns2d.md "Participant modes").
+  bool stress_traction = false;
+  double traction_probe = 2.0;  // grid spacings
 };
 
 // `[perturbation]` (standalone cases): a uniform acceleration (m/s^2) on the fluid inside a disk

@@ -10,13 +10,17 @@
 //                then exceeds `time.max_cfl` is solved again from its start with twice as many)
 //   fields_every windows between HDF5/XDMF field snapshots in the run folder (default 0: none)
 //   writes       the fields it writes (they must be named before the handshake): velocity mode
-//                any of "force", "traction" (default ["force"]); force mode ["velocity"]
+//                any of "force", "traction", "normal", "weight" (default ["force"]); force
+//                mode ["velocity"]
 //
 // Exactly one [[body]] has `coupling = "velocity"` or `"force"`; its Lagrangian points, in their
-// order, are the mesh (2D), written to `<name>.interface.csv` (x, y, weight) in the run folder.
-// A force-coupled gmsh body of a surface group declares its volume points instead (the mesh
-// nodes in ascending order, weight = HRZ area in m^2: partita-solid's IFEM points).
-// Other bodies (`coupling = "none"`, the default) are held at rest.
+// order, are the mesh (2D), written to `<name>.interface.csv` (x, y, weight) in the run folder,
+// and, for an outline, its segments (interface_segments(): the closed polygon through the points
+// in order). A force-coupled gmsh body of a surface group declares its volume points instead (the
+// mesh nodes in ascending order, weight = HRZ area in m^2: partita-solid's IFEM points; no
+// segments). The partner may declare other points: the coupler maps its fields onto these, so
+// every field the fluid reads has 2 values per point of its own mesh.
+// Other bodies (`coupling = "none"`, the default; every sharp body) are held at rest.
 //
 // velocity (direct forcing): reads `velocity` (m/s, 2 components per point) and optionally
 //   `displacement` (m from the reference points; without it the points stay where they are);
@@ -27,8 +31,19 @@
 //   average of the per-point force (Uhlmann 2005 eq. 13, per point)
 //       F_k = rho [ -F^dir_k dV_k + A_k (U_k(t_j) - U_k(t_{j-1})) / dt ],
 //   A_k = inertia_shares() (the inertia of the fluid inside the body, exact for affine point
-//   velocities), i.e. its impulse over the window divided by W; `traction` (Pa) = F_k / w_k with
-//   w_k = dV_k / h the point's arc length (what partita-solid's Dirichlet-Neumann mode reads).
+//   velocities), i.e. its impulse over the window divided by W. `traction` (Pa, what
+//   partita-solid's Dirichlet-Neumann mode reads), by the body's `traction` key:
+//     "forcing" (default)  F_k / w_k with w_k = dV_k / h the point's arc length: sum_k t_k w_k is
+//                          the momentum-balance force exactly;
+//     "stress"             the window average over the substeps of sigma(P_k) n_k, sigma =
+//                          -p I + mu (grad u + grad u^T) (stress.hpp) at the probe point
+//                          P_k = X_k + d n_k, n_k the outward normal of the current outline at
+//                          X_k and d = `traction_probe` grid spacings (default 2): just beyond
+//                          the kernel's half width (1.5 h for roma3), where the field is the
+//                          fluid's own and not the smeared forcing layer (docs/fluid_ns2d.md,
+//                          "Stress traction", for the measured gap to the momentum balance).
+//   `normal` (2 per point) and `weight` (1 per point, m): the outward unit normal and the arc
+//   length (half the chords beside the point) of the outline at the window's end positions.
 // force (IFEM, Zhang et al. 2004): reads `force` (N/m, what each point exerts ON the fluid, as
 //   partita-solid's IFEM mode writes it), spread over the whole window at the window-start
 //   positions X_n, and optionally `displacement` (then X_n = X_ref + displacement); writes
@@ -99,7 +114,28 @@ class CoupledFluid {
                     std::span<const double> displacement, std::span<const double> force);
 
   const std::vector<double>& force() const { return force_; }        // N/m per point
-  std::vector<double> traction() const;                              // Pa per point
+  // Pa per point: the body's `traction` choice (forcing_traction() or stress_traction()).
+  std::vector<double> traction() const;
+  std::vector<double> forcing_traction() const;  // F_k / w_k, Pa
+  // Velocity mode: the window average of sigma(P_k) n_k over the last window's substeps, Pa
+  // (computed in every window; `traction = "stress"` sends it).
+  const std::vector<double>& stress_traction() const { return stress_; }
+  // Velocity mode: the coupled body's points at the end of the last window (reference +
+  // displacement), their outward unit normals and arc-length weights (m), point-major.
+  std::vector<double> current_positions() const;
+  std::vector<double> current_normals() const;
+  std::vector<double> current_weights() const;
+  // The interface's segments as index pairs into the declared points: a closed polygon
+  // (0,1), (1,2), ..., (n-1,0) for an outline; empty for a force-coupled body's volume points.
+  std::vector<std::uint32_t> interface_segments() const;
+  // Force of the fluid on each [[body]] of the case, in its order (N/m per unit depth, fluid
+  // density rho): the window average over the last window's substeps of each step's force
+  // (sharp: SharpBody::body_force; diffuse at rest: DirectForcing::body_force; the coupled body:
+  // total_force() in velocity mode, minus it in force mode, the points' force on the fluid being
+  // the solid's on the fluid). Their sum: total_body_force(). Zero before the first window.
+  const std::vector<std::array<double, 2>>& body_forces() const { return body_forces_; }
+  std::array<double, 2> total_body_force() const;
+  std::size_t coupled_body() const { return coupled_; }  // its index in the case's [[body]] list
   const std::vector<double>& velocity() const { return velocity_; }  // force mode, m/s
   // Force mode, the point positions after the last window: without a `displacement` field the
   // trapezoid update X_{n+1} = X_n + W (U_n + U_{n+1})/2 (U_0 = 0); with one, X_ref + the
@@ -143,6 +179,10 @@ class CoupledFluid {
                std::span<const double> displacement, std::span<const double> force);
   void place_body(const std::vector<double>& xy, const Vec& ux, const Vec& uy);
   void check_input(const char* field, std::span<const double> v) const;
+  // Velocity mode: sigma(X_k + d n_k) n_k at the points `xy` from the current field, Pa.
+  std::vector<double> stress_at(const std::vector<double>& xy) const;
+  // Adds each step's force on every body that is not the coupled one to `sum` (N/m).
+  void add_fixed_body_forces(std::vector<std::array<double, 2>>& sum) const;
 
   CaseSpec spec_;
   ParticipantSettings ps_;
@@ -160,6 +200,19 @@ class CoupledFluid {
   double courant_ = 0.0, slip_ = 0.0;
   double solid_density_ = 0.0;  // kg/m^3, > 0: the body's `solid_density` (semi-implicit IFEM)
   std::unique_ptr<Memory> checkpoint_;
+  // Where each [[body]] lives in the solver: sharp (index into sharp_bodies()) or diffuse
+  // (index into bodies()); the coupled body's slot is not used.
+  struct Slot {
+    bool sharp = false;
+    std::size_t index = 0;
+  };
+  std::vector<Slot> slots_;
+  std::size_t coupled_ = 0;
+  bool outline_ = true;                // the declared points are an outline (not volume points)
+  bool stress_traction_ = false;       // the coupled body's `traction = "stress"`
+  double probe_ = 0.0;                 // m, the stress probes' distance outside the outline
+  std::vector<double> stress_;         // Pa per point, velocity mode
+  std::vector<std::array<double, 2>> body_forces_;
 };
 
 // The coupled loop: declares the mesh, exchanges the fields of the coupled body's mode window
