@@ -150,7 +150,14 @@ TEST(FluidOutputs, ForcesCsvHasOneRowPerAcceptedWindowWithEveryBody) {
        "radius=0.1,forcing=\"sharp\"}]",
        "coupling.scheme=\"serial-implicit\"", "coupling.max_iterations=30",
        "coupling.convergence=[{field=\"force\",kind=\"relative\",limit=1e-8}]",
-       "coupling.acceleration={kind=\"iqn-ils\",initial_relaxation=0.1}"},
+       "coupling.acceleration={kind=\"iqn-ils\",initial_relaxation=0.1}",
+       // The outline's geometry too (the partner does not read it; the coupler records it).
+       "participants.fluid.settings.participant.writes=[\"force\",\"normal\",\"weight\"]",
+       "coupling.exchange=[{field=\"velocity\",from=\"body\",to=\"fluid\",components=2},"
+       "{field=\"displacement\",from=\"body\",to=\"fluid\",components=2},"
+       "{field=\"force\",from=\"fluid\",to=\"body\",components=2},"
+       "{field=\"normal\",from=\"fluid\",to=\"body\",components=2},"
+       "{field=\"weight\",from=\"fluid\",to=\"body\",components=1}]"},
       "fluidout-forces");
   ASSERT_EQ(r.code, 0) << r.output;
   std::vector<std::string> names;
@@ -184,6 +191,19 @@ TEST(FluidOutputs, ForcesCsvHasOneRowPerAcceptedWindowWithEveryBody) {
   }
   std::cout << "implicit run: max |sharp body f_x| = " << sharp << " N/m\n";
   EXPECT_GT(sharp, 1e-6);  // the moving cylinder's flow reaches it: a real, not a zero, column
+  // normal and weight of the moved circle (R = 0.1 m, centred at x0 + d): radial unit normals
+  // and equal weights 2 R sin(pi/n) (closed form; 1e-12 for the points' rounding).
+  const Eigen::MatrixXd N = interface_field(r.dir, "normal");
+  const Eigen::MatrixXd Wt = interface_field(r.dir, "weight");
+  const Eigen::MatrixXd D = interface_field(r.dir, "displacement");
+  ASSERT_EQ(N.rows(), 10);
+  ASSERT_EQ(Wt.cols() * 2, N.cols());
+  const auto n = static_cast<double>(Wt.cols());
+  for (Eigen::Index k = 0; k < Wt.cols(); ++k) {
+    EXPECT_NEAR(Wt(9, k), 2 * 0.1 * std::sin(kPi / n), 1e-12);
+    EXPECT_NEAR(std::hypot(N(9, 2 * k), N(9, 2 * k + 1)), 1.0, 1e-12);
+  }
+  EXPECT_GT(std::abs(D(9, 0)), 1e-5);  // it moved: the geometry written is the current one
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -213,8 +233,8 @@ std::array<double, 2> stress_total(const CoupledFluid& f, double d, bool probe_l
 // polygon's lengths) integrated with the outline's weights, against the momentum-balance force
 // of the direct forcing (total_force()), on h = D/10 and D/20. Measured (this test's output):
 // drag +3.1 % and +1.0 % (cylinder), +2.2 % and +0.5 % (cylinder_flag); lift, as a fraction of
-// the drag, +0.06 % and +0.01 % (cylinder, lift 0.035 N/m) and +0.05 % and +0.18 % (flag, lift
-// 1.05 N/m). Asserted: drag within 4 % at D/10 and 1.5 % at D/20, the gap smaller on the finer
+// the drag, +0.05 % and +0.008 % (cylinder, lift 0.035 N/m: +14 % and +2.6 % of itself) and
+// +0.03 % and +0.16 % (flag, lift 1.05 N/m: +0.4 % and +2.2 %). Asserted: drag within 4 % at D/10 and 1.5 % at D/20, the gap smaller on the finer
 // grid (first order: the probe sits O(h) off the wall), lift within 0.5 % of the drag. Without
 // the probe-length scaling the drag is 16 % low at D/20 (measured 9.75 against 11.59 N/m): the
 // test fails.
@@ -325,6 +345,15 @@ TEST(FluidOutputs, TractionKeysAreCheckedWhereTheyDoNotApply) {
   fails(circle + "traction = \"pressure\"", "stress");
   fails(circle + "traction_probe = 2.0", "applies to `traction = \"stress\"` only");
   fails(circle + "traction = \"stress\"\ntraction_probe = 0.5", "traction_probe");
+  try {  // on a body that is not velocity-coupled
+    read_case(channel(0.01, circle, "[[body]]\n" + std::string("shape = \"circle\"\n") +
+                                        "center = [0.6, 0.2]\nradius = 0.05\ntraction = \"stress\"\n"),
+              true);
+    ADD_FAILURE() << "traction on a body at rest accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("coupling = \"velocity\"` only"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
