@@ -10,7 +10,8 @@
 //   - for a surface group, its nodes as volume points with their HRZ-lumped areas
 //     (mesh/lumped.hpp), in ascending mesh-node order: exactly what partita-solid's IFEM mode
 //     declares (ImmersedSolid::coordinates(), weights()) for a solid case whose one region is
-//     that group, so that both participants hold identical points (the coupler has no mapping).
+//     that group, so that both participants hold identical points (the coupler then maps
+//     one-to-one; IFEM's per-node force and velocity need no interpolation).
 #include <array>
 #include <filesystem>
 #include <string>
