@@ -277,6 +277,37 @@ TEST(FluidOutputs, StressTractionTotalMeetsTheMomentumBalanceForce) {
   }
 }
 
+// For an affine field u = a x + b y, v = c x - a y (divergence free) and p = e x + f y, bilinear
+// interpolation and central differences are exact, so the sampled stress is the closed form
+// -rho p I + rho nu (grad u + grad u^T) to round-off, on a uniform and a stretched grid and at
+// points off every sample line.
+TEST(FluidOutputs, StressSamplerIsExactForAnAffineField) {
+  const double a = 0.3, b = -0.7, c = 1.1, e = 2.0, f = -0.5, rho = 1000.0, nu = 1e-3;
+  BoundaryConditions bc;
+  for (const Grid& g : {Grid::uniform(20, 16, -0.5, 0.1, 1.0, 0.8),
+                        Grid::from_faces({0.0, 0.1, 0.25, 0.3, 0.5, 0.6, 0.8, 1.0},
+                                         {0.0, 0.2, 0.3, 0.45, 0.7, 0.9})}) {
+    const MacLayout lay(g, bc);
+    Vec u(lay.n_u()), v(lay.n_v()), p(lay.n_p());
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < lay.nux(); ++i) u[lay.u_index(i, j)] = a * g.xf(i) + b * g.yc(j);
+    for (int j = 0; j < lay.nvy(); ++j)
+      for (int i = 0; i < g.nx(); ++i) v[lay.v_index(i, j)] = c * g.xc(i) - a * g.yf(j);
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) p[lay.p_index(i, j)] = e * g.xc(i) + f * g.yc(j);
+    const StressSampler s(lay);
+    double worst = 0.0;
+    for (const auto& [x, y] : {std::pair{g.x0() + 0.37 * g.lx(), g.y0() + 0.41 * g.ly()},
+                               std::pair{g.x0() + 0.61 * g.lx(), g.y0() + 0.55 * g.ly()}}) {
+      const auto sg = s.stress(u, v, p, rho, nu, x, y);
+      const double P = rho * (e * x + f * y), mu = rho * nu;
+      worst = std::max({worst, std::abs(sg[0] - (-P + 2 * mu * a)), std::abs(sg[1] - mu * (b + c)),
+                        std::abs(sg[2] - (-P - 2 * mu * a))});
+    }
+    EXPECT_LT(worst, 1e-12) << "grid " << g.nx() << " x " << g.ny();  // |P| ~ 1e3 Pa: round-off
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 3. The outline's geometry and segments.
 
