@@ -382,9 +382,13 @@ std::vector<double> CoupledFluid::current_positions() const {
   return xy;
 }
 
-std::vector<double> CoupledFluid::current_normals() const { return outline_normals(current_positions()); }
+std::vector<double> CoupledFluid::current_normals() const {
+  return outline_normals(current_positions());
+}
 
-std::vector<double> CoupledFluid::current_weights() const { return outline_weights(current_positions()); }
+std::vector<double> CoupledFluid::current_weights() const {
+  return outline_weights(current_positions());
+}
 
 std::vector<std::uint32_t> CoupledFluid::interface_segments() const {
   if (!outline_) return {};
