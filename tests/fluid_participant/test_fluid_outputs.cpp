@@ -228,16 +228,17 @@ std::array<double, 2> stress_total(const CoupledFluid& f, double d, bool probe_l
   return t;
 }
 
-// At rest in the CFD1-like channel (Re 20, 3 s of flow: the forces have settled to a few 1e-4),
-// the participant's `traction = "stress"` (window average, probes 2h out, scaled to the probe
-// polygon's lengths) integrated with the outline's weights, against the momentum-balance force
-// of the direct forcing (total_force()), on h = D/10 and D/20. Measured (this test's output):
-// drag +3.1 % and +1.0 % (cylinder), +2.2 % and +0.5 % (cylinder_flag); lift, as a fraction of
-// the drag, +0.05 % and +0.008 % (cylinder, lift 0.035 N/m: +14 % and +2.6 % of itself) and
-// +0.03 % and +0.16 % (flag, lift 1.05 N/m: +0.4 % and +2.2 %). Asserted: drag within 4 % at
-// D/10 and 1.5 % at D/20, the gap smaller on the finer grid (first order: the probe sits O(h) off the wall), lift within 0.5 % of the drag. Without
-// the probe-length scaling the drag is 16 % low at D/20 (measured 9.75 against 11.59 N/m): the
-// test fails.
+// At rest in the CFD1-like channel (Re 20, after 3 s of flow; both forces are of the same
+// state, so the comparison does not need the steady state), the participant's
+// `traction = "stress"` (window average, probes 2h out, scaled to the probe polygon's lengths)
+// integrated with the outline's weights, against the momentum-balance force of the direct
+// forcing (total_force()), on h = D/10 and D/20. Measured (this test's output): drag +3.1 % and
+// +1.0 % (cylinder), +2.2 % and +0.5 % (cylinder_flag); lift, as a fraction of the drag,
+// +0.05 % and +0.008 % (cylinder, lift 0.035 N/m: +14 % and +2.6 % of itself) and +0.03 % and
+// +0.16 % (flag, lift 1.05 N/m: +0.4 % and +2.2 %). Asserted: drag within 4 % at D/10 and
+// 1.5 % at D/20, the gap smaller on the finer grid (first order: the probe sits O(h) off the
+// wall), lift within 0.5 % of the drag. Without the probe-length scaling the drag is 16 % low at
+// D/20 (measured 9.75 against 11.59 N/m): the test fails.
 TEST(FluidOutputs, StressTractionTotalMeetsTheMomentumBalanceForce) {
   const std::string cylinder = "shape = \"circle\"\ncenter = [0.2, 0.2]\nradius = 0.05";
   const std::string flag = "shape = \"cylinder_flag\"\ncenter = [0.2, 0.2]\nradius = 0.05\n"
