@@ -10,9 +10,6 @@
 namespace partita::coupler {
 
 namespace {
-// Below this |R_ii| / |v_i| a column is dependent to rounding whatever the filter (see header).
-constexpr double kRankGuard = 100.0 * std::numeric_limits<double>::epsilon();
-
 // Where a candidate column lives, so a filtered one can be deleted from storage.
 struct Origin {
   int window;  // -1: the current window (index = its older iterate), else index into history_
@@ -30,8 +27,7 @@ void IqnIls::initialize(const std::vector<FieldBlock>& blocks) {
   size_ = -1;
   current_.clear();
   history_.clear();
-  scale_.clear();
-  scale_set_.clear();
+  scales_.clear();
 }
 
 void IqnIls::start_window() {
@@ -42,14 +38,8 @@ void IqnIls::start_window() {
 }
 
 void IqnIls::update_scaling(const Eigen::VectorXd& r, const Eigen::VectorXd& x_out) {
-  const Eigen::VectorXd& source = opt_.scaling == BlockScaling::residual ? r : x_out;
-  for (std::size_t b = 0; b < resolved_.size(); ++b) {
-    if (scale_set_[b]) continue;
-    const auto& blk = resolved_[b];
-    const double norm = source.segment(blk.offset, blk.size).norm();
-    if (!(norm > 0.0) || !std::isfinite(norm)) continue;
-    // Stored vectors were divided by the placeholder 1: convert them to the new variables.
-    const double ratio = scale_[b] / norm;
+  // Stored vectors were divided by the old factor: convert them to the new variables.
+  scales_.update(r, x_out, [this](const FieldBlock& blk, double ratio) {
     for (auto& it : current_) {
       it.r.segment(blk.offset, blk.size) *= ratio;
       it.x_out.segment(blk.offset, blk.size) *= ratio;
@@ -60,25 +50,7 @@ void IqnIls::update_scaling(const Eigen::VectorXd& r, const Eigen::VectorXd& x_o
         col.w.segment(blk.offset, blk.size) *= ratio;
       }
     }
-    scale_[b] = norm;
-    scale_set_[b] = true;
-  }
-}
-
-Eigen::VectorXd IqnIls::scaled(const Eigen::VectorXd& x) const {
-  Eigen::VectorXd s = x;
-  for (std::size_t b = 0; b < resolved_.size(); ++b) {
-    s.segment(resolved_[b].offset, resolved_[b].size) /= scale_[b];
-  }
-  return s;
-}
-
-Eigen::VectorXd IqnIls::unscaled(const Eigen::VectorXd& x) const {
-  Eigen::VectorXd s = x;
-  for (std::size_t b = 0; b < resolved_.size(); ++b) {
-    s.segment(resolved_[b].offset, resolved_[b].size) *= scale_[b];
-  }
-  return s;
+  });
 }
 
 void IqnIls::limit_columns() {
@@ -108,15 +80,13 @@ Eigen::VectorXd IqnIls::accelerate(const Eigen::VectorXd& x_in, const Eigen::Vec
   detail::require_size(x_in, x_out, size_, name());
   if (size_ < 0) {
     size_ = x_in.size();
-    resolved_ = detail::resolve_blocks(blocks_, size_, name());
-    scale_.assign(resolved_.size(), 1.0);
-    scale_set_.assign(resolved_.size(), opt_.scaling == BlockScaling::none);
+    scales_.reset(detail::resolve_blocks(blocks_, size_, name()), opt_.scaling);
   }
-  detail::require_finite(x_in, x_out, resolved_, name(), window_, iteration_);
+  detail::require_finite(x_in, x_out, scales_.blocks(), name(), window_, iteration_);
   ++iteration_;
   const Eigen::VectorXd r = x_out - x_in;
   update_scaling(r, x_out);
-  current_.push_back({scaled(r), scaled(x_out)});
+  current_.push_back({scales_.scaled(r), scales_.scaled(x_out)});
   limit_columns();
 
   // Candidate columns, newest first: this window's differences to its latest iterate, then the
@@ -142,43 +112,12 @@ Eigen::VectorXd IqnIls::accelerate(const Eigen::VectorXd& x_in, const Eigen::Vec
   }
   if (cand_v.empty()) return relax(x_in, r);
 
-  double frobenius = 0.0;
-  for (const auto* v : cand_v) frobenius += v->squaredNorm();
-  frobenius = std::sqrt(frobenius);
-
-  // Column-by-column QR of V (classical Gram-Schmidt, twice), skipping filtered columns.
+  const detail::FilteredQr qr = detail::filtered_qr(cand_v, size_, opt_.filter, opt_.filter_limit);
+  const Eigen::MatrixXd& q = qr.q;
+  const Eigen::MatrixXd& rr = qr.r;
+  const std::vector<std::size_t>& kept = qr.kept;
+  const std::vector<std::size_t>& dropped = qr.dropped;
   const auto m = size_;
-  const auto p_max = static_cast<Eigen::Index>(cand_v.size());
-  Eigen::MatrixXd q(m, p_max);
-  Eigen::MatrixXd rr = Eigen::MatrixXd::Zero(p_max, p_max);
-  std::vector<std::size_t> kept;
-  std::vector<std::size_t> dropped;
-  for (std::size_t i = 0; i < cand_v.size(); ++i) {
-    const Eigen::VectorXd& v = *cand_v[i];
-    const auto p = static_cast<Eigen::Index>(kept.size());
-    Eigen::VectorXd u = v;
-    Eigen::VectorXd h = Eigen::VectorXd::Zero(p);
-    if (p > 0) {
-      for (int pass = 0; pass < 2; ++pass) {
-        const Eigen::VectorXd g = q.leftCols(p).transpose() * u;
-        u -= q.leftCols(p) * g;
-        h += g;
-      }
-    }
-    const double rho = u.norm();
-    const double length = v.norm();
-    bool drop = !(rho > kRankGuard * length);
-    if (opt_.filter == QrFilter::qr1) drop = drop || rho < opt_.filter_limit * frobenius;
-    if (opt_.filter == QrFilter::qr2) drop = drop || rho < opt_.filter_limit * length;
-    if (drop) {
-      dropped.push_back(i);
-      continue;
-    }
-    q.col(p) = u / rho;
-    rr.col(p).head(p) = h;
-    rr(p, p) = rho;
-    kept.push_back(i);
-  }
 
   // Least squares V c = -r in scaled variables: c = -R^{-1} Q^T r.
   Eigen::VectorXd step;
@@ -188,7 +127,7 @@ Eigen::VectorXd IqnIls::accelerate(const Eigen::VectorXd& x_in, const Eigen::Vec
     const Eigen::VectorXd c = rr.topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(rhs);
     Eigen::VectorXd wc = Eigen::VectorXd::Zero(m);
     for (Eigen::Index j = 0; j < p; ++j) wc += c[j] * *cand_w[kept[static_cast<std::size_t>(j)]];
-    step = unscaled(wc);
+    step = scales_.unscaled(wc);
   }
 
   // Delete filtered columns from storage, from the back so indices stay valid.
@@ -237,9 +176,8 @@ void IqnIls::end_window() {
 SavedState IqnIls::save() const {
   SavedState s;
   s["size"] = {static_cast<double>(size_)};
-  s["scale"] = scale_;
-  s["scale_set"].reserve(scale_set_.size());
-  for (bool b : scale_set_) s["scale_set"].push_back(b ? 1.0 : 0.0);
+  s["scale"] = scales_.factors();
+  s["scale_set"] = scales_.set_flags();
   s["omega_used"] = {omega_used_};
   s["columns_used"] = {static_cast<double>(columns_used_)};
   s["filtered_columns"] = {static_cast<double>(filtered_)};
@@ -262,17 +200,14 @@ void IqnIls::load(const SavedState& state) {
   const std::string n = name();
   const auto size = detail::saved_integer(state, "size", -1, 1LL << 40, n);
   size_ = static_cast<Eigen::Index>(size);
-  resolved_.clear();
-  scale_.clear();
-  scale_set_.clear();
+  scales_.clear();
   current_.clear();
   history_.clear();
   if (size_ >= 0) {
-    resolved_ = detail::resolve_blocks(blocks_, size_, n);
-    scale_ = detail::saved_entry(state, "scale", static_cast<std::ptrdiff_t>(resolved_.size()), n);
-    for (double b : detail::saved_entry(state, "scale_set", static_cast<std::ptrdiff_t>(resolved_.size()), n)) {
-      scale_set_.push_back(b != 0.0);
-    }
+    scales_.reset(detail::resolve_blocks(blocks_, size_, n), opt_.scaling);
+    const auto nb = static_cast<std::ptrdiff_t>(scales_.blocks().size());
+    const auto& factors = detail::saved_entry(state, "scale", nb, n);
+    scales_.restore(factors, detail::saved_entry(state, "scale_set", nb, n));
   }
   omega_used_ = detail::saved_entry(state, "omega_used", 1, n)[0];
   columns_used_ = static_cast<int>(detail::saved_integer(state, "columns_used", 0, 1LL << 31, n));

@@ -56,11 +56,9 @@
 #include <vector>
 
 #include "acceleration.hpp"
+#include "least_squares.hpp"
 
 namespace partita::coupler {
-
-enum class QrFilter { none, qr1, qr2 };
-enum class BlockScaling { none, residual, value };
 
 struct IqnIlsOptions {
   double initial_relaxation = 0.5;
@@ -91,7 +89,7 @@ class IqnIls final : public Acceleration {
   // Columns removed by the filter since the start (for logs and tests).
   int filtered_columns() const { return filtered_; }
   // The scaling factor of each block (1 where not yet set or scaling = "none").
-  const std::vector<double>& scaling_factors() const { return scale_; }
+  const std::vector<double>& scaling_factors() const { return scales_.factors(); }
 
  private:
   struct Iterate {
@@ -104,16 +102,12 @@ class IqnIls final : public Acceleration {
   };
 
   void update_scaling(const Eigen::VectorXd& r, const Eigen::VectorXd& x_out);
-  Eigen::VectorXd scaled(const Eigen::VectorXd& x) const;
-  Eigen::VectorXd unscaled(const Eigen::VectorXd& x) const;
   void limit_columns();
   Eigen::VectorXd relax(const Eigen::VectorXd& x_in, const Eigen::VectorXd& r);
 
   IqnIlsOptions opt_;
-  std::vector<FieldBlock> resolved_;
   Eigen::Index size_ = -1;
-  std::vector<double> scale_;
-  std::vector<bool> scale_set_;
+  detail::BlockScales scales_;  // holds the resolved blocks once size_ is known
   std::vector<Iterate> current_;  // this window, oldest first
   // Earlier windows, newest first; inside a window, columns newest first.
   std::deque<std::vector<Column>> history_;
