@@ -1,5 +1,5 @@
 # The coupler, one folder and one library per concept (each may be tested alone):
-#   acceleration/  partita_acceleration   constant, Aitken, IQN-ILS
+#   acceleration/  partita_acceleration   constant, Aitken, IQN-ILS, IQN-IMVJ
 #   transport/     partita_transport      ZeroMQ hub the participants connect to
 #   convergence/ predictor/ scheme/ output/ config/  partita_coupler_core
 # partita-coupler (app/) is the process the launcher starts.

@@ -57,11 +57,13 @@ class Acceleration {
 };
 
 // Builds the acceleration described by a [coupling.acceleration] table:
-//   kind = "none" | "constant" | "aitken" | "iqn-ils"
+//   kind = "none" | "constant" | "aitken" | "iqn-ils" | "iqn-imvj"
 // constant:  relaxation (0, 2)
 // aitken:    initial_relaxation (0, 1], min_relaxation, max_relaxation (safeguard), reuse_last
 // iqn-ils:   initial_relaxation, max_columns, reused_windows, filter ("qr1" | "qr2" | "none"),
 //            filter_limit, scaling ("residual" | "value" | "none")
+// iqn-imvj:  initial_relaxation, max_columns, filter, filter_limit, scaling (as iqn-ils),
+//            restart ("none" | "zero" | "svd"), chunk, svd_truncation, svd_max_rank
 // Defaults, ranges and the reasons for them: README.md beside this file.
 std::unique_ptr<Acceleration> make_acceleration(const Config& table);
 

@@ -1,4 +1,5 @@
 partita_add_gtest(test_acceleration SOURCES test_acceleration.cpp LIBS partita_acceleration)
+partita_add_gtest(test_iqn_imvj SOURCES test_iqn_imvj.cpp LIBS partita_acceleration)
 partita_add_gtest(test_scheme SOURCES test_scheme.cpp LIBS partita_coupler_core)
 partita_add_gtest(test_case_errors SOURCES test_case_errors.cpp LIBS partita_coupler_core LABELS unit fault)
 partita_add_gtest(test_acceleration_state SOURCES test_acceleration_state.cpp LIBS partita_acceleration)

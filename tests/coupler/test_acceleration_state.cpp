@@ -14,6 +14,7 @@
 #include "coupler/acceleration/aitken.hpp"
 #include "coupler/acceleration/constant.hpp"
 #include "coupler/acceleration/iqn_ils.hpp"
+#include "coupler/acceleration/iqn_imvj.hpp"
 #include "partita/common/error.hpp"
 
 namespace partita::coupler {
@@ -120,6 +121,65 @@ TEST(AccelerationState, IqnIlsResidualScalingAndQr1) {
 TEST(AccelerationState, IqnIlsBeforeAnyWindow) {
   IqnIls a({}), b({});
   check_round_trip(a, b, 0, 3);
+}
+
+TEST(AccelerationState, IqnImvjDenseJacobianContinuesBitForBit) {
+  IqnImvjOptions o;
+  o.restart = ImvjRestart::none;
+  o.initial_relaxation = 0.1;
+  IqnImvj a(o), b(o);
+  check_round_trip(a, b, 4, 9);
+  EXPECT_EQ(a.save().at("dense")[0], 1.0);
+  EXPECT_EQ(a.save().at("jacobian").size(), static_cast<std::size_t>(kSize * kSize));
+}
+
+TEST(AccelerationState, IqnImvjRestartModesContinueBitForBit) {
+  // chunk = 2: restarts fall before and after the cut, and the cut lands inside a chunk.
+  for (ImvjRestart restart : {ImvjRestart::zero, ImvjRestart::svd}) {
+    IqnImvjOptions o;
+    o.restart = restart;
+    o.chunk = 2;
+    o.initial_relaxation = 0.1;
+    o.scaling = BlockScaling::residual;
+    o.filter = QrFilter::qr1;
+    IqnImvj a(o), b(o);
+    check_round_trip(a, b, 3, 9);
+    EXPECT_GE(a.restarts(), 2);
+  }
+}
+
+TEST(AccelerationState, IqnImvjBeforeAnyWindow) {
+  IqnImvj a({}), b({});
+  check_round_trip(a, b, 0, 3);
+}
+
+TEST(AccelerationState, IqnImvjStateOfAnotherRestartModeIsRefused) {
+  IqnImvjOptions o;
+  o.restart = ImvjRestart::none;
+  IqnImvj a(o);
+  a.initialize(blocks());
+  VectorXd x = VectorXd::Zero(kSize);
+  std::vector<double> report;
+  for (int n = 0; n < 2; ++n) window(a, n, x, report);
+  o.restart = ImvjRestart::svd;
+  IqnImvj b(o);
+  b.initialize(blocks());
+  try {
+    b.load(a.save());
+    FAIL() << "loaded a dense Jacobian into restart = svd";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("restart is not \"none\""), std::string::npos) << e.what();
+  }
+  SavedState s = a.save();
+  s.at("jacobian").pop_back();
+  IqnImvj c({.restart = ImvjRestart::none});
+  c.initialize(blocks());
+  try {
+    c.load(s);
+    FAIL() << "loaded a truncated Jacobian";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("`jacobian` has"), std::string::npos) << e.what();
+  }
 }
 
 TEST(AccelerationState, AitkenContinuesBitForBitWithReuseLast) {
