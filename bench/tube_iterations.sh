@@ -37,3 +37,10 @@ row "serial-implicit solid first, IQN-ILS, no reuse" coupling.acceleration.iqn-i
 row "serial-implicit solid first, Aitken" "${aitken[@]}"
 row "serial-implicit fluid first, Aitken" "${aitken[@]}" coupling.first=fluid coupling.second=solid
 row "parallel-implicit, IQN-ILS" coupling.scheme=parallel-implicit
+imvj=(coupling.acceleration.kind=iqn-imvj)
+row "serial-implicit solid first, IQN-IMVJ restart svd, chunk 8 (case table)" "${imvj[@]}"
+row "serial-implicit solid first, IQN-IMVJ restart zero, chunk 8" "${imvj[@]}" \
+  coupling.acceleration.iqn-imvj.restart=zero
+row "serial-implicit solid first, IQN-IMVJ restart none (dense J)" "${imvj[@]}" \
+  coupling.acceleration.iqn-imvj.restart=none
+row "parallel-implicit, IQN-IMVJ restart svd" "${imvj[@]}" coupling.scheme=parallel-implicit

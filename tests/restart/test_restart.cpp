@@ -33,6 +33,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <random>
 #include <thread>
 
@@ -153,7 +154,11 @@ void kill_and_restart(const std::string& method, const std::vector<std::string>&
                       int interface_rows = kWindows) {
   auto sets = sets_for(method);
   sets.insert(sets.end(), extra.begin(), extra.end());
-  const fs::path base = fresh_dir("restart-" + method);
+  // Runs of one method with different extra settings get folders of their own (ctest -j).
+  std::string joined;
+  for (const auto& e : extra) joined += e + ";";
+  const fs::path base = fresh_dir("restart-" + method +
+                                  (extra.empty() ? "" : "-" + std::to_string(std::hash<std::string>{}(joined) % 100000)));
   const fs::path whole = base / "whole", cut = base / "cut";
   const Shell w = shell(command_line(whole, sets), base / "whole.out");
   ASSERT_EQ(w.code, 0) << w.output;
@@ -265,6 +270,12 @@ std::string outputs_state(const fs::path& dir) {
 TEST(Restart, KilledSerialExplicitRunContinuesBitForBit) { kill_and_restart("serial-explicit"); }
 TEST(Restart, KilledAitkenRunContinuesBitForBit) { kill_and_restart("aitken"); }
 TEST(Restart, KilledIqnIlsRunContinuesBitForBit) { kill_and_restart("iqn-ils"); }
+// IQN-IMVJ with the case's RS-SVD table (chunk 8: restarts fall in windows 8-30, across the
+// checkpoints) and with the dense Jacobian, which goes through the checkpoint as 100 x 100 values.
+TEST(Restart, KilledIqnImvjRunContinuesBitForBit) { kill_and_restart("iqn-imvj"); }
+TEST(Restart, KilledIqnImvjDenseRunContinuesBitForBit) {
+  kill_and_restart("iqn-imvj", {"coupling.acceleration.iqn-imvj.restart=none"});
+}
 
 // The solid in Python (solid/tube/python): its state blob comes from the Python module's
 // StateWriter, and the restart is as exact.
