@@ -57,7 +57,8 @@ void check_kind_keys(const Config& table, const std::string& kind) {
     std::string of = "`" + owners[0] + "`";
     for (std::size_t i = 1; i < owners.size(); ++i) of += " and kind = `" + owners[i] + "`";
     table.fail(key, "is a key of kind = " + of + ", not of kind = `" + kind +
-                        "`. Accepted keys for kind = `" + kind + "`: " + join_quoted(allowed) + ".");
+                        "`. Accepted keys for kind = `" + kind + "`: " + join_quoted(allowed) +
+                        ".");
   }
   try {
     table.check_keys(allowed);
@@ -111,15 +112,16 @@ std::unique_ptr<Acceleration> build_imvj(const Config& table) {
     table.fail(key, "has no effect with restart = \"" + restart + "\"; it applies to restart = " +
                         modes + ". Remove it, or choose that restart mode.");
   };
-  if (o.restart == ImvjRestart::none && table.has("chunk")) only_for("chunk", "\"zero\" or \"svd\"");
+  if (o.restart == ImvjRestart::none && table.has("chunk"))
+    only_for("chunk", "\"zero\" or \"svd\"");
   if (o.restart != ImvjRestart::svd) {
     if (table.has("svd_truncation")) only_for("svd_truncation", "\"svd\"");
     if (table.has("svd_max_rank")) only_for("svd_max_rank", "\"svd\"");
   }
   o.chunk = static_cast<int>(table.integer("chunk", o.chunk, {.min = 1, .max = 10000}));
-  o.svd_truncation = table.number("svd_truncation", o.svd_truncation,
-                                  {.min = 0.0, .max = 1.0, .min_exclusive = true,
-                                   .max_exclusive = true});
+  o.svd_truncation =
+      table.number("svd_truncation", o.svd_truncation,
+                   {.min = 0.0, .max = 1.0, .min_exclusive = true, .max_exclusive = true});
   o.svd_max_rank =
       static_cast<int>(table.integer("svd_max_rank", o.svd_max_rank, {.min = 1, .max = 10000}));
   return std::make_unique<IqnImvj>(o);

@@ -107,7 +107,7 @@ class IqnIls final : public Acceleration {
 
   IqnIlsOptions opt_;
   Eigen::Index size_ = -1;
-  detail::BlockScales scales_;  // holds the resolved blocks once size_ is known
+  detail::BlockScales scales_;    // holds the resolved blocks once size_ is known
   std::vector<Iterate> current_;  // this window, oldest first
   // Earlier windows, newest first; inside a window, columns newest first.
   std::deque<std::vector<Column>> history_;

@@ -122,9 +122,11 @@ Eigen::VectorXd IqnImvj::accelerate(const Eigen::VectorXd& x_in, const Eigen::Ve
   detail::require_finite(x_in, x_out, scales_.blocks(), name(), window_, iteration_);
   ++iteration_;
   const Eigen::VectorXd r = x_out - x_in;
-  scales_.update(r, x_out, [this](const FieldBlock& blk, double ratio) { convert_scaling(blk, ratio); });
+  scales_.update(r, x_out,
+                 [this](const FieldBlock& blk, double ratio) { convert_scaling(blk, ratio); });
   current_.push_back({scales_.scaled(r), scales_.scaled(x_out)});
-  while (current_.size() > static_cast<std::size_t>(opt_.max_columns) + 1) current_.erase(current_.begin());
+  while (current_.size() > static_cast<std::size_t>(opt_.max_columns) + 1)
+    current_.erase(current_.begin());
 
   const Eigen::VectorXd r_s = current_.back().r;
   Eigen::VectorXd e = r_s;  // the part of r^k the window's columns leave unexplained
@@ -138,7 +140,8 @@ Eigen::VectorXd IqnImvj::accelerate(const Eigen::VectorXd& x_in, const Eigen::Ve
       const Eigen::VectorXd qtr = q.transpose() * r_s;
       const Eigen::VectorXd c =
           -cols.qr.r.topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(qtr);
-      for (Eigen::Index j = 0; j < p; ++j) wc += c[j] * cols.w[cols.qr.kept[static_cast<std::size_t>(j)]];
+      for (Eigen::Index j = 0; j < p; ++j)
+        wc += c[j] * cols.w[cols.qr.kept[static_cast<std::size_t>(j)]];
       e -= q * qtr;
     }
   }
@@ -164,9 +167,8 @@ void IqnImvj::end_window() {
       }
       const Eigen::MatrixXd w_tilde = w - apply_jacobian(v);
       // Z^T = R^{-1} Q^T (p x n), the pseudo-inverse of V.
-      const Eigen::MatrixXd zt = cols.qr.r.topLeftCorner(p, p)
-                                     .triangularView<Eigen::Upper>()
-                                     .solve(cols.qr.q.leftCols(p).transpose());
+      const Eigen::MatrixXd zt = cols.qr.r.topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(
+          cols.qr.q.leftCols(p).transpose());
       if (opt_.restart == ImvjRestart::none) {
         if (dense_.size() == 0) dense_ = Eigen::MatrixXd::Zero(size_, size_);
         dense_.noalias() += w_tilde * zt;
@@ -255,18 +257,18 @@ void IqnImvj::load(const SavedState& state) {
   const Eigen::Index m = std::max<Eigen::Index>(size_, 0);
   const bool dense = detail::saved_integer(state, "dense", 0, 1, n) == 1;
   if (dense && opt_.restart != ImvjRestart::none) {
-    throw Error(n + " acceleration state: a dense Jacobian, but restart is not \"none\" (a "
+    throw Error(n +
+                " acceleration state: a dense Jacobian, but restart is not \"none\" (a "
                 "checkpoint of a run with other restart options)");
   }
   const auto& j = detail::saved_entry(state, "jacobian", dense ? m * m : 0, n);
   dense_ = dense ? Eigen::MatrixXd(Eigen::Map<const Eigen::MatrixXd>(j.data(), m, m))
                  : Eigen::MatrixXd();
   // The most columns a run with these options holds between windows (iqn_imvj.hpp, Memory).
-  const long long max_rank =
-      opt_.restart == ImvjRestart::none
-          ? 0
-          : static_cast<long long>(opt_.chunk) * opt_.max_columns +
-                (opt_.restart == ImvjRestart::svd ? opt_.svd_max_rank : 0);
+  const long long max_rank = opt_.restart == ImvjRestart::none
+                                 ? 0
+                                 : static_cast<long long>(opt_.chunk) * opt_.max_columns +
+                                       (opt_.restart == ImvjRestart::svd ? opt_.svd_max_rank : 0);
   const auto rank = static_cast<Eigen::Index>(detail::saved_integer(state, "rank", 0, max_rank, n));
   const auto& psi = detail::saved_entry(state, "psi", m * rank, n);
   const auto& phi = detail::saved_entry(state, "phi", m * rank, n);

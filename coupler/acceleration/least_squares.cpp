@@ -99,7 +99,8 @@ std::vector<double> BlockScales::set_flags() const {
   return f;
 }
 
-void BlockScales::restore(const std::vector<double>& factors, const std::vector<double>& set_flags) {
+void BlockScales::restore(const std::vector<double>& factors,
+                          const std::vector<double>& set_flags) {
   scale_ = factors;
   set_.clear();
   for (double b : set_flags) set_.push_back(b != 0.0);

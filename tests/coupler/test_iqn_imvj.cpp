@@ -27,7 +27,8 @@ IqnImvjOptions exact(ImvjRestart restart) {
   return o;
 }
 
-// The true inverse Jacobian of the x~ form: x~ = A x + b, r = (A - I) x + b, dx~ = A (A - I)^{-1} dr.
+// The true inverse Jacobian of the x~ form: x~ = A x + b, r = (A - I) x + b, dx~ = A (A - I)^{-1}
+// dr.
 MatrixXd true_jacobian(const MatrixXd& a) {
   const auto n = a.rows();
   return a * (a - MatrixXd::Identity(n, n)).inverse();
@@ -155,7 +156,8 @@ DriftRun run_drift(const IqnImvjOptions& o, int windows) {
     // Plus the rounding of x* itself (LU of I - A, condition ~1e2: 1e-13 |x*| is ample), which
     // matters when a window converges in one exact step to |r| ~ 1e-15.
     const VectorXd xs = h.fixed_point();
-    EXPECT_LE((run.x - xs).norm(), h.inverse_norm() * run.residual * (1 + 1e-8) + 1e-13 * xs.norm());
+    EXPECT_LE((run.x - xs).norm(),
+              h.inverse_norm() * run.residual * (1 + 1e-8) + 1e-13 * xs.norm());
     out.calls += run.calls;
     out.max_rank = std::max(out.max_rank, acc.jacobian_rank());
     if (acc.restarts() > before) {
@@ -187,8 +189,8 @@ TEST(IqnImvj, RestartsKeepTheMemoryBoundedAndStillConverge) {
   const DriftRun svd = run_drift(o, windows);
   o.svd_max_rank = 3;
   const DriftRun svd3 = run_drift(o, windows);
-  for (const auto& [name, r] : {std::pair{"dense", dense}, {"zero", zero}, {"svd", svd},
-                                {"svd_rank3", svd3}}) {
+  for (const auto& [name, r] :
+       {std::pair{"dense", dense}, {"zero", zero}, {"svd", svd}, {"svd_rank3", svd3}}) {
     RecordProperty(std::string("calls_") + name, r.calls);
     RecordProperty(std::string("max_rank_") + name, static_cast<int>(r.max_rank));
     RecordProperty(std::string("restarts_") + name, r.restarts);
@@ -199,7 +201,7 @@ TEST(IqnImvj, RestartsKeepTheMemoryBoundedAndStillConverge) {
   EXPECT_LE(zero.max_rank, (o.chunk - 1) * 11);
   EXPECT_EQ(zero.max_rank_after_restart, 0);
   EXPECT_GE(svd.restarts, 2);
-  EXPECT_GT(svd.max_rank, 10);  // columns accumulate beyond n between restarts ...
+  EXPECT_GT(svd.max_rank, 10);                // columns accumulate beyond n between restarts ...
   EXPECT_LE(svd.max_rank_after_restart, 10);  // ... and the SVD folds them back to rank <= n
   EXPECT_LE(svd3.max_rank_after_restart, 3);
   EXPECT_LE(svd3.max_rank, 3 + (o.chunk - 1) * 11);

@@ -39,8 +39,9 @@ struct WindowRun {
 enum class Measure { relative_to_first, absolute };
 
 // One window of the scheme: evaluate H, test |r| <= tol |r^0| (or <= tol), accelerate.
-inline WindowRun iterate(Acceleration& acc, const std::function<VectorXd(const VectorXd&)>& h, VectorXd x,
-                  double tol, int max_calls, Measure measure = Measure::relative_to_first) {
+inline WindowRun iterate(Acceleration& acc, const std::function<VectorXd(const VectorXd&)>& h,
+                         VectorXd x, double tol, int max_calls,
+                         Measure measure = Measure::relative_to_first) {
   WindowRun run;
   acc.start_window();
   double r0 = -1.0;

@@ -157,8 +157,9 @@ void kill_and_restart(const std::string& method, const std::vector<std::string>&
   // Runs of one method with different extra settings get folders of their own (ctest -j).
   std::string joined;
   for (const auto& e : extra) joined += e + ";";
-  const fs::path base = fresh_dir("restart-" + method +
-                                  (extra.empty() ? "" : "-" + std::to_string(std::hash<std::string>{}(joined) % 100000)));
+  const std::string tag =
+      extra.empty() ? "" : "-" + std::to_string(std::hash<std::string>{}(joined) % 100000);
+  const fs::path base = fresh_dir("restart-" + method + tag);
   const fs::path whole = base / "whole", cut = base / "cut";
   const Shell w = shell(command_line(whole, sets), base / "whole.out");
   ASSERT_EQ(w.code, 0) << w.output;
