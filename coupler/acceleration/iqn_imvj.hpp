@@ -38,7 +38,8 @@
 //         Psi Phi^T = U S Y^T: singular values s_i > svd_truncation * s_0 are kept, at most
 //         svd_max_rank of them; Psi = U S, Phi = Y. Computed without forming J: thin QRs
 //         Psi = Qa Ra, Phi = Qb Rb, then the SVD of the small p x p matrix Ra Rb^T.
-//   Bounded memory: p <= svd_max_rank + chunk * max_columns (svd), chunk * max_columns (zero).
+//   Bounded memory: between windows p <= svd_max_rank + (chunk - 1) * max_columns (svd),
+//   (chunk - 1) * max_columns (zero).
 // Departure (as in IQN-ILS): a window that converged in one call adds no columns and does not
 // count towards `chunk`; otherwise a well-learned J would be dropped by windows that needed it.
 //

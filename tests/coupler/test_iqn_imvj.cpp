@@ -307,6 +307,59 @@ TEST(IqnImvj, LateScalingFactorKeepsTheUnscaledJacobian) {
   EXPECT_LE((after - before).norm(), 1e-14 * before.norm());
 }
 
+TEST(IqnImvj, StackedFieldsOfDifferentMagnitudeCarryTheScaledJacobian) {
+  // A force block (~1e5) and a displacement block (~1e-3) stacked, H(x) = D A_hat D^{-1} x + D b
+  // with A_hat of order-1 entries (as IQN-ILS's block-scaling test). Scaled, the first window is
+  // the order-1 problem: n + 1 calls at most, n - 1 at least. The second window (another b)
+  // uses the carried J, stored in the scaled variables and applied unscaled: 1 or 2 calls, which
+  // it would not be if the scaling of J were wrong by the 1e8 ratio of the blocks.
+  const int m = 5, n = 2 * m;
+  MatrixXd a_hat = MatrixXd::Zero(n, n);
+  a_hat.topLeftCorner(m, m) = divergent_map(m).a;
+  a_hat.bottomRightCorner(m, m) = divergent_map(m).a.transpose();
+  std::srand(23);
+  a_hat.bottomLeftCorner(m, m) = 0.5 * MatrixXd::Random(m, m);
+  VectorXd d(n);
+  d << VectorXd::Constant(m, 1e5), VectorXd::Constant(m, 1e-3);
+  for (ImvjRestart restart : {ImvjRestart::none, ImvjRestart::svd}) {
+    IqnImvjOptions o = exact(restart);
+    IqnImvj acc(o);
+    acc.initialize({{"force", 0, m}, {"displacement", m, m}});
+    VectorXd x = VectorXd::Zero(n);
+    for (int w = 0; w < 2; ++w) {
+      const VectorXd b_hat = VectorXd::LinSpaced(n, 1.0, 3.0) + 0.2 * w * VectorXd::Ones(n);
+      const VectorXd xs_hat = (MatrixXd::Identity(n, n) - a_hat).fullPivLu().solve(b_hat);
+      const VectorXd xs = d.asDiagonal() * xs_hat;
+      // Converged when each block's residual is below 1e-8 of that block of x*.
+      const auto h = [&](const VectorXd& v) -> VectorXd {
+        return d.asDiagonal() * (a_hat * d.cwiseInverse().asDiagonal() * v + b_hat);
+      };
+      acc.start_window();
+      int calls = 0;
+      for (; calls < 40; ++calls) {
+        const VectorXd y = h(x);
+        const VectorXd r = y - x;
+        if (r.head(m).norm() <= 1e-8 * xs.head(m).norm() &&
+            r.tail(m).norm() <= 1e-8 * xs.tail(m).norm()) {
+          break;
+        }
+        x = acc.accelerate(x, y);
+      }
+      acc.end_window();
+      RecordProperty(std::string("calls_") + label(restart) + "_window" + std::to_string(w), calls);
+      EXPECT_LE((x - xs).tail(m).norm(), 1e-6 * xs.tail(m).norm()) << label(restart) << w;
+      EXPECT_LE((x - xs).head(m).norm(), 1e-6 * xs.head(m).norm()) << label(restart) << w;
+      if (w == 0) {
+        EXPECT_GE(calls, n - 1) << label(restart);
+        EXPECT_LE(calls, n + 1) << label(restart);
+      } else {
+        EXPECT_GE(calls, 1) << label(restart);
+        EXPECT_LE(calls, 2) << label(restart);
+      }
+    }
+  }
+}
+
 TEST(IqnImvj, DenseJacobianAboveTheLimitIsRefusedNamingTheKey) {
   IqnImvjOptions o;
   o.restart = ImvjRestart::none;
