@@ -1,5 +1,5 @@
 # The coupler, one folder and one library per concept (each may be tested alone):
-#   acceleration/  partita_acceleration   constant, Aitken, IQN-ILS
+#   acceleration/  partita_acceleration   constant, Aitken, IQN-ILS, IQN-IMVJ
 #   transport/     partita_transport      ZeroMQ hub the participants connect to
 #   mapping/       partita_mapping        data mapping between non-matching interface points
 #   convergence/ predictor/ scheme/ output/ config/  partita_coupler_core
