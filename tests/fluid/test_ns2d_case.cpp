@@ -321,3 +321,40 @@ duration = 0.1
   bad.replace(bad.find("radius = 0.2"), 12, "radius = -1.0");
   EXPECT_NE(error_of(bad).find("perturbation.radius"), std::string::npos) << error_of(bad);
 }
+
+// A delta-function flag clamped on a sharp cylinder, the Turek-Hron FSI scene: the flag's
+// points at its root lie on and inside the cylinder, within the kernel's reach of faces the
+// cylinder holds. Both bodies forced from the bare predictor left the flag's spread force on the
+// held faces (the projection keeps them), and the flow blew up within 20 steps (the FSI1 case
+// at D/20: drag -409 N/m at t = 0.045 s, then CFL 12). The cylinder now forces last, from the
+// predictor with the flag's forcing in it, so its faces keep their targets: inside it the
+// velocity is held at 0 to round-off, and the flow stays bounded by its inflow.
+TEST(Ns2dCase, ADeltaFunctionFlagClampedOnASharpCylinderStaysStable) {
+  std::string text = sharp_case(
+      "shape = \"circle\"\ncenter = [0.3, 0.2]\nradius = 0.05\nforcing = \"sharp\"\n");
+  text += "[[body]]\nshape = \"polygon\"\n"
+          "vertices = [0.34899, 0.19, 0.7, 0.19, 0.7, 0.21, 0.34899, 0.21]\n";
+  auto spec = read_case(partita::Config::parse(text, "case.toml"));
+  auto s = make_solver(spec);
+  ASSERT_EQ(s->bodies().size(), 1u);
+  ASSERT_EQ(s->sharp_bodies().size(), 1u);
+  for (int k = 0; k < 200; ++k) s->step(0.005);
+  const auto& g = s->layout().grid();
+  const auto& m = s->layout();
+  double inside = 0.0, peak = 0.0;
+  for (int j = 0; j < m.nuy(); ++j) {
+    for (int i = 0; i < m.nux(); ++i) {
+      const double u = s->u()[m.u_index(i, j)];
+      peak = std::max(peak, std::abs(u));
+      const double dx = g.xf(i) - 0.3, dy = g.yc(j) - 0.2;
+      if (dx * dx + dy * dy < 0.045 * 0.045) inside = std::max(inside, std::abs(u));
+    }
+  }
+  std::printf("flag on sharp cylinder: max |u| inside the cylinder %.3e m/s, in the flow %.4f m/s\n",
+              inside, peak);
+  // Held faces: the Crank-Nicolson solve couples them to their neighbours, so the cylinder alone
+  // leaves 1.5e-7 m/s inside it (measured); with the flag 5.2e-7. Bound: 1e-5 of the inflow.
+  EXPECT_LT(inside, 3e-6);
+  EXPECT_LT(peak, 3.0 * 0.3);  // the inflow's peak is 0.3 m/s; a blow-up passes it in 20 steps
+  EXPECT_TRUE(std::isfinite(s->sharp_bodies().at(0)->body_force(spec.density)[0]));
+}

@@ -126,6 +126,9 @@ int run_fluid_participant(Participant& p, const Config& settings) {
             << ", mesh `" << ps.mesh << "`" << std::endl;
   write_interface_points(run_file("interface.csv"), fluid.reference_coordinates(), fluid.weights());
   p.add_mesh(ps.mesh, 2, span_of(fluid.reference_coordinates()));
+  // The outline's segments (none for IFEM volume points), for a projection mapping.
+  const std::vector<std::uint32_t> segments = fluid.interface_segments();
+  if (!segments.empty()) p.set_mesh_cells(ps.mesh, 2, segments);
   // Before the first window: zero forces, and the reference outline's normals and weights.
   const std::vector<double> zero(2 * fluid.points(), 0.0);
   for (const auto& w : ps.writes) {

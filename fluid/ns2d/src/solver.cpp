@@ -550,7 +550,19 @@ void Solver::step(double dt) {
     Vec gu = Vec::Zero(m.n_u());
     Vec gv = Vec::Zero(m.n_v());
     for (auto& b : bodies_) b->compute_force(up, vp, dt, gu, gv);
-    for (auto& b : sharp_) b->compute_force(up, vp, u_, v_, dt, gu, gv);
+    if (!sharp_.empty()) {
+      // The sharp bodies force last, from the predictor with the delta-function forcing in it, so
+      // their faces end at their targets whatever a delta-function body spreads onto them (a
+      // flag's points at its root, next to the cylinder's faces). Forcing both from the bare
+      // predictor left the delta-function share on the held faces, which the projection keeps:
+      // the flag of the Turek-Hron scene, clamped on a sharp cylinder, blew up within 20 steps.
+      Vec up_delta = up, vp_delta = vp;
+      if (!bodies_.empty()) {
+        up_delta += dt * gu;
+        vp_delta += dt * gv;
+      }
+      for (auto& b : sharp_) b->compute_force(up_delta, vp_delta, u_, v_, dt, gu, gv);
+    }
     ru += dt * gu;
     rv += dt * gv;
   }

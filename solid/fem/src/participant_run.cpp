@@ -126,6 +126,9 @@ int run_dirichlet_neumann(Participant& p, SolidCase& sc, const ParticipantSettin
   const std::vector<double> normals = solid.normals();
   write_points(solid.coordinates(), solid.weights(), &normals);
   p.add_mesh("interface", 2, span_of(solid.coordinates()));
+  // The wetted boundary's segments, so the coupler can project onto them (docs/mapping.md).
+  const std::vector<std::uint32_t> segments = solid.segments();
+  if (!segments.empty()) p.set_mesh_cells("interface", 2, segments);
   p.write("displacement", span_of(solid.displacement()));
   p.write("velocity", span_of(solid.velocity()));
   if (ps.geometry_fields) {
