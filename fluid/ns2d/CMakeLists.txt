@@ -10,6 +10,8 @@ add_library(partita_ns2d STATIC
   src/fast_poisson.cpp
   src/immersed.cpp
   src/sharp.cpp
+  src/sharp_projection.cpp
+  src/sharp_traction.cpp
   src/mixture.cpp
   src/solver.cpp
   src/case.cpp

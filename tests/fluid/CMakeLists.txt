@@ -15,3 +15,9 @@ add_dependencies(test_ns2d_cfd1 partita-fluid2d)
 partita_add_gtest(test_ns2d_gmsh
   SOURCES test_ns2d_gmsh.cpp
   LIBS partita_ns2d partita_ns2d_participant partita_fem LABELS unit)
+
+# Moving sharp bodies: bit-for-bit against the fixed body, exact uniform flow, refactorization
+# counts (unit), Galilean drag, Taylor-Couette and the stress traction (verification).
+partita_add_gtest(test_ns2d_sharp_moving
+  SOURCES test_ns2d_sharp_moving.cpp
+  LIBS partita_ns2d LABELS unit verification)

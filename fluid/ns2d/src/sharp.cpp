@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <string>
 #include <utility>
 
 #include "partita/common/error.hpp"
@@ -42,9 +43,22 @@ std::vector<std::array<double, 2>> circle_outline(double cx, double cy, double r
 }
 
 SharpBody::SharpBody(const MacLayout& layout, const Operators& op,
-                     std::vector<std::array<double, 2>> outline, bool quadratic)
-    : outline_(std::move(outline)), quadratic_(quadratic), vol_u_(op.vol_u), vol_v_(op.vol_v) {
+                     std::vector<std::array<double, 2>> outline, bool quadratic,
+                     std::vector<std::array<double, 2>> vertex_velocity)
+    : outline_(std::move(outline)), velocity_(std::move(vertex_velocity)), quadratic_(quadratic),
+      vol_u_(op.vol_u), vol_v_(op.vol_v) {
   if (outline_.size() < 3) throw Error("ns2d sharp body: the outline needs at least 3 vertices");
+  if (!velocity_.empty() && velocity_.size() != outline_.size()) {
+    throw Error("ns2d sharp body: " + std::to_string(velocity_.size()) +
+                " vertex velocities for an outline of " + std::to_string(outline_.size()) +
+                " vertices; give one (m/s) per vertex, or none for a body at rest");
+  }
+  for (std::size_t k = 0; k < velocity_.size(); ++k) {
+    if (!std::isfinite(velocity_[k][0]) || !std::isfinite(velocity_[k][1])) {
+      throw Error("ns2d sharp body: the velocity of outline vertex " + std::to_string(k) +
+                  " is not finite");
+    }
+  }
   box_ = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
           std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (const auto& p : outline_) {
@@ -162,6 +176,10 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
            0;
   };
   auto& solid_out = x_faces ? solid_u_ : solid_v_;
+  auto& solid_val = x_faces ? solid_val_u_ : solid_val_v_;
+  // In wrap mode the stored positions are those of one period: the outline's nearest point
+  // may be one period away.
+  const double wrap_x = ri[2] ? g.lx() : 0.0, wrap_y = rj[2] ? g.ly() : 0.0;
   auto& rows = x_faces ? iface_u_ : iface_v_;
   for (int j = rj[0]; j <= rj[1]; ++j) {
     for (int i = ri[0]; i <= ri[1]; ++i) {
@@ -170,7 +188,10 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
             static_cast<std::size_t>(ni) * static_cast<std::size_t>(j - rj[0])] = 1;
       // A wall, inflow or outflow face inside the body keeps its boundary value (a body may
       // join the domain's sides, as vessel walls do).
-      if (!prescribed(i, j)) solid_out.push_back(index(i, j));
+      if (!prescribed(i, j)) {
+        solid_out.push_back(index(i, j));
+        solid_val.push_back(component_at(lx.pos(i), ly.pos(j), x_faces, wrap_x, wrap_y));
+      }
     }
   }
   // Interpolation across the grid line of the component only (x-faces along y, y-faces along
@@ -218,10 +239,15 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
                       "sides along the grid line); refine the grid or close the gap");
         }
         const double fe = std::hypot(lx.pos(ei) - xf, ly.pos(ej) - yf);
+        // The wall velocity at B = F + (a/|FI|) (I - F).
+        const double ub = component_at(xf + hi * (xi - xf), yf + hi * (yi - yf), x_faces, wrap_x,
+                                       wrap_y);
         if (a <= 1e-12 * fi) {
           best = Row{index(i, j), -1, 0.0};
+          best.ub = ub;
         } else {
           best = Row{index(i, j), index(ei, ej), a / (a + fe)};
+          best.ub = ub;
           // The quadratic reconstruction's second face E2 (sharp.hpp): beyond E on the line,
           // outside (`beyond` above) and not solid; one that a body forces is dropped by
           // Solver::add_sharp_body (keep_linear_where_forced), which knows every body.
@@ -297,6 +323,13 @@ void SharpBody::classify(const MacLayout& m, bool x_faces) {
         const double len = std::abs(tf - tb);
         row = CutRow{index(i, j), index(ei, ej),
                      len * len / (2.0 * std::abs(te_pos - tb) * (hi - lo))};
+        // A moving wall: the line through B (u_B) and E over the fluid part, u_B over the solid
+        // part, flux / h_seg = u_B + k (u_E - u_B).
+        if (!velocity_.empty()) {
+          const double ub = x_faces ? component_at(lx.pos(i), tb, true, wrap_x, wrap_y)
+                                    : component_at(tb, ly.pos(j), false, wrap_x, wrap_y);
+          row.kb = (1.0 - row.k) * ub;
+        }
       }
       // Crossed on both halves (a part of the body thinner than a cell) or no free face to
       // read: the face keeps its own value in the continuity.
@@ -309,9 +342,11 @@ void SharpBody::compute_force(const Vec& u, const Vec& v, const Vec& u_last,
                               const Vec& v_last, double dt, Vec& gu, Vec& gv) {
   sum_ = {0.0, 0.0};
   auto apply = [&](const Vec& w, const Vec& w_last, const std::vector<int>& solid,
-                   const std::vector<Row>& rows, const Vec& vol, Vec& g, double& sum) {
-    for (const int f : solid) {
-      const double a = -w[f] / dt;
+                   const std::vector<double>& held, const std::vector<Row>& rows, const Vec& vol,
+                   Vec& g, double& sum) {
+    for (std::size_t k = 0; k < solid.size(); ++k) {
+      const int f = solid[k];
+      const double a = (held[k] - w[f]) / dt;
       g[f] += a;
       sum += a * vol[f];
     }
@@ -322,8 +357,8 @@ void SharpBody::compute_force(const Vec& u, const Vec& v, const Vec& u_last,
       sum += a * vol[r.face];
     }
   };
-  apply(u, u_last, solid_u_, iface_u_, vol_u_, gu, sum_[0]);
-  apply(v, v_last, solid_v_, iface_v_, vol_v_, gv, sum_[1]);
+  apply(u, u_last, solid_u_, solid_val_u_, iface_u_, vol_u_, gu, sum_[0]);
+  apply(v, v_last, solid_v_, solid_val_v_, iface_v_, vol_v_, gv, sum_[1]);
 }
 
 void SharpBody::add_cut_flux(const Vec& u, const Vec& v, const Vec& u_last, const Vec& v_last,
@@ -332,7 +367,7 @@ void SharpBody::add_cut_flux(const Vec& u, const Vec& v, const Vec& u_last, cons
   auto add = [](const Vec& w, const Vec& w_last, const std::vector<CutRow>& cuts, Vec& d) {
     for (const auto& c : cuts) {
       if (c.released) continue;
-      d[c.face] += c.k * w_last[c.outer] - w[c.face];
+      d[c.face] += c.k * w_last[c.outer] + c.kb - w[c.face];
     }
   };
   add(u, u_last, cut_u_, du);
@@ -429,20 +464,81 @@ std::size_t SharpBody::released_faces() const {
 
 void SharpBody::measure_slip(const Vec& u, const Vec& v) {
   double s = 0.0;
-  auto miss = [&](const Vec& w, const std::vector<int>& solid, const std::vector<Row>& rows) {
-    for (const int f : solid) s = std::max(s, std::abs(w[f]));
+  auto miss = [&](const Vec& w, const std::vector<int>& solid, const std::vector<double>& held,
+                  const std::vector<Row>& rows) {
+    for (std::size_t k = 0; k < solid.size(); ++k) {
+      s = std::max(s, std::abs(w[solid[k]] - held[k]));
+    }
     for (const auto& r : rows) {
       if (r.released) continue;
       s = std::max(s, std::abs(w[r.face] - target(r, w)));
     }
   };
-  miss(u, solid_u_, iface_u_);
-  miss(v, solid_v_, iface_v_);
+  miss(u, solid_u_, solid_val_u_, iface_u_);
+  miss(v, solid_v_, solid_val_v_, iface_v_);
   slip_ = s;
 }
 
 std::array<double, 2> SharpBody::body_force(double rho) const {
-  return {-rho * sum_[0], -rho * sum_[1]};
+  // F = -rho sum g V + rho d/dt int_body u dA (Uhlmann 2005, eq. 13); the second term is 0 for
+  // a body at rest, so this is then the forcing sum itself.
+  return {-rho * sum_[0] + rho * inertia_[0], -rho * sum_[1] + rho * inertia_[1]};
+}
+
+std::array<double, 2> SharpBody::velocity_at(double x, double y) const {
+  if (velocity_.empty()) return {0.0, 0.0};
+  double best = std::numeric_limits<double>::infinity();
+  std::array<double, 2> out{0.0, 0.0};
+  const std::size_t n = outline_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t l = (k + 1) % n;
+    const auto& a = outline_[k];
+    const auto& b = outline_[l];
+    const double ex = b[0] - a[0], ey = b[1] - a[1];
+    const double len2 = ex * ex + ey * ey;
+    const double t = len2 > 0.0 ? std::clamp(((x - a[0]) * ex + (y - a[1]) * ey) / len2, 0.0, 1.0)
+                                : 0.0;
+    const double d2 = std::pow(x - a[0] - t * ex, 2) + std::pow(y - a[1] - t * ey, 2);
+    if (d2 < best) {
+      best = d2;
+      out = {(1.0 - t) * velocity_[k][0] + t * velocity_[l][0],
+             (1.0 - t) * velocity_[k][1] + t * velocity_[l][1]};
+    }
+  }
+  return out;
+}
+
+double SharpBody::component_at(double x, double y, bool x_faces, double wrap_x,
+                               double wrap_y) const {
+  if (velocity_.empty()) return 0.0;
+  // Shift (x, y) by whole periods towards the outline's box (a body across a periodic seam).
+  auto shift = [](double p, double lo, double hi, double period) {
+    if (period <= 0.0) return p;
+    const double mid = 0.5 * (lo + hi);
+    return p + period * std::round((mid - p) / period);
+  };
+  const auto v = velocity_at(shift(x, box_[0], box_[1], wrap_x), shift(y, box_[2], box_[3], wrap_y));
+  return x_faces ? v[0] : v[1];
+}
+
+std::array<double, 2> SharpBody::held_momentum() const {
+  // int x dA = (1/6) sum (x_k + x_l) c_k, int y dA = (1/6) sum (y_k + y_l) c_k,
+  // c_k = x_k y_l - x_l y_k (l = k + 1), differentiated along the vertex velocities.
+  if (velocity_.empty()) return {0.0, 0.0};
+  double mx = 0.0, my = 0.0;
+  const std::size_t n = outline_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t l = (k + 1) % n;
+    const auto& a = outline_[k];
+    const auto& b = outline_[l];
+    const auto& va = velocity_[k];
+    const auto& vb = velocity_[l];
+    const double c = a[0] * b[1] - b[0] * a[1];
+    const double dc = va[0] * b[1] + a[0] * vb[1] - vb[0] * a[1] - b[0] * va[1];
+    mx += (va[0] + vb[0]) * c + (a[0] + b[0]) * dc;
+    my += (va[1] + vb[1]) * c + (a[1] + b[1]) * dc;
+  }
+  return {mx / 6.0, my / 6.0};
 }
 
 }  // namespace partita::ns2d

@@ -125,145 +125,6 @@ DirectForcing& Solver::add_body(LagrangianPoints points, DeltaKernel kernel, int
   return *bodies_.back();
 }
 
-SharpBody& Solver::add_sharp_body(std::vector<std::array<double, 2>> outline, bool quadratic) {
-  if (has_mixture()) {
-    throw Error("ns2d: a sharp-interface body cannot be combined with a mixture density");
-  }
-  const auto& m = layout_;
-  const auto& g = m.grid();
-  auto body = std::make_unique<SharpBody>(layout_, op_, std::move(outline), quadratic);
-  for (const auto& b : sharp_) body->check_apart(*b, layout_);
-  // The projection of the fluid around every sharp body (solver.hpp): forced faces prescribed.
-  // Built into locals first, so a refusal leaves the solver as it was.
-  std::vector<char> fu(static_cast<std::size_t>(m.n_u()), 0), fv(static_cast<std::size_t>(m.n_v()), 0);
-  for (const auto& b : sharp_) b->mark_forced(fu, fv);
-  body->mark_forced(fu, fv);
-  SpMat gx, gy, a;
-  std::vector<char> decoupled;
-  auto mask = [&] {
-    Vec zu(m.n_u()), zv(m.n_v());
-    for (int k = 0; k < m.n_u(); ++k) zu[k] = fu[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
-    for (int k = 0; k < m.n_v(); ++k) zv[k] = fv[static_cast<std::size_t>(k)] ? 0.0 : 1.0;
-    gx = zu.asDiagonal() * op_.grad_x;
-    gy = zv.asDiagonal() * op_.grad_y;
-    gx.prune(0.0);
-    gy.prune(0.0);
-    a = op_.div_u * gx + op_.div_v * gy;
-    a.prune(0.0);
-    decoupled.assign(static_cast<std::size_t>(m.n_p()), 1);
-    for (int k = 0; k < a.outerSize(); ++k) {
-      for (SpMat::InnerIterator it(a, k); it; ++it) decoupled[static_cast<std::size_t>(it.row())] = 0;
-    }
-  };
-  mask();
-  // A cell outside every body with all four faces forced has no continuity equation: its net
-  // flux through interpolated faces is a mass source in the flow and its pressure is held at 0.
-  // Such cells sit on the steps of a curved outline's staircase (about 45 degrees round the
-  // Turek-Hron cylinder, 8-12 of them at D/70-D/80, with 0.4-0.6 m/s through them) and at
-  // concave corners. Each gets back as a fluid face (sharp.hpp, `release`) the interface face it
-  // shares with a coupled cell whose target weight w is the largest (the face farthest from the
-  // wall); repeated until no such cell has a coupled neighbour through an interface face.
-  std::vector<const SharpBody*> all;
-  for (const auto& b : sharp_) all.push_back(b.get());
-  all.push_back(body.get());
-  // Every face a body forces, before the release: a quadratic target's E2 must be none of them
-  // (`keep_linear_where_forced` below).
-  const std::vector<char> forced_u = fu, forced_v = fv;
-  const auto released = release_walled_cells(all, fu, fv, decoupled);
-  mask();
-  // Regions of coupled cells joined through open faces (a row of Z G holds the cells either
-  // side of a face, or one cell at the outflow, where p = 0 fixes the level).
-  std::vector<int> root(static_cast<std::size_t>(m.n_p()));
-  for (int c = 0; c < m.n_p(); ++c) root[static_cast<std::size_t>(c)] = c;
-  auto find = [&root](int c) {
-    while (root[static_cast<std::size_t>(c)] != c) {
-      root[static_cast<std::size_t>(c)] = root[static_cast<std::size_t>(root[static_cast<std::size_t>(c)])];
-      c = root[static_cast<std::size_t>(c)];
-    }
-    return c;
-  };
-  std::vector<char> outflow(static_cast<std::size_t>(m.n_p()), 0);
-  for (const SpMat* gm : {&gx, &gy}) {
-    const SpMat rows = SpMat(gm->transpose());  // column k of rows = face k's cells
-    for (int k = 0; k < rows.outerSize(); ++k) {
-      int first = -1, count = 0;
-      for (SpMat::InnerIterator it(rows, k); it; ++it) {
-        const int c = static_cast<int>(it.row());
-        if (first < 0) {
-          first = c;
-        } else {
-          root[static_cast<std::size_t>(find(c))] = find(first);
-        }
-        ++count;
-      }
-      if (count == 1) outflow[static_cast<std::size_t>(first)] = 1;
-    }
-  }
-  std::vector<char> region_outflow(static_cast<std::size_t>(m.n_p()), 0);
-  std::vector<int> region_size(static_cast<std::size_t>(m.n_p()), 0);
-  for (int c = 0; c < m.n_p(); ++c) {
-    if (decoupled[static_cast<std::size_t>(c)]) continue;
-    const auto r = static_cast<std::size_t>(find(c));
-    region_outflow[r] = region_outflow[r] || outflow[static_cast<std::size_t>(c)];
-    ++region_size[r];
-  }
-  const bool singular = m.bc().pressure_singular();
-  int main_region = -1;  // without an outflow: the largest region, where the pressure is pinned
-  if (singular) {
-    for (int c = 0; c < m.n_p(); ++c) {
-      if (main_region < 0 || region_size[static_cast<std::size_t>(c)] >
-                                 region_size[static_cast<std::size_t>(main_region)]) {
-        main_region = c;
-      }
-    }
-  }
-  for (int c = 0; c < m.n_p(); ++c) {
-    if (decoupled[static_cast<std::size_t>(c)]) continue;
-    const int r = find(c);
-    if (singular ? r == main_region : region_outflow[static_cast<std::size_t>(r)] != 0) continue;
-    std::ostringstream os;
-    os << "ns2d: the fluid cell at (" << g.xc(c % m.nx()) << ", " << g.yc(c / m.nx())
-       << ") m is enclosed by the faces the sharp bodies force ("
-       << region_size[static_cast<std::size_t>(r)]
-       << " cells cut off from the rest of the fluid, so their pressure is not determined): a "
-          "gap or slot narrower than about two cells, or fluid trapped inside a body; refine the "
-          "grid or close the gap";
-    throw Error(os.str());
-  }
-  // Without an outflow the level is pinned in the first cell of the main region (PressureSolver
-  // pins cell 0, which a body may cover): that cell is then treated like a decoupled one.
-  int pin = -1;
-  if (singular) {
-    for (int c = 0; c < m.n_p() && pin < 0; ++c) {
-      if (!decoupled[static_cast<std::size_t>(c)]) pin = c;
-    }
-    for (int k = 0; k < a.outerSize(); ++k) {
-      for (SpMat::InnerIterator it(a, k); it; ++it) {
-        if (it.row() == pin || it.col() == pin) it.valueRef() = 0.0;
-      }
-    }
-    a.prune(0.0);
-  }
-  std::vector<Eigen::Triplet<double>> diag;
-  for (int c = 0; c < m.n_p(); ++c) {
-    if (decoupled[static_cast<std::size_t>(c)] || c == pin) diag.emplace_back(c, c, -1.0);
-  }
-  SpMat d(m.n_p(), m.n_p());
-  d.setFromTriplets(diag.begin(), diag.end());
-  auto solver = std::make_unique<PressureSolver>(SpMat(a + d), op_.vol_p, false);
-  sharp_.push_back(std::move(body));
-  for (auto& b : sharp_) {
-    b->release(released[0], released[1]);
-    b->keep_linear_where_forced(forced_u, forced_v);
-  }
-  grad_x_sharp_ = std::move(gx);
-  grad_y_sharp_ = std::move(gy);
-  decoupled_ = std::move(decoupled);
-  sharp_pin_ = pin;
-  pressure_sharp_ = std::move(solver);
-  return *sharp_.back();
-}
-
 ForcedPoints& Solver::add_forced_points(const LagrangianPoints& points, DeltaKernel kernel,
                                         double density) {
   forced_.push_back(std::make_unique<ForcedPoints>(layout_, points, kernel, density));
@@ -504,6 +365,18 @@ void Solver::ab2_convection(double dt, Vec& au, Vec& av) {
   const double c0 = -0.5 * w;
   au = -(c1 * nu + c0 * nu_old_);
   av = -(c1 * nv + c0 * nv_old_);
+  // Fresh faces of a moving sharp body (free now, forced in the last step): their N^{n-1} was
+  // computed inside the body; FreshHistory::euler restarts them with forward Euler.
+  if (fresh_history_ == FreshHistory::euler) {
+    for (std::size_t k = 0; k < fresh_u_.size(); ++k) {
+      if (fresh_u_[k]) au[static_cast<Eigen::Index>(k)] = -nu[static_cast<Eigen::Index>(k)];
+    }
+    for (std::size_t k = 0; k < fresh_v_.size(); ++k) {
+      if (fresh_v_[k]) av[static_cast<Eigen::Index>(k)] = -nv[static_cast<Eigen::Index>(k)];
+    }
+  }
+  fresh_u_.clear();
+  fresh_v_.clear();
   nu_old_ = std::move(nu);
   nv_old_ = std::move(nv);
   dt_old_ = dt;
@@ -522,6 +395,14 @@ void Solver::step(double dt) {
   const auto& m = layout_;
   const auto& g = m.grid();
   const double t1 = t_ + dt;
+
+  // The inertia of the fluid the sharp bodies hold, d/dt int_body u dA, from the momentum of
+  // their configuration at t^{n+1} (set by move_sharp_body) and at t^n.
+  for (std::size_t k = 0; k < sharp_.size(); ++k) {
+    const auto now = sharp_[k]->held_momentum();
+    sharp_[k]->set_inertia({(now[0] - sharp_held_[k][0]) / dt, (now[1] - sharp_held_[k][1]) / dt});
+    sharp_held_[k] = now;
+  }
 
   // 1. Provisional velocity.
   Vec au, av;
@@ -579,7 +460,7 @@ void Solver::step(double dt) {
   // 2. Projection.
   const Vec div = op_.div_u * us + op_.div_v * vs;
   Vec phi;
-  if (sharp_.empty()) {
+  if (sharp_.empty() || sharp_projection_ == SharpProjection::whole_grid) {
     pressure().solve(div / dt, phi);
     times_.pressure += seconds_since(t_proj);
     u_ = us - dt * (op_.grad_x * phi);
@@ -835,94 +716,15 @@ Vec Solver::cut_flux_divergence(const Vec& u, const Vec& v, const Vec& u_last,
 
 double Solver::max_divergence() const {
   Vec d = op_.div_u * u_ + op_.div_v * v_;
-  if (!sharp_.empty()) d += cut_flux_divergence(u_, v_, u_, v_);  // from the field itself
+  if (!sharp_.empty() && sharp_projection_ == SharpProjection::masked) {
+    d += cut_flux_divergence(u_, v_, u_, v_);  // from the field itself
+  }
   if (!decoupled_.empty()) {
     for (int c = 0; c < layout_.n_p(); ++c) {
       if (decoupled_[static_cast<std::size_t>(c)]) d[c] = 0.0;
     }
   }
   return d.cwiseAbs().maxCoeff();
-}
-
-bool Solver::inside_sharp(const std::vector<const SharpBody*>& bodies, int c) const {
-  const auto& g = layout_.grid();
-  const double x = g.xc(c % layout_.nx()), y = g.yc(c / layout_.nx());
-  const bool px = layout_.bc().periodic_x(), py = layout_.bc().periodic_y();
-  for (const SharpBody* b : bodies) {
-    for (int kx = px ? -1 : 0; kx <= (px ? 1 : 0); ++kx) {
-      for (int ky = py ? -1 : 0; ky <= (py ? 1 : 0); ++ky) {
-        if (b->inside(x + kx * g.lx(), y + ky * g.ly())) return true;
-      }
-    }
-  }
-  return false;
-}
-
-std::array<std::vector<char>, 2> Solver::release_walled_cells(
-    const std::vector<const SharpBody*>& bodies, std::vector<char>& fu, std::vector<char>& fv,
-    std::vector<char>& decoupled) const {
-  const auto& m = layout_;
-  // The candidates, found once (the inside test walks the outlines): decoupled cells outside.
-  std::vector<int> walled;
-  for (int c = 0; c < m.n_p(); ++c) {
-    if (decoupled[static_cast<std::size_t>(c)] && !inside_sharp(bodies, c)) walled.push_back(c);
-  }
-  std::vector<double> wu(fu.size(), 0.0), wv(fv.size(), 0.0);
-  for (const SharpBody* b : bodies) {
-    for (const auto& r : b->interface_u()) wu[static_cast<std::size_t>(r.face)] = r.w;
-    for (const auto& r : b->interface_v()) wv[static_cast<std::size_t>(r.face)] = r.w;
-  }
-  using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
-  const std::array<RowMat, 2> cells_of = {RowMat(op_.grad_x), RowMat(op_.grad_y)};  // row f: its cells
-  const std::array<const SpMat*, 2> faces_of = {&op_.grad_x, &op_.grad_y};  // column c: its faces
-  const std::array<std::vector<char>*, 2> kind = {&fu, &fv};
-  const std::array<const std::vector<double>*, 2> weight = {&wu, &wv};
-  // Face f of cell c: an interface face (kind 2) with a coupled cell on its other side.
-  auto opens_onto_coupled = [&](int dir, int f, int c) {
-    if ((*kind[static_cast<std::size_t>(dir)])[static_cast<std::size_t>(f)] != 2) return false;
-    for (RowMat::InnerIterator jt(cells_of[static_cast<std::size_t>(dir)], f); jt; ++jt) {
-      const int o = static_cast<int>(jt.col());
-      if (o != c && !decoupled[static_cast<std::size_t>(o)]) return true;
-    }
-    return false;
-  };
-  std::array<std::vector<char>, 2> out{std::vector<char>(fu.size(), 0),
-                                       std::vector<char>(fv.size(), 0)};
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (const int c : walled) {
-      if (!decoupled[static_cast<std::size_t>(c)]) continue;
-      int best = -1, best_dir = 0;
-      double best_w = -1.0;
-      for (int dir = 0; dir < 2; ++dir) {
-        for (SpMat::InnerIterator it(*faces_of[static_cast<std::size_t>(dir)], c); it; ++it) {
-          const int f = static_cast<int>(it.row());
-          const double w = (*weight[static_cast<std::size_t>(dir)])[static_cast<std::size_t>(f)];
-          if (w > best_w && opens_onto_coupled(dir, f, c)) {
-            best = f;
-            best_dir = dir;
-            best_w = w;
-          }
-        }
-      }
-      if (best < 0) continue;
-      (*kind[static_cast<std::size_t>(best_dir)])[static_cast<std::size_t>(best)] = 0;
-      out[static_cast<std::size_t>(best_dir)][static_cast<std::size_t>(best)] = 1;
-      decoupled[static_cast<std::size_t>(c)] = 0;
-      changed = true;
-    }
-  }
-  return out;
-}
-
-std::size_t Solver::decoupled_cells(bool fluid_only) const {
-  std::vector<const SharpBody*> bodies;
-  for (const auto& b : sharp_) bodies.push_back(b.get());
-  std::size_t n = 0;
-  for (int c = 0; c < static_cast<int>(decoupled_.size()); ++c) {
-    if (decoupled_[static_cast<std::size_t>(c)] && !(fluid_only && inside_sharp(bodies, c))) ++n;
-  }
-  return n;
 }
 
 }  // namespace partita::ns2d

@@ -103,9 +103,29 @@ class SharpBody {
   // solver's operators (for the face control volumes).
   // `quadratic`: the interface faces' targets from the quadratic reconstruction (above)
   // instead of the linear one.
+  // `vertex_velocity` (m/s, one per outline vertex, or empty: at rest): the wall velocity of a
+  // moving body (sharp.hpp, "Moving bodies" below); the targets then carry it.
   SharpBody(const MacLayout& layout, const Operators& op,
-            std::vector<std::array<double, 2>> outline, bool quadratic = false);
+            std::vector<std::array<double, 2>> outline, bool quadratic = false,
+            std::vector<std::array<double, 2>> vertex_velocity = {});
   bool quadratic() const { return quadratic_; }
+  const std::vector<std::array<double, 2>>& outline() const { return outline_; }
+  // Vertex velocities, m/s (empty: at rest).
+  const std::vector<std::array<double, 2>>& vertex_velocity() const { return velocity_; }
+  // The body's velocity at (x, y), m/s: that of the nearest point of the outline, linear along
+  // its segment between the vertex velocities (0 at rest). On the outline it is the wall
+  // velocity; inside, the velocity the solid faces are held at (docs/fluid_ns2d.md, "Moving
+  // sharp bodies").
+  std::array<double, 2> velocity_at(double x, double y) const;
+  // int_body u dA = d/dt int_body x dA (m^3/s per depth) from the outline and its vertex
+  // velocities: the momentum of the fluid the body holds, per unit density.
+  std::array<double, 2> held_momentum() const;
+  // Inertia of the held fluid, d/dt int_body u dA (m^3/s^2 per depth), added by body_force
+  // (Uhlmann 2005, eq. 13): the Solver sets it each step from held_momentum() of two steps.
+  void set_inertia(std::array<double, 2> rate) { inertia_ = rate; }
+  std::array<double, 2> inertia() const { return inertia_; }
+  // The forcing alone, -rho [sum g V + sum (G phi) V], N/m (body_force without the inertia).
+  std::array<double, 2> forcing_force(double rho) const { return {-rho * sum_[0], -rho * sum_[1]}; }
 
   // Adds g (m/s^2) computed from the predictor (u, v) to (gu, gv).
   // The targets (w u_E, or q1 u_E + q2 u_E2) are read from (u_last, v_last), the field at the end of the last step,
@@ -155,25 +175,39 @@ class SharpBody {
 
   struct Row {
     int face;    // the interface face F
-    int outer;   // the face E beyond it, or -1 when a = 0 (F on the boundary: target 0)
-    double w;    // u_F = w u_E (linear reconstruction; also the face's distance measure)
+    int outer;   // the face E beyond it, or -1 when a = 0 (F on the boundary: target u_B)
+    double w;    // u_F = u_B + w (u_E - u_B) (linear reconstruction; also the distance measure)
     bool released = false;  // a fluid face after all (release)
     int outer2 = -1;        // the face E2 beyond E, or -1 (none, or not free: linear target)
-    double q1 = 0.0, q2 = 0.0;  // u_F = q1 u_E + q2 u_E2 (quadratic reconstruction)
+    double q1 = 0.0, q2 = 0.0;  // u_F = u_B + q1 (u_E - u_B) + q2 (u_E2 - u_B) (quadratic)
+    double ub = 0.0;  // m/s: the wall velocity's component at the crossing B (0 at rest)
   };
+  // Every solid face with the value it is held at (the body's velocity there, m/s).
+  const std::vector<int>& solid_u() const { return solid_u_; }
+  const std::vector<int>& solid_v() const { return solid_v_; }
   const std::vector<Row>& interface_u() const { return iface_u_; }
   const std::vector<Row>& interface_v() const { return iface_v_; }
 
  private:
   void classify(const MacLayout& layout, bool x_faces);
   // The interface face's target from the field w (linear or quadratic reconstruction).
+  // With u_B = 0 these are, operation for operation, the fixed body's w u_E and
+  // q1 u_E + q2 u_E2 (0 + x and x - 0 are x exactly).
   double target(const Row& r, const Vec& w) const {
-    if (r.outer < 0) return 0.0;
-    if (quadratic_ && r.outer2 >= 0) return r.q1 * w[r.outer] + r.q2 * w[r.outer2];
-    return r.w * w[r.outer];
+    if (r.outer < 0) return r.ub;
+    if (quadratic_ && r.outer2 >= 0) {
+      return r.ub + r.q1 * (w[r.outer] - r.ub) + r.q2 * (w[r.outer2] - r.ub);
+    }
+    return r.ub + r.w * (w[r.outer] - r.ub);
   }
+  // The body's velocity component at (x, y) (x_faces: u, else v), with the outline's copies
+  // one period either way where `wrap_x`, `wrap_y` (m, 0: none).
+  double component_at(double x, double y, bool x_faces, double wrap_x, double wrap_y) const;
 
   std::vector<std::array<double, 2>> outline_;
+  std::vector<std::array<double, 2>> velocity_;  // m/s per vertex, empty at rest
+  std::vector<double> solid_val_u_, solid_val_v_;  // m/s: the solid faces' held values
+  std::array<double, 2> inertia_{0.0, 0.0};
   std::array<double, 4> box_{};  // x_min, x_max, y_min, y_max of the outline
   double tol_ = 0.0;             // m: points this close to the outline count as inside
   std::vector<int> solid_u_, solid_v_;
@@ -181,8 +215,9 @@ class SharpBody {
   struct CutRow {
     int face;   // the forced face
     int outer;  // the free face E its fluid part's velocity is read from
-    double k;   // flux / h_seg = k u_E
+    double k;   // flux / h_seg = k u_E + kb
     bool released = false;
+    double kb = 0.0;  // m/s: (1 - k) u_B, the wall velocity's share (0 at rest)
   };
   std::vector<CutRow> cut_u_, cut_v_;
   bool cut_continuity_ = true;

@@ -102,6 +102,42 @@ enum class PressureMethod {
   fft,      // FastPressureSolver: transform along a uniform direction + tridiagonal solves
 };
 
+// The projection of the sharp bodies (docs/fluid_ns2d.md, "Moving sharp bodies").
+enum class SharpProjection {
+  // Forced faces prescribed in the projection (D Z G): the body is a wall to the pressure and
+  // the forced faces keep their targets; refactorized when the forced set changes (default).
+  masked,
+  // Fadlun, Verzicco, Orlandi & Mohd-Yusof 2000: forcing in the predictor only, the projection
+  // over every face with A = D G (factorized once, or the FFT solver); the forced faces then
+  // miss their targets by dt |G phi| = O(dt), and no cut-face continuity.
+  whole_grid,
+};
+// The factorization after a change of the forced set: numeric only, the symbolic analysis of
+// the pattern of D G kept (default), or a full one each time (measurement).
+enum class SharpRefactorization { numeric, full };
+// AB2 history of a fresh face (forced at step n, free at n+1): kept, or the face restarted by
+// forward Euler for one step (its N^{n-1} was computed while it was forced).
+enum class FreshHistory { kept, euler };
+
+struct SharpMoveStats {  // accumulated over move_sharp_body calls
+  long moves = 0;
+  long analyses = 0;          // symbolic + numeric factorizations (the first change, or `full`)
+  long refactorizations = 0;  // numeric refactorizations, symbolic analysis kept
+  double classify_seconds = 0.0;   // the moved outline's faces classified (wall time)
+  double mask_seconds = 0.0;       // D Z G, release and regions rebuilt (wall time)
+  double factorize_seconds = 0.0;  // analyses and refactorizations (wall time)
+  long fresh_faces = 0;    // faces that were forced and are free after a move
+  long covered_faces = 0;  // faces that were free and are forced after a move
+};
+
+// Fluid force on a sharp body from the stress at its outline (Solver::sharp_traction).
+struct SharpTraction {
+  std::vector<std::array<double, 2>> traction;  // Pa per outline vertex: force / (its share)
+  std::vector<std::array<double, 2>> force;     // N/m per outline vertex
+  std::vector<double> length;                   // m: the vertex's share of the outline
+  std::array<double, 2> total{0.0, 0.0};        // N/m
+};
+
 class Solver {
  public:
   Solver(MacLayout layout, double viscosity /* kinematic, m^2/s */,
@@ -128,6 +164,23 @@ class Solver {
   // (sharp.hpp). The solver owns it.
   SharpBody& add_sharp_body(std::vector<std::array<double, 2>> outline, bool quadratic = false);
   std::vector<std::unique_ptr<SharpBody>>& sharp_bodies() { return sharp_; }
+  // Moves sharp body `index` between steps: `outline` (closed polygon, m, counter-clockwise)
+  // and `vertex_velocity` (m/s, one per vertex; empty: at rest) are its position and velocity
+  // at t^{n+1}, the end of the next step. Its faces are classified again, its targets carry the
+  // wall velocity, and the masked pressure matrix is refactorized when the set of forced faces
+  // changed (sharp_move_stats counts it). The body keeps its address, quadratic flag and
+  // cut-face continuity. Throws partita::Error (and changes nothing) as add_sharp_body does.
+  void move_sharp_body(std::size_t index, std::vector<std::array<double, 2>> outline,
+                       std::vector<std::array<double, 2>> vertex_velocity);
+  void set_sharp_projection(SharpProjection mode);
+  SharpProjection sharp_projection() const { return sharp_projection_; }
+  void set_sharp_refactorization(SharpRefactorization mode) { sharp_refactor_ = mode; }
+  void set_fresh_history(FreshHistory mode) { fresh_history_ = mode; }
+  const SharpMoveStats& sharp_move_stats() const { return move_stats_; }
+  // The fluid's force on sharp body `index` from the stress -p n + mu (grad u + grad u^T) n
+  // in the current configuration (its outline as last set), per outline vertex and in total,
+  // for fluid density rho (kg/m^3); sharp_traction.cpp says how the wall values are found.
+  SharpTraction sharp_traction(std::size_t index, double rho) const;
   // Sum over every body, delta-function and sharp, of the force the fluid exerts on it (N/m
   // per unit depth with the fluid density rho, kg/m^3), and the largest slip of their last
   // step (m/s).
@@ -270,6 +323,13 @@ class Solver {
   // on the first step), as accelerations on the faces; then N^n becomes the history.
   void ab2_convection(double dt, Vec& au, Vec& av);
   void update_density_bounds();  // r0_, r_max_ from r_u_, r_v_ (free faces)
+  // The projection of `bodies` (sharp_projection.cpp); throws partita::Error on enclosed fluid.
+  struct SharpBuild;
+  SharpBuild build_sharp_projection(const std::vector<SharpBody*>& bodies) const;
+  // Releases, quadratic rows, fresh faces, and the factorization when the forced set changed
+  // (`moved`: by move_sharp_body; the symbolic analysis of D G's pattern is then kept).
+  void commit_sharp_projection(SharpBuild& b, const std::vector<SharpBody*>& bodies, bool moved);
+  SpMat sharp_pressure_matrix(const SharpBuild& b, bool full_pattern) const;
   void step_mixture(double dt);
 
   MacLayout layout_;
@@ -299,6 +359,14 @@ class Solver {
   // D of SharpBody::add_cut_flux over every sharp body, per cell (1/s).
   Vec cut_flux_divergence(const Vec& u, const Vec& v, const Vec& u_last, const Vec& v_last) const;
   int sharp_pin_ = -1;  // the pinned cell of a singular (no outflow) pressure, or -1
+  SharpProjection sharp_projection_ = SharpProjection::masked;
+  SharpRefactorization sharp_refactor_ = SharpRefactorization::numeric;
+  FreshHistory fresh_history_ = FreshHistory::euler;
+  bool sharp_full_pattern_ = false;   // pressure_sharp_ holds the whole pattern of D G
+  std::vector<char> sharp_fu_, sharp_fv_;  // forced faces (after the release) of pressure_sharp_
+  std::vector<char> fresh_u_, fresh_v_;    // fresh faces of the last move, for the next step
+  std::vector<std::array<double, 2>> sharp_held_;  // held_momentum() at the last step, m^3/s
+  mutable SharpMoveStats move_stats_;
   std::vector<std::unique_ptr<ForcedPoints>> forced_;
   Vec u_, v_, p_;
   Vec nu_old_, nv_old_;
