@@ -94,7 +94,7 @@ TEST(Ns2dSharpMoving, ABodyMovedToWhereItIsIsTheFixedBodyBitForBit) {
 }
 
 TEST(Ns2dSharpMoving, RefactorizesOnlyWhenTheForcedSetChanges) {
-  // A circle translated in steps of 0.13 h along a diagonal: every move whose classification
+  // A circle translated in steps of 0.03 h along a diagonal: every move whose classification
   // (the forced faces before the release) differs from the last one costs one factorization
   // (the first an analysis of D G's pattern, the rest numeric), the others none; a move by
   // 1e-7 h changes no face and costs nothing.
@@ -112,28 +112,43 @@ TEST(Ns2dSharpMoving, RefactorizesOnlyWhenTheForcedSetChanges) {
     fu.insert(fu.end(), fv.begin(), fv.end());
     return fu;
   };
-  auto last = forced_of(base);
-  long changes = 0;
-  const double dt = 0.13 * h / 0.5;
+  // The matrix is a function of the forced faces after the release (a released face is free).
+  auto released_of = [&] {
+    const SharpBody& b = *s.sharp_bodies()[0];
+    auto f = forced_of(b.outline());
+    for (const auto& r : b.interface_u()) f[static_cast<std::size_t>(r.face)] *= !r.released;
+    for (const auto& r : b.interface_v()) {
+      f[static_cast<std::size_t>(s.layout().n_u() + r.face)] *= !r.released;
+    }
+    return f;
+  };
+  auto last = released_of();
+  long changes = 0, class_changes = 0;
+  auto last_class = forced_of(base);
+  const double dt = 0.03 * h / 0.5;
   for (int k = 1; k <= 20; ++k) {
-    const Outline o = shifted(base, 0.13 * h * k, 0.065 * h * k);
-    const auto now = forced_of(o);
+    const Outline o = shifted(base, 0.03 * h * k, 0.015 * h * k);
+    s.move_sharp_body(0, o, uniform_velocity(o.size(), 0.5, 0.25));
+    const auto now = released_of();
     changes += now != last ? 1 : 0;
     last = now;
-    s.move_sharp_body(0, o, uniform_velocity(o.size(), 0.5, 0.25));
+    const auto cls = forced_of(o);
+    class_changes += cls != last_class ? 1 : 0;
+    last_class = cls;
     s.step(dt);
   }
   const auto st = s.sharp_move_stats();
-  std::printf("20 moves of 0.13 h: %ld changed the forced set; %ld analyses, %ld numeric "
+  std::printf("20 moves of 0.03 h: %ld changed the classification, %ld the forced set after "
+              "the release; %ld analyses, %ld numeric "
               "refactorizations, %.3f s factorizing, %.3f s masks, %.3f s classifying; %ld fresh, "
               "%ld covered faces\n",
-              changes, st.analyses, st.refactorizations, st.factorize_seconds, st.mask_seconds,
+              class_changes, changes, st.analyses, st.refactorizations, st.factorize_seconds, st.mask_seconds,
               st.classify_seconds, st.fresh_faces, st.covered_faces);
-  EXPECT_GT(changes, 5);   // the test exercises both outcomes
+  EXPECT_GT(changes, 3);  // the test exercises both outcomes
   EXPECT_LT(changes, 20);
   EXPECT_EQ(st.analyses, 1);
   EXPECT_EQ(st.analyses + st.refactorizations, changes);
-  const Outline tiny = shifted(base, 0.13 * h * 20 + 1e-7 * h, 0.065 * h * 20);
+  const Outline tiny = shifted(base, 0.03 * h * 20 + 1e-7 * h, 0.015 * h * 20);
   s.move_sharp_body(0, tiny, uniform_velocity(tiny.size(), 0.5, 0.25));
   EXPECT_EQ(s.sharp_move_stats().analyses + s.sharp_move_stats().refactorizations, changes);
   // Bad input names what was wrong.
@@ -188,12 +203,12 @@ namespace {
 // the cylinder is the same; Re = U D / nu = 20. Mean drag over t in (T/2, T], T = D/U.
 struct Galilean {
   double drag_fixed, drag_moving;        // momentum balance, N/m (rho = 1)
-  double traction_fixed, traction_moving;  // stress traction at the last step, N/m
+  double traction_fixed, traction_moving;  // stress traction, the same mean, N/m
   double balance_fixed, balance_moving;    // momentum balance at the last step, N/m
   double max_slip_moving;
 };
 
-Galilean galilean(int n) {
+Galilean galilean(int n, FreshHistory fresh = FreshHistory::euler) {
   const double h = 1.0 / n, u0 = 1.0, d = 0.2, nu = u0 * d / 20.0, t_end = d / u0;
   const double dt = std::min(0.25 * h / u0, 0.9 * h * h / (4.0 * nu));
   const int steps = static_cast<int>(std::ceil(t_end / dt - 1e-9));
@@ -204,6 +219,7 @@ Galilean galilean(int n) {
   b.set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
   a.add_sharp_body(base);
   b.add_sharp_body(base, false);
+  b.set_fresh_history(fresh);
   Galilean g{};
   int counted = 0;
   for (int k = 1; k <= steps; ++k) {
@@ -215,13 +231,15 @@ Galilean galilean(int n) {
     if (k * dt > 0.5 * t_end) {
       g.drag_fixed += a.body_force(1.0)[0];
       g.drag_moving += b.body_force(1.0)[0];
+      g.traction_fixed += a.sharp_traction(0, 1.0).total[0];
+      g.traction_moving += b.sharp_traction(0, 1.0).total[0];
       ++counted;
     }
   }
   g.drag_fixed /= counted;
   g.drag_moving /= counted;
-  g.traction_fixed = a.sharp_traction(0, 1.0).total[0];
-  g.traction_moving = b.sharp_traction(0, 1.0).total[0];
+  g.traction_fixed /= counted;
+  g.traction_moving /= counted;
   g.balance_fixed = a.body_force(1.0)[0];
   g.balance_moving = b.body_force(1.0)[0];
   return g;
@@ -235,13 +253,25 @@ TEST(Ns2dSharpMoving, TheMovingCylindersDragApproachesTheFixedOnesUnderRefinemen
   for (const int n : {40, 60, 80}) {
     const Galilean g = galilean(n);
     const double diff = std::abs(g.drag_moving - g.drag_fixed) / std::abs(g.drag_fixed);
-    std::printf("h = D/%d: mean drag fixed %.5f, moving %.5f N/m (%.2f %%); last step: traction "
-                "%.5f / %.5f, momentum balance %.5f / %.5f N/m; moving slip %.2e m/s\n",
+    std::printf("h = D/%d: mean drag fixed %.5f, moving %.5f N/m (%.2f %%); mean traction "
+                "fixed %.5f (%+.2f %%), moving %.5f (%+.2f %%); last step's momentum balance "
+                "%.5f / %.5f N/m; moving slip %.2e m/s\n",
                 n / 5, g.drag_fixed, g.drag_moving, 100.0 * diff, g.traction_fixed,
-                g.traction_moving, g.balance_fixed, g.balance_moving, g.max_slip_moving);
+                100.0 * (g.traction_fixed / g.drag_fixed - 1.0), g.traction_moving,
+                100.0 * (g.traction_moving / g.drag_moving - 1.0), g.balance_fixed,
+                g.balance_moving, g.max_slip_moving);
+    if (n == 80) {  // the traction against the momentum balance, fixed and moving
+      EXPECT_NEAR(g.traction_fixed, g.drag_fixed, 0.05 * g.drag_fixed);
+      EXPECT_NEAR(g.traction_moving, g.drag_moving, 0.05 * g.drag_moving);
+    }
     diffs.push_back(diff);
     last = diff;
   }
+  // The fresh faces' AB2 history: restarted by Euler (the default) or kept.
+  const Galilean kept = galilean(80, FreshHistory::kept);
+  std::printf("h = D/16 with the fresh faces' history kept: mean drag moving %.5f N/m (%.2f %%)\n",
+              kept.drag_moving,
+              100.0 * std::abs(kept.drag_moving - kept.drag_fixed) / std::abs(kept.drag_fixed));
   EXPECT_LT(diffs[2], diffs[0]);
   EXPECT_LT(last, 0.05);
 }

@@ -69,6 +69,21 @@ SharpBody::SharpBody(const MacLayout& layout, const Operators& op,
             std::max(box_[3], p[1])};
   }
   tol_ = 1e-9 * std::hypot(box_[1] - box_[0], box_[3] - box_[2]);
+  // Horizontal bands of the outline's box, each listing the edges whose y-range (widened by
+  // tol_) meets it: inside() reads only the band of its point, so a body is classified in
+  // time about proportional to its faces, not faces x vertices (a moving body is classified
+  // every step). The answer is the same as a loop over every edge.
+  const std::size_t n = outline_.size();
+  const int nb = static_cast<int>(std::clamp<std::size_t>(n / 2, 1, 4096));
+  band_y0_ = box_[2] - tol_;
+  band_h_ = (box_[3] - box_[2] + 2.0 * tol_) / nb;
+  bands_.assign(static_cast<std::size_t>(nb), {});
+  for (std::size_t k = 0, l = n - 1; k < n; l = k++) {
+    const double lo = std::min(outline_[k][1], outline_[l][1]) - tol_;
+    const double hi = std::max(outline_[k][1], outline_[l][1]) + tol_;
+    const int b0 = band_of(lo), b1 = band_of(hi);
+    for (int b = b0; b <= b1; ++b) bands_[static_cast<std::size_t>(b)].push_back(static_cast<int>(k));
+  }
   classify(layout, true);
   classify(layout, false);
   if (solid_faces() + interface_faces() == 0) {
@@ -91,14 +106,22 @@ bool SharpBody::inside(double x, double y) const {
   }
   bool in = false;
   const std::size_t n = outline_.size();
-  for (std::size_t k = 0, l = n - 1; k < n; l = k++) {
+  for (const int e : bands_[static_cast<std::size_t>(band_of(y))]) {
+    const auto k = static_cast<std::size_t>(e);
+    const std::size_t l = k == 0 ? n - 1 : k - 1;
     const auto& a = outline_[k];
     const auto& b = outline_[l];
     const double ex = b[0] - a[0], ey = b[1] - a[1];
-    const double len2 = ex * ex + ey * ey;
-    const double t = len2 > 0.0 ? std::clamp(((x - a[0]) * ex + (y - a[1]) * ey) / len2, 0.0, 1.0)
-                                : 0.0;
-    if (std::hypot(x - a[0] - t * ex, y - a[1] - t * ey) <= tol_) return true;
+    // Farther than tol_ from the edge's box, hence from the edge (the test below is then false):
+    // skipped, which makes a moving body's classification several times cheaper.
+    const bool near = x >= std::min(a[0], b[0]) - tol_ && x <= std::max(a[0], b[0]) + tol_ &&
+                      y >= std::min(a[1], b[1]) - tol_ && y <= std::max(a[1], b[1]) + tol_;
+    if (near) {
+      const double len2 = ex * ex + ey * ey;
+      const double t =
+          len2 > 0.0 ? std::clamp(((x - a[0]) * ex + (y - a[1]) * ey) / len2, 0.0, 1.0) : 0.0;
+      if (std::hypot(x - a[0] - t * ex, y - a[1] - t * ey) <= tol_) return true;
+    }
     if ((a[1] > y) == (b[1] > y)) continue;  // half-open in y: horizontal edges never count
     const double xc = a[0] + (y - a[1]) * ex / ey;
     if (x < xc) in = !in;

@@ -40,7 +40,10 @@ SharpBody& Solver::add_sharp_body(std::vector<std::array<double, 2>> outline, bo
   all.push_back(body.get());
   SharpBuild build = build_sharp_projection(all);
   sharp_.push_back(std::move(body));
-  sharp_held_.push_back(sharp_.back()->held_momentum());
+  // No held momentum before the first step: that step takes no inertia, so a body added and
+  // then moved at once is not started impulsively by the bookkeeping (its contents' momentum
+  // change is then force, as for a body at rest started in a stream).
+  sharp_held_.push_back({std::nan(""), std::nan("")});
   commit_sharp_projection(build, all, false);
   return *sharp_.back();
 }
@@ -51,7 +54,6 @@ void Solver::move_sharp_body(std::size_t index, std::vector<std::array<double, 2
     throw Error("ns2d: move_sharp_body: no sharp body " + std::to_string(index) + " (there are " +
                 std::to_string(sharp_.size()) + ")");
   }
-  if (vertex_velocity.empty()) vertex_velocity.assign(outline.size(), {0.0, 0.0});
   const auto t0 = std::chrono::steady_clock::now();
   SharpBody& old = *sharp_[index];
   SharpBody moved(layout_, op_, std::move(outline), old.quadratic(), std::move(vertex_velocity));

@@ -400,7 +400,11 @@ void Solver::step(double dt) {
   // their configuration at t^{n+1} (set by move_sharp_body) and at t^n.
   for (std::size_t k = 0; k < sharp_.size(); ++k) {
     const auto now = sharp_[k]->held_momentum();
-    sharp_[k]->set_inertia({(now[0] - sharp_held_[k][0]) / dt, (now[1] - sharp_held_[k][1]) / dt});
+    if (std::isnan(sharp_held_[k][0])) {  // the first step after add_sharp_body
+      sharp_[k]->set_inertia({0.0, 0.0});
+    } else {
+      sharp_[k]->set_inertia({(now[0] - sharp_held_[k][0]) / dt, (now[1] - sharp_held_[k][1]) / dt});
+    }
     sharp_held_[k] = now;
   }
 

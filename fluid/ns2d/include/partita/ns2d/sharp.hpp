@@ -90,7 +90,9 @@
 // Limits (refused with partita::Error naming the face): each interface face needs its outward
 // face E inside the grid and free (gaps of a body, and between bodies, more than two faces wide
 // along every grid line).
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "partita/ns2d/operators.hpp"
@@ -204,7 +206,14 @@ class SharpBody {
   // one period either way where `wrap_x`, `wrap_y` (m, 0: none).
   double component_at(double x, double y, bool x_faces, double wrap_x, double wrap_y) const;
 
+  int band_of(double y) const {
+    const int nb = static_cast<int>(bands_.size());
+    return std::clamp(static_cast<int>(std::floor((y - band_y0_) / band_h_)), 0, nb - 1);
+  }
+
   std::vector<std::array<double, 2>> outline_;
+  std::vector<std::vector<int>> bands_;  // edges (k, k-1) meeting each band of the box
+  double band_y0_ = 0.0, band_h_ = 1.0;  // m
   std::vector<std::array<double, 2>> velocity_;  // m/s per vertex, empty at rest
   std::vector<double> solid_val_u_, solid_val_v_;  // m/s: the solid faces' held values
   std::array<double, 2> inertia_{0.0, 0.0};
