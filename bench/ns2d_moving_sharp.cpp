@@ -75,15 +75,24 @@ void run(const char* name, int ny, int steps, bool moving, SharpProjection proj,
   std::vector<std::array<double, 2>> o, v;
   double move_wall = 0.0, move_cpu = 0.0, step_wall = 0.0, step_cpu = 0.0;
   const int warm = 3;
+  double cpu_with = 0.0, cpu_without = 0.0;  // CPU of moves with and without a factorization
+  int n_with = 0, n_without = 0;
   for (int k = 1; k <= warm + steps; ++k) {
     const auto w0 = std::chrono::steady_clock::now();
     const double c0 = cpu_now();
     // Start mid-swing (t0 = 1/12 s, the flag at its fastest 0.02 s later).
+    const long f0 = s.sharp_move_stats().analyses + s.sharp_move_stats().refactorizations;
     if (moving) {
       flag.at(0.07 + k * dt, o, v);
       s.move_sharp_body(0, o, v);
     }
     const double w1 = seconds_since(w0), c1 = cpu_now();
+    const bool factorized =
+        s.sharp_move_stats().analyses + s.sharp_move_stats().refactorizations > f0;
+    if (k > warm && moving) {
+      (factorized ? cpu_with : cpu_without) += c1 - c0;
+      (factorized ? n_with : n_without) += 1;
+    }
     s.step(dt);
     if (k > warm) {
       move_wall += w1;
@@ -103,6 +112,11 @@ void run(const char* name, int ny, int steps, bool moving, SharpProjection proj,
               1e3 * st.classify_seconds / std::max(1L, st.moves),
               1e3 * st.mask_seconds / std::max(1L, st.moves),
               static_cast<double>(st.fresh_faces) / std::max(1L, st.moves), s.max_slip());
+  if (moving) {
+    std::printf("    CPU per move: %.1f ms with a factorization (%d moves), %.1f ms without (%d)\n",
+                1e3 * cpu_with / std::max(1, n_with), n_with,
+                1e3 * cpu_without / std::max(1, n_without), n_without);
+  }
   std::fflush(stdout);
 }
 

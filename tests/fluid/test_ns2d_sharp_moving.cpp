@@ -208,7 +208,8 @@ struct Galilean {
   double max_slip_moving;
 };
 
-Galilean galilean(int n, FreshHistory fresh = FreshHistory::euler) {
+Galilean galilean(int n, FreshHistory fresh = FreshHistory::euler,
+                  SharpProjection projection = SharpProjection::masked) {
   const double h = 1.0 / n, u0 = 1.0, d = 0.2, nu = u0 * d / 20.0, t_end = d / u0;
   const double dt = std::min(0.25 * h / u0, 0.9 * h * h / (4.0 * nu));
   const int steps = static_cast<int>(std::ceil(t_end / dt - 1e-9));
@@ -220,6 +221,8 @@ Galilean galilean(int n, FreshHistory fresh = FreshHistory::euler) {
   a.add_sharp_body(base);
   b.add_sharp_body(base, false);
   b.set_fresh_history(fresh);
+  a.set_sharp_projection(projection);
+  b.set_sharp_projection(projection);
   Galilean g{};
   int counted = 0;
   for (int k = 1; k <= steps; ++k) {
@@ -272,6 +275,13 @@ TEST(Ns2dSharpMoving, TheMovingCylindersDragApproachesTheFixedOnesUnderRefinemen
   std::printf("h = D/16 with the fresh faces' history kept: mean drag moving %.5f N/m (%.2f %%)\n",
               kept.drag_moving,
               100.0 * std::abs(kept.drag_moving - kept.drag_fixed) / std::abs(kept.drag_fixed));
+  // Fadlun's projection over the whole grid (both frames): the pressure matrix never changes.
+  const Galilean whole = galilean(80, FreshHistory::euler, SharpProjection::whole_grid);
+  std::printf("h = D/16, whole-grid projection: mean drag fixed %.5f, moving %.5f N/m (%.2f %%), "
+              "moving slip %.2e m/s\n",
+              whole.drag_fixed, whole.drag_moving,
+              100.0 * std::abs(whole.drag_moving - whole.drag_fixed) / std::abs(whole.drag_fixed),
+              whole.max_slip_moving);
   EXPECT_LT(diffs[2], diffs[0]);
   EXPECT_LT(last, 0.05);
 }
@@ -288,6 +298,10 @@ TEST(Ns2dSharpMoving, TaylorCouetteRoundATurningCylinder) {
   const double bb = omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
   const double aa = -omega * r1 * r1 / (r2 * r2 - r1 * r1);
   std::vector<double> errors;
+  // turn = false: the outline kept where it starts, its vertices given the same velocities (the
+  // wall moves along itself): the staircase is then fixed, which separates its error from the
+  // moving outline's.
+  for (const bool turn : {true, false})
   for (const int n : {40, 80}) {
     const double h = 1.0 / n;
     Solver s(MacLayout(Grid::uniform(n, n, -0.5, -0.5, 1.0, 1.0), BoundaryConditions{}), nu);
@@ -307,7 +321,7 @@ TEST(Ns2dSharpMoving, TaylorCouetteRoundATurningCylinder) {
     const double t_end = 2.0;  // the slowest mode decays like exp(-nu (pi/(R2-R1))^2 t): e^-10
     const int steps = static_cast<int>(std::ceil(t_end / dt));
     for (int k = 1; k <= steps; ++k) {
-      turning = turning_circle(0.0, 0.0, r1, 0.25 * h, omega * dt * k, omega);
+      turning = turning_circle(0.0, 0.0, r1, 0.25 * h, turn ? omega * dt * k : 0.0, omega);
       s.move_sharp_body(1, turning.outline, turning.velocity);
       s.step(dt);
     }
@@ -329,16 +343,19 @@ TEST(Ns2dSharpMoving, TaylorCouetteRoundATurningCylinder) {
       torque += p[0] * tr.force[k][1] - p[1] * tr.force[k][0];
     }
     const double exact = -4.0 * std::numbers::pi * nu * bb;
-    std::printf("Taylor-Couette h = 1/%d: max |u - u_exact| %.3e m/s (U = %.2f), torque from the "
+    std::printf("Taylor-Couette (%s) h = 1/%d: max |u - u_exact| %.3e m/s (U = %.2f), torque from the "
                 "traction %.5f N (exact %.5f, %.2f %%), force (%.1e, %.1e) N/m; %ld moves, %ld "
                 "factorizations\n",
-                n, err, omega * r1, torque, exact, 100.0 * (torque / exact - 1.0), tr.total[0],
+                turn ? "turning outline" : "outline at rest", n, err, omega * r1, torque, exact, 100.0 * (torque / exact - 1.0), tr.total[0],
                 tr.total[1], s.sharp_move_stats().moves,
                 s.sharp_move_stats().analyses + s.sharp_move_stats().refactorizations);
     errors.push_back(err);
     EXPECT_NEAR(torque, exact, 0.05 * std::abs(exact));
   }
-  EXPECT_LT(errors[1], 0.5 * errors[0]);  // at least first order
+  EXPECT_LT(errors[1], 0.5 * errors[0]);  // at least first order (measured 2.01x)
+  // The turning outline adds nothing measurable to the error of the curved wall at rest
+  // (measured 0.2 % apart at h = 1/80; 5 % allowed).
+  EXPECT_NEAR(errors[1], errors[3], 0.05 * errors[3]);
 }
 
 TEST(Ns2dSharpMoving, TheStressTractionAgreesWithTheMomentumBalanceOnAFixedCylinder) {

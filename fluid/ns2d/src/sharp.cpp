@@ -513,8 +513,10 @@ std::array<double, 2> SharpBody::velocity_at(double x, double y) const {
   double best = std::numeric_limits<double>::infinity();
   std::array<double, 2> out{0.0, 0.0};
   const std::size_t n = outline_.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t l = (k + 1) % n;
+  // Edge (k, k-1) of band list entry k (bands_, inside()).
+  auto visit = [&](int e) {
+    const auto k = static_cast<std::size_t>(e);
+    const std::size_t l = k == 0 ? n - 1 : k - 1;
     const auto& a = outline_[k];
     const auto& b = outline_[l];
     const double ex = b[0] - a[0], ey = b[1] - a[1];
@@ -527,6 +529,25 @@ std::array<double, 2> SharpBody::velocity_at(double x, double y) const {
       out = {(1.0 - t) * velocity_[k][0] + t * velocity_[l][0],
              (1.0 - t) * velocity_[k][1] + t * velocity_[l][1]};
     }
+  };
+  // Bands outward from the point's: an edge not yet visited lies wholly in bands not yet
+  // visited, so farther than their vertical gap; stop once both gaps exceed the best distance.
+  const int nb = static_cast<int>(bands_.size());
+  const int b0 = band_of(y);
+  auto gap = [&](int b) {
+    const double lo = band_y0_ + b * band_h_, hi = lo + band_h_;
+    return std::max({0.0, lo - y, y - hi});
+  };
+  for (int r = 0; r <= nb; ++r) {
+    bool any = false;
+    for (const int b : {b0 - r, b0 + r}) {
+      if (b < 0 || b >= nb || (r == 0 && b != b0)) continue;
+      if (r > 0 && std::pow(gap(b), 2) > best) continue;
+      any = true;
+      for (const int e : bands_[static_cast<std::size_t>(b)]) visit(e);
+      if (r == 0) break;
+    }
+    if (!any && r > 0) break;
   }
   return out;
 }
