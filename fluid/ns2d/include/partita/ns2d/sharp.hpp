@@ -85,6 +85,13 @@
 // exact by the discrete momentum balance (the fluid inside is held at rest, so its inertia
 // term vanishes for a fixed body; tested against the driving force of an immersed channel).
 //
+// Moving bodies (Solver::move_sharp_body; docs/fluid_ns2d.md, "Moving sharp bodies"): a body
+// built with vertex velocities (m/s) is classified like a fixed one at its current outline,
+// and every target carries the wall velocity u_B at its crossing B (linear along the outline
+// segment): u_F = u_B + w (u_E - u_B), u_B + q1 (u_E - u_B) + q2 (u_E2 - u_B), cut faces
+// flux/h = u_B + k (u_E - u_B); solid faces are held at the velocity of the nearest outline
+// point. With no velocities (at rest) every expression is the fixed body's, bit for bit.
+// body_force adds the inertia of the held fluid, rho d/dt int_body u dA (held_momentum).
 // A body may reach through the domain's sides and across a periodic direction (vessel walls,
 // channel walls): prescribed faces inside it keep their boundary values.
 // Limits (refused with partita::Error naming the face): each interface face needs its outward

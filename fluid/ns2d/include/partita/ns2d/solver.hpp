@@ -36,9 +36,10 @@
 // With r = 1 both are the constant-density step. Choice and measurements: docs/fluid_ns2d.md,
 // "Mixture density".
 //
-// Usage: Solver s(layout, nu); s.set_initial(...); [s.add_body(...)];
+// Usage: Solver s(layout, nu); s.set_initial(...); [s.add_body(...)]; [s.add_sharp_body(...)];
 //        while (...) { dt = s.stable_dt(cfl, u_ref) or fixed; s.check_dt(dt, cfl_max);
-//                      s.step(dt); }
+//                      [s.move_sharp_body(i, outline at t + dt, vertex velocities at t + dt);]
+//                      s.step(dt); [s.sharp_traction(i, rho);] }
 #include <array>
 #include <functional>
 #include <memory>
