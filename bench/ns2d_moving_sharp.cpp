@@ -2,8 +2,10 @@
 // bodies"): the channel 2.5 m x 0.41 m at h = 0.41/ny (ny = 164: 1000 x 164 cells), nu = 1e-3,
 // parabolic inflow of mean 1 m/s, the cylinder (D = 0.1 m) with its 0.35 m x 0.02 m flag, the
 // flag bent as y = A (s/L)^2 sin(2 pi f t) (A = 0.08 m, f = 3 Hz: tip speed up to 1.5 m/s),
-// dt = 1e-4 s. Per mode: the wall and CPU time per step of the solver and of the move (its
-// classification, masks and factorizations), and how many moves changed the forced set.
+// dt = 1e-4 s, 10 steps of warm-up from t = 0.07 s. Per mode: the wall and CPU time per step of the solver and of the move (its
+// classification, masks and factorizations), how many moves changed the forced set, and the
+// mean force over the measured steps from the momentum balance and from the stress traction
+// (the traction's cost is in neither time).
 // Modes: masked + numeric refactorization, masked + full factorization, whole grid (Fadlun)
 // with CHOLMOD and with the FFT pressure solver, and the fixed body as the baseline.
 // Usage: bench_ns2d_moving_sharp [ny] [steps]   (BENCHMARKS.md, "Moving sharp bodies")
@@ -68,22 +70,26 @@ void run(const char* name, int ny, int steps, bool moving, SharpProjection proj,
   flag.length = 0.6 - flag.root;
   s.set_sharp_projection(proj);
   s.set_sharp_refactorization(refac);
+  // Added where it is at the start (t0 = 0.07 s), so the first move is one step's motion.
+  std::vector<std::array<double, 2>> o, v;
+  const double t0 = 0.07;
+  flag.at(t0, o, v);
   const auto t_add = std::chrono::steady_clock::now();
-  s.add_sharp_body(flag.base, true);
+  s.add_sharp_body(moving ? o : flag.base, true);
   const double add_s = seconds_since(t_add);
   const double dt = 1e-4;
-  std::vector<std::array<double, 2>> o, v;
   double move_wall = 0.0, move_cpu = 0.0, step_wall = 0.0, step_cpu = 0.0;
-  const int warm = 3;
+  const int warm = 10;
+  double balance[2] = {0.0, 0.0}, traction[2] = {0.0, 0.0};  // N/m, rho = 1000, means
   double cpu_with = 0.0, cpu_without = 0.0;  // CPU of moves with and without a factorization
   int n_with = 0, n_without = 0;
   for (int k = 1; k <= warm + steps; ++k) {
     const auto w0 = std::chrono::steady_clock::now();
     const double c0 = cpu_now();
-    // Start mid-swing (t0 = 1/12 s, the flag at its fastest 0.02 s later).
+    // From mid-swing (the flag is at its fastest at t = 1/12 s).
     const long f0 = s.sharp_move_stats().analyses + s.sharp_move_stats().refactorizations;
     if (moving) {
-      flag.at(0.07 + k * dt, o, v);
+      flag.at(t0 + k * dt, o, v);
       s.move_sharp_body(0, o, v);
     }
     const double w1 = seconds_since(w0), c1 = cpu_now();
@@ -99,6 +105,12 @@ void run(const char* name, int ny, int steps, bool moving, SharpProjection proj,
       move_cpu += c1 - c0;
       step_wall += seconds_since(w0) - w1;
       step_cpu += cpu_now() - c1;
+      const auto f = s.body_force(1000.0);
+      const auto tr = s.sharp_traction(0, 1000.0).total;
+      for (int d = 0; d < 2; ++d) {
+        balance[d] += f[static_cast<std::size_t>(d)] / steps;
+        traction[d] += tr[static_cast<std::size_t>(d)] / steps;
+      }
     }
   }
   const auto& st = s.sharp_move_stats();
@@ -112,6 +124,9 @@ void run(const char* name, int ny, int steps, bool moving, SharpProjection proj,
               1e3 * st.classify_seconds / std::max(1L, st.moves),
               1e3 * st.mask_seconds / std::max(1L, st.moves),
               static_cast<double>(st.fresh_faces) / std::max(1L, st.moves), s.max_slip());
+  std::printf("    mean force (rho = 1000 kg/m^3): momentum balance (%.2f, %.2f) N/m, stress "
+              "traction (%.2f, %.2f) N/m\n",
+              balance[0], balance[1], traction[0], traction[1]);
   if (moving) {
     std::printf("    CPU per move: %.1f ms with a factorization (%d moves), %.1f ms without (%d)\n",
                 1e3 * cpu_with / std::max(1, n_with), n_with,

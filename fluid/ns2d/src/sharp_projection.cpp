@@ -26,6 +26,8 @@ struct Solver::SharpBuild {
   SpMat gx, gy, a;  // Z G (x, y) and D Z G with -1 on the decoupled and pinned cells' diagonal
   std::vector<char> decoupled;
   int pin = -1;
+  std::vector<char> decoupled_before;  // decoupled cells before the release
+  bool unchanged = false;  // the forced set after the release is the current one: gx.. not built
 };
 
 SharpBody& Solver::add_sharp_body(std::vector<std::array<double, 2>> outline, bool quadratic) {
@@ -122,7 +124,14 @@ Solver::SharpBuild Solver::build_sharp_projection(const std::vector<SharpBody*>&
       for (SpMat::InnerIterator it(a, k); it; ++it) decoupled[static_cast<std::size_t>(it.row())] = 0;
     }
   };
-  mask();
+  // The decoupled cells before the release are a function of the forced faces: reused when a
+  // move left those as they were.
+  if (pressure_sharp_ && fu == sharp_pre_fu_ && fv == sharp_pre_fv_) {
+    decoupled = sharp_pre_decoupled_;
+  } else {
+    mask();
+  }
+  out.decoupled_before = decoupled;
   // A cell outside every body with all four faces forced has no continuity equation: its net
   // flux through interpolated faces is a mass source in the flow and its pressure is held at 0.
   // Such cells sit on the steps of a curved outline's staircase (about 45 degrees round the
@@ -132,6 +141,11 @@ Solver::SharpBuild Solver::build_sharp_projection(const std::vector<SharpBody*>&
   // wall); repeated until no such cell has a coupled neighbour through an interface face.
   std::vector<const SharpBody*> all(bodies.begin(), bodies.end());
   out.released = release_walled_cells(all, fu, fv, decoupled);
+  if (pressure_sharp_ && fu == sharp_fu_ && fv == sharp_fv_) {  // the system stays as it is
+    out.unchanged = true;
+    move_stats_.mask_seconds += seconds_since(t0);
+    return out;
+  }
   mask();
   // Regions of coupled cells joined through open faces (a row of Z G holds the cells either
   // side of a face, or one cell at the outflow, where p = 0 fixes the level).
@@ -259,6 +273,9 @@ void Solver::commit_sharp_projection(SharpBuild& b, const std::vector<SharpBody*
   const bool same = pressure_sharp_ && sharp_fu_ == b.fu && sharp_fv_ == b.fv;
   sharp_fu_ = b.fu;
   sharp_fv_ = b.fv;
+  sharp_pre_fu_ = b.forced_u;
+  sharp_pre_fv_ = b.forced_v;
+  sharp_pre_decoupled_ = b.decoupled_before;
   if (sharp_projection_ == SharpProjection::whole_grid) {
     decoupled_.assign(static_cast<std::size_t>(m.n_p()), 0);
     sharp_pin_ = -1;
@@ -282,6 +299,7 @@ void Solver::commit_sharp_projection(SharpBuild& b, const std::vector<SharpBody*
     }
     if (moved) move_stats_.factorize_seconds += seconds_since(t0);
   }
+  if (b.unchanged) return;  // Z G, the decoupled cells and the pin are those of the system kept
   grad_x_sharp_ = std::move(b.gx);
   grad_y_sharp_ = std::move(b.gy);
   decoupled_ = std::move(b.decoupled);

@@ -365,6 +365,7 @@ class Solver {
   FreshHistory fresh_history_ = FreshHistory::euler;
   bool sharp_full_pattern_ = false;   // pressure_sharp_ holds the whole pattern of D G
   std::vector<char> sharp_fu_, sharp_fv_;  // forced faces (after the release) of pressure_sharp_
+  std::vector<char> sharp_pre_fu_, sharp_pre_fv_, sharp_pre_decoupled_;  // the same before it
   std::vector<char> fresh_u_, fresh_v_;    // fresh faces of the last move, for the next step
   std::vector<std::array<double, 2>> sharp_held_;  // held_momentum() at the last step, m^3/s
   mutable SharpMoveStats move_stats_;
