@@ -2,13 +2,13 @@
 // bodies"): the channel 2.5 m x 0.41 m at h = 0.41/ny (ny = 164: 1000 x 164 cells), nu = 1e-3,
 // parabolic inflow of mean 1 m/s, the cylinder (D = 0.1 m) with its 0.35 m x 0.02 m flag, the
 // flag bent as y = A (s/L)^2 sin(2 pi f t) (A = 0.08 m, f = 3 Hz: tip speed up to 1.5 m/s),
-// dt = 1e-4 s, 10 steps of warm-up from t = 0.07 s. Per mode: the wall and CPU time per step of the solver and of the move (its
-// classification, masks and factorizations), how many moves changed the forced set, and the
-// mean force over the measured steps from the momentum balance and from the stress traction
-// (the traction's cost is in neither time).
-// Modes: masked + numeric refactorization, masked + full factorization, whole grid (Fadlun)
-// with CHOLMOD and with the FFT pressure solver, and the fixed body as the baseline.
-// Usage: bench_ns2d_moving_sharp [ny] [steps]   (BENCHMARKS.md, "Moving sharp bodies")
+// dt = 1e-4 s, 10 steps of warm-up from t = 0.07 s. Per mode: the wall and CPU time per step of the
+// solver and of the move (its classification, masks and factorizations), how many moves changed the
+// forced set, and the mean force over the measured steps from the momentum balance and from the
+// stress traction (the traction's cost is in neither time). Modes: masked + numeric
+// refactorization, masked + full factorization, whole grid (Fadlun) with CHOLMOD and with the FFT
+// pressure solver, and the fixed body as the baseline. Usage: bench_ns2d_moving_sharp [ny] [steps]
+// (BENCHMARKS.md, "Moving sharp bodies")
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,7 +28,8 @@ struct Flag {
   std::vector<std::array<double, 2>> base;
   double root = 0.2 + 0.05 * std::cos(std::asin(0.01 / 0.05)), length = 0.0;
   // Outline and vertex velocities at time t.
-  void at(double t, std::vector<std::array<double, 2>>& o, std::vector<std::array<double, 2>>& v) const {
+  void at(double t, std::vector<std::array<double, 2>>& o,
+          std::vector<std::array<double, 2>>& v) const {
     const double a = 0.08, w = 2.0 * std::numbers::pi * 3.0;
     o = base;
     v.assign(base.size(), {0.0, 0.0});
@@ -58,7 +59,8 @@ void run(const char* name, int ny, int steps, bool moving, SharpProjection proj,
          for (std::size_t k = 0; k < o.size(); ++k) {
            const auto& a = o[k];
            const auto& b = o[(k + 1) % o.size()];
-           const int m = std::max(1, static_cast<int>(std::ceil(std::hypot(b[0] - a[0], b[1] - a[1]) / (0.25 * h))));
+           const int m = std::max(
+               1, static_cast<int>(std::ceil(std::hypot(b[0] - a[0], b[1] - a[1]) / (0.25 * h))));
            for (int i = 0; i < m; ++i) {
              fine.push_back({a[0] + (b[0] - a[0]) * i / m, a[1] + (b[1] - a[1]) * i / m});
            }
@@ -114,19 +116,20 @@ void run(const char* name, int ny, int steps, bool moving, SharpProjection proj,
     }
   }
   const auto& st = s.sharp_move_stats();
-  std::printf("%-34s %4d x %3d: add %.2f s | per step: solver %.1f ms wall %.1f cpu, move %.1f ms "
-              "wall %.1f cpu | moves %ld: %ld analyses + %ld refactorizations, %.1f ms each | "
-              "classify %.1f, masks %.1f ms per move | fresh faces %.1f per move | slip %.3e\n",
-              name, nx, ny, add_s, 1e3 * step_wall / steps, 1e3 * step_cpu / steps,
-              1e3 * move_wall / steps, 1e3 * move_cpu / steps, st.moves, st.analyses,
-              st.refactorizations,
-              1e3 * st.factorize_seconds / std::max(1L, st.analyses + st.refactorizations),
-              1e3 * st.classify_seconds / std::max(1L, st.moves),
-              1e3 * st.mask_seconds / std::max(1L, st.moves),
-              static_cast<double>(st.fresh_faces) / std::max(1L, st.moves), s.max_slip());
-  std::printf("    mean force (rho = 1000 kg/m^3): momentum balance (%.2f, %.2f) N/m, stress "
-              "traction (%.2f, %.2f) N/m\n",
-              balance[0], balance[1], traction[0], traction[1]);
+  std::printf(
+      "%-34s %4d x %3d: add %.2f s | per step: solver %.1f ms wall %.1f cpu, move %.1f ms "
+      "wall %.1f cpu | moves %ld: %ld analyses + %ld refactorizations, %.1f ms each | "
+      "classify %.1f, masks %.1f ms per move | fresh faces %.1f per move | slip %.3e\n",
+      name, nx, ny, add_s, 1e3 * step_wall / steps, 1e3 * step_cpu / steps, 1e3 * move_wall / steps,
+      1e3 * move_cpu / steps, st.moves, st.analyses, st.refactorizations,
+      1e3 * st.factorize_seconds / std::max(1L, st.analyses + st.refactorizations),
+      1e3 * st.classify_seconds / std::max(1L, st.moves),
+      1e3 * st.mask_seconds / std::max(1L, st.moves),
+      static_cast<double>(st.fresh_faces) / std::max(1L, st.moves), s.max_slip());
+  std::printf(
+      "    mean force (rho = 1000 kg/m^3): momentum balance (%.2f, %.2f) N/m, stress "
+      "traction (%.2f, %.2f) N/m\n",
+      balance[0], balance[1], traction[0], traction[1]);
   if (moving) {
     std::printf("    CPU per move: %.1f ms with a factorization (%d moves), %.1f ms without (%d)\n",
                 1e3 * cpu_with / std::max(1, n_with), n_with,

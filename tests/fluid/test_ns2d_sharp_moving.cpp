@@ -64,11 +64,11 @@ TEST(Ns2dSharpMoving, ABodyMovedToWhereItIsIsTheFixedBodyBitForBit) {
     const double h = 1.0 / n;
     const Outline outline = circle_outline(0.51, 0.47, 0.17, 0.25 * h);
     auto make = [&] {
-      auto s = std::make_unique<Solver>(MacLayout(Grid::uniform(n, n, 0.0, 0.0, 1.0, 1.0),
-                                                  periodic_box()),
-                                        2e-3);
-      s->set_initial([](double, double y) { return 1.0 + 0.3 * std::sin(2.0 * std::numbers::pi * y); },
-                     [](double x, double) { return 0.2 * std::cos(2.0 * std::numbers::pi * x); });
+      auto s = std::make_unique<Solver>(
+          MacLayout(Grid::uniform(n, n, 0.0, 0.0, 1.0, 1.0), periodic_box()), 2e-3);
+      s->set_initial(
+          [](double, double y) { return 1.0 + 0.3 * std::sin(2.0 * std::numbers::pi * y); },
+          [](double x, double) { return 0.2 * std::cos(2.0 * std::numbers::pi * x); });
       s->add_sharp_body(outline, quadratic);
       return s;
     };
@@ -138,12 +138,13 @@ TEST(Ns2dSharpMoving, RefactorizesOnlyWhenTheForcedSetChanges) {
     s.step(dt);
   }
   const auto st = s.sharp_move_stats();
-  std::printf("20 moves of 0.03 h: %ld changed the classification, %ld the forced set after "
-              "the release; %ld analyses, %ld numeric "
-              "refactorizations, %.3f s factorizing, %.3f s masks, %.3f s classifying; %ld fresh, "
-              "%ld covered faces\n",
-              class_changes, changes, st.analyses, st.refactorizations, st.factorize_seconds, st.mask_seconds,
-              st.classify_seconds, st.fresh_faces, st.covered_faces);
+  std::printf(
+      "20 moves of 0.03 h: %ld changed the classification, %ld the forced set after "
+      "the release; %ld analyses, %ld numeric "
+      "refactorizations, %.3f s factorizing, %.3f s masks, %.3f s classifying; %ld fresh, "
+      "%ld covered faces\n",
+      class_changes, changes, st.analyses, st.refactorizations, st.factorize_seconds,
+      st.mask_seconds, st.classify_seconds, st.fresh_faces, st.covered_faces);
   EXPECT_GT(changes, 3);  // the test exercises both outcomes
   EXPECT_LT(changes, 20);
   EXPECT_EQ(st.analyses, 1);
@@ -179,16 +180,17 @@ TEST(Ns2dSharpMoving, ATranslatingBodyCarriesAUniformFlowExactly) {
       const Outline o = shifted(base, ux * dt * k, uy * dt * k);
       s.move_sharp_body(0, o, uniform_velocity(o.size(), ux, uy));
       s.step(dt);
-      worst = std::max({worst, (s.u().array() - ux).abs().maxCoeff(),
-                        (s.v().array() - uy).abs().maxCoeff()});
+      worst = std::max(
+          {worst, (s.u().array() - ux).abs().maxCoeff(), (s.v().array() - uy).abs().maxCoeff()});
       const auto f = s.body_force(1.0);
       force = std::max({force, std::abs(f[0]), std::abs(f[1])});
     }
     const auto& st = s.sharp_move_stats();
-    std::printf("%s: uniform flow carried, max |u - U| %.2e m/s, max |F| %.2e N/m, %ld "
-                "factorizations, %ld fresh faces\n",
-                quadratic ? "quadratic" : "linear", worst, force, st.analyses + st.refactorizations,
-                st.fresh_faces);
+    std::printf(
+        "%s: uniform flow carried, max |u - U| %.2e m/s, max |F| %.2e N/m, %ld "
+        "factorizations, %ld fresh faces\n",
+        quadratic ? "quadratic" : "linear", worst, force, st.analyses + st.refactorizations,
+        st.fresh_faces);
     EXPECT_GT(st.fresh_faces, 20);  // the body swept over faces
     EXPECT_LT(worst, 1e-12);        // round-off of O(1) values (measured ~1e-15)
     EXPECT_LT(force, 1e-10);        // against the Galilean drag's O(1) N/m
@@ -202,7 +204,7 @@ namespace {
 // moving at -U through fluid at rest. u_B = u_A - U, x_B = x_A - U t, so the fluid's force on
 // the cylinder is the same; Re = U D / nu = 20. Mean drag over t in (T/2, T], T = D/U.
 struct Galilean {
-  double drag_fixed, drag_moving;        // momentum balance, N/m (rho = 1)
+  double drag_fixed, drag_moving;          // momentum balance, N/m (rho = 1)
   double traction_fixed, traction_moving;  // stress traction, the same mean, N/m
   double balance_fixed, balance_moving;    // momentum balance at the last step, N/m
   double max_slip_moving;
@@ -256,13 +258,14 @@ TEST(Ns2dSharpMoving, TheMovingCylindersDragApproachesTheFixedOnesUnderRefinemen
   for (const int n : {40, 60, 80}) {
     const Galilean g = galilean(n);
     const double diff = std::abs(g.drag_moving - g.drag_fixed) / std::abs(g.drag_fixed);
-    std::printf("h = D/%d: mean drag fixed %.5f, moving %.5f N/m (%.2f %%); mean traction "
-                "fixed %.5f (%+.2f %%), moving %.5f (%+.2f %%); last step's momentum balance "
-                "%.5f / %.5f N/m; moving slip %.2e m/s\n",
-                n / 5, g.drag_fixed, g.drag_moving, 100.0 * diff, g.traction_fixed,
-                100.0 * (g.traction_fixed / g.drag_fixed - 1.0), g.traction_moving,
-                100.0 * (g.traction_moving / g.drag_moving - 1.0), g.balance_fixed,
-                g.balance_moving, g.max_slip_moving);
+    std::printf(
+        "h = D/%d: mean drag fixed %.5f, moving %.5f N/m (%.2f %%); mean traction "
+        "fixed %.5f (%+.2f %%), moving %.5f (%+.2f %%); last step's momentum balance "
+        "%.5f / %.5f N/m; moving slip %.2e m/s\n",
+        n / 5, g.drag_fixed, g.drag_moving, 100.0 * diff, g.traction_fixed,
+        100.0 * (g.traction_fixed / g.drag_fixed - 1.0), g.traction_moving,
+        100.0 * (g.traction_moving / g.drag_moving - 1.0), g.balance_fixed, g.balance_moving,
+        g.max_slip_moving);
     if (n == 80) {  // the traction against the momentum balance, fixed and moving
       EXPECT_NEAR(g.traction_fixed, g.drag_fixed, 0.05 * g.drag_fixed);
       EXPECT_NEAR(g.traction_moving, g.drag_moving, 0.05 * g.drag_moving);
@@ -277,11 +280,12 @@ TEST(Ns2dSharpMoving, TheMovingCylindersDragApproachesTheFixedOnesUnderRefinemen
               100.0 * std::abs(kept.drag_moving - kept.drag_fixed) / std::abs(kept.drag_fixed));
   // Fadlun's projection over the whole grid (both frames): the pressure matrix never changes.
   const Galilean whole = galilean(80, FreshHistory::euler, SharpProjection::whole_grid);
-  std::printf("h = D/16, whole-grid projection: mean drag fixed %.5f, moving %.5f N/m (%.2f %%), "
-              "moving slip %.2e m/s\n",
-              whole.drag_fixed, whole.drag_moving,
-              100.0 * std::abs(whole.drag_moving - whole.drag_fixed) / std::abs(whole.drag_fixed),
-              whole.max_slip_moving);
+  std::printf(
+      "h = D/16, whole-grid projection: mean drag fixed %.5f, moving %.5f N/m (%.2f %%), "
+      "moving slip %.2e m/s\n",
+      whole.drag_fixed, whole.drag_moving,
+      100.0 * std::abs(whole.drag_moving - whole.drag_fixed) / std::abs(whole.drag_fixed),
+      whole.max_slip_moving);
   EXPECT_LT(diffs[2], diffs[0]);
   EXPECT_LT(last, 0.05);
 }
@@ -290,7 +294,8 @@ TEST(Ns2dSharpMoving, TaylorCouetteRoundATurningCylinder) {
   // A cylinder of radius R1 = 0.25 m turning at omega inside a fixed ring of radius R2 = 0.45 m
   // (a keyhole outline: the box minus the ring's disc, joined through a slit of zero width,
   // which the crossing test does not see). Steady Couette flow
-  //   u_theta = A r + B / r,  A = -omega R1^2 / (R2^2 - R1^2),  B = omega R1^2 R2^2 / (R2^2 - R1^2),
+  //   u_theta = A r + B / r,  A = -omega R1^2 / (R2^2 - R1^2),  B = omega R1^2 R2^2 / (R2^2 -
+  //   R1^2),
   // and the torque of the fluid on the inner cylinder -4 pi mu B (rho = 1). The inner outline
   // turns with the cylinder (its vertices move at omega x r), so the wall velocity enters the
   // targets only through the vertex velocities.
@@ -302,56 +307,57 @@ TEST(Ns2dSharpMoving, TaylorCouetteRoundATurningCylinder) {
   // wall moves along itself): the staircase is then fixed, which separates its error from the
   // moving outline's.
   for (const bool turn : {true, false})
-  for (const int n : {40, 80}) {
-    const double h = 1.0 / n;
-    Solver s(MacLayout(Grid::uniform(n, n, -0.5, -0.5, 1.0, 1.0), BoundaryConditions{}), nu);
-    s.set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
-    Outline ring = {{0.6, 0.6}, {-0.6, 0.6}, {-0.6, -0.6}, {0.6, -0.6}, {0.6, ys}};
-    const double t0 = std::asin(ys / r2);
-    const int nc = static_cast<int>(std::ceil(2.0 * std::numbers::pi * r2 / (0.25 * h)));
-    for (int k = 0; k <= nc; ++k) {  // clockwise, from the slit round to it
-      const double t = t0 - 2.0 * std::numbers::pi * k / nc;
-      ring.push_back({r2 * std::cos(t), r2 * std::sin(t)});
-    }
-    ring.push_back({0.6, ys});
-    s.add_sharp_body(ring, true);
-    auto turning = turning_circle(0.0, 0.0, r1, 0.25 * h, 0.0, omega);
-    s.add_sharp_body(turning.outline, true);
-    const double dt = 0.9 * h * h / (4.0 * nu);
-    const double t_end = 2.0;  // the slowest mode decays like exp(-nu (pi/(R2-R1))^2 t): e^-10
-    const int steps = static_cast<int>(std::ceil(t_end / dt));
-    for (int k = 1; k <= steps; ++k) {
-      turning = turning_circle(0.0, 0.0, r1, 0.25 * h, turn ? omega * dt * k : 0.0, omega);
-      s.move_sharp_body(1, turning.outline, turning.velocity);
-      s.step(dt);
-    }
-    const auto& m = s.layout();
-    const auto& g = m.grid();
-    double err = 0.0;
-    for (int j = 0; j < m.nuy(); ++j) {
-      for (int i = 0; i < m.nux(); ++i) {
-        const double x = g.xf(i), y = g.yc(j), r = std::hypot(x, y);
-        if (r < r1 + h || r > r2 - h) continue;
-        const double ut = aa * r + bb / r;
-        err = std::max(err, std::abs(s.u()[m.u_index(i, j)] - (-ut * y / r)));
+    for (const int n : {40, 80}) {
+      const double h = 1.0 / n;
+      Solver s(MacLayout(Grid::uniform(n, n, -0.5, -0.5, 1.0, 1.0), BoundaryConditions{}), nu);
+      s.set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
+      Outline ring = {{0.6, 0.6}, {-0.6, 0.6}, {-0.6, -0.6}, {0.6, -0.6}, {0.6, ys}};
+      const double t0 = std::asin(ys / r2);
+      const int nc = static_cast<int>(std::ceil(2.0 * std::numbers::pi * r2 / (0.25 * h)));
+      for (int k = 0; k <= nc; ++k) {  // clockwise, from the slit round to it
+        const double t = t0 - 2.0 * std::numbers::pi * k / nc;
+        ring.push_back({r2 * std::cos(t), r2 * std::sin(t)});
       }
+      ring.push_back({0.6, ys});
+      s.add_sharp_body(ring, true);
+      auto turning = turning_circle(0.0, 0.0, r1, 0.25 * h, 0.0, omega);
+      s.add_sharp_body(turning.outline, true);
+      const double dt = 0.9 * h * h / (4.0 * nu);
+      const double t_end = 2.0;  // the slowest mode decays like exp(-nu (pi/(R2-R1))^2 t): e^-10
+      const int steps = static_cast<int>(std::ceil(t_end / dt));
+      for (int k = 1; k <= steps; ++k) {
+        turning = turning_circle(0.0, 0.0, r1, 0.25 * h, turn ? omega * dt * k : 0.0, omega);
+        s.move_sharp_body(1, turning.outline, turning.velocity);
+        s.step(dt);
+      }
+      const auto& m = s.layout();
+      const auto& g = m.grid();
+      double err = 0.0;
+      for (int j = 0; j < m.nuy(); ++j) {
+        for (int i = 0; i < m.nux(); ++i) {
+          const double x = g.xf(i), y = g.yc(j), r = std::hypot(x, y);
+          if (r < r1 + h || r > r2 - h) continue;
+          const double ut = aa * r + bb / r;
+          err = std::max(err, std::abs(s.u()[m.u_index(i, j)] - (-ut * y / r)));
+        }
+      }
+      const auto tr = s.sharp_traction(1, 1.0);
+      double torque = 0.0;
+      for (std::size_t k = 0; k < tr.force.size(); ++k) {
+        const auto& p = turning.outline[k];
+        torque += p[0] * tr.force[k][1] - p[1] * tr.force[k][0];
+      }
+      const double exact = -4.0 * std::numbers::pi * nu * bb;
+      std::printf(
+          "Taylor-Couette (%s) h = 1/%d: max |u - u_exact| %.3e m/s (U = %.2f), torque from the "
+          "traction %.5f N (exact %.5f, %.2f %%), force (%.1e, %.1e) N/m; %ld moves, %ld "
+          "factorizations\n",
+          turn ? "turning outline" : "outline at rest", n, err, omega * r1, torque, exact,
+          100.0 * (torque / exact - 1.0), tr.total[0], tr.total[1], s.sharp_move_stats().moves,
+          s.sharp_move_stats().analyses + s.sharp_move_stats().refactorizations);
+      errors.push_back(err);
+      EXPECT_NEAR(torque, exact, 0.05 * std::abs(exact));
     }
-    const auto tr = s.sharp_traction(1, 1.0);
-    double torque = 0.0;
-    for (std::size_t k = 0; k < tr.force.size(); ++k) {
-      const auto& p = turning.outline[k];
-      torque += p[0] * tr.force[k][1] - p[1] * tr.force[k][0];
-    }
-    const double exact = -4.0 * std::numbers::pi * nu * bb;
-    std::printf("Taylor-Couette (%s) h = 1/%d: max |u - u_exact| %.3e m/s (U = %.2f), torque from the "
-                "traction %.5f N (exact %.5f, %.2f %%), force (%.1e, %.1e) N/m; %ld moves, %ld "
-                "factorizations\n",
-                turn ? "turning outline" : "outline at rest", n, err, omega * r1, torque, exact, 100.0 * (torque / exact - 1.0), tr.total[0],
-                tr.total[1], s.sharp_move_stats().moves,
-                s.sharp_move_stats().analyses + s.sharp_move_stats().refactorizations);
-    errors.push_back(err);
-    EXPECT_NEAR(torque, exact, 0.05 * std::abs(exact));
-  }
   EXPECT_LT(errors[1], 0.5 * errors[0]);  // at least first order (measured 2.01x)
   // The turning outline adds nothing measurable to the error of the curved wall at rest
   // (measured 0.2 % apart at h = 1/80; 5 % allowed).
@@ -374,8 +380,9 @@ TEST(Ns2dSharpMoving, TheStressTractionAgreesWithTheMomentumBalanceOnAFixedCylin
   for (int k = 0; k < steps; ++k) s.step(dt);
   const auto f = s.body_force(1000.0);
   const auto t = s.sharp_traction(0, 1000.0);
-  std::printf("CFD1-like D/20, t = %.2f s: momentum balance (%.4f, %.4f) N/m, traction (%.4f, "
-              "%.4f) N/m: %.2f %% in drag\n",
-              s.time(), f[0], f[1], t.total[0], t.total[1], 100.0 * (t.total[0] / f[0] - 1.0));
+  std::printf(
+      "CFD1-like D/20, t = %.2f s: momentum balance (%.4f, %.4f) N/m, traction (%.4f, "
+      "%.4f) N/m: %.2f %% in drag\n",
+      s.time(), f[0], f[1], t.total[0], t.total[1], 100.0 * (t.total[0] / f[0] - 1.0));
   EXPECT_NEAR(t.total[0], f[0], 0.05 * std::abs(f[0]));
 }

@@ -82,7 +82,9 @@ SharpBody::SharpBody(const MacLayout& layout, const Operators& op,
     const double lo = std::min(outline_[k][1], outline_[l][1]) - tol_;
     const double hi = std::max(outline_[k][1], outline_[l][1]) + tol_;
     const int b0 = band_of(lo), b1 = band_of(hi);
-    for (int b = b0; b <= b1; ++b) bands_[static_cast<std::size_t>(b)].push_back(static_cast<int>(k));
+    for (int b = b0; b <= b1; ++b) {
+      bands_[static_cast<std::size_t>(b)].push_back(static_cast<int>(k));
+    }
   }
   classify(layout, true);
   classify(layout, false);
@@ -561,7 +563,8 @@ double SharpBody::component_at(double x, double y, bool x_faces, double wrap_x,
     const double mid = 0.5 * (lo + hi);
     return p + period * std::round((mid - p) / period);
   };
-  const auto v = velocity_at(shift(x, box_[0], box_[1], wrap_x), shift(y, box_[2], box_[3], wrap_y));
+  const auto v =
+      velocity_at(shift(x, box_[0], box_[1], wrap_x), shift(y, box_[2], box_[3], wrap_y));
   return x_faces ? v[0] : v[1];
 }
 

@@ -121,7 +121,8 @@ Solver::SharpBuild Solver::build_sharp_projection(const std::vector<SharpBody*>&
     a.prune(0.0);
     decoupled.assign(static_cast<std::size_t>(m.n_p()), 1);
     for (int k = 0; k < a.outerSize(); ++k) {
-      for (SpMat::InnerIterator it(a, k); it; ++it) decoupled[static_cast<std::size_t>(it.row())] = 0;
+      for (SpMat::InnerIterator it(a, k); it; ++it)
+        decoupled[static_cast<std::size_t>(it.row())] = 0;
     }
   };
   // The decoupled cells before the release are a function of the forced faces: reused when a
@@ -153,7 +154,8 @@ Solver::SharpBuild Solver::build_sharp_projection(const std::vector<SharpBody*>&
   for (int c = 0; c < m.n_p(); ++c) root[static_cast<std::size_t>(c)] = c;
   auto find = [&root](int c) {
     while (root[static_cast<std::size_t>(c)] != c) {
-      root[static_cast<std::size_t>(c)] = root[static_cast<std::size_t>(root[static_cast<std::size_t>(c)])];
+      root[static_cast<std::size_t>(c)] =
+          root[static_cast<std::size_t>(root[static_cast<std::size_t>(c)])];
       c = root[static_cast<std::size_t>(c)];
     }
     return c;
@@ -238,9 +240,11 @@ SpMat Solver::sharp_pressure_matrix(const SharpBuild& b, bool full_pattern) cons
   d.setFromTriplets(diag.begin(), diag.end());
   SpMat out = a + d;
   if (full_pattern && out.nonZeros() != op_.pressure.nonZeros()) {
-    throw NumericalError("ns2d: internal error, the sharp bodies' pressure matrix left the pattern "
-                         "of D G (" + std::to_string(out.nonZeros()) + " entries, D G has " +
-                         std::to_string(op_.pressure.nonZeros()) + ")");
+    throw NumericalError(
+        "ns2d: internal error, the sharp bodies' pressure matrix left the pattern "
+        "of D G (" +
+        std::to_string(out.nonZeros()) + " entries, D G has " +
+        std::to_string(op_.pressure.nonZeros()) + ")");
   }
   return out;
 }
@@ -285,12 +289,12 @@ void Solver::commit_sharp_projection(SharpBuild& b, const std::vector<SharpBody*
     const auto t0 = std::chrono::steady_clock::now();
     if (!moved) {
       // A body added: the pattern of the masked matrix itself, as a fixed body always had.
-      pressure_sharp_ = std::make_unique<PressureSolver>(sharp_pressure_matrix(b, false), op_.vol_p,
-                                                         false);
+      pressure_sharp_ =
+          std::make_unique<PressureSolver>(sharp_pressure_matrix(b, false), op_.vol_p, false);
       sharp_full_pattern_ = false;
     } else if (!sharp_full_pattern_ || sharp_refactor_ == SharpRefactorization::full) {
-      pressure_sharp_ = std::make_unique<PressureSolver>(sharp_pressure_matrix(b, true), op_.vol_p,
-                                                         false);
+      pressure_sharp_ =
+          std::make_unique<PressureSolver>(sharp_pressure_matrix(b, true), op_.vol_p, false);
       sharp_full_pattern_ = true;
       ++move_stats_.analyses;
     } else {
@@ -335,7 +339,8 @@ std::array<std::vector<char>, 2> Solver::release_walled_cells(
     for (const auto& r : b->interface_v()) wv[static_cast<std::size_t>(r.face)] = r.w;
   }
   using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
-  const std::array<RowMat, 2> cells_of = {RowMat(op_.grad_x), RowMat(op_.grad_y)};  // row f: its cells
+  const std::array<RowMat, 2> cells_of = {RowMat(op_.grad_x),
+                                          RowMat(op_.grad_y)};              // row f: its cells
   const std::array<const SpMat*, 2> faces_of = {&op_.grad_x, &op_.grad_y};  // column c: its faces
   const std::array<std::vector<char>*, 2> kind = {&fu, &fv};
   const std::array<const std::vector<double>*, 2> weight = {&wu, &wv};

@@ -10,8 +10,8 @@
 //   du/dn at the wall from the parabola through (0, u_B), (d1, u(P1)), (d2, u(P2)), u_B the
 //     wall velocity at M (the same profile the quadratic targets assume);
 //   du/ds = (u_b - u_a)/L from the vertex velocities (the wall's own motion);
-//   grad u = du/dn n^T + du/ds s^T, so (grad u + grad u^T) n = du/dn + (du/dn . n) n + (du/ds . n) s;
-//   p at the wall by linear extrapolation from the probes, p(P1) - d1 (p(P2) - p(P1))/(d2 - d1).
+//   grad u = du/dn n^T + du/ds s^T, so (grad u + grad u^T) n = du/dn + (du/dn . n) n + (du/ds . n)
+//   s; p at the wall by linear extrapolation from the probes, p(P1) - d1 (p(P2) - p(P1))/(d2 - d1).
 // A vertex takes half of each adjacent segment: force_k = sum L/2 t_seg, traction_k =
 // force_k / (sum L/2). The pressure is the step's p^{n+1/2}, so the traction lags the
 // configuration by half a step.
@@ -98,10 +98,14 @@ SharpTraction Solver::sharp_traction(std::size_t index, double rho) const {
     for (int i = 0; i < n; ++i) a.pos.push_back(pos(i));
     return a;
   };
-  const Axis ux = axis(m.nux(), [&](int i) { return g.xf(i); }, px ? g.lx() : 0.0);
-  const Axis uy = axis(g.ny(), [&](int j) { return g.yc(j); }, py ? g.ly() : 0.0);
-  const Axis vx = axis(g.nx(), [&](int i) { return g.xc(i); }, px ? g.lx() : 0.0);
-  const Axis vy = axis(m.nvy(), [&](int j) { return g.yf(j); }, py ? g.ly() : 0.0);
+  const Axis ux = axis(
+      m.nux(), [&](int i) { return g.xf(i); }, px ? g.lx() : 0.0);
+  const Axis uy = axis(
+      g.ny(), [&](int j) { return g.yc(j); }, py ? g.ly() : 0.0);
+  const Axis vx = axis(
+      g.nx(), [&](int i) { return g.xc(i); }, px ? g.lx() : 0.0);
+  const Axis vy = axis(
+      m.nvy(), [&](int j) { return g.yf(j); }, py ? g.ly() : 0.0);
   const Axis& cx = vx;
   const Axis& cy = uy;
   // Solid faces of every body (held at the body's velocity: not the fluid's profile) and the
@@ -121,13 +125,16 @@ SharpTraction Solver::sharp_traction(std::size_t index, double rho) const {
   };
   auto u_at = [&](double x, double y) {
     return std::array<double, 2>{
-        bilinear(ux, uy, x, y, [&](int i, int j) { return u_[m.u_index(i, j)]; },
-                 [&](int i, int j) { return !solid_u(i, j); }),
-        bilinear(vx, vy, x, y, [&](int i, int j) { return v_[m.v_index(i, j)]; },
-                 [&](int i, int j) { return !solid_v(i, j); })};
+        bilinear(
+            ux, uy, x, y, [&](int i, int j) { return u_[m.u_index(i, j)]; },
+            [&](int i, int j) { return !solid_u(i, j); }),
+        bilinear(
+            vx, vy, x, y, [&](int i, int j) { return v_[m.v_index(i, j)]; },
+            [&](int i, int j) { return !solid_v(i, j); })};
   };
   auto p_at = [&](double x, double y) {
-    return bilinear(cx, cy, x, y, [&](int i, int j) { return p_[m.p_index(i, j)]; }, cell_ok);
+    return bilinear(
+        cx, cy, x, y, [&](int i, int j) { return p_[m.p_index(i, j)]; }, cell_ok);
   };
   const auto& pts = body.outline();
   const auto& vel = body.vertex_velocity();
@@ -167,7 +174,8 @@ SharpTraction Solver::sharp_traction(std::size_t index, double rho) const {
     for (int c = 0; c < 2; ++c) {
       const auto cu = static_cast<std::size_t>(c);
       if (std::isfinite(u1[cu]) && std::isfinite(u2[cu])) {
-        dn[cu] = ((u1[cu] - ub[cu]) * d2 * d2 - (u2[cu] - ub[cu]) * d1 * d1) / (d1 * d2 * (d2 - d1));
+        dn[cu] =
+            ((u1[cu] - ub[cu]) * d2 * d2 - (u2[cu] - ub[cu]) * d1 * d1) / (d1 * d2 * (d2 - d1));
       } else if (std::isfinite(u1[cu])) {
         dn[cu] = (u1[cu] - ub[cu]) / d1;
       } else {

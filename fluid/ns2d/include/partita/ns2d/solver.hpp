@@ -111,8 +111,9 @@ enum class SharpProjection {
   // Fadlun, Verzicco, Orlandi & Mohd-Yusof 2000: forcing in the predictor only, the projection
   // over every face with A = D G (factorized once, or the FFT solver); the forced faces then
   // miss their targets by dt |G phi| = O(dt), and no cut-face continuity. Measured: as good
-  // on a translating cylinder, but a force 40x too large on the swinging Turek-Hron flag at
-  // dt = 1e-4 s (BENCHMARKS.md, "Moving sharp bodies"); for comparison, not for use there.
+  // on a translating cylinder, but a force about 30x the masked one on the swinging
+  // Turek-Hron flag at dt = 1e-4 s (BENCHMARKS.md, "Moving sharp bodies"); for comparison,
+  // not for use there.
   whole_grid,
 };
 // The factorization after a change of the forced set: numeric only, the symbolic analysis of
