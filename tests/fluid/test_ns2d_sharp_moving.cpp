@@ -286,8 +286,14 @@ TEST(Ns2dSharpMoving, TheMovingCylindersDragApproachesTheFixedOnesUnderRefinemen
       whole.drag_fixed, whole.drag_moving,
       100.0 * std::abs(whole.drag_moving - whole.drag_fixed) / std::abs(whole.drag_fixed),
       whole.max_slip_moving);
+  // Measured 0.16 %; the masked scheme's bound below (2 %) holds for it too.
+  EXPECT_LT(std::abs(whole.drag_moving - whole.drag_fixed), 0.02 * std::abs(whole.drag_fixed));
+  // The fresh faces' history does not matter at this level (measured 0.45 % against 0.49 %).
+  EXPECT_LT(std::abs(kept.drag_moving - kept.drag_fixed), 0.02 * std::abs(kept.drag_fixed));
+  // Measured 0.66, 0.85, 0.49 % at D/8, D/12, D/16: the difference falls from the coarsest to
+  // the finest grid, not monotonically (the forced set's changes make the moving drag noisy).
   EXPECT_LT(diffs[2], diffs[0]);
-  EXPECT_LT(last, 0.05);
+  EXPECT_LT(last, 0.02);  // 4x the measured 0.49 %
 }
 
 TEST(Ns2dSharpMoving, TaylorCouetteRoundATurningCylinder) {
