@@ -17,7 +17,8 @@ partita_add_gtest(test_ns2d_gmsh
   LIBS partita_ns2d partita_ns2d_participant partita_fem LABELS unit)
 
 # Moving sharp bodies: bit-for-bit against the fixed body, exact uniform flow, refactorization
-# counts (unit), Galilean drag, Taylor-Couette and the stress traction (verification).
+# counts, Galilean drag, Taylor-Couette against its closed form, the stress traction against
+# the momentum balance (in-process, about 25 s in all).
 partita_add_gtest(test_ns2d_sharp_moving
   SOURCES test_ns2d_sharp_moving.cpp
-  LIBS partita_ns2d LABELS unit verification)
+  LIBS partita_ns2d LABELS unit)
