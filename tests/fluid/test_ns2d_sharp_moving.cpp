@@ -211,9 +211,9 @@ struct Galilean {
 };
 
 Galilean galilean(int n, FreshHistory fresh = FreshHistory::euler,
-                  SharpProjection projection = SharpProjection::masked) {
+                  SharpProjection projection = SharpProjection::masked, double dt_factor = 1.0) {
   const double h = 1.0 / n, u0 = 1.0, d = 0.2, nu = u0 * d / 20.0, t_end = d / u0;
-  const double dt = std::min(0.25 * h / u0, 0.9 * h * h / (4.0 * nu));
+  const double dt = dt_factor * std::min(0.25 * h / u0, 0.9 * h * h / (4.0 * nu));
   const int steps = static_cast<int>(std::ceil(t_end / dt - 1e-9));
   const Outline base = circle_outline(0.5, 0.5, 0.5 * d, 0.25 * h);
   Solver a(MacLayout(Grid::uniform(n, n, 0.0, 0.0, 1.0, 1.0), periodic_box()), nu);
@@ -288,6 +288,19 @@ TEST(Ns2dSharpMoving, TheMovingCylindersDragApproachesTheFixedOnesUnderRefinemen
       whole.max_slip_moving);
   // Measured 0.16 %; the masked scheme's bound below (2 %) holds for it too.
   EXPECT_LT(std::abs(whole.drag_moving - whole.drag_fixed), 0.02 * std::abs(whole.drag_fixed));
+  // A quarter of the time step: the moving body frees and covers faces as often per unit time,
+  // each now a velocity jump over a shorter step (a spurious pressure of order |du| h/dt where
+  // the projection corrects the forced faces, the whole-grid scheme).
+  for (const auto proj : {SharpProjection::masked, SharpProjection::whole_grid}) {
+    const Galilean q = galilean(80, FreshHistory::euler, proj, 0.25);
+    std::printf("h = D/16, dt/4, %s: mean drag fixed %.5f, moving %.5f N/m (%.2f %%)\n",
+                proj == SharpProjection::masked ? "masked" : "whole grid", q.drag_fixed,
+                q.drag_moving,
+                100.0 * std::abs(q.drag_moving - q.drag_fixed) / std::abs(q.drag_fixed));
+    if (proj == SharpProjection::masked) {
+      EXPECT_LT(std::abs(q.drag_moving - q.drag_fixed), 0.02 * std::abs(q.drag_fixed));
+    }
+  }
   // The fresh faces' history does not matter at this level (measured 0.45 % against 0.49 %).
   EXPECT_LT(std::abs(kept.drag_moving - kept.drag_fixed), 0.02 * std::abs(kept.drag_fixed));
   // Measured 0.66, 0.85, 0.49 % at D/8, D/12, D/16: the difference falls from the coarsest to
