@@ -1,5 +1,7 @@
 #include "coupler/scheme/scheme.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -307,33 +309,71 @@ void CouplingScheme::accept(std::uint64_t n, WindowRecord& rec, const FieldMap& 
 }
 
 void CouplingScheme::probe_stability() {
-  // Power iteration on the Jacobian of one coupling pass at the initial state, by finite
-  // differences: J d ~ (H(x0 + d) - H(x0)), with d renormalised to a small size after every
-  // pass so the probe never leaves the linear range (plain iterations of an unstable map would:
-  // on the tube they leave the tube law's range within a few passes). Each pass is window 0
-  // from the same checkpoint; afterwards the participants restore it once more and the explicit
-  // window 0 runs as usual, so results are exactly those of the explicit scheme.
+  // The spectral radius of the Jacobian of one coupling pass at the initial state, by Arnoldi's
+  // method on finite differences: J v ~ (H(x0 + s v) - H(x0)) / s, v of a small scaled size s so
+  // the probe never leaves the linear range (plain iterations of an unstable map would: on the
+  // tube they leave the tube law's range within a few passes). Each pass is window 0 from the
+  // same checkpoint; afterwards the participants restore it once more and the explicit window 0
+  // runs as usual, so results are exactly those of the explicit scheme.
+  //
+  // Arnoldi, not the power iteration the probe first used: k passes give the k Ritz values of
+  // the Krylov space, whose largest modulus converges to an outlying eigenvalue in a few passes
+  // where the power iteration's norm ratio can stay far below it. On the Turek-Hron FSI3 flag
+  // the power iteration from the start-up response read 0.31 after three passes (it had not
+  // turned from the flag's axial mode, excited by the starting flow, to the transverse one) and
+  // the explicit run grew by 1.5 per window. The start vector therefore also holds a fixed
+  // pseudo-random part, so every mode is in the Krylov space from the first pass.
   const Eigen::VectorXd x0 = pack(values_);
   const Eigen::VectorXd h0 = pack(pass(0, 0, true, x0));
   probed_ = true;
-  Eigen::VectorXd d = h0 - x0;
-  if (!(scale_.cwiseProduct(d).norm() > 0)) {
-    d = Eigen::VectorXd::Ones(x0.size());
-    for (Eigen::Index i = 1; i < d.size(); i += 2) d[i] = -1;  // excite the oscillating modes
-    d = d.cwiseQuotient(scale_);
+  // Work in scaled coordinates y = D x (each block to unit size).
+  const Eigen::Index n = x0.size();
+  Eigen::VectorXd start = scale_.cwiseProduct(h0 - x0);
+  Eigen::VectorXd noise(n);
+  std::uint64_t seed = 0x9e3779b97f4a7c15ull;
+  for (Eigen::Index i = 0; i < n; ++i) {  // splitmix64: the same vector in every run
+    seed += 0x9e3779b97f4a7c15ull;
+    std::uint64_t z = seed;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    noise[i] = static_cast<double>(z >> 11) / 9007199254740992.0 - 0.5;
   }
+  noise.normalize();
+  start = start.norm() > 0 ? Eigen::VectorXd(start.normalized() + noise) : noise;
   // Perturbation size: 1e-4 of the (scaled) state, well above round-off of a 1e-10 Newton
   // solve and well inside the linear range.
   const double size = 1e-4 * std::max(1.0, scale_.cwiseProduct(x0).norm());
-  double amp = 0;
-  for (int k = 1; k <= spec_.stability_probe; ++k) {
-    d *= size / scale_.cwiseProduct(d).norm();
-    const Eigen::VectorXd jd = pack(pass(0, static_cast<std::uint32_t>(k), true, x0 + d)) - h0;
-    amp = amplification(d, jd);
-    if (!(scale_.cwiseProduct(jd).norm() > 0)) break;  // the map does not respond at all
-    d = jd;
+  const int m = spec_.stability_probe;
+  Eigen::MatrixXd V(n, m + 1), H = Eigen::MatrixXd::Zero(m + 1, m);
+  V.col(0) = start.normalized();
+  int k = 0;
+  for (; k < m; ++k) {
+    const Eigen::VectorXd dx = (size * V.col(k)).cwiseQuotient(scale_);
+    Eigen::VectorXd w =
+        scale_.cwiseProduct(pack(pass(0, static_cast<std::uint32_t>(k + 1), true, x0 + dx)) - h0) /
+        size;
+    if (!w.allFinite()) throw NumericalError("stability probe: a participant returned non-finite "
+                                             "values for a perturbation of size " +
+                                             std::to_string(size) + " of its interface");
+    for (int i = 0; i <= k; ++i) {  // modified Gram-Schmidt
+      H(i, k) = V.col(i).dot(w);
+      w -= H(i, k) * V.col(i);
+    }
+    H(k + 1, k) = w.norm();
+    if (!(H(k + 1, k) > 1e-12 * H.col(k).head(k + 1).norm())) {  // invariant subspace: exact
+      ++k;
+      break;
+    }
+    V.col(k + 1) = w / H(k + 1, k);
   }
-  probe_passes_ = spec_.stability_probe + 1;
+  double amp = 0;
+  if (k > 0) {
+    const Eigen::EigenSolver<Eigen::MatrixXd> es(H.topLeftCorner(k, k), false);
+    for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i)
+      amp = std::max(amp, std::abs(es.eigenvalues()[i]));
+  }
+  probe_passes_ = k + 1;
   totals_.probe_amplification = amp;
   // Explicit staggering is stricter than the iteration. On the tube, backward Euler makes the
   // fluid's pressure respond to the second difference of the area (continuity gives v from
@@ -378,7 +418,54 @@ void CouplingScheme::run_explicit_window(std::uint64_t n) {
   FieldMap old = values_;
   rec.residuals = monitor_.measure(out, old);
   rec.wall_seconds = seconds_since(t0);
-  accept(n, rec, out, pack(out));
+  const Eigen::VectorXd h = pack(out);
+  accept(n, rec, out, h);
+  watch_explicit(n, h);
+}
+
+void CouplingScheme::watch_explicit(std::uint64_t n, const Eigen::VectorXd& x) {
+  // An unstable explicit scheme's interface error grows like mu^n with mu = -|mu| or a complex
+  // pair: it changes sign within a few windows. A physical history changes smoothly, its second
+  // difference a fraction W/T of its first. So: over the last kWindows windows the second
+  // difference is at least half the first (the median of the windows) AND the first grew by kGrowth
+  // (1.33 per window): the added-mass instability, stopped with a message instead of left to
+  // crash a participant (the FSI3 flag inverted an element after 52 windows, growing by about
+  // 1.5 per window, the tube law left its range). Smooth start-up growth (the ramped inflow of
+  // FSI3 grows the first difference 2500-fold in 50 windows) has a ratio far below 1/2.
+  constexpr std::size_t kWindows = 8;
+  constexpr double kGrowth = 10.0, kRatio = 0.5;
+  if (watch_prev2_.size() == x.size()) {
+    const double d1 = scale_.cwiseProduct(x - watch_prev_).norm();
+    const double d2 = scale_.cwiseProduct(x - 2.0 * watch_prev_ + watch_prev2_).norm();
+    watch_.push_back({d1, d1 > 0 ? d2 / d1 : 0.0});
+    if (watch_.size() > kWindows) watch_.erase(watch_.begin());
+    bool oscillating = false;
+    if (watch_.size() == kWindows) {  // the median ratio: one smooth window does not hide it
+      std::vector<double> r;
+      for (const auto& w : watch_) r.push_back(w[1]);
+      std::nth_element(r.begin(), r.begin() + kWindows / 2, r.end());
+      oscillating = r[kWindows / 2] >= kRatio;
+    }
+    const double growth = watch_.front()[0] > 0 ? watch_.back()[0] / watch_.front()[0] : 0.0;
+    if (oscillating && growth > kGrowth) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "explicit coupling diverged in window " << n << " (t = "
+         << (n + 1) * spec_.window_size << " s): the interface changes sign from window to "
+         << "window (second difference at least " << kRatio << " of the first, median of the last "
+         << kWindows << " windows) and its change grew " << growth << "-fold over them ("
+         << std::pow(growth, 1.0 / (kWindows - 1)) << " per window). This is the added-mass "
+         << "instability of " << to_string(spec_.scheme) << " coupling";
+      if (probed_)
+        os << " (the stability probe estimated an amplification of "
+           << totals_.probe_amplification << " per pass)";
+      os << ". Use scheme = \"serial-implicit\" with acceleration kind = \"iqn-ils\" or "
+            "\"iqn-imvj\".";
+      throw NumericalError(os.str());
+    }
+  }
+  watch_prev2_ = watch_prev_;
+  watch_prev_ = x;
 }
 
 void CouplingScheme::run_implicit_window(std::uint64_t n) {

@@ -12,6 +12,7 @@
 // Failures throw NumericalError ("coupling diverged", max iterations with on_max_iterations =
 // "stop") or CommunicationError (a participant sent the wrong fields) with diagnostics.
 #include <Eigen/Dense>
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -138,6 +139,12 @@ class CouplingScheme {
   bool restored_ = false;
   bool probed_ = false;   // window 0 was iterated by the stability probe
   int probe_passes_ = 0;  // passes the probe made (the explicit pass follows them)
+  // Explicit schemes: the added-mass divergence watch (watch_explicit, scheme.cpp). The last two
+  // accepted interface vectors and, per window, the scaled first difference and the ratio of the
+  // second difference to it. Not checkpointed: a restarted run watches from its first window.
+  void watch_explicit(std::uint64_t n, const Eigen::VectorXd& x);
+  Eigen::VectorXd watch_prev_, watch_prev2_;
+  std::vector<std::array<double, 2>> watch_;
 };
 
 }  // namespace partita::coupler

@@ -202,6 +202,57 @@ TEST(SerialExplicit, StabilityProbeWarnsWhenUnstableAndLeavesResultsUnchanged) {
   EXPECT_NE(probed.recorder.logs[0].find("is unstable"), std::string::npos);  // lambda = -3
 }
 
+// The probe must find an unstable mode the start-up response does not excite: here point 0 has
+// lambda = -3 but its first pass returns exactly its input (offsets chosen so), so the response
+// h0 - x0 has no component there. The power iteration the probe first used, started from that
+// response, read the other points' 0.1 and said "stable"; Arnoldi from a start vector with a
+// pseudo-random part finds the 3 (the map is diagonal, so its Ritz value is exact).
+TEST(SerialExplicit, StabilityProbeFindsAModeTheStartUpResponseMisses) {
+  Fixture fx("serial-explicit", 0.5, -0.2, "stability_probe = 3");
+  fx.fluid.gain[0] = 2.0;
+  fx.solid.gain[0] = -1.5;
+  fx.solid.offset[0] = 5.5;  // a' = -1.5 (2 * 1 + 1) + 5.5 = 1 = a at point 0
+  fx.run();
+  EXPECT_NEAR(fx.totals.probe_amplification, 3.0, 1e-6);
+  EXPECT_NE(fx.recorder.logs[0].find("is unstable"), std::string::npos) << fx.recorder.logs[0];
+}
+
+// Explicit runs that diverge stop with the added-mass message once the interface changes sign
+// from window to window and its change grows (the watch of scheme.cpp), instead of running on
+// until a participant fails; stable and smoothly growing runs are left alone.
+TEST(SerialExplicit, AnOscillatingGrowingInterfaceStopsTheRunAsAddedMassDivergence) {
+  Fixture fx("serial-explicit", 1.0, -1.5, "stability_probe = 0");  // lambda = -1.5
+  fx.spec.end_time = 3.0;
+  fx.spec.windows = 30;
+  try {
+    fx.run();
+    FAIL() << "expected the explicit run to be stopped";
+  } catch (const NumericalError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("explicit coupling diverged in window"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("added-mass instability of serial-explicit"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("-fold over them (1.4"), std::string::npos) << msg;  // near |lambda| = 1.5
+    EXPECT_NE(msg.find("serial-implicit"), std::string::npos) << msg;
+  }
+  // Accepted windows before the stop are recorded: 2 to start the differences, 8 to watch.
+  EXPECT_GE(fx.recorder.records.size(), 10u);
+  EXPECT_LT(fx.recorder.records.size(), 20u);
+  // lambda = -0.4 oscillates too, but decays: it runs to the end.
+  Fixture stable("serial-explicit", 0.5, -0.8, "stability_probe = 0");
+  stable.spec.end_time = 3.0;
+  stable.spec.windows = 30;
+  EXPECT_NO_THROW(stable.run());
+  EXPECT_EQ(stable.recorder.records.size(), 30u);
+  // lambda = +0.9 with an offset growing 40 % a window: the interface grows 20-fold in 8
+  // windows, but smoothly (no sign change): it runs to the end.
+  Fixture smooth("serial-explicit", 0.9, 1.0, "stability_probe = 0");
+  smooth.fluid.offset_rate = 0.0;
+  smooth.spec.end_time = 3.0;
+  smooth.spec.windows = 30;
+  EXPECT_NO_THROW(smooth.run());
+  EXPECT_EQ(smooth.recorder.records.size(), 30u);
+}
+
 TEST(SerialImplicit, UnstableMapWithoutAccelerationIsReportedAsDiverged) {
   Fixture fx("serial-implicit", 2.0, -1.5);  // lambda = -3: plain iteration grows 3x per pass
   try {
