@@ -2,11 +2,13 @@
 // points: 2D curves (a circle sampled at N source and 1.3 N target points, the usual non-matching
 // pair), one 3D surface, the Wendland C2 dense/sparse crossover behind kDenseRbfLimit, and the
 // flag-sized case of Turek-Hron (solid 136, fluid 296 points) that a coupled run pays per
-// iteration. Setup is one construction (wall time); apply is the median of repeated samples
-// (bench/timing.hpp) of mapping two components.
+// iteration. Setup and apply are wall times, medians of repeated samples (apply: bench/timing.hpp)
+// of mapping two components.
 //
 //   bench_mapping_cost [max_points]    (default 10000)
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
@@ -25,9 +27,11 @@ PointCloud circle(std::size_t n, double phase) {
   c.dim = 2;
   c.cell_vertices = 2;
   for (std::size_t i = 0; i < n; ++i) {
-    const double t = phase + 2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n);
+    const double t =
+        phase + 2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n);
     c.coords.insert(c.coords.end(), {0.3 + 0.05 * std::cos(t), 0.2 + 0.05 * std::sin(t)});
-    c.cells.insert(c.cells.end(), {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>((i + 1) % n)});
+    c.cells.insert(c.cells.end(),
+                   {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>((i + 1) % n)});
   }
   return c;
 }
@@ -73,12 +77,23 @@ PointCloud surface(int n, double shift) {
 void row(const std::string& what, const PointCloud& from, const PointCloud& to, Options o) {
   std::printf("%-34s %6zu %6zu  ", what.c_str(), from.points(), to.points());
   try {
-    const Mapping m(from, to, o);
+    // Setup: the median of up to 5 constructions while they take less than 0.5 s in all (one
+    // for the large dense cases), so that a busy machine's hiccup is not the number.
+    std::vector<double> setups;
+    auto m = std::make_unique<Mapping>(from, to, o);
+    setups.push_back(m->setup_seconds());
+    double total = setups.back();
+    while (setups.size() < 5 && total < 0.5) {
+      m = std::make_unique<Mapping>(from, to, o);
+      setups.push_back(m->setup_seconds());
+      total += setups.back();
+    }
+    std::sort(setups.begin(), setups.end());
     const std::vector<double> in(2 * from.points(), 1.0);
     std::vector<double> out;
-    const auto t = partita::bench::time_solves([&] { m.apply(in, 2, out); }, 5);
-    std::printf("%10.4f %10.4f %s\n", 1e3 * m.setup_seconds(), t.wall_ms,
-                m.sparse_solver() ? "sparse" : "");
+    const auto t = partita::bench::time_solves([&] { m->apply(in, 2, out); }, 5);
+    std::printf("%10.4f %10.4f %s\n", 1e3 * setups[setups.size() / 2], t.wall_ms,
+                m->sparse_solver() ? "sparse" : "");
   } catch (const partita::Error& e) {
     std::printf("refused: %.70s...\n", e.what());
   }
@@ -109,8 +124,10 @@ int main(int argc, char** argv) {
   std::printf("-- Wendland C2 dense vs sparse (2D circle, automatic radius)\n");
   for (std::size_t n : {100, 300, 500, 1000, 2000}) {
     const PointCloud from = circle(n, 0.0), to = circle(n * 13 / 10, 0.1);
-    row("2D wendland dense", from, to, opt(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::dense));
-    row("2D wendland sparse", from, to, opt(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::sparse));
+    row("2D wendland dense", from, to,
+        opt(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::dense));
+    row("2D wendland sparse", from, to,
+        opt(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::sparse));
   }
   std::printf("-- 3D surface, triangles\n");
   const PointCloud s_from = surface(44, 0.0), s_to = surface(50, 0.3);

@@ -25,8 +25,9 @@ const std::string kTo = "the mesh mapped to";
 std::string unknown(const std::string& what, const std::string& name,
                     const std::vector<std::string>& accepted) {
   std::string hint = nearest_name(name, accepted);
-  return "unknown mapping " + what + " " + backticked(name) + ". Accepted values: " +
-         join_quoted(accepted) + "." + (hint.empty() ? "" : " Did you mean " + backticked(hint) + "?");
+  return "unknown mapping " + what + " " + backticked(name) +
+         ". Accepted values: " + join_quoted(accepted) + "." +
+         (hint.empty() ? "" : " Did you mean " + backticked(hint) + "?");
 }
 
 std::string coords_text(const PointCloud& c, std::size_t i) {
@@ -34,7 +35,8 @@ std::string coords_text(const PointCloud& c, std::size_t i) {
   s.precision(10);
   s << "(";
   for (int d = 0; d < c.dim; ++d)
-    s << (d ? ", " : "") << c.coords[i * static_cast<std::size_t>(c.dim) + static_cast<std::size_t>(d)];
+    s << (d ? ", " : "")
+      << c.coords[i * static_cast<std::size_t>(c.dim) + static_cast<std::size_t>(d)];
   s << ")";
   return s.str();
 }
@@ -66,9 +68,9 @@ void check_cloud(const PointCloud& c, const std::string& name) {
                       (c.dim == 2 ? "2 (segments)" : "3 (triangles)") + " or 0 (no cells).");
   const auto nv = static_cast<std::size_t>(c.cell_vertices);
   if (c.cells.empty() || c.cells.size() % nv != 0)
-    throw ConfigError(name + " has " + std::to_string(c.cells.size()) +
-                      " cell indices, not a positive multiple of cell_vertices = " +
-                      std::to_string(nv) + ".");
+    throw ConfigError(
+        name + " has " + std::to_string(c.cells.size()) +
+        " cell indices, not a positive multiple of cell_vertices = " + std::to_string(nv) + ".");
   // Extent, for the size below which a cell counts as degenerate.
   const auto dim = static_cast<std::size_t>(c.dim);  // == nv
   double extent = 0.0;
@@ -153,8 +155,9 @@ Mapping::Mapping(const PointCloud& from, const PointCloud& to, const Options& op
         "rbf-thin-plate needs polynomial = true: r^2 log r is only conditionally positive "
         "definite (of order 2), so its system without the linear polynomial can be singular.");
   if (options.method == Method::rbf_thin_plate && options.solver == RbfSolver::sparse)
-    throw ConfigError("rbf-thin-plate has global support (a full matrix): no sparse solver; "
-                      "use rbf-wendland-c2 for a sparse system.");
+    throw ConfigError(
+        "rbf-thin-plate has global support (a full matrix): no sparse solver; "
+        "use rbf-wendland-c2 for a sparse system.");
   s.from_points = from.points();
   s.to_points = to.points();
   const bool conservative = options.constraint == Constraint::conservative;
@@ -181,8 +184,7 @@ Mapping::Mapping(const PointCloud& from, const PointCloud& to, const Options& op
       break;
   }
   if (conservative && !s.rbf) s.sparse = detail::SparseOperator(s.sparse.transpose());
-  s.setup_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 Mapping::~Mapping() = default;
@@ -198,8 +200,8 @@ void Mapping::apply(std::span<const double> in, int components, std::vector<doub
   if (in.size() != s.from_points * c)
     throw std::invalid_argument("Mapping::apply: got " + std::to_string(in.size()) +
                                 " values, expected " + std::to_string(s.from_points) +
-                                " points x " + std::to_string(c) + " components = " +
-                                std::to_string(s.from_points * c) + ".");
+                                " points x " + std::to_string(c) +
+                                " components = " + std::to_string(s.from_points * c) + ".");
   out.resize(s.to_points * c);
   const detail::ConstValues x(in.data(), static_cast<Eigen::Index>(s.from_points), components);
   detail::Values y(out.data(), static_cast<Eigen::Index>(s.to_points), components);

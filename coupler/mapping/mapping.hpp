@@ -89,12 +89,12 @@ struct Options {
 
 inline constexpr double kAutoSupportFactor = 5.0;
 
-Method method_from(const std::string& name);  // "nearest-neighbor", "nearest-projection",
-                                              // "rbf-wendland-c2", "rbf-thin-plate"
+Method method_from(const std::string& name);          // "nearest-neighbor", "nearest-projection",
+                                                      // "rbf-wendland-c2", "rbf-thin-plate"
 Constraint constraint_from(const std::string& name);  // "consistent", "conservative"
 std::string to_string(Method method);
 std::string to_string(Constraint constraint);
-const std::vector<std::string>& method_names();      // for case-file errors
+const std::vector<std::string>& method_names();  // for case-file errors
 const std::vector<std::string>& constraint_names();
 
 class Mapping {

@@ -1,6 +1,6 @@
 // Nearest-neighbour and nearest-projection operators (de Boer, van Zuijlen & Bijl 2007,
 // "Review of coupling methods for non-matching meshes", CMAME 196:1515-1525,
-// doi:10.1016/j.cma.2006.03.017, sections 3.1 and 3.2).
+// doi:10.1016/j.cma.2006.03.017).
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,7 +1,7 @@
 // Radial basis function interpolation with the linear polynomial, as an augmented
 // (saddle-point) system (Lindner, Mehl & Uekermann 2017, "Radial basis function interpolation
-// for black-box multi-physics simulations", Coupled Problems 2017; de Boer et al. 2007, sec. 3.3;
-// Wendland 2005, "Scattered Data Approximation", ch. 8).
+// for black-box multi-physics simulations", Coupled Problems 2017; de Boer et al. 2007;
+// Wendland 2005, "Scattered Data Approximation").
 //
 // With system points y_1..y_n (src), values f and the polynomial basis q_1..q_m (1 and the
 // determined linear directions), the interpolant s(x) = sum_j alpha_j phi(|x - y_j|) +
@@ -19,7 +19,7 @@
 // s^2 log(s) r^2, and sum_j alpha_j |x - y_j|^2 is a constant when P^T alpha = 0.
 //
 // Thin-plate spline in 3D: r^2 log r is the 2D biharmonic kernel, but it is conditionally
-// positive definite of order 2 in every dimension (Wendland 2005, Thm. 8.17), so with the
+// positive definite of order 2 in every dimension (Wendland 2005, thin-plate splines), so with the
 // linear polynomial the 3D system is uniquely solvable too; preCICE uses the same form in 3D.
 //
 // Degenerate point sets: all points on a line in 2D (a straight flag edge), on a plane or a line
@@ -59,12 +59,12 @@ constexpr double kDegenerateDirection = 1e-8;
 struct RbfOperator::Impl {
   Method method = Method::rbf_thin_plate;
   int dim = 2;
-  std::size_t n = 0, m = 0;       // src, dst points
-  Eigen::VectorXd centre;         // m, src centroid
-  double scale = 1.0;             // m, src extent
-  Eigen::MatrixXd directions;     // dim x (terms - 1): the kept linear directions
-  int terms = 0;                  // polynomial terms (0 without polynomial)
-  double rho = 0.0;               // support radius, scaled coordinates
+  std::size_t n = 0, m = 0;    // src, dst points
+  Eigen::VectorXd centre;      // m, src centroid
+  double scale = 1.0;          // m, src extent
+  Eigen::MatrixXd directions;  // dim x (terms - 1): the kept linear directions
+  int terms = 0;               // polynomial terms (0 without polynomial)
+  double rho = 0.0;            // support radius, scaled coordinates
   bool use_sparse = false;
   // dense: the operator itself, m x n
   Eigen::MatrixXd dense;
@@ -158,7 +158,8 @@ void RbfOperator::Impl::factor_dense(const Eigen::MatrixXd& ys, const Eigen::Mat
   const Eigen::Index size = ni + terms;
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(size, size);
   for (Eigen::Index j = 0; j < ni; ++j)
-    for (Eigen::Index i = j; i < ni; ++i) a(i, j) = a(j, i) = phi((ys.row(i) - ys.row(j)).squaredNorm());
+    for (Eigen::Index i = j; i < ni; ++i)
+      a(i, j) = a(j, i) = phi((ys.row(i) - ys.row(j)).squaredNorm());
   const Eigen::MatrixXd p = polynomial(ys);
   a.topRightCorner(ni, terms) = p;
   a.bottomLeftCorner(terms, ni) = p.transpose();
@@ -252,12 +253,12 @@ RbfOperator::RbfOperator(const PointCloud& src, const PointCloud& dst, const Opt
                  (options.solver == RbfSolver::sparse ||
                   (options.solver == RbfSolver::automatic && s.n > kDenseRbfLimit));
   if (!s.use_sparse && s.n > kMaxDenseRbfPoints)
-    throw ConfigError(to_string(options.method) + " on " + std::to_string(s.n) + " points of " +
-                      src_name + " needs a dense " + std::to_string(s.n) + "^2 system (" +
-                      std::to_string(16.0 * static_cast<double>(s.n) *
-                                     static_cast<double>(s.n) / 1e9) +
-                      " GB); the limit is " + std::to_string(kMaxDenseRbfPoints) +
-                      " points. Use rbf-wendland-c2 (sparse) or nearest-projection.");
+    throw ConfigError(
+        to_string(options.method) + " on " + std::to_string(s.n) + " points of " + src_name +
+        " needs a dense " + std::to_string(s.n) + "^2 system (" +
+        std::to_string(16.0 * static_cast<double>(s.n) * static_cast<double>(s.n) / 1e9) +
+        " GB); the limit is " + std::to_string(kMaxDenseRbfPoints) +
+        " points. Use rbf-wendland-c2 (sparse) or nearest-projection.");
   if (s.use_sparse)
     s.factor_sparse(ys, yd);
   else

@@ -50,8 +50,7 @@ void KdTree::build(std::size_t lo, std::size_t hi) {
   build(mid + 1, hi);
 }
 
-std::uint32_t KdTree::nearest(const double* p, double* squared_distance,
-                              std::uint32_t skip) const {
+std::uint32_t KdTree::nearest(const double* p, double* squared_distance, std::uint32_t skip) const {
   std::uint32_t best = kNone;
   double best_d2 = std::numeric_limits<double>::infinity();
   nearest(p, skip, 0, index_.size(), best, best_d2);

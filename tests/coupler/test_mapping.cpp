@@ -55,7 +55,8 @@ TEST(MappingExactness, LinearFieldOnACurveIn2D) {
   // would return the value at the projected point).
   const PointCloud from = circle(60, 0.05, 0.1);
   const PointCloud to = points_on_cells(from, 45, 7);
-  for (const auto& o : kLinearExact) EXPECT_LT(relative_error(from, to, o, linear2d), kExact) << label(o);
+  for (const auto& o : kLinearExact)
+    EXPECT_LT(relative_error(from, to, o, linear2d), kExact) << label(o);
 }
 
 TEST(MappingExactness, LinearFieldOnScatteredPointsIn2D) {
@@ -66,7 +67,8 @@ TEST(MappingExactness, LinearFieldOnScatteredPointsIn2D) {
 TEST(MappingExactness, LinearFieldOnATriangulatedSurfaceIn3D) {
   const PointCloud from = surface3d(12);
   const PointCloud to = points_on_cells(from, 120, 3);
-  for (const auto& o : kLinearExact) EXPECT_LT(relative_error(from, to, o, linear3d), kExact) << label(o);
+  for (const auto& o : kLinearExact)
+    EXPECT_LT(relative_error(from, to, o, linear3d), kExact) << label(o);
   // RBF also off the surface: the polynomial is the full linear one (the surface is curved).
   PointCloud off = to;
   for (std::size_t i = 2; i < off.coords.size(); i += 3) off.coords[i] += 0.05;
@@ -74,10 +76,9 @@ TEST(MappingExactness, LinearFieldOnATriangulatedSurfaceIn3D) {
 }
 
 TEST(MappingExactness, ConstantsByEveryMethod) {
-  const std::vector<Options> all = {options(Method::nearest_neighbor),
-                                    options(Method::nearest_projection),
-                                    options(Method::rbf_thin_plate),
-                                    options(Method::rbf_wendland_c2)};
+  const std::vector<Options> all = {
+      options(Method::nearest_neighbor), options(Method::nearest_projection),
+      options(Method::rbf_thin_plate), options(Method::rbf_wendland_c2)};
   // Off-curve targets: a constant survives any projection.
   const PointCloud from2 = circle(50, 0.05, 0.0), to2 = circle(37, 0.051, 0.3);
   const PointCloud from3 = surface3d(8);
@@ -122,8 +123,8 @@ std::vector<double> random_forces(std::size_t n, int dim, unsigned seed) {
   return f;
 }
 
-void expect_conserved(const PointCloud& from, const PointCloud& to, Method method,
-                      bool moment_too, const std::string& what) {
+void expect_conserved(const PointCloud& from, const PointCloud& to, Method method, bool moment_too,
+                      const std::string& what) {
   const Options o = options(method, Constraint::conservative);
   const auto in = random_forces(from.points(), from.dim, 11);
   const auto out = map(from, to, o, in, from.dim);
@@ -169,8 +170,8 @@ TEST(MappingConservation, NearestNeighborMovesEachForceToOnePoint) {
   PointCloud from, to;
   from.coords = {0, 0, 1, 0};
   to.coords = {0.1, 0, 0.8, 0};
-  const auto out = map(from, to, options(Method::nearest_neighbor, Constraint::conservative),
-                       {1, 2, 3, 4}, 2);
+  const auto out =
+      map(from, to, options(Method::nearest_neighbor, Constraint::conservative), {1, 2, 3, 4}, 2);
   EXPECT_EQ(out, (std::vector<double>{1, 2, 3, 4}));
   const auto swapped = map(from, to, options(Method::nearest_neighbor), {1, 2, 3, 4}, 2);
   EXPECT_EQ(swapped, (std::vector<double>{1, 2, 3, 4}));
@@ -202,7 +203,8 @@ TEST(MappingDegenerate, FlatAndStraightSetsIn3D) {
   for (std::size_t i = 2; i < plane.coords.size(); i += 3) plane.coords[i] = 0.4;
   const PointCloud on_plane = points_on_cells(plane, 30, 4);
   line.dim = 3;
-  for (int i = 0; i < 20; ++i) line.coords.insert(line.coords.end(), {0.1 * i, 0.05 * i, -0.02 * i});
+  for (int i = 0; i < 20; ++i)
+    line.coords.insert(line.coords.end(), {0.1 * i, 0.05 * i, -0.02 * i});
   PointCloud on_line = line;
   on_line.coords.resize(on_line.coords.size() - 3);
   for (std::size_t i = 0; i < on_line.coords.size(); ++i) on_line.coords[i] *= 1.03;
@@ -221,8 +223,10 @@ TEST(MappingRbf, DenseAndSparseWendlandAgree) {
     return std::vector<double>{std::sin(3 * x[0]) * std::cos(2 * x[1])};
   };
   const auto in = sample(from, f);
-  const Mapping dense(from, to, options(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::dense));
-  const Mapping sparse(from, to, options(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::sparse));
+  const Mapping dense(from, to,
+                      options(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::dense));
+  const Mapping sparse(from, to,
+                       options(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::sparse));
   EXPECT_FALSE(dense.sparse_solver());
   EXPECT_TRUE(sparse.sparse_solver());
   EXPECT_DOUBLE_EQ(dense.support_radius(), sparse.support_radius());
@@ -235,8 +239,10 @@ TEST(MappingRbf, DenseAndSparseWendlandAgree) {
   EXPECT_LT(max_diff(a, b), 1e-10);
   // The same for the conservative (transposed) operator.
   const auto in2 = sample(to, f);
-  const Mapping dc(to, from, options(Method::rbf_wendland_c2, Constraint::conservative, RbfSolver::dense));
-  const Mapping sc(to, from, options(Method::rbf_wendland_c2, Constraint::conservative, RbfSolver::sparse));
+  const Mapping dc(to, from,
+                   options(Method::rbf_wendland_c2, Constraint::conservative, RbfSolver::dense));
+  const Mapping sc(to, from,
+                   options(Method::rbf_wendland_c2, Constraint::conservative, RbfSolver::sparse));
   dc.apply(in2, 1, a);
   sc.apply(in2, 1, b);
   EXPECT_LT(max_diff(a, b), 1e-10);

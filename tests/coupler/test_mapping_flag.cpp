@@ -64,9 +64,12 @@ TEST(MappingFlag, ForcesFromTheFluidToTheSolid) {
     const double x = fluid.coords[2 * i], y = fluid.coords[2 * i + 1];
     const double p = 100 + 400 * (x - 0.25) / kL;
     double nx = 0, ny = 0;
-    if (std::abs(y - 0.19) < 1e-12) ny = -1;
-    else if (std::abs(y - 0.21) < 1e-12) ny = 1;
-    else nx = x > 0.4 ? 1 : -1;
+    if (std::abs(y - 0.19) < 1e-12)
+      ny = -1;
+    else if (std::abs(y - 0.21) < 1e-12)
+      ny = 1;
+    else
+      nx = x > 0.4 ? 1 : -1;
     f.push_back(-kFluidH * p * nx + kFluidH * 5.0 * ny);
     f.push_back(-kFluidH * p * ny);
   }
@@ -144,14 +147,14 @@ TEST(MappingOrder, ThinPlateSplineIsThirdOrderHere) {
 TEST(MappingOrder, WendlandFixedRadiusIsFourthOrderAutomaticRadiusSaturates) {
   // Fixed support radius 0.03 m (non-stationary): measured 4.01. With the automatic radius
   // (5 spacings, stationary: the support shrinks with h) the error stops falling at 6.5e-4,
-  // as stationary RBF interpolation does (Wendland 2005, sec. 11.4): a fixed radius in metres
+  // as stationary RBF interpolation does (Wendland 2005): a fixed radius in metres
   // is the choice for accuracy, the automatic one for a cost that stays linear in N.
   Options fixed = options(Method::rbf_wendland_c2);
   fixed.support_radius = 0.03;
   EXPECT_NEAR(measured_order(fixed), 4.0, 0.2);
   std::vector<double> e;
   measured_order(options(Method::rbf_wendland_c2), &e);
-  EXPECT_LT(e.back(), 1e-3);       // measured 6.5e-4 at N = 256
+  EXPECT_LT(e.back(), 1e-3);        // measured 6.5e-4 at N = 256
   EXPECT_GT(e.back(), 0.5 * e[1]);  // and 6.8e-4 at N = 64: saturated
 }
 
