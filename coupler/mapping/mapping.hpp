@@ -64,10 +64,10 @@ enum class RbfSolver { automatic, dense, sparse };
 
 // Wendland C2 with more system points than this is solved with Eigen's sparse LU. Measured by
 // bench/mapping_cost.cpp (BENCHMARKS.md, "Data mapping between non-matching interfaces") on a 2D
-// curve with the automatic radius: the sparse setup is cheaper at every size measured (0.34 vs
-// 0.61 ms at 100 points, 0.87 vs 21 ms at 300, 17 vs 850 ms at 1000), apply about equal at 100
-// (0.027 vs 0.020 ms). Below 200 points both cost under a millisecond, and the dense path keeps
-// its condition estimate (a NumericalError for a near-singular matrix), so it is kept there.
+// curve with the automatic radius: the sparse setup is cheaper at every size measured (0.35 vs
+// 0.61 ms at 100 points, 1.7 vs 24 ms at 300, 8.4 vs 622 ms at 1000), apply equal at 100 (0.019
+// ms both). Below 200 points both cost under a millisecond, and the dense path keeps its
+// condition estimate (a NumericalError for a near-singular matrix), so it is kept there.
 inline constexpr std::size_t kDenseRbfLimit = 200;
 
 // A dense RBF system of more points than this is refused (ConfigError naming the memory it
