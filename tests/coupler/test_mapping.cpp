@@ -13,6 +13,7 @@
 
 #include "coupler/mapping/mapping.hpp"
 #include "mapping_fixtures.hpp"
+#include "partita/common/error.hpp"
 
 namespace partita::coupler::mapping::test {
 namespace {
@@ -260,6 +261,30 @@ TEST(MappingRbf, ConservativeIsTheTransposeOfTheReverseConsistent) {
     const double rhs = std::inner_product(f.begin(), f.end(), cg.begin(), 0.0);
     EXPECT_NEAR(lhs, rhs, 1e-12 * (std::abs(lhs) + 1.0)) << to_string(m);
   }
+}
+
+TEST(MappingProjection, BeyondTheEndsOfAnOpenPolylineTheValueIsTheEndPoints) {
+  // Segments (0,0)-(1,0)-(2,0); f = 10 x + 1 at the nodes. Targets at x = -0.5 (beyond the
+  // start), 1.25 at y = 0.3 (off the line, projects to x = 1.25) and 3 (beyond the end).
+  PointCloud line;
+  line.coords = {0, 0, 1, 0, 2, 0};
+  line.cell_vertices = 2;
+  line.cells = {0, 1, 1, 2};
+  PointCloud to;
+  to.coords = {-0.5, 0.1, 1.25, 0.3, 3, 0};
+  const auto out = map(line, to, options(Method::nearest_projection), {1, 11, 21}, 1);
+  EXPECT_DOUBLE_EQ(out[0], 1.0);
+  EXPECT_DOUBLE_EQ(out[1], 13.5);
+  EXPECT_DOUBLE_EQ(out[2], 21.0);
+}
+
+TEST(MappingRbf, ASupportRadiusFarLargerThanTheMeshIsANumericalError) {
+  // rho = 1e4 m on points 0.05 m apart: every phi is 1 - O(1e-11), A is singular to working
+  // precision and the dense path says so instead of returning noise.
+  Options o = options(Method::rbf_wendland_c2, Constraint::consistent, RbfSolver::dense);
+  o.support_radius = 1e4;
+  const PointCloud c = circle(20, 0.05, 0.0);
+  EXPECT_THROW(Mapping(c, c, o), NumericalError);
 }
 
 TEST(MappingNames, RoundTripAndDefaults) {
