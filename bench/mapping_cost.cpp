@@ -8,9 +8,9 @@
 //   bench_mapping_cost [max_points]    (default 10000)
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <numbers>
 #include <string>
 
