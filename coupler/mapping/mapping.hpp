@@ -63,9 +63,12 @@ enum class Constraint { consistent, conservative };
 enum class RbfSolver { automatic, dense, sparse };
 
 // Wendland C2 with more system points than this is solved with Eigen's sparse LU. Measured by
-// bench/mapping_cost.cpp (BENCHMARKS.md, "Data mapping"): with the automatic support radius the
-// sparse setup is cheaper than the dense one from about 500 points on in 2D.
-inline constexpr std::size_t kDenseRbfLimit = 1000;
+// bench/mapping_cost.cpp (BENCHMARKS.md, "Data mapping between non-matching interfaces") on a 2D
+// curve with the automatic radius: the sparse setup is cheaper at every size measured (0.35 vs
+// 0.61 ms at 100 points, 1.7 vs 24 ms at 300, 8.4 vs 622 ms at 1000), apply equal at 100 (0.019
+// ms both). Below 200 points both cost under a millisecond, and the dense path keeps its
+// condition estimate (a NumericalError for a near-singular matrix), so it is kept there.
+inline constexpr std::size_t kDenseRbfLimit = 200;
 
 // A dense RBF system of more points than this is refused (ConfigError naming the memory it
 // would take): its matrix and the precomputed operator would take 2 * 8 * n^2 bytes (1.0 GB at
@@ -86,12 +89,12 @@ struct Options {
 
 inline constexpr double kAutoSupportFactor = 5.0;
 
-Method method_from(const std::string& name);  // "nearest-neighbor", "nearest-projection",
-                                              // "rbf-wendland-c2", "rbf-thin-plate"
+Method method_from(const std::string& name);          // "nearest-neighbor", "nearest-projection",
+                                                      // "rbf-wendland-c2", "rbf-thin-plate"
 Constraint constraint_from(const std::string& name);  // "consistent", "conservative"
 std::string to_string(Method method);
 std::string to_string(Constraint constraint);
-const std::vector<std::string>& method_names();      // for case-file errors
+const std::vector<std::string>& method_names();  // for case-file errors
 const std::vector<std::string>& constraint_names();
 
 class Mapping {
