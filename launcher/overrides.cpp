@@ -50,6 +50,28 @@ std::string apply_overrides(const std::filesystem::path& case_file,
         t->insert(parts[i], toml::table{});
         n = t->get(parts[i]);
       }
+      if (n->is_array()) {
+        // An array of tables ([[materials]]): the next part is the index, from 0.
+        toml::array& arr = *n->as_array();
+        const std::string& idx = parts[i + 1];
+        const bool number = !idx.empty() && idx.find_first_not_of("0123456789") == std::string::npos;
+        if (!number || i + 2 >= parts.size()) {
+          throw ConfigError("--set " + a + ": `" + parts[i] + "` in " + case_file.string() +
+                            " is an array (" + std::to_string(arr.size()) +
+                            " elements): name an element by its index from 0 and then its key, "
+                            "e.g. --set " + parts[i] + ".0.<key>=VALUE.");
+        }
+        const std::size_t k = std::stoul(idx);
+        if (k >= arr.size() || !arr.get(k)->is_table()) {
+          throw ConfigError("--set " + a + ": `" + parts[i] + "` in " + case_file.string() +
+                            " has " + std::to_string(arr.size()) + " elements (indices 0 to " +
+                            std::to_string(arr.size() == 0 ? 0 : arr.size() - 1) +
+                            "), and its element " + idx + " is not there or not a table.");
+        }
+        t = arr.get(k)->as_table();
+        ++i;  // the index was consumed
+        continue;
+      }
       if (!n->is_table()) {
         throw ConfigError("--set " + a + ": `" + parts[i] + "` in " + case_file.string() +
                           " is not a table, so it has no key `" + parts[i + 1] + "`.");

@@ -64,8 +64,13 @@ def parse_value(text):
 
 
 def get_key(doc, key, default=None):
+    """The value at a dotted case-file key; a number part indexes an array of tables
+    (participants.solid.settings.materials.0.density), as `fsi run --set` does."""
     cur = doc
     for part in key.split("."):
+        if isinstance(cur, list) and part.isdigit() and int(part) < len(cur):
+            cur = cur[int(part)]
+            continue
         if not isinstance(cur, dict) or part not in cur:
             return default
         cur = cur[part]
@@ -104,6 +109,7 @@ def short(key):
     return {"run.window_size": "window size dt [s]",
             "participants.solid.settings.young_modulus": "wall stiffness E [Pa]",
             "participants.solid.settings.wall_density": "wall density rho_s [kg/m^3]",
+            "participants.solid.settings.materials.0.density": "solid density rho_s [kg/m^3]",
             "method": "coupling"}.get(key, key)
 
 

@@ -99,3 +99,23 @@ TEST(TurekHronFsi, Fsi3ExplicitIsWarnedAboutAndStopsWithTheAddedMassError) {
   EXPECT_GT(summary_number(r.dir, "probe_amplification"), 1.0);
   EXPECT_LT(summary_number(r.dir, "windows"), 60.0);  // stopped, not run to the solid's failure
 }
+
+// --set reaches an element of an array of tables by its index (the density-ratio sweep sets
+// participants.solid.settings.materials.0.density); a missing index or element says so.
+TEST(TurekHronFsi, SetNamesAnArrayOfTablesElementByItsIndex) {
+  const auto ok = fsi("check", source("cases/turek_hron_fsi3"),
+                      {"participants.solid.settings.materials.0.density=500.0"}, "set-index");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  const auto far = fsi("check", source("cases/turek_hron_fsi3"),
+                       {"participants.solid.settings.materials.3.density=500.0"}, "set-far");
+  EXPECT_EQ(far.code, 2) << far.output;
+  EXPECT_NE(far.output.find("has 1 elements (indices 0 to 0), and its element 3 is not there"),
+            std::string::npos)
+      << far.output;
+  const auto bare = fsi("check", source("cases/turek_hron_fsi3"),
+                        {"participants.solid.settings.materials.density=500.0"}, "set-bare");
+  EXPECT_EQ(bare.code, 2) << bare.output;
+  EXPECT_NE(bare.output.find("is an array (1 elements): name an element by its index from 0"),
+            std::string::npos)
+      << bare.output;
+}
