@@ -23,3 +23,9 @@ add_test(NAME tools.2d2_stats
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_2d2_stats.py
           --source ${CMAKE_SOURCE_DIR})
 set_tests_properties(tools.2d2_stats PROPERTIES LABELS unit TIMEOUT 60)
+
+# tools/fsi_stats.py (Turek-Hron FSI2/FSI3 periodic values) on synthetic run folders.
+add_test(NAME tools.fsi_stats
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_fsi_stats.py
+          --source ${CMAKE_SOURCE_DIR})
+set_tests_properties(tools.fsi_stats PROPERTIES LABELS unit TIMEOUT 60)
