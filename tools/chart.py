@@ -78,11 +78,18 @@ def get_key(doc, key, default=None):
 
 
 def set_key(doc, key, value):
+    """Sets a dotted key; a number part indexes an array of tables (as get_key reads it)."""
     parts = key.split(".")
     cur = doc
     for p in parts[:-1]:
-        cur = cur.setdefault(p, {})
-    cur[parts[-1]] = value
+        if isinstance(cur, list) and p.isdigit() and int(p) < len(cur):
+            cur = cur[int(p)]
+        else:
+            cur = cur.setdefault(p, {})
+    if isinstance(cur, list) and parts[-1].isdigit() and int(parts[-1]) < len(cur):
+        cur[int(parts[-1])] = value
+    else:
+        cur[parts[-1]] = value
 
 
 def case_file_of(path):
