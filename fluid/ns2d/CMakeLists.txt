@@ -25,7 +25,8 @@ target_link_libraries(partita_ns2d
 
 # The coupled loop (participant modes) is apart so that partita_ns2d does not need the transport.
 add_library(partita_ns2d_participant STATIC
-  src/participant.cpp src/participant_run.cpp src/participant_state.cpp)
+  src/participant.cpp src/participant_sharp.cpp src/participant_run.cpp
+  src/participant_state.cpp)
 target_link_libraries(partita_ns2d_participant
   PUBLIC partita_ns2d partita_interfaces PRIVATE partita_warnings)
 

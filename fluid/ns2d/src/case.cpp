@@ -319,10 +319,24 @@ CaseSpec read_case(const Config& root, bool participant) {
                     "body is imposed on the grid faces (docs/fluid_ns2d.md, \"Sharp bodies\")");
         }
       }
-      if (b.has("coupling") || b.has("solid_density")) {
-        b.fail(b.has("coupling") ? "coupling" : "solid_density",
-               "does not apply to a sharp body: `forcing = \"sharp\"` holds a body fixed in "
-               "the grid; couple a body through `forcing = \"diffuse\"`");
+      if (b.has("solid_density")) {
+        b.fail("solid_density", "does not apply to a sharp body (the mixture density of the "
+                                "semi-implicit IFEM needs delta-function volume points)");
+      }
+      // A sharp body couples by velocity only (the participant moves its outline with the
+      // partner's motion, Solver::move_sharp_body); its traction is the stress at its outline
+      // (Solver::sharp_traction), so `traction` and `traction_probe` have nothing to choose.
+      if (b.has("coupling") && b.string("coupling", "none") == "force") {
+        b.fail("coupling", "= \"force\" does not apply to a sharp body (the IFEM spreads forces "
+                           "with delta functions); use `coupling = \"velocity\"` or "
+                           "`forcing = \"diffuse\"`");
+      }
+      for (const char* k : {"traction", "traction_probe"}) {
+        if (b.has(k)) {
+          b.fail(k, "does not apply to a sharp body: its traction is always the stress at its "
+                    "outline (Solver::sharp_traction, docs/fluid_ns2d.md, \"A sharp coupled "
+                    "body\"); remove it");
+        }
       }
     }
     c.kernel = delta_kernel_from_name(b.choice("kernel", {"roma3", "peskin4"}, "roma3"));

@@ -82,8 +82,12 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
   auto& bodies = solver_->bodies();
   body_index_ = 0;  // make_solver adds every diffuse body in order (sharp ones apart)
   for (std::size_t b = 0; b < coupled; ++b) body_index_ += spec.bodies[b].sharp ? 0 : 1;
-  ref_ = bodies[body_index_]->points();
-  area_ = bodies[body_index_]->body_area();
+  if (body.sharp) {
+    setup_sharp(body);  // ref_ and area_ from its resampled outline
+  } else {
+    ref_ = bodies[body_index_]->points();
+    area_ = bodies[body_index_]->body_area();
+  }
   // A force-coupled body from a gmsh surface group is the solid's volume: its points are the
   // mesh nodes in ascending order with their HRZ areas (CircleBody::volume_points), the points
   // partita-solid's IFEM mode declares for the same mesh, so the coupler sees identical meshes.
@@ -119,6 +123,7 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
     ref_xy_[2 * k + 1] = ref_.y[k];
     weight_[k] = volume ? ref_.dv[k] : ref_.dv[k] / h;  // m^2 (HRZ area) or m (arc length)
   }
+  if (sharp_) weight_ = outline_weights(ref_xy_);
   probe_ = body.traction_probe * h;
   stress_.assign(2 * n, 0.0);
   u_start_.assign(2 * n, 0.0);
@@ -232,7 +237,9 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
   const double rho = spec_.density;
   std::vector<std::array<double, 2>> fixed(spec_.bodies.size(), {0.0, 0.0});
 
-  if (mode_ == BodyCoupling::velocity) {
+  if (sharp_) {
+    sharp_window(steps, velocity, displacement, step, fixed);
+  } else if (mode_ == BodyCoupling::velocity) {
     std::vector<double> sum(2 * n, 0.0), u_prev = u_start_, u_j(2 * n), x_j = ref_xy_;
     std::vector<double> stress(2 * n, 0.0);
     std::vector<double> shares = inertia_shares(ref_, area_);
@@ -327,8 +334,9 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
   const std::array<double, 2> coupled = total_force();
   const double sign = mode_ == BodyCoupling::velocity ? 1.0 : -1.0;  // force mode: on the fluid
   for (std::size_t b = 0; b < fixed.size(); ++b) {
-    body_forces_[b] = b == coupled_ ? std::array<double, 2>{sign * coupled[0], sign * coupled[1]}
-                                    : std::array<double, 2>{fixed[b][0] / steps, fixed[b][1] / steps};
+    body_forces_[b] = b != coupled_ ? std::array<double, 2>{fixed[b][0] / steps, fixed[b][1] / steps}
+                      : sharp_  ? sharp_force_
+                                : std::array<double, 2>{sign * coupled[0], sign * coupled[1]};
   }
 }
 
@@ -403,7 +411,7 @@ std::vector<std::uint32_t> CoupledFluid::interface_segments() const {
 }
 
 std::vector<double> CoupledFluid::traction() const {
-  return stress_traction_ ? stress_ : forcing_traction();
+  return stress_traction_ || sharp_ ? stress_ : forcing_traction();
 }
 
 std::vector<double> CoupledFluid::forcing_traction() const {
@@ -432,6 +440,9 @@ CoupledFluid::Memory CoupledFluid::memory() const {
 }
 
 void CoupledFluid::set_memory(const Memory& m) {
+  // The solver's State does not hold the outline: the sharp body goes back to its window-start
+  // outline and velocities first; restore then resets the fresh faces that move marked.
+  if (sharp_) place_sharp(m.d_start, m.u_start);
   solver_->restore(m.solver);
   u_start_ = m.u_start;
   d_start_ = m.d_start;

@@ -12,7 +12,7 @@ namespace partita::ns2d {
 namespace {
 
 std::string tag_of(BodyCoupling c) {
-  return std::string("partita-fluid2d ") + (c == BodyCoupling::force ? "force" : "velocity") + " 3";
+  return std::string("partita-fluid2d ") + (c == BodyCoupling::force ? "force" : "velocity") + " 4";
 }
 
 std::span<const double> span_of(const Vec& v) {
@@ -60,6 +60,11 @@ std::vector<std::uint8_t> CoupledFluid::save_state(std::uint64_t window) const {
   w.put(span_of(m.x));
   w.put(span_of(m.u_last));
   w.put(static_cast<std::uint64_t>(m.substeps));
+  // Blob version 4: the sharp bodies' held momentum (x, y per body; the fresh faces are none
+  // at a window's start, the state being taken after a step).
+  std::vector<double> held;
+  for (const auto& h : m.solver.sharp_held) held.insert(held.end(), {h[0], h[1]});
+  w.put(span_of(held));
   return w.bytes();
 }
 
@@ -105,6 +110,12 @@ void CoupledFluid::restore_state(std::span<const std::uint8_t> blob, std::uint64
     r.get_doubles(std::span<double>(v->data(), v->size()));
   }
   m.substeps = static_cast<int>(r.get_u64());
+  const std::vector<double> held = r.get_doubles();
+  if (held.size() != 2 * solver_->sharp_bodies().size())
+    throw Error("restart state: saved with " + std::to_string(held.size() / 2) +
+                " sharp bodies, this case has " + std::to_string(solver_->sharp_bodies().size()) +
+                " (the [[body]] list changed?)");
+  for (std::size_t k = 0; k + 1 < held.size(); k += 2) m.solver.sharp_held.push_back({held[k], held[k + 1]});
   r.expect_end();
   set_memory(m);
 }

@@ -534,7 +534,7 @@ void Solver::step(double dt) {
 Solver::State Solver::state() const {
   return State{u_,      v_,     p_,          nu_old_,      nv_old_,     dt_old_, t_,
                times_.steps, p_prev_, p_time_, p_prev_time_, have_p_time_, r_u_, r_v_,
-               indicator_};
+               indicator_,   sharp_held_, fresh_u_, fresh_v_};
 }
 
 void Solver::restore(const State& s) {
@@ -576,6 +576,20 @@ void Solver::restore(const State& s) {
                   " is " + std::to_string((*r)[k]) + "; it must be finite and positive");
     }
   }
+  if (!s.sharp_held.empty() && s.sharp_held.size() != sharp_.size()) {
+    throw Error("ns2d: a saved state holds the momentum of " + std::to_string(s.sharp_held.size()) +
+                " sharp bodies, this solver has " + std::to_string(sharp_.size()));
+  }
+  for (const auto* f : {&s.fresh_u, &s.fresh_v}) {
+    const auto want = static_cast<std::size_t>(f == &s.fresh_u ? m.n_u() : m.n_v());
+    if (!f->empty() && f->size() != want) {
+      throw Error("ns2d: a saved state's fresh-face flags have " + std::to_string(f->size()) +
+                  " values, this grid " + std::to_string(want) + " (empty when there are none)");
+    }
+  }
+  if (!s.sharp_held.empty()) sharp_held_ = s.sharp_held;
+  fresh_u_ = s.fresh_u;
+  fresh_v_ = s.fresh_v;
   u_ = s.u;
   v_ = s.v;
   p_ = s.p;

@@ -20,7 +20,7 @@
 // mesh nodes in ascending order, weight = HRZ area in m^2: partita-solid's IFEM points; no
 // segments). The partner may declare other points: the coupler maps its fields onto these, so
 // every field the fluid reads has 2 values per point of its own mesh.
-// Other bodies (`coupling = "none"`, the default; every sharp body) are held at rest.
+// Other bodies (`coupling = "none"`, the default) are held at rest.
 //
 // velocity (direct forcing): reads `velocity` (m/s, 2 components per point) and optionally
 //   `displacement` (m from the reference points; without it the points stay where they are);
@@ -56,11 +56,23 @@
 //   force gains the excess weight (rho_s - rho_f) dV_k g (`[fluid] gravity`); `force()` is then
 //   what was spread (partner's force + weight).
 //
+// A sharp coupled body (`forcing = "sharp"`, `coupling = "velocity"`; docs/fluid_ns2d.md, "A
+//   sharp coupled body"): its points are the vertices of its outline resampled at about h/2
+//   (sharp_interface_outline; a polygon's corners kept), closed, with the segments above. Each
+//   substep the outline at the interpolated displacement, with the interpolated velocities as
+//   its vertex velocities, is passed to Solver::move_sharp_body before the step; `traction`
+//   is the window average of Solver::sharp_traction(i, rho).traction per vertex (Pa), `force`
+//   that of its per-vertex force (N/m), `normal` and `weight` as above. body_forces() holds the
+//   window average of SharpBody::body_force (the momentum balance, as for the fixed sharp
+//   bodies). A restored window first moves the body back to its window-start outline and
+//   velocities, then restores the solver (whose State holds the held momentum and fresh faces).
+//
 // Checkpoints (implicit coupling) and restart blobs (protocol 2) hold the solver state
 // (Solver::State) and the window-start values above: a window solved again repeats the first
 // pass bit for bit.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -92,6 +104,15 @@ ParticipantSettings read_participant_settings(const Config& settings);
 // and sum_k T U(c) = A_pts U(c) = int U over the polygon, c being its centroid. Throws when the
 // points enclose no area.
 std::vector<double> inertia_shares(const LagrangianPoints& points, double area);
+
+// The interface outline of a sharp coupled body (m, counter-clockwise, no closing repeat):
+// every edge of `vertices` split into the fewest equal pieces of at most `spacing` (m); the
+// vertices are kept, in order.
+std::vector<std::array<double, 2>> resample_outline(const std::vector<std::array<double, 2>>& vertices,
+                                                    double spacing);
+// The outline a sharp coupled [[body]] declares: a polygon's vertices, or the circle (with its
+// flag) at vertices about `spacing` apart, resampled at `spacing` (resample_outline).
+std::vector<std::array<double, 2>> sharp_interface_outline(const CircleBody& body, double spacing);
 
 class CoupledFluid {
  public:
@@ -183,6 +204,12 @@ class CoupledFluid {
   std::vector<double> stress_at(const std::vector<double>& xy) const;
   // Adds each step's force on every body that is not the coupled one to `sum` (N/m).
   void add_fixed_body_forces(std::vector<std::array<double, 2>>& sum) const;
+  // The sharp coupled body (participant_sharp.cpp): set up in the constructor, one window's
+  // substeps (`step(j)` takes substep j), and its move back to a window-start outline.
+  void setup_sharp(const CircleBody& body);
+  void sharp_window(int steps, std::span<const double> velocity, std::span<const double> displacement,
+                    const std::function<void(int)>& step, std::vector<std::array<double, 2>>& fixed);
+  void place_sharp(const std::vector<double>& displacement, const std::vector<double>& velocity);
 
   CaseSpec spec_;
   ParticipantSettings ps_;
@@ -213,6 +240,9 @@ class CoupledFluid {
   double probe_ = 0.0;                 // m, the stress probes' distance outside the outline
   std::vector<double> stress_;         // Pa per point, velocity mode
   std::vector<std::array<double, 2>> body_forces_;
+  bool sharp_ = false;           // the coupled body is sharp (moved by Solver::move_sharp_body)
+  std::size_t sharp_index_ = 0;  // its index in solver_->sharp_bodies()
+  std::array<double, 2> sharp_force_{0.0, 0.0};  // N/m: window average of its body_force
 };
 
 // The coupled loop: declares the mesh, exchanges the fields of the coupled body's mode window

@@ -302,6 +302,13 @@ class Solver {
     // set_solid). r0 and r_max are recomputed from r.
     Vec r_u, r_v;
     Indicator indicator;
+    // Sharp bodies: held_momentum() of each at the last step (m^3/s, NaN before the first; the
+    // next step's inertia is its difference), and the faces a move freed since the last step
+    // (fresh: their next step restarts by forward Euler). Not here: the outlines themselves
+    // (their owner moves them back with move_sharp_body BEFORE restore, which then resets the
+    // fresh faces the move back marked). restore leaves sharp_held as it is when it is empty.
+    std::vector<std::array<double, 2>> sharp_held;
+    std::vector<char> fresh_u, fresh_v;
   };
   State state() const;
   // Returns the solver to `s` exactly, its mixture density included (the Helmholtz and
