@@ -228,8 +228,10 @@ TEST(FluidSharpCoupled, ARestoredWindowRepeatsBitForBit) {
   EXPECT_EQ(differing(a.solver().v(), b.solver().v()), 0) << "v, next window";
   for (std::size_t k = 0; k < 2; ++k) EXPECT_EQ(a.body_forces()[k], b.body_forces()[k]) << "body " << k;
   EXPECT_GT(std::abs(a.body_forces()[1][1]), 1e-3);  // a real force on the moving block
-  // The body inertia term is in it: without the restored held momentum the first step of the
-  // repeated window took the inertia from the rejected pass's end (a difference found first).
+  // Both parts of Solver::State this needs were measured failing without them: the held
+  // momentum (without it the repeated window's first step took the inertia from the rejected
+  // pass's end: body 1 differed) and the fresh faces (the move back marks faces fresh that the
+  // first pass's step did not restart: force, traction, u, p all differed).
 
   // A restart blob into a fresh fluid continues identically.
   const auto blob = a.save_state(6);
