@@ -63,6 +63,50 @@ TEST(TurekHronFsi, Fsi1CouplesWithinItsIterationBoundAndTheFlagBendsUpward) {
       << summary;
 }
 
+// FSI1 with the flag as a sharp coupled body (cylinder and flag one `cylinder_flag` outline;
+// docs/fluid_ns2d.md, "A sharp coupled body"), to t = 0.6 s past the inflow ramp, at about D/20
+// (h = 0.41/83 m: the flag's edges off the grid lines). Measured (BENCHMARKS.md, "Turek-Hron
+// FSI1 with a sharp coupled flag"): 5.9 iterations per window over 1 s (24 in window 1, the
+// start-up), max |lift| 0.31 N/m from window 10 to 60 (the ramp's end at 0.5 s); drag at
+// t = 0.6 s 16.59 N/m against the delta-function flag's 16.67 on the same grid (-0.5 %).
+// About 60 s of wall time alone (150 s on the loaded machine).
+TEST(TurekHronFsi, Fsi1WithASharpFlagCouplesAndItsLiftStaysSmall) {
+  const auto r = fsi(
+      "run", source("cases/turek_hron_fsi1"),
+      {"run.end_time=0.6", "participants.fluid.settings.grid.spacing=0.0049397590361445783",
+       "participants.fluid.settings.body=[{shape=\"cylinder_flag\",center=[0.2,0.2],radius=0.05,"
+       "flag_length=0.35,flag_thickness=0.02,forcing=\"sharp\",coupling=\"velocity\"}]"},
+      "fsi1sharp");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_LT(summary_number(r.dir, "mean_iterations"), 8.0);  // 6.3 measured over 0.6 s
+  EXPECT_EQ(summary_number(r.dir, "windows_not_converged"), 0.0);
+  const std::string summary = slurp(r.dir / "summary.json");
+  EXPECT_NE(summary.find("displacement: nearest-projection, consistent, 293 -> 415 points"),
+            std::string::npos)
+      << summary;
+  // fluid.forces.csv: window, time, body fx fy (the one outline), total fx fy, ...
+  std::ifstream in(r.dir / "fluid.forces.csv");
+  std::string line;
+  std::getline(in, line);
+  double worst_lift = 0.0;
+  std::vector<double> v;
+  while (std::getline(in, line)) {
+    v.clear();
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
+    ASSERT_GE(v.size(), 6u);
+    EXPECT_EQ(v[2], v[4]);  // one body: the total is its force
+    if (v[0] >= 10) worst_lift = std::max(worst_lift, std::abs(v[5]));
+  }
+  EXPECT_LT(worst_lift, 1.0);  // 0.31 measured; the delta flag at D/40 grew past 4 by t = 0.6 s
+  EXPECT_NEAR(v[1], 0.6, 1e-9);
+  EXPECT_NEAR(v[4], 16.67, 0.03 * 16.67);  // -0.5 % measured against the delta flag
+  const auto a = last_row(r.dir / "solid.points.csv");
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_LT(a[3], 0.0);  // -1.27e-4 m measured at 0.6 s: the sharp flag first sinks
+}
+
 // FSI3 through the ramp's first 0.15 s (150 windows of 1e-3 s): IQN-ILS converges every window
 // in about 4 iterations (measured 4.1 over the first 0.1 s, at most 8); the starting flow's
 // pressure pushes the tip upstream (u_x(A) < 0) before the drag stretches it.
