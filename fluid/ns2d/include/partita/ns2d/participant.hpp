@@ -139,7 +139,8 @@ class CoupledFluid {
   std::vector<double> traction() const;
   std::vector<double> forcing_traction() const;  // F_k / w_k, Pa
   // Velocity mode: the window average of sigma(P_k) n_k over the last window's substeps, Pa
-  // (computed in every window; `traction = "stress"` sends it).
+  // (computed in every window; `traction = "stress"` sends it). A sharp coupled body: the
+  // window average of Solver::sharp_traction's per-vertex traction (what traction() sends).
   const std::vector<double>& stress_traction() const { return stress_; }
   // Velocity mode: the coupled body's points at the end of the last window (reference +
   // displacement), their outward unit normals and arc-length weights (m), point-major.
