@@ -4,7 +4,9 @@
 # with Aitken, IQN-ILS and IQN-IMVJ, over the first 0.1 s of the case at D/20 (100 windows of
 # 1e-3 s; the added-mass instability of explicit coupling shows within 30 windows, see
 # BENCHMARKS.md). Writes the sweep folder (results.csv: outcome and iterations per point) and
-# `fsi chart stability` (PNG + CSV) into it.
+# `fsi chart stability` (PNG + CSV) into it. The solid's Newton tolerance is 1e-8 here: at 50 and
+# 100 times the fluid's density its residual stalls at 1.1e-10, above the case's 1e-10.
+# The shipped chart, cases/turek_hron_fsi3/density_stability.png, is this sweep.
 #   bash bench/fsi3_density_sweep.sh [BUILD_DIR] [OUT_DIR]     # about 15-30 min on 2 cores
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -16,6 +18,7 @@ export HOME=${HOME:-$(mktemp -d)} MPLCONFIGDIR=${MPLCONFIGDIR:-$(mktemp -d)}
   --vary coupling.scheme=serial-explicit,serial-implicit,serial-implicit,serial-implicit \
   --with coupling.max_iterations=1,50,50,50 \
   --with coupling.acceleration.kind=iqn-ils,aitken,iqn-ils,iqn-imvj \
-  --set run.end_time=0.1 --jobs "${JOBS:-2}" --out "$out"
+  --set run.end_time=0.1 --set participants.solid.settings.dynamic.tolerance=1e-8 \
+  --jobs "${JOBS:-2}" --out "$out"
 "$build/bin/fsi" chart stability "$out" --x participants.solid.settings.materials.0.density \
   --y run.window_size --panel method --boundary none --out "$out/stability.png"
