@@ -133,7 +133,7 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
   const Config c = root.table("coupling");
   c.check_keys({"scheme", "first", "second", "max_iterations", "min_iterations",
                 "on_max_iterations", "divergence_limit", "predictor", "stability_probe",
-                "exchange", "convergence", "acceleration"});
+                "explicit_divergence", "exchange", "convergence", "acceleration"});
   spec.scheme = scheme_from(c.choice("scheme", kSchemes));
   std::vector<std::string> names;
   for (const auto& [n, p] : spec.participants) names.push_back(n);
@@ -166,6 +166,12 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
                        : PredictorKind::Constant;
   spec.stability_probe =
       static_cast<int>(c.integer("stability_probe", implicit ? 0 : 3, {.min = 0.0, .max = 50.0}));
+  spec.stop_on_explicit_divergence =
+      c.choice("explicit_divergence", {"stop", "warn"}, "stop") == "stop";
+  if (implicit && c.has("explicit_divergence")) {
+    c.fail("explicit_divergence", "applies to explicit schemes only; implicit schemes stop on "
+                                  "divergence_limit. Remove it.");
+  }
   if (implicit && spec.stability_probe > 0) {
     c.fail("stability_probe", "applies to explicit schemes only; implicit schemes estimate the "
                               "amplification from their own iterations (coupling.csv). Remove it.");

@@ -8,7 +8,7 @@
 //   [transport]    kind = "ipc" | "tcp", address, port, join_timeout (s), response_timeout (s)
 //   [participants.<name>]  program, args, mesh, launch = "fsi" | "external", settings = {...}
 //   [coupling]     scheme, first, second, max_iterations, min_iterations, on_max_iterations,
-//                  divergence_limit, predictor, stability_probe
+//                  divergence_limit, predictor, stability_probe, explicit_divergence
 //   [[coupling.exchange]]     field, from, to, components, mapping, constraint,
 //                             support_radius, polynomial (docs/mapping.md)
 //   [[coupling.convergence]]  field, kind = "relative" | "absolute", limit
@@ -95,6 +95,9 @@ struct CaseSpec {
   double divergence_limit = 1e3;  // growth of the residual within a window that means divergence
   PredictorKind predictor = PredictorKind::Linear;
   int stability_probe = 3;  // extra Gauss-Seidel iterations in window 0 of explicit schemes
+  // Explicit schemes: what the added-mass divergence watch does when it fires (scheme.cpp,
+  // watch_explicit): stop the run (default) or warn once and go on (to study the divergence).
+  bool stop_on_explicit_divergence = true;
   std::vector<ExchangeSpec> exchanges;
   std::vector<ConvergenceSpec> convergence;
   std::optional<Config> acceleration;

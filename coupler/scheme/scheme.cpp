@@ -427,17 +427,18 @@ void CouplingScheme::watch_explicit(std::uint64_t n, const Eigen::VectorXd& x) {
   // An unstable explicit scheme's interface error grows like mu^n with mu = -|mu| or a complex
   // pair: it changes sign within a few windows. A physical history changes smoothly, its second
   // difference a fraction W/T of its first. So: over the last kWindows windows the second
-  // difference is at least half the first (the median of the windows) AND the first grew by kGrowth
-  // (1.33 per window): the added-mass instability, stopped with a message instead of left to
+  // difference is at least half the first (the median of the windows) AND the second grew by
+  // kGrowth (1.33 per window): the added-mass instability, stopped with a message instead of left to
   // crash a participant (the FSI3 flag inverted an element after 52 windows, growing by about
   // 1.5 per window, the tube law left its range). Smooth start-up growth (the ramped inflow of
   // FSI3 grows the first difference 2500-fold in 50 windows) has a ratio far below 1/2.
+  // coupling.explicit_divergence = "warn" logs it once and goes on.
   constexpr std::size_t kWindows = 8;
   constexpr double kGrowth = 10.0, kRatio = 0.5;
   if (watch_prev2_.size() == x.size()) {
     const double d1 = scale_.cwiseProduct(x - watch_prev_).norm();
     const double d2 = scale_.cwiseProduct(x - 2.0 * watch_prev_ + watch_prev2_).norm();
-    watch_.push_back({d1, d1 > 0 ? d2 / d1 : 0.0});
+    watch_.push_back({d2, d1 > 0 ? d2 / d1 : 0.0});
     if (watch_.size() > kWindows) watch_.erase(watch_.begin());
     bool oscillating = false;
     if (watch_.size() == kWindows) {  // the median ratio: one smooth window does not hide it
@@ -446,22 +447,28 @@ void CouplingScheme::watch_explicit(std::uint64_t n, const Eigen::VectorXd& x) {
       std::nth_element(r.begin(), r.begin() + kWindows / 2, r.end());
       oscillating = r[kWindows / 2] >= kRatio;
     }
+    // The second difference itself must grow: a body accelerating under a steady load while it
+    // vibrates has a large ratio and a growing first difference, but a bounded second one.
     const double growth = watch_.front()[0] > 0 ? watch_.back()[0] / watch_.front()[0] : 0.0;
-    if (oscillating && growth > kGrowth) {
+    if (oscillating && growth > kGrowth && !watch_fired_) {
       std::ostringstream os;
       os.precision(3);
       os << "explicit coupling diverged in window " << n << " (t = "
          << (n + 1) * spec_.window_size << " s): the interface changes sign from window to "
          << "window (second difference at least " << kRatio << " of the first, median of the last "
-         << kWindows << " windows) and its change grew " << growth << "-fold over them ("
-         << std::pow(growth, 1.0 / (kWindows - 1)) << " per window). This is the added-mass "
-         << "instability of " << to_string(spec_.scheme) << " coupling";
+         << kWindows << " windows) and its second difference grew " << growth
+         << "-fold over them (" << std::pow(growth, 1.0 / (kWindows - 1))
+         << " per window). This is the added-mass instability of " << to_string(spec_.scheme)
+         << " coupling";
       if (probed_)
         os << " (the stability probe estimated an amplification of "
            << totals_.probe_amplification << " per pass)";
       os << ". Use scheme = \"serial-implicit\" with acceleration kind = \"iqn-ils\" or "
             "\"iqn-imvj\".";
-      throw NumericalError(os.str());
+      if (spec_.stop_on_explicit_divergence) throw NumericalError(os.str());
+      watch_fired_ = true;
+      observer_.log("WARNING: " + os.str() + " (coupling.explicit_divergence = \"warn\": the run "
+                    "goes on)");
     }
   }
   watch_prev2_ = watch_prev_;

@@ -144,7 +144,8 @@ class CouplingScheme {
   // second difference to it. Not checkpointed: a restarted run watches from its first window.
   void watch_explicit(std::uint64_t n, const Eigen::VectorXd& x);
   Eigen::VectorXd watch_prev_, watch_prev2_;
-  std::vector<std::array<double, 2>> watch_;
+  std::vector<std::array<double, 2>> watch_;  // per window: second difference, its ratio to the first
+  bool watch_fired_ = false;  // explicit_divergence = "warn": said once
 };
 
 }  // namespace partita::coupler

@@ -231,12 +231,23 @@ TEST(SerialExplicit, AnOscillatingGrowingInterfaceStopsTheRunAsAddedMassDivergen
     const std::string msg = e.what();
     EXPECT_NE(msg.find("explicit coupling diverged in window"), std::string::npos) << msg;
     EXPECT_NE(msg.find("added-mass instability of serial-explicit"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("-fold over them (1.4"), std::string::npos) << msg;  // near |lambda| = 1.5
+    EXPECT_NE(msg.find("-fold over them (1.5 per window)"), std::string::npos) << msg;  // |lambda|
     EXPECT_NE(msg.find("serial-implicit"), std::string::npos) << msg;
   }
   // Accepted windows before the stop are recorded: 2 to start the differences, 8 to watch.
   EXPECT_GE(fx.recorder.records.size(), 10u);
   EXPECT_LT(fx.recorder.records.size(), 20u);
+  // explicit_divergence = "warn": said once, and the run goes on to its end.
+  Fixture warned("serial-explicit", 1.0, -1.5,
+                 "stability_probe = 0\nexplicit_divergence = \"warn\"");
+  warned.spec.end_time = 3.0;
+  warned.spec.windows = 30;
+  EXPECT_NO_THROW(warned.run());
+  EXPECT_EQ(warned.recorder.records.size(), 30u);
+  int warnings = 0;
+  for (const auto& l : warned.recorder.logs)
+    warnings += l.find("WARNING: explicit coupling diverged") != std::string::npos;
+  EXPECT_EQ(warnings, 1);
   // lambda = -0.4 oscillates too, but decays: it runs to the end.
   Fixture stable("serial-explicit", 0.5, -0.8, "stability_probe = 0");
   stable.spec.end_time = 3.0;

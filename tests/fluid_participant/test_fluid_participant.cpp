@@ -322,9 +322,13 @@ TEST(FluidParticipant, ExplicitCouplingIsUnstableBelowTheAddedMassAndIteratedCou
   {
     const auto r = fsi("run", kCase,
                        with({"run.end_time=0.38",
-                             "participants.body.settings.mass=" + std::to_string(kMa0)}),
+                             "participants.body.settings.mass=" + std::to_string(kMa0),
+                             // the coupler would stop it in window 16 (added-mass divergence):
+                             // this test measures the growth over 38 windows
+                             "coupling.explicit_divergence=\"warn\""}),
                        "fluidpart-unstable");
     ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("explicit coupling diverged in window"), std::string::npos) << r.output;
     const Eigen::MatrixXd v = interface_field(r.dir, "velocity");
     ASSERT_EQ(v.rows(), 38);
     const double lambda = amplification(v, 28, 35);
