@@ -7,3 +7,10 @@ partita_add_gtest(test_fluid_participant
   LABELS integration verification fault)
 target_include_directories(test_fluid_participant PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_fluid_participant fsi partita-coupler partita-fluid2d partita-solid)
+# The FSI1 flag's fluid at D/40 against a near-Nyquist mode of the solid (about 40 s): apart
+# from the `fsi run` tests so that it needs no programs.
+partita_add_gtest(test_flag_window_mode
+  SOURCES test_flag_window_mode.cpp
+  LIBS partita_ns2d partita_ns2d_participant partita_common partita_hdf5
+  LABELS verification)
+target_include_directories(test_flag_window_mode PRIVATE ${CMAKE_SOURCE_DIR}/tests)
