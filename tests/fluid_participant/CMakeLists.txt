@@ -14,3 +14,6 @@ partita_add_gtest(test_flag_window_mode
   LIBS partita_ns2d partita_ns2d_participant partita_common partita_hdf5
   LABELS verification)
 target_include_directories(test_flag_window_mode PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+# The diagnostic behind that test (README of cases/turek_hron_fsi1): not run by ctest.
+add_executable(probe_flag_oscillation probe_flag_oscillation.cpp)
+target_link_libraries(probe_flag_oscillation PRIVATE partita_ns2d partita_ns2d_participant partita_common)

@@ -30,28 +30,29 @@ std::vector<double> last_row(const fs::path& csv) {
 
 }  // namespace
 
-// FSI1 to t = 3 s (300 windows of 0.01 s). Measured at D/20 (BENCHMARKS.md): 3.4 iterations per
-// window on average over these 3 s, at most 7; at t = 3 s u_y(A) = 7.83e-4 m (reference 8.209e-4
-// m, Turek & Hron level 7, shared/reference/turek_hron.toml; the run settles at 7.97e-4 by
-// t = 10 s), u_x(A) = 1.60e-5 m (reference 2.27e-5: u_x is 29 % low at D/20), drag 14.48 N/m
-// (reference 14.294), lift 0.700 N/m (reference 0.7637, 0.744 by t = 10 s).
+// FSI1 to t = 3 s (300 windows of 0.01 s). Measured at D/20 with the flag's peskin4 kernel
+// (cases/turek_hron_fsi1/README.md): 3.37 iterations per window on average over these 3 s, at
+// most 8; at t = 3 s u_y(A) = 8.06e-4 m (reference 8.209e-4 m, Turek & Hron level 7,
+// shared/reference/turek_hron.toml), u_x(A) = 1.62e-5 m (reference 2.27e-5: u_x is 29 % low at
+// D/20), drag 14.568 N/m (reference 14.294), lift 0.687 N/m (reference 0.7637). With roma3 they
+// were 3.37 and 7, 7.83e-4, 1.60e-5, 14.48, 0.700.
 TEST(TurekHronFsi, Fsi1CouplesWithinItsIterationBoundAndTheFlagBendsUpward) {
   const auto r = fsi("run", source("cases/turek_hron_fsi1"), {"run.end_time=3.0"}, "fsi1");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_LT(summary_number(r.dir, "mean_iterations"), 5.0);             // measured 3.37
-  EXPECT_LE(summary_number(r.dir, "max_iterations_in_a_window"), 12.0);  // measured 7
+  EXPECT_LE(summary_number(r.dir, "max_iterations_in_a_window"), 12.0);  // measured 8
   EXPECT_EQ(summary_number(r.dir, "windows_not_converged"), 0.0);
   const auto a = last_row(r.dir / "solid.points.csv");  // window, time, u_x(A), u_y(A)
   ASSERT_EQ(a.size(), 4u);
   EXPECT_NEAR(a[1], 3.0, 1e-9);
   EXPECT_GT(a[2], 0.0);                          // stretched by the drag
-  EXPECT_NEAR(a[3], 8.208773e-4, 0.10 * 8.208773e-4);  // -4.7 % measured; 10 %: the coarse grid
+  EXPECT_NEAR(a[3], 8.208773e-4, 0.10 * 8.208773e-4);  // -1.8 % measured; 10 %: the coarse grid
   // fluid.forces.csv: window, time, cylinder fx fy, flag fx fy, total fx fy, ...: drag and lift
   // of cylinder + flag, the benchmark's.
   const auto f = last_row(r.dir / "fluid.forces.csv");
   ASSERT_GE(f.size(), 8u);
-  EXPECT_NEAR(f[6], 14.29426, 0.05 * 14.29426);  // +1.3 % measured
-  EXPECT_NEAR(f[7], 0.7637460, 0.15 * 0.7637460);  // -8.4 % measured at t = 3 s
+  EXPECT_NEAR(f[6], 14.29426, 0.05 * 14.29426);  // +1.9 % measured
+  EXPECT_NEAR(f[7], 0.7637460, 0.15 * 0.7637460);  // -10.0 % measured at t = 3 s
   EXPECT_NEAR(f[6], f[2] + f[4], 1e-9 * std::abs(f[6]));
   // The mappings are in the summary: two consistent projections to the fluid, one to the solid.
   const std::string summary = slurp(r.dir / "summary.json");
