@@ -125,7 +125,7 @@ TEST(TurekHronFsi, Fsi3StartsWithinItsIterationBound) {
 
 // FSI3 with explicit coupling: rho_s = rho_f, the added-mass case. The stability probe warns
 // before window 0 (measured amplification 1.19 per pass with the default 3 Arnoldi passes), and
-// the run stops with the added-mass divergence error (measured: window 29, growth 1.5 per
+// the run stops with the added-mass divergence error (measured: window 27, growth 1.48 per
 // window) instead of running on until the solid inverts an element (window 52 before the watch).
 TEST(TurekHronFsi, Fsi3ExplicitIsWarnedAboutAndStopsWithTheAddedMassError) {
   const auto r = fsi("run", source("cases/turek_hron_fsi3"),
