@@ -2,7 +2,7 @@
 # `fsi run` processes with a Python rigid body (rigid_body.py) or partita-solid (IFEM,
 # case_ifem_disk.toml) and in-process CoupledFluid tests.
 partita_add_gtest(test_fluid_participant
-  SOURCES test_fluid_participant.cpp test_fluid_outputs.cpp test_fluid_sharp_coupled.cpp
+  SOURCES test_fluid_participant.cpp test_fluid_participant_ifem.cpp test_fluid_outputs.cpp test_fluid_sharp_coupled.cpp
   LIBS partita_ns2d partita_ns2d_participant partita_fem partita_common partita_hdf5 partita_eigen
   LABELS integration verification fault)
 target_include_directories(test_fluid_participant PRIVATE ${CMAKE_SOURCE_DIR}/tests)
