@@ -511,7 +511,7 @@ def chart_sweep(sweep_dir, out_dir=None):
 def point_mark(p):
     """stable | growing | converged | not-converged | diverged | failed for one point."""
     o = p["outcome"]
-    # Sweeps since session 2 classify explicit runs themselves (stable / growing); older sweeps
+    # Sweeps since classify explicit runs themselves (stable / growing); older sweeps
     # recorded them as "converged", so the growth is computed here for those.
     if o == "converged" and method_of(p["doc"]) == "explicit":
         if "growth" not in p:

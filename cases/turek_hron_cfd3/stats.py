@@ -16,7 +16,7 @@ Turek & Hron 2006's CFD3 values with their source.
 for 200 phases t0 within one step, lift maxima at samples (above both neighbours), the period
 as the spacing of maxima N = 1, 2, 4 periods apart in whole steps divided by N; it prints how
 often each value comes out. With DT = 0.005 s (the reference's step) this shows what the
-reference's 4.3956 Hz = 1/(45.5 DT) can resolve (BENCHMARKS.md, CFD3 session 9).
+reference's 4.3956 Hz = 1/(45.5 DT) can resolve (BENCHMARKS.md, CFD3).
 Exit status 0, or 2 with a message naming what is wrong (no forces.csv, non-finite or missing
 columns, no whole lift period in the window, reference values missing from the case).
 """

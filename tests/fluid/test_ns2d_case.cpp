@@ -260,7 +260,7 @@ TEST(Ns2dCase, SharpContinuityKeyReachesTheBody) {
 }
 
 TEST(Ns2dCase, SharpInterpolationKeyReachesTheBody) {
-  // Absent: the quadratic reconstruction (the default since session 13, sharp.hpp).
+  // Absent: the quadratic reconstruction (the default, sharp.hpp).
   const std::string circle = "shape = \"circle\"\ncenter = [0.3, 0.2]\nradius = 0.05\n";
   for (const char* how :
        {"", "interpolation = \"quadratic\"\n", "interpolation = \"linear\"\n"}) {

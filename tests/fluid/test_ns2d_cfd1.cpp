@@ -136,11 +136,11 @@ TEST(Ns2dVerification, TurekHronCfd1GmshBodyMatchesTheAnalyticBody) {
 // The shipped cases (case.toml: sharp-interface body, grid uniform in y) at D/20 (h = 5 mm,
 // 237 x 82 cells), where both already meet the issue's targets against the reference
 // (shared/reference/turek_hron.toml; drag within 1 %, lift within 5 %). Measured on this
-// machine with the quadratic reconstruction of session 13 (BENCHMARKS.md, "Sharp bodies:
+// machine with the quadratic reconstruction of earlier runs (BENCHMARKS.md, "Sharp bodies:
 // quadratic reconstruction"): CFD1 at t = 8 s drag 14.33538 (+0.30 %), lift 1.11850 N/m
 // (-0.05 %; steady at t = 9.91 s: 14.33537, 1.11896); CFD2 at t = 4 s drag 136.2358 (-0.34 %),
 // lift 10.3385 N/m (-1.86 %; steady at t = 5.61 s: 136.2337, 10.3341). (The linear
-// reconstruction, `interpolation = "linear"`, gives session 10's 14.40108, 1.12195, 136.9593,
+// reconstruction, `interpolation = "linear"`, gives the earlier 14.40108, 1.12195, 136.9593,
 // 10.1642.) Regression bounds 0.2 % (drag) and 1 % (lift): platform round-off moves them by
 // far less, a change in the numerics by more.
 TEST(Ns2dVerification, TurekHronCfd1SharpD20MeetsTheTargets) {
@@ -174,14 +174,14 @@ TEST(Ns2dVerification, TurekHronCfd2SharpD20MeetsTheTargets) {
 // at D/20 to its steady state (t = 7.59 s, about 10-14 s of CPU), against the FeatFlow
 // reference c_D = 5.57953523384, c_L = 0.010618948146 (the case's [reference], F = 0.002 c N/m).
 // Measured on this machine with the quadratic reconstruction (BENCHMARKS.md, "Sharp bodies:
-// quadratic reconstruction", session 13): drag 0.011158076 N/m (c_D 5.579038, -0.009 %; D/40:
+// quadratic reconstruction"): drag 0.011158076 N/m (c_D 5.579038, -0.009 %; D/40:
 // +0.079 %), lift 2.29237e-5 N/m (+7.9 %; D/40 +0.066 %). The linear reconstruction gave
-// 0.01118792 (+0.26 %) and 2.8349e-5 (+33 %; D/40 +6.7 %), session 12.
+// 0.01118792 (+0.26 %) and 2.8349e-5 (+33 %; D/40 +6.7 %).
 // Bounds: the measured values to 0.2 % (drag) and 1 % (lift; the steady test measures the
 // lift's change against the drag, so the lift still moves: with the linear reconstruction, run
 // on to t = 10.7 s it changed by -0.11 %); the drag within 0.3 % of the reference (the
 // placement of the body on the grid alone scatters the D/20 drag by 0.47 %, max - min over 16
-// placements, session 10, about +-0.24 % about its mean: the bound is that scatter and a margin,
+// placements, about +-0.24 % about its mean: the bound is that scatter and a margin,
 // so it holds for any placement of a body of the right size and fails for an effective size
 // 0.3 % off); and the lift within 10 % of the reference (+7.9 % and a margin; the linear
 // reconstruction's +33 % fails it). The drag moves 1.07 times the relative radius (D/40): the test pins the body's
@@ -204,8 +204,8 @@ TEST(Ns2dVerification, SchaeferTurek2D1SharpD20) {
 // the kicked wake does not shed. The kick at t = 1 s moves the lift (linear reconstruction: up to 73.8 N/m
 // at t = 1.0-1.25 s) and it decays (2.8-16.9 N/m at 1.5-1.75 s, toward the steady -4.1 N/m of
 // t = 6 s), where D/40 sheds at +-356 N/m (+-261 with the linear reconstruction). Bounds: the drag 418.50 N/m at
-// t = 1.6 s (session 13's quadratic reconstruction; the linear one, session 10, gave 427.38,
-// and 427.95 before session 10) to 0.1 %, the kick's response above 40 N/m (measured 72.2),
+// t = 1.6 s (the earlier quadratic reconstruction; the linear one, gave 427.38,
+// and 427.95 in the earlier version) to 0.1 %, the kick's response above 40 N/m (measured 72.2),
 // and a lift span over the last 0.2 s below 40 N/m (measured 15.7). About 30-50 s of CPU: the
 // one CFD3 grid CI can afford.
 TEST(Ns2dVerification, TurekHronCfd3SharpD20IsTheStableCoarseRow) {
@@ -236,14 +236,14 @@ TEST(Ns2dVerification, TurekHronCfd3SharpD20IsTheStableCoarseRow) {
 // The shedding itself at CFD3's coarsest shedding grid, D/40 (the D/20 row above is steady):
 // from a saturated D/40 state saved just before an upward lift crossing (tests/fluid/data/
 // README.md says how it was made) for one whole period. Expected: the D/40 row of the CFD3
-// table in BENCHMARKS.md ("Sharp bodies: quadratic reconstruction", session 13: lift amplitude
+// table in BENCHMARKS.md ("Sharp bodies: quadratic reconstruction": lift amplitude
 // 356.02 N/m, frequency 4.4205 Hz, drag mean 436.44 N/m over the last period of the run to
 // t = 12.5 s; stats.py; its last ten periods equal to 0.01 % in amplitude and 0.002 % in
 // frequency). Measured here: 356.04, 4.4205, 436.437 (the float32 state moves them by less than
 // 0.01 %). Bounds 0.5 % (amplitude), 0.05 % (frequency), 0.1 % (drag mean), and tight enough to
 // see a small change of the numerics (the quadratic reconstruction moved the row by +36 %,
 // -0.16 % and +1.96 % from the linear one's 260.9 N/m, 4.4274 Hz and 428.05 N/m; the cut-face
-// continuity of session 10 by -4.9 %, -0.04 % and -0.14 %; D/40 to D/60 moves the amplitude by
+// continuity of earlier runs by -4.9 %, -0.04 % and -0.14 %; D/40 to D/60 moves the amplitude by
 // tens of percent). 45-65 s of CPU.
 TEST(Ns2dVerification, TurekHronCfd3SharpD40ShedsAsItsTableRow) {
   const auto out = std::filesystem::path(PARTITA_BINARY_DIR) / "test-output" / "cfd3_d40_period";

@@ -38,7 +38,7 @@ struct CircleBody {
   // `continuity` of a sharp body: "cut" (default) counts the fluid part of each forced face
   // the outline crosses in its cells' continuity; "faces" the faces' own values (sharp.hpp).
   bool cut_continuity = true;
-  // `interpolation` of a sharp body: "quadratic" (default since session 13) or "linear"
+  // `interpolation` of a sharp body: "quadratic" (the default) or "linear"
   // reconstruction of the faces next to the wall (sharp.hpp).
   bool quadratic = true;
   DeltaKernel kernel = DeltaKernel::roma3;

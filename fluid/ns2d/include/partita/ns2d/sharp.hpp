@@ -26,7 +26,7 @@
 // |u''| a (a + h)/2, so the wall velocity error is O(h^2) (measured 2.06-2.11 on an immersed
 // channel, tests/fluid/test_ns2d_sharp.cpp), against O(h) for a delta-function body.
 // Quadratic reconstruction (`interpolation = "quadratic"`, the case files' default since
-// session 13; the constructor's and Solver::add_sharp_body's default is the linear one, which
+// earlier work; the constructor's and Solver::add_sharp_body's default is the linear one, which
 // the unit tests measure): the parabola through B (0),
 // E and the next face E2 beyond it on the same line (x1 = a + |FE|, x2 = x1 + |EE2| from B),
 //     u_F = q1 u_E + q2 u_E2,  q1 = a (x2 - a) / (x1 (x2 - x1)),  q2 = -a (x1 - a) / (x2 (x2 - x1)),
