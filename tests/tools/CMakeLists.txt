@@ -29,3 +29,9 @@ add_test(NAME tools.fsi_stats
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_fsi_stats.py
           --source ${CMAKE_SOURCE_DIR})
 set_tests_properties(tools.fsi_stats PROPERTIES LABELS unit TIMEOUT 60)
+
+# tools/grid_trend.py (observed order, Richardson extrapolation, GCI) on synthetic FSI1 runs.
+add_test(NAME tools.grid_trend
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_grid_trend.py
+          --source ${CMAKE_SOURCE_DIR})
+set_tests_properties(tools.grid_trend PROPERTIES LABELS unit TIMEOUT 60)
