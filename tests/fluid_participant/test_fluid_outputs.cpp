@@ -388,5 +388,34 @@ TEST(FluidOutputs, TractionKeysAreCheckedWhereTheyDoNotApply) {
   }
 }
 
+TEST(FluidOutputs, PerturbationActsInACoupledRunOnlyInItsWindow) {
+  // `[perturbation]` in a participant's settings: the same uniform kick as standalone
+  // (Ns2dCase.PerturbationIsAnImpulseInItsDiskAndWindowOnly), here from t = 0.01 s for 0.01 s in
+  // a disk behind the body. Before the kick the two runs are bitwise the same; after it the
+  // upward velocity at the disk's centre is larger by about a dt-weighted share of
+  // acceleration x duration (1 x 0.01 m/s), less what the pressure spreads over the channel.
+  const std::string circle = "shape = \"circle\"\ncenter = [0.2, 0.2]\nradius = 0.05\n";
+  const std::string kick = "[perturbation]\nacceleration = [0.0, 1.0]\ncenter = [0.6, 0.2]\n"
+                           "radius = 0.05\nstart = 0.01\nduration = 0.01\n";
+  const CaseSpec plain = read_case(channel(0.02, circle), true);
+  const CaseSpec kicked = read_case(channel(0.02, circle, kick), true);
+  ASSERT_TRUE(kicked.perturbation.has_value());
+  CoupledFluid a(plain, ParticipantSettings{}), b(kicked, ParticipantSettings{});
+  auto v_at = [](const CoupledFluid& f) {
+    const auto& m = f.solver().layout();
+    const int i = static_cast<int>(std::lround(0.6 / 0.02 - 0.5)), j = static_cast<int>(std::lround(0.2 / 0.02));
+    return f.solver().v()[m.v_index(i, j)];
+  };
+  run_at_rest(a, 1, 0.01);
+  run_at_rest(b, 1, 0.01);
+  EXPECT_EQ(v_at(a), v_at(b));
+  EXPECT_EQ(a.traction(), b.traction());
+  run_at_rest(a, 1, 0.01);
+  run_at_rest(b, 1, 0.01);
+  const double dv = v_at(b) - v_at(a);
+  EXPECT_GT(dv, 1e-3) << "the kick did not reach the flow";
+  EXPECT_LT(dv, 1.0 * 0.01 * (1.0 + 1e-9)) << "more than the impulse per unit mass";
+}
+
 }  // namespace
 }  // namespace partita::ns2d

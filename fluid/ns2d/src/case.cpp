@@ -103,7 +103,7 @@ CaseSpec read_case(const Config& root, bool participant) {
   s.participant = participant;
   if (participant) {
     root.check_keys({"fluid", "grid", "boundary", "inflow", "time", "body", "reference",
-                     "participant", "output", "initial"});
+                     "participant", "output", "initial", "perturbation"});
     if (root.has("output")) {
       root.fail("output", "a coupled run writes to the run folder; use `participant.fields_every` "
                           "(windows between field snapshots) instead of `[output]`");
