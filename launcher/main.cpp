@@ -1,6 +1,9 @@
 // fsi: run a coupled case with one command.
 //   fsi run  CASE [--set KEY=VALUE]... [--run-dir DIR] [--quiet]
 //   fsi run --restart RUN_DIR [--quiet]   (continue from the run's newest checkpoint)
+//   fsi run CASE --from CHECKPOINT [--set KEY=VALUE]... [--run-dir DIR] [--quiet]
+//       (a new run of CASE from another run's checkpoint, RUN_DIR/checkpoints/w<N>.h5, or
+//       RUN_DIR for its newest; coupler/output/branch.hpp)
 //   fsi check CASE [--set KEY=VALUE]...
 //   fsi sweep | chart | report ...   (tools/*.py, run with Debian's /usr/bin/python3)
 // CASE is a case folder (holding case.toml) or a case file. Exit status: 0 success, 2 bad case
@@ -22,6 +25,7 @@
 #include <sstream>
 
 #include "coupler/config/case_spec.hpp"
+#include "coupler/output/branch.hpp"
 #include "coupler/output/checkpoint.hpp"
 #include "overrides.hpp"
 #include "partita/common/error.hpp"
@@ -35,6 +39,7 @@ namespace fs = std::filesystem;
 namespace {
 
 volatile sig_atomic_t g_interrupted = 0;
+bool g_branching = false;  // fsi run CASE --from: refusals say no run folder was made
 void on_signal(int) { g_interrupted = 1; }
 
 struct Args {
@@ -43,12 +48,15 @@ struct Args {
   std::vector<std::string> sets;
   fs::path run_dir;
   fs::path restart_dir;
+  fs::path from;  // --from CHECKPOINT (or a run folder: its newest checkpoint)
   bool quiet = false;
 };
 
 constexpr const char* kUsage =
     "usage: fsi run CASE [--set KEY=VALUE]... [--run-dir DIR] [--quiet]\n"
     "       fsi run --restart RUN_DIR [--quiet]\n"
+    "       fsi run CASE --from RUN_DIR[/checkpoints/wN.h5] [--set KEY=VALUE]... [--run-dir DIR]\n"
+    "           [--quiet]\n"
     "       fsi check CASE [--set KEY=VALUE]...\n"
     "       fsi sweep CASE --vary KEY=V1,V2,... [--vary ...] [--set ...] [--out DIR] [--jobs N]\n"
     "       fsi chart run|sweep|stability|work-precision FOLDER [options]\n"
@@ -78,6 +86,8 @@ Args parse_args(int argc, char** argv) {
       a.run_dir = value();
     } else if (s == "--restart") {
       a.restart_dir = value();
+    } else if (s == "--from") {
+      a.from = value();
     } else if (s == "--quiet") {
       a.quiet = true;
     } else if (!s.empty() && s[0] == '-') {
@@ -91,6 +101,10 @@ Args parse_args(int argc, char** argv) {
   }
   if (!a.restart_dir.empty()) {
     // The run folder holds the effective case: a restart continues exactly that case.
+    if (!a.from.empty()) {
+      throw ConfigError("--restart RUN_DIR continues a run in its own folder; --from CHECKPOINT "
+                        "starts a new run from one: give one of them.\n" + std::string(kUsage));
+    }
     if (a.command != "run" || !a.case_path.empty() || !a.sets.empty() || !a.run_dir.empty()) {
       throw ConfigError("--restart RUN_DIR continues the case saved in RUN_DIR/case.toml: give "
                         "no CASE, --set or --run-dir with it (to change the case, start a fresh "
@@ -98,7 +112,13 @@ Args parse_args(int argc, char** argv) {
     }
     return a;
   }
-  if (a.case_path.empty()) throw ConfigError("no case given.\n" + std::string(kUsage));
+  if (a.case_path.empty()) {
+    throw ConfigError(std::string(a.from.empty() ? "no case given.\n"
+                                                 : "--from CHECKPOINT needs the CASE to run from "
+                                                   "it (with its --set changes).\n") +
+                      kUsage);
+  }
+  g_branching = !a.from.empty();
   return a;
 }
 
@@ -245,6 +265,9 @@ int run(const Args& args) {
                                           : Config::parse(text, case_file.string());
   const coupler::CaseSpec spec = coupler::parse_case(root);
   if (restart) restart->checkpoint = coupler::check_restart(restart->dir, spec);
+  // A branch: every check before the new run folder is made (and the source's is only read).
+  std::optional<coupler::Branch> branch;
+  if (!args.from.empty()) branch = coupler::check_branch(args.from, spec);
   std::map<std::string, fs::path> programs;
   for (const auto& [name, p] : spec.participants) {
     if (p.external) continue;
@@ -255,6 +278,9 @@ int run(const Args& args) {
   if (args.command == "check") {
     std::cout << case_file.string() << ": valid (" << coupler::to_string(spec.scheme) << ", "
               << spec.windows << " windows of " << spec.window_size << " s)\n";
+    if (branch) {
+      for (const auto& line : coupler::describe_branch(*branch, spec)) std::cout << line << "\n";
+    }
     return 0;
   }
 
@@ -263,10 +289,14 @@ int run(const Args& args) {
   const RunFolder rf = restart ? RunFolder{restart->dir, case_file, random_token()}
                                : make_run_folder(spec, text, args.run_dir);
   if (!restart) std::ofstream(rf.dir / "case_dir") << case_dir.string() << "\n";
+  if (branch) coupler::write_branch_record(rf.dir, *branch);
   std::vector<std::string> coupler_args{rf.case_file.string(), rf.dir.string()};
   if (restart) {
     coupler_args.push_back("--restart");
     coupler_args.push_back(restart->checkpoint.string());
+  } else if (branch) {
+    coupler_args.push_back("--from");
+    coupler_args.push_back(branch->file.string());
   }
   std::string endpoint;
   fs::path socket_dir;  // a private folder in /tmp when the run folder's path is too long
@@ -292,6 +322,10 @@ int run(const Args& args) {
   if (!args.quiet) {
     std::cout << "fsi: run folder " << rf.dir.string() << std::endl;
     if (restart) std::cout << "fsi: restarting from " << restart->checkpoint.string() << std::endl;
+    if (branch) {
+      std::cout << "fsi: branching from " << branch->file.string() << " (window "
+                << branch->header.window << ", t = " << branch->header.time << " s)" << std::endl;
+    }
   }
 
   struct sigaction sa{};
@@ -515,8 +549,12 @@ int main(int argc, char** argv) {
     std::cerr << "fsi: error: " << e.what() << std::endl;
     return 2;
   } catch (const coupler::CheckpointError& e) {
-    // Raised only before anything is written (check_restart): say so, it is what users fear.
-    std::cerr << "fsi: error: " << e.what() << "\nfsi: nothing in the run folder was changed."
+    // Raised only before anything is written (check_restart, check_branch): say so, it is what
+    // users fear.
+    std::cerr << "fsi: error: " << e.what()
+              << (g_branching ? "\nfsi: no run folder was made, and the checkpoint's run folder "
+                                "was not changed."
+                              : "\nfsi: nothing in the run folder was changed.")
               << std::endl;
     return 2;
   } catch (const std::exception& e) {

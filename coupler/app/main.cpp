@@ -1,5 +1,7 @@
 // partita-coupler: the coupler process. Started by `fsi run` (launcher/), never by hand:
-//   partita-coupler <case.toml> <run folder> [--restart <checkpoint.h5>]
+//   partita-coupler <case.toml> <run folder> [--restart <checkpoint.h5> | --from <checkpoint.h5>]
+// (--restart continues the run in the folder; --from starts this new run from another run's
+// checkpoint, coupler/output/branch.hpp)
 // with PARTITA_ENDPOINT, PARTITA_TOKEN and optionally PARTITA_PROGRESS_FD in the environment.
 // Exit status: 0 success, 2 bad case, 3 coupling failed numerically, 4 communication failure,
 // 1 anything else. Whatever happens, <run>/summary.json says how the run ended.
@@ -21,6 +23,7 @@
 
 #include "coupler/acceleration/acceleration.hpp"
 #include "coupler/config/case_spec.hpp"
+#include "coupler/output/branch.hpp"
 #include "coupler/output/checkpoint.hpp"
 #include "coupler/output/run_output.hpp"
 #include "coupler/scheme/mapped_link.hpp"
@@ -86,6 +89,7 @@ struct Summary {
   double loop_seconds = 0;     // the time-window loop alone
   double loop_wait_seconds = 0;  // of which blocked waiting for participants
   std::uint64_t restarted_from = 0;  // the checkpoint's window, 0 for a fresh run
+  std::optional<BranchRecord> branched_from;  // a run started from another run's checkpoint
   std::vector<std::string> mappings;  // "field: method, constraint, n -> m points"
   double mapping_setup_seconds = 0;   // computing the mappings, once
   double mapping_seconds = 0;         // applying them, every iteration (part of coupler_seconds)
@@ -100,6 +104,14 @@ struct Summary {
     os << "  \"window_size\": " << Num{window_size} << ",\n";
     os << "  \"windows_planned\": " << windows_planned << ",\n";
     os << "  \"restarted_from_window\": " << restarted_from << ",\n";
+    if (branched_from) {
+      os << "  \"branched_from\": {\"checkpoint\": \"" << json_escape(branched_from->checkpoint.string())
+         << "\", \"case_hash\": \"" << json_escape(branched_from->case_hash)
+         << "\", \"window\": " << branched_from->window << ", \"time\": "
+         << std::setprecision(15) << Num{branched_from->time} << std::setprecision(8) << "},\n";
+    } else {
+      os << "  \"branched_from\": null,\n";
+    }
     os << "  \"acceleration\": \"" << acceleration << "\",\n";
     os << "  \"windows\": " << totals.windows << ",\n";
     os << "  \"iterations\": " << totals.iterations << ",\n";
@@ -145,8 +157,10 @@ struct Summary {
   }
 };
 
+enum class Start { Fresh, Restart, Branch };
+
 int run(const std::filesystem::path& case_file, const std::filesystem::path& run_dir,
-        const std::filesystem::path& restart_file, Summary& summary) {
+        Start start, const std::filesystem::path& checkpoint_file, Summary& summary) {
   const auto t0 = std::chrono::steady_clock::now();
   const CaseSpec spec = load_case(case_file);
   summary.case_name = spec.name;
@@ -156,7 +170,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
   // A restart: the launcher has checked the checkpoint (check_restart) before anything was
   // written; it is read again here, and its case hash compared once more.
   std::optional<Checkpoint> restart;
-  if (!restart_file.empty()) {
+  const std::filesystem::path& restart_file = checkpoint_file;
+  if (start == Start::Restart) {
     CheckpointHeader h;
     restart = read_checkpoint(restart_file, h);
     if (h.case_hash != coupling_hash(spec) || h.protocol != wire::kVersion) {
@@ -170,6 +185,12 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
                           name + "`.");
     }
   }
+  // A branch: the launcher has run the same checks (check_branch) before it made the folder.
+  std::optional<Branch> branch;
+  if (start == Start::Branch) branch = check_branch(checkpoint_file, spec);
+  summary.branched_from = branch_record(run_dir);
+  // The participants' blobs, handed over in their Welcome (restarted = 1) either way.
+  const Checkpoint* resumed = restart ? &*restart : branch ? &branch->checkpoint : nullptr;
   int progress_fd = -1;
   if (const char* fd = std::getenv("PARTITA_PROGRESS_FD")) progress_fd = std::atoi(fd);
 
@@ -195,7 +216,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     const auto hellos = hub.join();
     // Restart checkpoints need every participant's state: refuse one that cannot give it now,
     // not at the first checkpoint window.
-    if (spec.checkpoint_interval > 0 || restart) {
+    if (spec.checkpoint_interval > 0 || resumed) {
       std::vector<std::string> unable;
       for (const auto& [name, p] : spec.participants) {
         if (!(hellos.at(name).capabilities & wire::kCanSaveState))
@@ -208,7 +229,7 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
         const std::string why = " (" + std::string(one ? "its Hello does" : "their Hellos do") +
                                 " not declare the CanSaveState capability of protocol 2)";
         throw ConfigError(
-            restart ? "cannot restart: " + who + " cannot" +
+            resumed ? std::string(restart ? "cannot restart: " : "cannot branch: ") + who + " cannot" +
                           " restore a saved state" + why + "."
                     : spec.file.string() + ": `run.checkpoint_interval` = " +
                           std::to_string(spec.checkpoint_interval) +
@@ -268,9 +289,9 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
         if (x.to == name) w.reads.push_back({x.field, p.mesh, x.components});
         if (x.from == name) w.writes.push_back({x.field, p.mesh, x.components});
       }
-      if (restart) {
+      if (resumed) {
         w.restarted = 1;
-        w.state = restart->participants.at(name);
+        w.state = resumed->participants.at(name);
       }
       hub.welcome(name, w);
     }
@@ -313,6 +334,9 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
     ro.output_interval = spec.output_interval;
     ro.case_hash = coupling_hash(spec);
     ro.case_name = spec.name;
+    ro.state_hash = state_hash(spec);
+    ro.coupling_toml = spec.root.table("coupling").to_toml();
+    ro.participants_toml = spec.root.table("participants").to_toml();
     ro.window_size = spec.window_size;
     if (restart) ro.resume_window = restart->scheme.window;
     // interface.h5's /mesh: one entry per declared mesh name while the points match (the tube);
@@ -323,7 +347,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
       mesh_by_name[matching ? p.mesh : name] = {meshes.at(name).dim, meshes.at(name).coords};
     auto history = restart ? std::make_unique<InterfaceHistory>(
                                  run_dir / "interface.h5", sizes,
-                                 interface_rows_before(spec, restart->scheme.window))
+                                 interface_rows_before(spec, restart->scheme.window,
+                                                       first_window_of(run_dir)))
                            : std::make_unique<InterfaceHistory>(run_dir / "interface.h5",
                                                                 mesh_by_name, sizes);
     RunRecorder recorder(ro, std::move(history));
@@ -345,6 +370,10 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
          << " s); coupling.csv, iterations.csv and interface.h5 keep the windows before it (the "
          << "rest is dropped once window " << restart->scheme.window << " is accepted)";
       recorder.log(os.str());
+    }
+    if (branch) {
+      for (const auto& line : describe_branch(*branch, spec)) recorder.log(line);
+      scheme.restore(branch_state(*branch, spec, scheme.state()));
     }
     const auto loop_start = std::chrono::steady_clock::now();
     const double wait_before = hub.stats().wait_seconds;
@@ -395,15 +424,16 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
   constexpr const char* usage =
-      "usage: partita-coupler <case.toml> <run folder> [--restart <checkpoint.h5>]";
+      "usage: partita-coupler <case.toml> <run folder> [--restart|--from <checkpoint.h5>]";
   if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
     std::cout << usage << "\n"
                  "The coupler of a partitioned run; `fsi run CASE` starts it with the participants\n"
                  "(`fsi --help`). It writes the run folder's summary.json and interface history.\n";
     return 0;
   }
-  const bool restart_args = argc == 5 && std::string(argv[3]) == "--restart";
-  if (argc != 3 && !restart_args) {
+  const std::string mode = argc == 5 ? argv[3] : "";
+  const bool start_args = mode == "--restart" || mode == "--from";
+  if (argc != 3 && !start_args) {
     std::cerr << usage << "  (normally started by `fsi run`)\n";
     return 2;
   }
@@ -420,7 +450,10 @@ int main(int argc, char** argv) {
   Summary summary;
   int code = 0;
   try {
-    code = run(argv[1], run_dir, restart_args ? argv[4] : "", summary);
+    const Start start = !start_args           ? Start::Fresh
+                        : mode == "--restart" ? Start::Restart
+                                              : Start::Branch;
+    code = run(argv[1], run_dir, start, start_args ? argv[4] : "", summary);
   } catch (const ConfigError& e) {
     summary.error = e.what();
     code = 2;

@@ -247,23 +247,42 @@ CaseSpec parse_case(const Config& root) {
   return spec;
 }
 
-std::string coupling_hash(const CaseSpec& spec) {
-  std::ostringstream text;
-  text << std::setprecision(17) << "window_size=" << spec.window_size << "\nend_time="
-       << spec.end_time << "\noutput_interval=" << spec.output_interval << "\n[coupling]\n"
-       << spec.root.table("coupling").to_toml() << "\n";
-  const Config ps = spec.root.table("participants");
-  for (const auto& name : ps.keys()) {
-    text << "[participants." << name << "]\n" << ps.table(name).to_toml() << "\n";
-  }
+namespace {
+std::string fnv1a64_text(const std::string& text) {
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64
-  for (unsigned char c : text.str()) {
+  for (unsigned char c : text) {
     h ^= c;
     h *= 1099511628211ull;
   }
   std::ostringstream hex;
   hex << std::hex << std::setw(16) << std::setfill('0') << h;
   return hex.str();
+}
+
+// Every [participants.<name>] table, in name order, as hashed by both hashes below.
+std::string participants_text(const CaseSpec& spec) {
+  std::ostringstream text;
+  const Config ps = spec.root.table("participants");
+  for (const auto& name : ps.keys()) {
+    text << "[participants." << name << "]\n" << ps.table(name).to_toml() << "\n";
+  }
+  return text.str();
+}
+}  // namespace
+
+std::string coupling_hash(const CaseSpec& spec) {
+  std::ostringstream text;
+  text << std::setprecision(17) << "window_size=" << spec.window_size << "\nend_time="
+       << spec.end_time << "\noutput_interval=" << spec.output_interval << "\n[coupling]\n"
+       << spec.root.table("coupling").to_toml() << "\n" << participants_text(spec);
+  return fnv1a64_text(text.str());
+}
+
+std::string state_hash(const CaseSpec& spec) {
+  std::ostringstream text;
+  text << std::setprecision(17) << "window_size=" << spec.window_size << "\n"
+       << participants_text(spec);
+  return fnv1a64_text(text.str());
 }
 
 CaseSpec load_case(const std::filesystem::path& path) {

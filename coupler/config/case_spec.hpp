@@ -115,4 +115,11 @@ CaseSpec parse_case(const Config& root);
 // it: names, output folder, transport, checkpoint_interval (these may change on a restart).
 std::string coupling_hash(const CaseSpec& spec);
 
+// A hash (16 hex digits, FNV-1a 64) of only what decides the physical state a checkpoint holds:
+// run.window_size and every [participants.<name>] table (programs, meshes, settings). A
+// checkpoint records it (`state_hash`), and `fsi run CASE --from CHECKPOINT` starts a new run
+// from it only if CASE has the same (docs/restart.md, "Branching a run from a checkpoint"):
+// end_time, output_interval, checkpoint_interval and the [coupling] table may differ.
+std::string state_hash(const CaseSpec& spec);
+
 }  // namespace partita::coupler

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "coupler/output/branch.hpp"
 #include "partita/interfaces/wire.hpp"
 
 namespace partita::coupler {
@@ -57,6 +58,17 @@ std::uint64_t scheme_checksum(const SchemeState& s) {
   for (const auto& [name, v] : s.acceleration) {
     text(name);
     doubles(v.data(), v.size());
+  }
+  return h;
+}
+
+std::uint64_t checkpoint_checksum(const CheckpointHeader& header, const SchemeState& s) {
+  std::uint64_t h = scheme_checksum(s);
+  if (header.format < 3) return h;
+  for (const std::string* t : {&header.state_hash, &header.coupling_toml, &header.participants_toml}) {
+    const std::uint64_t n = t->size();
+    h = fnv1a64(&n, sizeof n, h);
+    h = fnv1a64(t->data(), t->size(), h);
   }
   return h;
 }
@@ -200,7 +212,12 @@ fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
       put_attr(root, "window", static_cast<long long>(header.window));
       put_attr(root, "time", header.time);
       put_attr(root, "acceleration", cp.scheme.acceleration_kind);
-      put_attr(root, "scheme_fnv1a64", checksum_text(scheme_checksum(cp.scheme)));
+      if (header.format >= 3) {
+        put_attr(root, "state_hash", header.state_hash);
+        put_attr(root, "coupling_toml", header.coupling_toml);
+        put_attr(root, "participants_toml", header.participants_toml);
+      }
+      put_attr(root, "scheme_fnv1a64", checksum_text(checkpoint_checksum(header, cp.scheme)));
       H5::Group values = f.createGroup("/values");
       for (const auto& [name, v] : cp.scheme.values) put_doubles(values, name, v);
       H5::Group pred = f.createGroup("/predictor");
@@ -252,9 +269,10 @@ Checkpoint read_checkpoint(const fs::path& file, CheckpointHeader& header) {
       r.fail("HDF5 cannot open it (" + e.getDetailMsg() + ")");
     }
     header.format = static_cast<int>(r.integer("format"));
-    if (header.format != kCheckpointFormat) {
+    if (header.format < kOldestCheckpointFormat || header.format > kCheckpointFormat) {
       throw CheckpointError("checkpoint " + file.string() + " has checkpoint format " +
-                            std::to_string(header.format) + "; this Partita reads format " +
+                            std::to_string(header.format) + "; this Partita reads formats " +
+                            std::to_string(kOldestCheckpointFormat) + " to " +
                             std::to_string(kCheckpointFormat) +
                             ". Restart it with the Partita version that wrote it, or start a "
                             "fresh run.");
@@ -266,6 +284,11 @@ Checkpoint read_checkpoint(const fs::path& file, CheckpointHeader& header) {
     if (window < 1) r.fail("attribute `window` = " + std::to_string(window) + " is not >= 1");
     header.window = static_cast<std::uint64_t>(window);
     header.time = r.number("time");
+    if (header.format >= 3) {
+      header.state_hash = r.text("state_hash");
+      header.coupling_toml = r.text("coupling_toml");
+      header.participants_toml = r.text("participants_toml");
+    }
 
     Checkpoint cp;
     SchemeState& s = cp.scheme;
@@ -295,11 +318,12 @@ Checkpoint read_checkpoint(const fs::path& file, CheckpointHeader& header) {
     H5::Group acc = r.group("/acceleration");
     for (const auto& name : r.members(acc)) s.acceleration[name] = r.doubles(acc, "/acceleration", name);
     const std::string stored_scheme = r.text("scheme_fnv1a64");
-    const std::string computed_scheme = checksum_text(scheme_checksum(s));
+    const std::string computed_scheme = checksum_text(checkpoint_checksum(header, s));
     if (stored_scheme != computed_scheme) {
       throw CheckpointError("checkpoint " + file.string() +
                             " cannot be used: the coupler's state in it (/values, /predictor, "
-                            "/scheme, /totals, /acceleration) does not match its checksum "
+                            "/scheme, /totals, /acceleration, the case it was written by) does "
+                            "not match its checksum "
                             "(FNV-1a 64: stored " + stored_scheme + ", computed " +
                             computed_scheme + "); the file was changed or damaged after it "
                             "was written.");
@@ -347,8 +371,11 @@ std::optional<fs::path> latest_checkpoint(const fs::path& run_dir) {
   return best;
 }
 
-std::uint64_t interface_rows_before(const CaseSpec& spec, std::uint64_t window) {
-  std::uint64_t rows = window / spec.output_interval;
+std::uint64_t interface_rows_before(const CaseSpec& spec, std::uint64_t window,
+                                    std::uint64_t first_window) {
+  // Windows w with (w + 1) % output_interval == 0 write a row: window / interval of them are
+  // below `window`, first_window / interval below the run's first window.
+  std::uint64_t rows = window / spec.output_interval - first_window / spec.output_interval;
   // The last window always writes a row; it is before `window` only for a finished run.
   if (window >= spec.windows && spec.windows % spec.output_interval != 0) rows += 1;
   return rows;
@@ -359,7 +386,7 @@ namespace {
 // Rows of a CSV written by RunRecorder whose first column (the window) is below `window`, and
 // whether they are exactly 0, 1, ... (one per window, none missing).
 std::uint64_t csv_rows_before(const fs::path& file, std::uint64_t window, bool one_per_window,
-                              const fs::path& checkpoint) {
+                              std::uint64_t first_window, const fs::path& checkpoint) {
   std::ifstream in(file);
   if (!in) {
     throw CheckpointError("cannot restart from " + checkpoint.string() + ": " + file.string() +
@@ -368,7 +395,7 @@ std::uint64_t csv_rows_before(const fs::path& file, std::uint64_t window, bool o
   }
   std::string line;
   std::getline(in, line);  // header
-  std::uint64_t rows = 0, expected = 0;
+  std::uint64_t rows = 0, expected = first_window;
   while (std::getline(in, line)) {
     const auto comma = line.find(',');
     if (comma == std::string::npos) break;  // a line cut by the kill: after the checkpoint
@@ -388,6 +415,40 @@ std::uint64_t csv_rows_before(const fs::path& file, std::uint64_t window, bool o
 
 }  // namespace
 
+Checkpoint verified_checkpoint(const fs::path& file, CheckpointHeader& h, CheckpointUse use) {
+  const bool restart = use == CheckpointUse::Restart;
+  Checkpoint cp = [&] {
+    try {
+      return read_checkpoint(file, h);
+    } catch (const CheckpointError& e) {
+      // Say what else there is: an older checkpoint the user may choose by removing this one.
+      std::optional<std::uint64_t> older;
+      std::error_code ec;
+      for (const auto& x : fs::directory_iterator(file.parent_path(), ec)) {
+        const auto w = window_of(x.path());
+        const auto own = window_of(file);
+        if (w && x.path() != file && (!own || *w < *own) && (!older || *w > *older)) older = w;
+      }
+      if (!older) throw;
+      const fs::path other = file.parent_path() / ("w" + std::to_string(*older) + ".h5");
+      throw CheckpointError(std::string(e.what()) +
+                            (restart ? " To restart from the next older checkpoint, " +
+                                           other.filename().string() + ", move this file away."
+                                     : " To branch from the next older checkpoint, give --from " +
+                                           other.string() + "."));
+    }
+  }();
+  if (h.protocol != wire::kVersion) {
+    throw CheckpointError(std::string(restart ? "cannot restart from" : "cannot branch from") +
+                          " checkpoint " + file.string() +
+                          ": it was written with protocol version " + std::to_string(h.protocol) +
+                          ", this Partita speaks version " + std::to_string(wire::kVersion) +
+                          " (participants' state blobs may not fit). Restart it with the Partita "
+                          "version that wrote it, or start a fresh run.");
+  }
+  return cp;
+}
+
 fs::path check_restart(const fs::path& run_dir, const CaseSpec& spec) {
   const auto latest = latest_checkpoint(run_dir);
   if (!latest) {
@@ -404,31 +465,8 @@ fs::path check_restart(const fs::path& run_dir, const CaseSpec& spec) {
   }
   const fs::path file = *latest;
   CheckpointHeader h;
-  const Checkpoint cp = [&] {
-    try {
-      return read_checkpoint(file, h);
-    } catch (const CheckpointError& e) {
-      // Say what else there is: an older checkpoint the user may choose by removing this one.
-      std::optional<std::uint64_t> older;
-      std::error_code ec;
-      for (const auto& x : fs::directory_iterator(file.parent_path(), ec)) {
-        const auto w = window_of(x.path());
-        if (w && x.path() != file && (!older || *w > *older)) older = w;
-      }
-      throw CheckpointError(std::string(e.what()) +
-                            (older ? " To restart from the next older checkpoint, w" +
-                                         std::to_string(*older) + ".h5, move this file away."
-                                   : std::string("")));
-    }
-  }();
+  const Checkpoint cp = verified_checkpoint(file, h, CheckpointUse::Restart);
   const std::string refuse = "cannot restart from checkpoint " + file.string() + ": ";
-  if (h.protocol != wire::kVersion) {
-    throw CheckpointError(refuse + "it was written with protocol version " +
-                          std::to_string(h.protocol) + ", this Partita speaks version " +
-                          std::to_string(wire::kVersion) +
-                          " (participants' state blobs may not fit). Restart it with the Partita "
-                          "version that wrote it, or start a fresh run.");
-  }
   const std::string hash = coupling_hash(spec);
   if (h.case_hash != hash) {
     throw CheckpointError(
@@ -449,16 +487,22 @@ fs::path check_restart(const fs::path& run_dir, const CaseSpec& spec) {
     if (!cp.scheme.values.count(x.field))
       throw CheckpointError(refuse + "it holds no values of field `" + x.field + "`.");
   }
-  // The outputs it continues: rows of every window before it.
-  const auto csv = csv_rows_before(run_dir / "coupling.csv", h.window, true, file);
-  if (csv < h.window) {
+  // The outputs it continues: rows of every window before it (from the run's first window).
+  const std::uint64_t first = first_window_of(run_dir);
+  if (h.window <= first) {
+    throw CheckpointError(refuse + "its window " + std::to_string(h.window) + " is not after " +
+                          "window " + std::to_string(first) + ", where this run was branched " +
+                          "(branched_from.toml): it is not a checkpoint of this run.");
+  }
+  const auto csv = csv_rows_before(run_dir / "coupling.csv", h.window, true, first, file);
+  if (csv < h.window - first) {
     throw CheckpointError(refuse + (run_dir / "coupling.csv").string() + " has rows for " +
                           std::to_string(csv) + " windows, fewer than the " +
-                          std::to_string(h.window) + " before the checkpoint (damaged).");
+                          std::to_string(h.window - first) + " before the checkpoint (damaged).");
   }
-  csv_rows_before(run_dir / "iterations.csv", h.window, false, file);
+  csv_rows_before(run_dir / "iterations.csv", h.window, false, first, file);
   const fs::path ih = run_dir / "interface.h5";
-  const std::uint64_t need = interface_rows_before(spec, h.window);
+  const std::uint64_t need = interface_rows_before(spec, h.window, first);
   try {
     H5::Exception::dontPrint();
     H5::H5File f(ih.string(), H5F_ACC_RDONLY);

@@ -4,11 +4,14 @@
 //                                    the start of window <window>; written to w<window>.h5.tmp,
 //                                    synced, then renamed, so a file with the final name is
 //                                    complete (a killed write leaves only a .tmp, never read).
-// HDF5 layout (format 2):
+// HDF5 layout (format 3):
 //   /  attributes  format (int), protocol (int, wire::kVersion), case_hash (string, the
 //                  case's coupling_hash()), case_name (string), window (u64), time (f64, s),
-//                  acceleration (string kind, "" for none), scheme_fnv1a64 (string, 16 hex
-//                  digits: scheme_checksum() of everything below but /participants)
+//                  acceleration (string kind, "" for none), state_hash (string, the case's
+//                  state_hash()), coupling_toml and participants_toml (strings: the case's
+//                  [coupling] and [participants] tables, what a branch compares its own with),
+//                  scheme_fnv1a64 (string, 16 hex digits: checkpoint_checksum() of everything
+//                  below but /participants, and of the three attributes before it)
 //   /values/<field>            f64[n]  latest accepted interface values
 //   /predictor/<i>             f64[n]  converged iterated vectors, newest first (i = 0, 1)
 //   /scheme/scale              f64[n]  per-entry scaling of the iterated vector
@@ -27,8 +30,10 @@
 
 namespace partita::coupler {
 
-// 2: the checksums (format 1 had none).
-inline constexpr int kCheckpointFormat = 2;
+// 3: state_hash, coupling_toml and participants_toml, for `fsi run CASE --from` (branch.hpp).
+// 2 (the checksums; format 1 had none) is still read: it restarts, but cannot be branched from.
+inline constexpr int kCheckpointFormat = 3;
+inline constexpr int kOldestCheckpointFormat = 2;
 
 // 64-bit FNV-1a of n bytes, continuing from `h` (the FNV offset basis for a fresh hash).
 std::uint64_t fnv1a64(const void* data, std::size_t n,
@@ -47,7 +52,14 @@ struct CheckpointHeader {
   std::string case_name;
   std::uint64_t window = 0;
   double time = 0;
+  // Format 3 (empty in a format-2 file): the writing case's state_hash() and its [coupling] and
+  // [participants] tables as TOML text.
+  std::string state_hash, coupling_toml, participants_toml;
 };
+
+// The stored scheme_fnv1a64: scheme_checksum() for format 2; for format 3 it goes on with
+// state_hash, coupling_toml and participants_toml (each as its length and bytes).
+std::uint64_t checkpoint_checksum(const CheckpointHeader& h, const SchemeState& s);
 
 // A checkpoint that cannot be used; what() names the file and says why and what to do.
 class CheckpointError : public Error {
@@ -63,16 +75,26 @@ std::filesystem::path write_checkpoint(const std::filesystem::path& dir,
 // (truncated, not HDF5) or an attribute or dataset is missing or malformed.
 Checkpoint read_checkpoint(const std::filesystem::path& file, CheckpointHeader& header);
 
+// read_checkpoint() and the checks a restart and a branch both need: the protocol is this
+// build's; a failure to read names the next older checkpoint beside it, if any, and how to use
+// it for `use`. Throws CheckpointError.
+enum class CheckpointUse { Restart, Branch };
+Checkpoint verified_checkpoint(const std::filesystem::path& file, CheckpointHeader& header,
+                               CheckpointUse use);
+
 // The newest checkpoints/w<N>.h5 of a run folder (by N; .tmp files are ignored), or nothing.
 std::optional<std::filesystem::path> latest_checkpoint(const std::filesystem::path& run_dir);
 
 // Everything a restart checks before anything is written: the newest checkpoint exists, reads
 // completely, has this format and protocol version, was written by this case (hash), names
 // this case's participants; and the run's outputs (coupling.csv, iterations.csv, interface.h5)
-// hold at least the rows up to its window. Returns the checkpoint file; throws CheckpointError.
+// hold at least the rows up to its window (from the run's first window: a branched run's
+// outputs begin at the window it was branched at, branch.hpp). Returns the checkpoint file; throws CheckpointError.
 std::filesystem::path check_restart(const std::filesystem::path& run_dir, const CaseSpec& spec);
 
-// The number of interface.h5 rows the windows 0 .. window-1 wrote (run.output_interval).
-std::uint64_t interface_rows_before(const CaseSpec& spec, std::uint64_t window);
+// The number of interface.h5 rows the windows first_window .. window-1 wrote
+// (run.output_interval; first_window > 0 for a run branched from a checkpoint of that window).
+std::uint64_t interface_rows_before(const CaseSpec& spec, std::uint64_t window,
+                                    std::uint64_t first_window = 0);
 
 }  // namespace partita::coupler

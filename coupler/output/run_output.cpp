@@ -193,6 +193,9 @@ void RunRecorder::on_checkpoint(const Checkpoint& cp) {
   h.protocol = wire::kVersion;
   h.case_hash = options_.case_hash;
   h.case_name = options_.case_name;
+  h.state_hash = options_.state_hash;
+  h.coupling_toml = options_.coupling_toml;
+  h.participants_toml = options_.participants_toml;
   h.window = cp.scheme.window;
   h.time = static_cast<double>(cp.scheme.window) * options_.window_size;
   const auto file = write_checkpoint(options_.run_dir / "checkpoints", h, cp);

@@ -54,8 +54,9 @@ class RunRecorder final : public SchemeObserver {
     // Nothing is cut before the restart's first window has been accepted (its on_window()):
     // until then the outputs stay exactly as the interrupted run left them.
     std::optional<std::uint64_t> resume_window;
-    // Restart checkpoints go to <run_dir>/checkpoints (on_checkpoint()), with this header.
-    std::string case_hash, case_name;
+    // Restart checkpoints go to <run_dir>/checkpoints (on_checkpoint()), with this header
+    // (state_hash and the [coupling] and [participants] tables: what a branch compares).
+    std::string case_hash, case_name, state_hash, coupling_toml, participants_toml;
     double window_size = 0;
   };
   RunRecorder(Options options, std::unique_ptr<InterfaceHistory> history);

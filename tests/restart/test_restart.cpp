@@ -368,7 +368,7 @@ TEST(RestartRefused, CheckpointOfAnotherFormatVersion) {
     const long long v = 99;
     f.openGroup("/").openAttribute("format").write(H5::PredType::NATIVE_LLONG, &v);
   }
-  expect_refused(dir, {w8.string(), "checkpoint format 99", "reads format 2"});
+  expect_refused(dir, {w8.string(), "checkpoint format 99", "reads formats 2 to 3"});
 }
 
 TEST(RestartRefused, CheckpointOfAnotherProtocolVersion) {
