@@ -37,7 +37,7 @@
 #include <random>
 #include <thread>
 
-#include "integration/run_support.hpp"
+#include "restart/restart_support.hpp"
 
 using namespace partita::testing;
 
@@ -66,42 +66,9 @@ std::string command_line(const fs::path& run_dir, const std::vector<std::string>
   return cmd;
 }
 
-struct Shell {
-  int code = -1;
-  std::string output;
-};
-Shell shell(const std::string& cmd, const fs::path& out_file) {
-  Shell r;
-  const int status = std::system((cmd + " > '" + out_file.string() + "' 2>&1").c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.output = slurp(out_file);
-  return r;
-}
-
 Shell restart(const fs::path& run_dir) {
   return shell("'" + binary("fsi").string() + "' run --restart '" + run_dir.string() + "' --quiet",
                run_dir.parent_path() / ("restart-" + std::to_string(::time(nullptr)) + ".out"));
-}
-
-std::vector<std::string> lines(const fs::path& file, bool drop_last_column) {
-  std::ifstream in(file);
-  std::vector<std::string> out;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (drop_last_column) line = line.substr(0, line.rfind(','));
-    out.push_back(line);
-  }
-  return out;
-}
-
-Eigen::MatrixXd dataset(const fs::path& run_dir, const std::string& path) {
-  H5::H5File f((run_dir / "interface.h5").string(), H5F_ACC_RDONLY);
-  H5::DataSet ds = f.openDataSet(path);
-  hsize_t dims[2] = {0, 1};
-  ds.getSpace().getSimpleExtentDims(dims);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(dims[0], dims[1]);
-  if (dims[0] > 0) ds.read(m.data(), H5::PredType::NATIVE_DOUBLE);
-  return m;
 }
 
 void expect_same_history(const fs::path& a, const fs::path& b, int interface_rows) {
@@ -120,19 +87,6 @@ void expect_same_history(const fs::path& a, const fs::path& b, int interface_row
   EXPECT_EQ(ca, cb) << "coupling.csv";
   EXPECT_EQ(lines(a / "iterations.csv", false), lines(b / "iterations.csv", false))
       << "iterations.csv";
-}
-
-// The highest N of checkpoints/w<N>.h5 (.tmp files ignored), -1 if none.
-long newest_checkpoint(const fs::path& run_dir) {
-  long best = -1;
-  for (const auto& e : fs::directory_iterator(run_dir / "checkpoints")) {
-    const std::string n = e.path().filename().string();
-    if (n.size() < 5 || n[0] != 'w' || n.substr(n.size() - 3) != ".h5") continue;
-    const std::string digits = n.substr(1, n.size() - 4);
-    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    best = std::max(best, std::stol(digits));
-  }
-  return best;
 }
 
 // The restart continued from the newest checkpoint, `newest`.
@@ -192,23 +146,6 @@ void kill_and_restart(const std::string& method, const std::vector<std::string>&
 
 // --- refusals ---
 
-// Every file under `dir`: relative path, size, modification time (ns) and contents.
-std::string folder_state(const fs::path& dir) {
-  std::vector<std::string> entries;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    struct stat st {};
-    ::lstat(e.path().c_str(), &st);
-    std::string s = fs::relative(e.path(), dir).string() + " " + std::to_string(st.st_size) + " " +
-                    std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
-    if (e.is_regular_file()) s += " " + std::to_string(std::hash<std::string>{}(slurp(e.path())));
-    entries.push_back(s);
-  }
-  std::sort(entries.begin(), entries.end());
-  std::string all;
-  for (const auto& e : entries) all += e + "\n";
-  return all;
-}
-
 // A finished run with checkpoints (or without, interval 0), for the refusal tests.
 fs::path finished_run(const std::string& tag, int interval) {
   const fs::path dir = fresh_dir("refuse-" + tag) / "run";
@@ -230,26 +167,6 @@ void expect_refused(const fs::path& dir, const std::vector<std::string>& says) {
   }
   for (const auto& s : says) EXPECT_NE(r.output.find(s), std::string::npos) << "missing `" << s << "` in:\n" << r.output;
   EXPECT_EQ(folder_state(dir), before) << "a refused restart changed the run folder";
-}
-
-// 64-bit FNV-1a, as coupler/output/checkpoint.cpp stores it (16 lowercase hex digits).
-std::string fnv1a64(const std::vector<std::uint8_t>& bytes) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const auto b : bytes) {
-    h ^= b;
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
-std::vector<std::uint8_t> read_blob(H5::DataSet& ds) {
-  hsize_t n = 0;
-  ds.getSpace().getSimpleExtentDims(&n);
-  std::vector<std::uint8_t> blob(n);
-  ds.read(blob.data(), H5::PredType::NATIVE_UINT8);
-  return blob;
 }
 
 // Only the outputs (what a restart continues) of folder_state(): the logs and summary.json of a
