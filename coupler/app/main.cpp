@@ -105,8 +105,8 @@ struct Summary {
     os << "  \"windows_planned\": " << windows_planned << ",\n";
     os << "  \"restarted_from_window\": " << restarted_from << ",\n";
     if (branched_from) {
-      os << "  \"branched_from\": {\"checkpoint\": \"" << json_escape(branched_from->checkpoint.string())
-         << "\", \"case_hash\": \"" << json_escape(branched_from->case_hash)
+      os << "  \"branched_from\": {\"checkpoint\": \""
+         << json_escape(branched_from->checkpoint.string()) << "\", \"case_hash\": \"" << json_escape(branched_from->case_hash)
          << "\", \"window\": " << branched_from->window << ", \"time\": "
          << std::setprecision(15) << Num{branched_from->time} << std::setprecision(8) << "},\n";
     } else {
@@ -229,8 +229,8 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
         const std::string why = " (" + std::string(one ? "its Hello does" : "their Hellos do") +
                                 " not declare the CanSaveState capability of protocol 2)";
         throw ConfigError(
-            resumed ? std::string(restart ? "cannot restart: " : "cannot branch: ") + who + " cannot" +
-                          " restore a saved state" + why + "."
+            resumed ? std::string(restart ? "cannot restart: " : "cannot branch: ") + who +
+                          " cannot restore a saved state" + why + "."
                     : spec.file.string() + ": `run.checkpoint_interval` = " +
                           std::to_string(spec.checkpoint_interval) +
                           " asks for restart checkpoints, but " + who + " cannot save " +

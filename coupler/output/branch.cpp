@@ -146,23 +146,24 @@ fs::path resolve(const fs::path& from) {
   // time = window * window_size: one rounding each way, far below 1e-12 relative.
   if (std::abs(there - spec.window_size) > 1e-12 * spec.window_size) {
     throw CheckpointError(
-        refuse + "its run has run.window_size = " + number_text(there) + " s (t = " +
-        number_text(h.time) + " s at window " + std::to_string(h.window) + "), " +
+        refuse + "its run has run.window_size = " + number_text(there) +
+        " s (t = " + number_text(h.time) + " s at window " + std::to_string(h.window) + "), " +
         spec.file.string() + " has " + number_text(spec.window_size) + " s. A branch continues " +
         "that run's physical state, and its window size is part of it (the participants' time "
-        "steps): set it back (--set run.window_size=" + number_text(there) +
-        "), or start a fresh run of this case.");
+        "steps): set it back (--set run.window_size=" +
+        number_text(there) + "), or start a fresh run of this case.");
   }
-  const auto diff = differences(flatten(h.participants_toml),
-                                flatten(spec.root.table("participants").to_toml()), "participants.");
+  const auto diff =
+      differences(flatten(h.participants_toml), flatten(spec.root.table("participants").to_toml()),
+                  "participants.");
   if (diff.empty()) {
     throw CheckpointError(refuse + "its run's state hash (" + h.state_hash + ") is not that of " +
                           spec.file.string() + " (" + state_hash(spec) +
                           "): run.window_size or a [participants.*] table differs. Set them as "
                           "they were in the checkpoint's run, or start a fresh run.");
   }
-  throw CheckpointError(refuse + "its run's participants differ from this case's: " +
-                        listed(diff) + ". A branch continues that run's physical state, so " +
+  throw CheckpointError(refuse + "its run's participants differ from this case's: " + listed(diff) +
+                        ". A branch continues that run's physical state, so " +
                         "run.window_size and every [participants.*] table must be the same; " +
                         "only end_time, output_interval, checkpoint_interval and [coupling] may " +
                         "change. Set them back (--set KEY=VALUE), or start a fresh run.");
@@ -186,11 +187,14 @@ Branch check_branch(const fs::path& from, const CaseSpec& spec) {
   if (h.state_hash != state_hash(spec)) refuse_other_state(refuse, h, spec);
   if (spec.windows <= h.window) {
     throw CheckpointError(
-        refuse + "the case's end_time = " + number_text(spec.end_time) + " s is not after the "
-        "checkpoint's time, t = " + number_text(h.time) + " s (window " + std::to_string(h.window) +
+        refuse + "the case's end_time = " + number_text(spec.end_time) +
+        " s is not after the "
+        "checkpoint's time, t = " +
+        number_text(h.time) + " s (window " + std::to_string(h.window) +
         "), and a branch runs the windows after it. end_time is the time the run ends at, not a "
-        "duration: e.g. --set run.end_time=" + number_text(h.time + spec.end_time) + " runs " +
-        number_text(spec.end_time) + " s past the checkpoint.");
+        "duration: e.g. --set run.end_time=" +
+        number_text(h.time + spec.end_time) + " runs " + number_text(spec.end_time) +
+        " s past the checkpoint.");
   }
   for (const auto& [name, p] : spec.participants) {
     if (!b.checkpoint.participants.count(name))
@@ -228,8 +232,9 @@ Branch check_branch(const fs::path& from, const CaseSpec& spec) {
   if (xs_there != xs_here) layout.push_back("the order of the [[coupling.exchange]] tables");
   b.keep_predictor = layout.empty();
   b.predictor_reason = listed(layout);
-  auto memory = differences(there, now, "coupling.",
-                            {"scheme", "first", "second", "exchange", "convergence", "acceleration"});
+  auto memory =
+      differences(there, now, "coupling.",
+                  {"scheme", "first", "second", "exchange", "convergence", "acceleration"});
   if (xs_there != xs_here) memory.push_back("the order of the [[coupling.exchange]] tables");
   b.keep_acceleration = memory.empty();
   b.acceleration_reason = listed(memory);
@@ -260,7 +265,8 @@ std::vector<std::string> describe_branch(const Branch& b, const CaseSpec& spec) 
   out.push_back(b.keep_predictor
                     ? "branch: predictor history restored"
                     : "branch: predictor starts fresh from the checkpoint's values: the iterated "
-                      "vector differs in " + b.predictor_reason);
+                      "vector differs in " +
+                          b.predictor_reason);
   return out;
 }
 

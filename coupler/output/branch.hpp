@@ -27,8 +27,9 @@ struct Branch {
   Checkpoint checkpoint;
   // What of the coupler's memory carries over; the interface values always do. When a part does
   // not, its reason names the [coupling] settings that differ from the source's.
-  bool keep_acceleration = false;  // the acceleration's saved state (IQN columns, Aitken omega, ...)
-  bool keep_predictor = false;     // the predictor's history and the iterated vector's scaling
+  bool keep_acceleration =
+      false;                    // the acceleration's saved state (IQN columns, Aitken omega, ...)
+  bool keep_predictor = false;  // the predictor's history and the iterated vector's scaling
   std::string acceleration_reason, predictor_reason;
 };
 

@@ -65,7 +65,8 @@ std::uint64_t scheme_checksum(const SchemeState& s) {
 std::uint64_t checkpoint_checksum(const CheckpointHeader& header, const SchemeState& s) {
   std::uint64_t h = scheme_checksum(s);
   if (header.format < 3) return h;
-  for (const std::string* t : {&header.state_hash, &header.coupling_toml, &header.participants_toml}) {
+  for (const std::string* t :
+       {&header.state_hash, &header.coupling_toml, &header.participants_toml}) {
     const std::uint64_t n = t->size();
     h = fnv1a64(&n, sizeof n, h);
     h = fnv1a64(t->data(), t->size(), h);

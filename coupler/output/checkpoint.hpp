@@ -89,7 +89,8 @@ std::optional<std::filesystem::path> latest_checkpoint(const std::filesystem::pa
 // completely, has this format and protocol version, was written by this case (hash), names
 // this case's participants; and the run's outputs (coupling.csv, iterations.csv, interface.h5)
 // hold at least the rows up to its window (from the run's first window: a branched run's
-// outputs begin at the window it was branched at, branch.hpp). Returns the checkpoint file; throws CheckpointError.
+// outputs begin at the window it was branched at, branch.hpp). Returns the checkpoint file;
+// throws CheckpointError.
 std::filesystem::path check_restart(const std::filesystem::path& run_dir, const CaseSpec& spec);
 
 // The number of interface.h5 rows the windows first_window .. window-1 wrote

@@ -42,8 +42,8 @@ Shell run_case(const fs::path& dir, const std::vector<std::string>& sets,
 // A finished source run to end_time (s), checkpoints every 10 windows.
 fs::path source_run(const fs::path& base, double end_time) {
   const fs::path dir = base / "source";
-  const Shell r = run_case(dir, {"run.end_time=" + std::to_string(end_time),
-                                 "run.checkpoint_interval=10"});
+  const Shell r =
+      run_case(dir, {"run.end_time=" + std::to_string(end_time), "run.checkpoint_interval=10"});
   EXPECT_EQ(r.code, 0) << r.output;
   return dir;
 }
@@ -147,13 +147,14 @@ TEST(Branch, OnlyEndTimeChangedContinuesBitForBit) {
   EXPECT_EQ(summary_number(branch, "windows"), 40) << "the branch counts its own windows";
 
   ASSERT_EQ(newest_checkpoint(branch), 50);
-  const Shell again = shell("'" + binary("fsi").string() + "' run --restart '" + branch.string() +
-                                "' --quiet",
-                            base / "restart.out");
+  const Shell again =
+      shell("'" + binary("fsi").string() + "' run --restart '" + branch.string() + "' --quiet",
+            base / "restart.out");
   ASSERT_EQ(again.code, 0) << again.output;
   expect_in(again.output, {"restart: continuing from " + (branch / "checkpoints/w50.h5").string()});
   expect_rows_of_whole();
-  expect_in(summary_text(branch), {"\"window\": 20, \"time\": 0.2}", "\"restarted_from_window\": 50"});
+  expect_in(summary_text(branch),
+            {"\"window\": 20, \"time\": 0.2}", "\"restarted_from_window\": 50"});
 }
 
 // Another acceleration kind: Aitken's omega starts from its initial_relaxation, so window 20
@@ -196,9 +197,9 @@ TEST(Branch, OtherConvergenceLimitStartsFresh) {
              "branch: predictor history restored"});
   const auto [it_src, col_src] = iterations_and_columns(src, 20);
   const auto [it_branch, col_branch] = iterations_and_columns(branch, 20);
-  std::cout << "[ branch ] window 20: limit 1e-5 (source) " << it_src << " iterations, "
-            << col_src << " columns; 1e-7 (fresh) " << it_branch << " iterations, " << col_branch
-            << " columns" << std::endl;
+  std::cout << "[ branch ] window 20: limit 1e-5 (source) " << it_src << " iterations, " << col_src
+            << " columns; 1e-7 (fresh) " << it_branch << " iterations, " << col_branch << " columns"
+            << std::endl;
   EXPECT_NE(it_branch, it_src);
   EXPECT_GT(col_src, it_src) << "the source's window 20 should reuse earlier windows' columns";
   EXPECT_LT(col_branch, it_branch) << "a fresh IQN-ILS has only this window's columns";
@@ -237,10 +238,9 @@ TEST(BranchRefused, ParticipantSettingChanged) {
 TEST(BranchRefused, WindowSizeChanged) {
   const fs::path base = fresh_dir("branch-refuse-window");
   const fs::path src = source_run(base, 0.3);
-  expect_branch_refused(src, src / "checkpoints" / "w20.h5",
-                        {"run.end_time=0.5", "run.window_size=0.005"},
-                        {"its run has run.window_size = 0.01 s", "has 0.005 s",
-                         "--set run.window_size=0.01"});
+  expect_branch_refused(
+      src, src / "checkpoints" / "w20.h5", {"run.end_time=0.5", "run.window_size=0.005"},
+      {"its run has run.window_size = 0.01 s", "has 0.005 s", "--set run.window_size=0.01"});
 }
 
 TEST(BranchRefused, EndTimeNotAfterTheCheckpoint) {
@@ -305,13 +305,13 @@ TEST(BranchRefused, CheckpointWithoutStateHash) {
     root.createAttribute("scheme_fnv1a64", t, H5::DataSpace(H5S_SCALAR)).write(t, sum.c_str());
   }
   fs::remove(src / "checkpoints" / "w10.h5");  // so that --restart below takes w20
-  expect_branch_refused(src, w20, {"run.end_time=0.5"},
-                        {"no `state_hash`", "checkpoint format 2",
-                         "`fsi run --restart` of its run still works",
-                         "use a checkpoint of a newer run"});
-  const Shell r = shell("'" + binary("fsi").string() + "' run --restart '" + src.string() +
-                            "' --quiet",
-                        base / "restart.out");
+  expect_branch_refused(
+      src, w20, {"run.end_time=0.5"},
+      {"no `state_hash`", "checkpoint format 2", "`fsi run --restart` of its run still works",
+       "use a checkpoint of a newer run"});
+  const Shell r =
+      shell("'" + binary("fsi").string() + "' run --restart '" + src.string() + "' --quiet",
+            base / "restart.out");
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(summary_number(src, "restarted_from_window"), 20);
 }
