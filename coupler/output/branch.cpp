@@ -252,15 +252,19 @@ std::vector<std::string> describe_branch(const Branch& b, const CaseSpec& spec) 
   out.push_back(os.str());
   const std::string kind = b.checkpoint.scheme.acceleration_kind;
   const std::string now = spec.acceleration ? spec.acceleration->string("kind", "") : "";
-  if (b.keep_acceleration) {
-    out.push_back("branch: acceleration " +
-                  (kind.empty() ? std::string("(none)") : "state (" + kind + ")") +
-                  " restored: the scheme, exchanges, convergence measures and acceleration "
+  const std::string was = kind.empty() ? "none" : kind;
+  if (b.keep_acceleration && kind.empty()) {
+    out.push_back("branch: no acceleration, as in the checkpoint's run");
+  } else if (b.keep_acceleration) {
+    out.push_back("branch: acceleration state (" + kind +
+                  ") restored: the scheme, exchanges, convergence measures and acceleration "
                   "settings are those of the checkpoint's run");
+  } else if (now.empty() || now == "none") {
+    out.push_back("branch: no acceleration (the checkpoint's run used " + was +
+                  "): the settings differ in " + b.acceleration_reason);
   } else {
-    out.push_back("branch: acceleration starts fresh (" + (now.empty() ? "none" : now) +
-                  "; the checkpoint's run used " + (kind.empty() ? "none" : kind) +
-                  "): its settings differ in " + b.acceleration_reason);
+    out.push_back("branch: acceleration starts fresh (" + now + "; the checkpoint's run used " +
+                  was + "): its settings differ in " + b.acceleration_reason);
   }
   out.push_back(b.keep_predictor
                     ? "branch: predictor history restored"
