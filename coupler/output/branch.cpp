@@ -148,9 +148,9 @@ fs::path resolve(const fs::path& from) {
     throw CheckpointError(
         refuse + "its run has run.window_size = " + number_text(there) +
         " s (t = " + number_text(h.time) + " s at window " + std::to_string(h.window) + "), " +
-        spec.file.string() + " has " + number_text(spec.window_size) + " s. A branch continues " +
-        "that run's physical state, and its window size is part of it (the participants' time "
-        "steps): set it back (--set run.window_size=" +
+        spec.file.string() + " has " + number_text(spec.window_size) +
+        " s. A branch continues that run's physical state, and its window size is part of it "
+        "(the participants' time steps): set it back (--set run.window_size=" +
         number_text(there) + "), or start a fresh run of this case.");
   }
   const auto diff =
@@ -186,15 +186,13 @@ Branch check_branch(const fs::path& from, const CaseSpec& spec) {
   }
   if (h.state_hash != state_hash(spec)) refuse_other_state(refuse, h, spec);
   if (spec.windows <= h.window) {
-    throw CheckpointError(
-        refuse + "the case's end_time = " + number_text(spec.end_time) +
-        " s is not after the "
-        "checkpoint's time, t = " +
-        number_text(h.time) + " s (window " + std::to_string(h.window) +
-        "), and a branch runs the windows after it. end_time is the time the run ends at, not a "
-        "duration: e.g. --set run.end_time=" +
-        number_text(h.time + spec.end_time) + " runs " + number_text(spec.end_time) +
-        " s past the checkpoint.");
+    const std::string later = number_text(h.time + spec.end_time);
+    throw CheckpointError(refuse + "the case's end_time = " + number_text(spec.end_time) +
+                          " s is not after the checkpoint's time, t = " + number_text(h.time) +
+                          " s (window " + std::to_string(h.window) +
+                          "), and a branch runs the windows after it. end_time is the time the "
+                          "run ends at, not a duration: e.g. --set run.end_time=" + later +
+                          " runs " + number_text(spec.end_time) + " s past the checkpoint.");
   }
   for (const auto& [name, p] : spec.participants) {
     if (!b.checkpoint.participants.count(name))
