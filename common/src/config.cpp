@@ -6,6 +6,9 @@
 #include <toml++/toml.h>
 
 #include "partita/common/error.hpp"
+#include "partita/common/input_file.hpp"
+#include "partita/common/names.hpp"
+#include "partita/common/printable.hpp"
 #include "partita/common/strings.hpp"
 
 namespace partita {
@@ -74,19 +77,24 @@ Config Config::load_settings(const std::filesystem::path& fallback_file) {
                       std::string("this program) and no settings file was given."));
   }
   const char* base = std::getenv("PARTITA_CASE_DIR");
-  return load(file, base && *base ? std::filesystem::path(base) : file.parent_path());
+  return load(file, base && *base ? std::filesystem::path(base) : file.parent_path(),
+              "settings file");
 }
 
-Config Config::load(const std::filesystem::path& file, const std::filesystem::path& base) {
+Config Config::load(const std::filesystem::path& file, const std::filesystem::path& base,
+                    const std::string& what) {
   if (!std::filesystem::exists(file)) {
     throw ConfigError(file.string() + ": no such case file. Give the path of a case.toml, or of " +
                       "the case folder that holds one.");
   }
+  // A FIFO, a device, a folder, a huge or a too deeply nested file: refused before parsing.
+  const std::string text = read_input_file(file, what);
+  check_toml_depth(text, file.string());
   auto state = std::make_shared<State>();
   state->file = file;
   state->base = base;
   try {
-    state->root = std::make_shared<toml::table>(toml::parse_file(file.string()));
+    state->root = std::make_shared<toml::table>(toml::parse(text, file.string()));
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column
@@ -98,6 +106,7 @@ Config Config::load(const std::filesystem::path& file, const std::filesystem::pa
 }
 
 Config Config::parse(std::string_view text, const std::string& origin) {
+  check_toml_depth(text, origin);
   auto state = std::make_shared<State>();
   state->file = origin;
   try {
@@ -120,20 +129,21 @@ const toml::node* Config::node(std::string_view key) const { return table_->get(
 
 std::string Config::where(std::string_view key) const {
   std::ostringstream os;
-  os << state_->file.string();
+  // Paths, keys and values came from outside: printed with control characters escaped.
+  os << printable(state_->file.string());
   const toml::node* n = node(key);
   if (n && n->source().begin.line > 0) {
     os << ":" << n->source().begin.line;
   } else if (table_->source().begin.line > 0) {
     os << ":" << table_->source().begin.line;
   }
-  os << ": `" << key_path(key) << "`";
+  os << ": `" << printable(key_path(key)) << "`";
   return os.str();
 }
 
 std::string Config::found(std::string_view key) const {
   const toml::node* n = node(key);
-  return n ? " = " + render(*n) : std::string{};
+  return n ? " = " + printable(render(*n)) : std::string{};
 }
 
 void Config::fail(std::string_view key, const std::string& what) const {
@@ -244,6 +254,18 @@ std::string Config::string(std::string_view key) const {
 
 std::string Config::string(std::string_view key, const std::string& fallback) const {
   return has(key) ? string(key) : fallback;
+}
+
+std::string Config::name(std::string_view key) const {
+  std::string v = string(key);
+  if (const std::string why = name_problem(v); !why.empty()) {
+    fail(key, why + ": " + name_rule() + ".");
+  }
+  return v;
+}
+
+std::string Config::name(std::string_view key, const std::string& fallback) const {
+  return has(key) ? name(key) : fallback;
 }
 
 std::string Config::choice(std::string_view key, const std::vector<std::string>& accepted) const {

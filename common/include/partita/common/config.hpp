@@ -44,7 +44,10 @@ class Config {
   // Outside a launcher run, `fallback_file` (e.g. from the command line) is used instead.
   static Config load_settings(const std::filesystem::path& fallback_file = {});
   // Paths in the file resolve against `base` instead of the file's own folder.
-  static Config load(const std::filesystem::path& file, const std::filesystem::path& base);
+  // `what` names the file in errors ("case file", "settings file"). Before parsing, the file
+  // must be a regular file of at most 1 MiB nested at most 64 levels (input_file.hpp).
+  static Config load(const std::filesystem::path& file, const std::filesystem::path& base,
+                     const std::string& what = "case file");
   // Parses TOML text (for tests and for settings passed inline); `origin` names it in errors.
   static Config parse(std::string_view text, const std::string& origin);
 
@@ -70,6 +73,9 @@ class Config {
   std::string string(std::string_view key) const;
   std::string string(std::string_view key, const std::string& fallback) const;
   // A string that must be one of `accepted`; the error lists them and the nearest one.
+  // A string that becomes part of a file name: it must pass name_problem() (names.hpp).
+  std::string name(std::string_view key) const;
+  std::string name(std::string_view key, const std::string& fallback) const;
   std::string choice(std::string_view key, const std::vector<std::string>& accepted) const;
   std::string choice(std::string_view key, const std::vector<std::string>& accepted,
                      const std::string& fallback) const;
