@@ -7,6 +7,8 @@
 #include "coupler/acceleration/acceleration.hpp"
 #include "coupler/mapping/mapping.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/names.hpp"
+#include "partita/common/printable.hpp"
 #include "partita/common/strings.hpp"
 
 namespace partita::coupler {
@@ -46,14 +48,30 @@ std::string participant_name(const Config& c, const std::string& key,
 
 void parse_run(const Config& root, CaseSpec& spec) {
   const Config run = root.table("run");
-  run.check_keys(
-      {"name", "window_size", "end_time", "output", "output_interval", "checkpoint_interval"});
-  spec.name = run.string("name", spec.file.parent_path().filename().string());
+  run.check_keys({"name", "window_size", "end_time", "output", "output_interval",
+                  "checkpoint_interval", "max_windows"});
+  // The run folder is <output>/<name>-<time>: the name must not leave `output`.
+  std::string folder = spec.file.parent_path().filename().string();
+  if (folder.empty()) folder = "case";  // a case given as text (tests, Config::parse)
+  if (!run.has("name") && !name_problem(folder).empty()) {
+    run.fail("name", "is not given, and the case folder's name " + printable(folder, Quote::backticks) +
+                         ", its default, " + name_problem(folder) + ": give `run.name`; " +
+                         name_rule() + ".");
+  }
+  spec.name = run.name("name", folder);
   spec.window_size = run.number("window_size", {.min = 0.0, .min_exclusive = true});
   spec.end_time = run.number("end_time", {.min = 0.0, .min_exclusive = true});
   const double n = spec.end_time / spec.window_size;
-  if (!(n <= 1e12)) {
-    run.fail("end_time", "gives " + std::to_string(n) + " windows of window_size; at most 1e12.");
+  // Every window costs a row in coupling.csv and iterations.csv, a progress line and, with
+  // output_interval, interface.h5 data: a typo in window_size must not start a run of 1e12.
+  const double max_windows = run.number("max_windows", kDefaultMaxWindows, {.min = 1, .max = 1e12});
+  if (!(n <= max_windows)) {
+    std::ostringstream os;
+    os << "gives " << std::setprecision(6) << n << " windows of window_size = " << spec.window_size
+       << " s; at most " << max_windows << " (`run.max_windows`, default " << kDefaultMaxWindows
+       << "). Check window_size and end_time, or raise `run.max_windows` (up to 1e12) if the run "
+          "really needs that many windows.";
+    run.fail("end_time", os.str());
   }
   if (std::abs(n - std::round(n)) > 1e-9 * n) {
     run.fail("end_time", "must be a whole number of windows: end_time / window_size = " +
@@ -90,6 +108,12 @@ void parse_participants(const Config& root, CaseSpec& spec) {
                       std::to_string(names.size()) + ": " + join_quoted(names) + ".");
   }
   for (const auto& n : names) {
+    // <run>/<name>.settings.toml, .log, .env: the name must not leave the run folder.
+    if (const std::string why = name_problem(n); !why.empty()) {
+      throw ConfigError(printable(spec.file.string()) + ": participant " +
+                        printable(n, Quote::backticks) + " (a key of [participants]) " + why +
+                        ": " + name_rule() + ".");
+    }
     const Config p = ps.table(n);
     p.check_keys({"program", "args", "mesh", "settings", "launch"});
     ParticipantSpec s;
@@ -97,7 +121,7 @@ void parse_participants(const Config& root, CaseSpec& spec) {
     s.external = p.choice("launch", {"fsi", "external"}, "fsi") == "external";
     s.program = s.external ? p.string("program", "") : p.string("program");
     s.args = p.strings("args", {});
-    s.mesh = p.string("mesh");
+    s.mesh = p.name("mesh");
     if (const auto st = p.optional_table("settings")) s.settings_toml = st->to_toml();
     spec.participants[n] = s;
   }
@@ -181,7 +205,7 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
     e.check_keys({"field", "from", "to", "components", "mapping", "constraint", "support_radius",
                   "polynomial"});
     ExchangeSpec x;
-    x.field = e.string("field");
+    x.field = e.name("field");
     x.from = participant_name(e, "from", names);
     x.to = participant_name(e, "to", names);
     if (x.from == x.to) e.fail("to", "a field is exchanged between two different participants.");

@@ -3,6 +3,7 @@
 // only their own [participants.<name>.settings] table (handed to them as a file).
 //
 //   [run]          name, window_size (s), end_time (s), output (folder, relative to the case),
+//                  max_windows (end_time / window_size may not exceed it; default 1e8),
 //                  output_interval (windows between rows of interface.h5),
 //                  checkpoint_interval (windows between restart checkpoints; 0 = none)
 //   [transport]    kind = "ipc" | "tcp", address, port, join_timeout (s), response_timeout (s)
@@ -22,6 +23,10 @@
 #include "partita/common/config.hpp"
 
 namespace partita::coupler {
+
+// Windows a case may have unless `run.max_windows` allows more (docs/architecture.md, "Names
+// and limits").
+inline constexpr double kDefaultMaxWindows = 1e8;
 
 enum class SchemeKind { SerialExplicit, ParallelExplicit, SerialImplicit, ParallelImplicit };
 enum class PredictorKind { Constant, Linear };
@@ -105,7 +110,8 @@ struct CaseSpec {
 };
 
 // `path` is a case.toml or a folder holding one. Every error is a ConfigError that names the
-// file, the key, the value found and what is accepted.
+// file, the key, the value found and what is accepted. Names that become file names (run.name,
+// participant keys, meshes, fields) must pass name_problem() (partita/common/names.hpp).
 CaseSpec load_case(const std::filesystem::path& path);
 CaseSpec parse_case(const Config& root);
 

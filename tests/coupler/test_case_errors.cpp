@@ -114,6 +114,46 @@ const Row kRows[] = {
      {"missing key `participants.solid.program`"}},
     {"bad TOML", [](std::string s) { return replace(s, "cells = 100", "cells = = 100"); },
      {"case.toml:", "not valid TOML"}},
+    // Names become file names (<run>/<participant>.log, <output>/<run.name>-<time>/): a name
+    // that could leave its folder is refused with the key and the rule.
+    {"participant name with a path",
+     [](std::string s) {
+       s = replace(s, "[participants.fluid]", "[participants.\"../x/fluid\"]");
+       return replace(s, "[participants.fluid.settings]", "[participants.\"../x/fluid\".settings]");
+     },
+     {"participant `../x/fluid` (a key of [participants]) starts with `.`",
+      "A-Z a-z 0-9 _ -"}},
+    {"participant name with a control character",
+     [](std::string s) {
+       s = replace(s, "[participants.fluid]", "[participants.\"fl\\u001b[2Juid\"]");
+       return replace(s, "[participants.fluid.settings]", "[participants.\"fl\\u001b[2Juid\".settings]");
+     },
+     {"participant `fl\\x1b[2Juid`", "contains `\\x1b`"}},
+    {"run name escaping runs/",
+     [](std::string s) { return replace(s, "name = \"elastic_tube_1d\"", "name = \"../../escaped\""); },
+     {"`run.name` = \"../../escaped\"", "starts with `.`", "A-Z a-z 0-9 _ -"}},
+    {"run name with a slash",
+     [](std::string s) { return replace(s, "name = \"elastic_tube_1d\"", "name = \"a/b\""); },
+     {"`run.name` = \"a/b\"", "contains `/`"}},
+    {"run name too long",
+     [](std::string s) {
+       return replace(s, "name = \"elastic_tube_1d\"", "name = \"" + std::string(65, 'n') + "\"");
+     },
+     {"`run.name`", "has 65 characters (at most 64)"}},
+    {"mesh name with a path",
+     [](std::string s) { return replace(s, "mesh = \"tube\"", "mesh = \"../tube\""); },
+     {"`participants.fluid.mesh` = \"../tube\"", "starts with `.`"}},
+    {"field name with a space",
+     [](std::string s) { return replace(s, "field = \"pressure\"", "field = \"pres sure\""); },
+     {"`coupling.exchange[0].field` = \"pres sure\"", "contains ` `"}},
+    // 1e12 windows of 1e-12 s: refused with the count, the limit and the key that raises it.
+    {"window_size giving 1e12 windows",
+     [](std::string s) { return replace(s, "window_size = 0.01", "window_size = 1e-12"); },
+     {"`run.end_time` = 1: gives 1e+12 windows of window_size = 1e-12 s", "at most 1e+08",
+      "`run.max_windows`"}},
+    {"max_windows below the case's windows",
+     [](std::string s) { return replace(s, "end_time = 1.0", "end_time = 1.0\nmax_windows = 50"); },
+     {"gives 100 windows", "at most 50 (`run.max_windows`"}},
 };
 
 }  // namespace
@@ -134,6 +174,29 @@ TEST(CaseErrors, EveryMalformedCaseNamesFileKeyAndFix) {
             << row.what << ": expected `" << piece << "` in: " << msg;
       }
     }
+  }
+}
+
+// The limit is a default, not a wall: run.max_windows lets a long run through.
+TEST(CaseErrors, MaxWindowsRaisesTheWindowLimit) {
+  std::string text = replace(tube_case(), "window_size = 0.01", "window_size = 1e-9");
+  EXPECT_THROW(parse_case(Config::parse(text, "case.toml")), ConfigError);
+  text = replace(text, "end_time = 1.0", "end_time = 1.0\nmax_windows = 1e9");
+  EXPECT_EQ(parse_case(Config::parse(text, "case.toml")).windows, 1000000000u);
+}
+
+// A case folder whose name is not a valid run name needs run.name (the default).
+TEST(CaseErrors, CaseFolderNameAsDefaultRunNameIsChecked) {
+  const std::string text = replace(tube_case(), "name = \"elastic_tube_1d\"\n", "");
+  EXPECT_EQ(parse_case(Config::parse(text, "/cases/tube_2/case.toml")).name, "tube_2");
+  try {
+    parse_case(Config::parse(text, "/cases/my tube/case.toml"));
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("the case folder's name `my tube`, its default, contains "
+                                         "` `: give `run.name`"),
+              std::string::npos)
+        << e.what();
   }
 }
 
