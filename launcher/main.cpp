@@ -25,6 +25,8 @@
 #include "coupler/output/checkpoint.hpp"
 #include "overrides.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/input_file.hpp"
+#include "partita/common/printable.hpp"
 #include "run_folder.hpp"
 #include "supervisor.hpp"
 
@@ -151,7 +153,7 @@ class Progress {
     is >> tag;
     if (tag == "log") {
       clear();
-      std::cout << s.substr(4) << std::endl;
+      std::cout << printable(s.substr(4)) << std::endl;  // may quote a peer's text
       return;
     }
     if (tag != "window" || quiet_) return;
@@ -238,7 +240,7 @@ int run(const Args& args) {
   if (!args.restart_dir.empty()) restart = restart_of(args.restart_dir);
   const fs::path case_file = restart ? restart->dir / "case.toml" : case_file_of(args.case_path);
   const fs::path case_dir = restart ? restart->case_dir : case_file.parent_path();
-  const std::string text = args.sets.empty() ? read_file(case_file)
+  const std::string text = args.sets.empty() ? read_input_file(case_file, "case file")
                                              : apply_overrides(case_file, args.sets);
   const Config root = restart            ? Config::load(case_file, case_dir)
                       : args.sets.empty() ? Config::load(case_file)
@@ -324,13 +326,13 @@ int run(const Args& args) {
           {"PARTITA_TOKEN", rf.token},
           {"PARTITA_ENDPOINT", ep},
           {"PARTITA_NAME", name},
-          {"PARTITA_SETTINGS", (rf.dir / (name + ".settings.toml")).string()},
+          {"PARTITA_SETTINGS", participant_file(rf, name, "settings.toml").string()},
           {"PARTITA_CASE_DIR", case_dir.string()},
           {"PARTITA_RUN_DIR", rf.dir.string()},
           {"PARTITA_TIMEOUT", std::to_string(spec.response_timeout + 30)}};
       if (p.external) {
         // Started by hand, maybe on another host: everything it needs, owner-only (the token).
-        const fs::path file = rf.dir / (name + ".env");
+        const fs::path file = participant_file(rf, name, "env");
         {
           std::ofstream os(file);
           for (const auto& [k, v] : env) os << k << "=" << v << "\n";
@@ -348,7 +350,7 @@ int run(const Args& args) {
                                 .program = programs.at(name),
                                 .args = p.args,
                                 .env = env,
-                                .log = rf.dir / (name + ".log"),
+                                .log = participant_file(rf, name, "log"),
                                 .cwd = rf.dir}));
     }
     participants_started = true;
@@ -418,7 +420,7 @@ int run(const Args& args) {
         const std::string summary = read_file(rf.dir / "summary.json");
         const std::string err = json_value(summary, "error");
         failure = "the coupler " + describe_status(coupler.status) +
-                  (err.empty() ? "" : ": " + err) + "\n  coupler log (" +
+                  (err.empty() ? "" : ": " + printable_lines(err)) + "\n  coupler log (" +
                   (rf.dir / "coupler.log").string() + "):\n" + log_tail(rf.dir / "coupler.log", 8);
         code = WIFEXITED(coupler.status) && WEXITSTATUS(coupler.status) == 3 ? 3 : 4;
         if (WIFEXITED(coupler.status) && WEXITSTATUS(coupler.status) == 2) code = 2;

@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include "partita/common/error.hpp"
+#include "partita/common/input_file.hpp"
 
 namespace partita::launcher {
 
@@ -21,7 +22,9 @@ std::string apply_overrides(const std::filesystem::path& case_file,
                             const std::vector<std::string>& assignments) {
   toml::table root;
   try {
-    root = toml::parse_file(case_file.string());
+    const std::string text = read_input_file(case_file, "case file");
+    check_toml_depth(text, case_file.string());
+    root = toml::parse(text, case_file.string());
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << case_file.string() << ":" << e.source().begin.line << ": not valid TOML: "
@@ -37,6 +40,7 @@ std::string apply_overrides(const std::filesystem::path& case_file,
     const std::string key = a.substr(0, eq);
     std::string value = a.substr(eq + 1);
     toml::table parsed;
+    check_toml_depth(value, "--set " + key);
     try {
       parsed = toml::parse("v = " + value);
     } catch (const toml::parse_error&) {

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "partita/common/error.hpp"
+#include "partita/common/printable.hpp"
 
 extern char** environ;
 
@@ -148,7 +149,8 @@ std::string log_tail(const std::filesystem::path& file, int n) {
   }
   std::ostringstream os;
   if (lines.empty()) os << "    (log is empty)\n";
-  for (const auto& l : lines) os << "    | " << l << "\n";
+  // A participant's log is its own text (and may quote a peer's): escaped for the terminal.
+  for (const auto& l : lines) os << "    | " << printable(l) << "\n";
   return os.str();
 }
 

@@ -74,4 +74,20 @@ std::string printable(std::string_view text, Quote quote) {
   return out;
 }
 
+std::string printable_lines(std::string_view text, std::string_view indent) {
+  std::string out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t nl = text.find('\n', start);
+    if (start > 0) {
+      out += '\n';
+      out += indent;
+    }
+    out += printable(text.substr(start, nl == std::string_view::npos ? nl : nl - start));
+    if (nl == std::string_view::npos) break;
+    start = nl + 1;
+  }
+  return out;
+}
+
 }  // namespace partita

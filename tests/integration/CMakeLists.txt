@@ -21,3 +21,8 @@ partita_add_gtest(test_hosts SOURCES test_hosts.cpp LIBS partita_hdf5 partita_ei
   LABELS integration)
 target_include_directories(test_hosts PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_hosts fsi partita-coupler partita-tube-fluid partita-tube-solid)
+# Hostile and careless inputs to fsi: names, non-regular or deep case files, --run-dir owners.
+partita_add_gtest(test_hostile_inputs SOURCES test_hostile_inputs.cpp LIBS partita_hdf5 partita_eigen
+  LABELS integration fault)
+target_include_directories(test_hostile_inputs PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+add_dependencies(test_hostile_inputs fsi partita-coupler partita-tube-fluid partita-tube-solid)

@@ -16,4 +16,9 @@ enum class Quote { none, backticks };
 
 std::string printable(std::string_view text, Quote quote = Quote::none);
 
+// A message of several lines (a participant's error as the coupler recorded it): each line
+// escaped as above, the newlines kept, every line after the first indented by `indent`, so no
+// line of it can pass for a line of the program printing it.
+std::string printable_lines(std::string_view text, std::string_view indent = "    ");
+
 }  // namespace partita
