@@ -130,7 +130,17 @@ int run(const Args& a) {
       throw partita::Error(os.str());
     }
   }
-  std::filesystem::create_directories(spec.output);
+  {
+    // A read-only case folder (the default output is <case folder>/out): an error naming the
+    // folder and the way out, not an uncaught filesystem_error.
+    std::error_code ec;
+    std::filesystem::create_directories(spec.output, ec);
+    if (ec) {
+      throw partita::Error("partita-fluid2d: cannot create the output folder " +
+                           spec.output.string() + ": " + ec.message() +
+                           ". Give a writable one with --output DIR (or `[output] folder`).");
+    }
+  }
 
   const auto wall0 = std::chrono::steady_clock::now();
   auto solver = make_solver(spec);
@@ -333,6 +343,13 @@ int main(int argc, char** argv) {
   try {
     return run(a);
   } catch (const partita::Error& e) {
+    std::cerr << "partita-fluid2d: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "partita-fluid2d: out of memory; use a coarser grid (--cells, [grid] cells or "
+                 "spacing)\n";
+    return 1;
+  } catch (const std::exception& e) {
     std::cerr << "partita-fluid2d: " << e.what() << "\n";
     return 1;
   }

@@ -22,3 +22,10 @@ partita_add_gtest(test_ns2d_gmsh
 partita_add_gtest(test_ns2d_sharp_moving
   SOURCES test_ns2d_sharp_moving.cpp
   LIBS partita_ns2d LABELS unit)
+
+# partita-fluid2d as a process on grids too large for it and output folders it cannot make
+# (every row is refused before the grid is allocated; about 1 s).
+partita_add_gtest(test_ns2d_program_errors
+  SOURCES test_ns2d_program_errors.cpp
+  LABELS integration fault)
+add_dependencies(test_ns2d_program_errors partita-fluid2d)

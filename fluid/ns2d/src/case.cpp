@@ -1,9 +1,13 @@
 #include "partita/ns2d/case.hpp"
 
 #include <cmath>
+#include <iomanip>
+#include <limits>
 #include <numbers>
+#include <sstream>
 
 #include "partita/common/error.hpp"
+#include "partita/common/printable.hpp"
 #include "partita/ns2d/fast_poisson.hpp"
 #include "partita/ns2d/gmsh_body.hpp"
 
@@ -95,6 +99,16 @@ void read_gmsh_body(const Config& b, CircleBody& c) {
   c.group = g.group;
 }
 
+void check_block_cells(const CaseSpec& spec, const std::function<void(const std::string&)>& fail) {
+  // The block alone has (block_hi - block_lo) / spacing cells per direction: counted before
+  // the faces are made (spacing = 1e-7 would make millions of them first).
+  auto block = [](const Stretch& st) { return std::ceil((st.block_hi - st.block_lo) / st.h); };
+  const double bx = block(*spec.stretch_x), by = block(*spec.stretch_y);
+  if (bx >= 1 && by >= 1) {  // an infinite count fails too; an inverted block: make_grid says it
+    check_grid_size(bx, by, spec.max_cells, fail);
+  }
+}
+
 }  // namespace
 
 CaseSpec read_case(const Config& root, bool participant) {
@@ -138,7 +152,8 @@ CaseSpec read_case(const Config& root, bool participant) {
 
   const auto gr = root.table("grid");
   gr.check_keys({"origin", "size", "cells", "spacing", "block_x", "block_y", "growth",
-                 "max_spacing", "pressure_solver", "helmholtz_solver"});
+                 "max_spacing", "pressure_solver", "helmholtz_solver", "max_cells"});
+  s.max_cells = gr.number("max_cells", kDefaultMaxCells, at_least(4.0));
   const std::string helmholtz = gr.choice("helmholtz_solver", {"auto", "cholmod", "cg"}, "auto");
   s.helmholtz_method = helmholtz == "cg"        ? HelmholtzMethod::jacobi_cg
                        : helmholtz == "cholmod" ? HelmholtzMethod::cholmod
@@ -166,6 +181,7 @@ CaseSpec read_case(const Config& root, bool participant) {
     if (n[0] < 2 || n[1] < 2 || n[0] != std::floor(n[0]) || n[1] != std::floor(n[1])) {
       gr.fail("cells", "needs two integers >= 2");
     }
+    check_grid_size(n[0], n[1], s.max_cells, [&](const std::string& m) { gr.fail("cells", m); });
     s.nx = static_cast<int>(n[0]);
     s.ny = static_cast<int>(n[1]);
   } else {
@@ -193,6 +209,8 @@ CaseSpec read_case(const Config& root, bool participant) {
     sy.block_hi = by[1];
     s.stretch_x = sx;
     s.stretch_y = sy;
+    const auto too_many = [&](const std::string& m) { gr.fail("spacing", m); };
+    check_block_cells(s, too_many);
     try {
       const auto g = make_grid(s);
       s.nx = g.nx();
@@ -201,6 +219,7 @@ CaseSpec read_case(const Config& root, bool participant) {
       const std::string m = e.what();
       gr.fail(m.find(", y:") != std::string::npos ? "block_y" : "block_x", m);
     }
+    check_grid_size(s.nx, s.ny, s.max_cells, too_many);
   }
 
   const auto bd = root.table("boundary");
@@ -412,21 +431,52 @@ CaseSpec read_case(const Config& root, bool participant) {
   return s;
 }
 
-void override_cells(CaseSpec& spec, const std::string& text) {
-  const auto x = text.find('x');
-  try {
-    if (x == std::string::npos) throw std::invalid_argument("no x");
-    std::size_t used = 0;
-    const int nx = std::stoi(text.substr(0, x), &used);
-    const int ny = std::stoi(text.substr(x + 1));
-    if (nx < 2 || ny < 2) throw std::invalid_argument("small");
-    spec.nx = nx;
-    spec.ny = ny;
-    spec.stretch_x.reset();  // a uniform grid replaces a stretched one
-    spec.stretch_y.reset();
-  } catch (const std::exception&) {
-    throw ConfigError("--cells `" + text + "`: expected NXxNY with integers >= 2, e.g. 500x82");
+void check_grid_size(double nx, double ny, double max_cells,
+                     const std::function<void(const std::string&)>& fail) {
+  const double cells = nx * ny;
+  // Unknowns: u on (nx + 1) x ny faces, v on nx x (ny + 1), p in the cells. The operators are
+  // Eigen sparse matrices with int indices, and a Laplacian holds 5 entries per row: every
+  // entry count must stay below 2^31 (beyond, the indices overflowed into a SIGSEGV).
+  const double unknowns = (nx + 1) * ny + nx * (ny + 1) + cells;
+  const double max_unknowns = static_cast<double>(std::numeric_limits<int>::max()) / 5.0;
+  std::ostringstream os;
+  os << std::setprecision(15) << "gives " << nx << " x " << ny << std::setprecision(3) << " = "
+     << cells << " cells";
+  if (!(unknowns <= max_unknowns)) {
+    os << " and " << unknowns << " unknowns, beyond what the operators index (int indices, 5 "
+       << "entries per row: at most " << max_unknowns << " unknowns, about "
+       << max_unknowns / 3.0 << " cells); use a coarser grid";
+    fail(os.str());
   }
+  if (!(cells <= max_cells)) {
+    os << ", about " << cells * kBytesPerCell / 1e9 << " GB (about " << kBytesPerCell / 1e3
+       << " kB per cell); at most " << max_cells << " cells (`grid.max_cells`, default "
+       << kDefaultMaxCells << "): use a coarser grid, or raise `grid.max_cells` if the machine "
+       << "has the memory";
+    fail(os.str());
+  }
+}
+
+void override_cells(CaseSpec& spec, const std::string& text) {
+  // Strictly NXxNY: digits, one `x`, digits (std::stoi took "250zzx41abc" as 250 x 41).
+  const auto x = text.find('x');
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 12 && t.find_first_not_of("0123456789") == std::string::npos;
+  };
+  const std::string a = x == std::string::npos ? "" : text.substr(0, x);
+  const std::string b = x == std::string::npos ? "" : text.substr(x + 1);
+  if (!digits(a) || !digits(b) || std::stod(a) < 2 || std::stod(b) < 2) {
+    throw ConfigError("--cells `" + printable(text) +
+                      "`: expected NXxNY with integers >= 2, e.g. 500x82");
+  }
+  const double nx = std::stod(a), ny = std::stod(b);
+  check_grid_size(nx, ny, spec.max_cells, [&](const std::string& m) {
+    throw ConfigError("--cells `" + text + "`: " + m);
+  });
+  spec.nx = static_cast<int>(nx);
+  spec.ny = static_cast<int>(ny);
+  spec.stretch_x.reset();  // a uniform grid replaces a stretched one
+  spec.stretch_y.reset();
 }
 
 void override_spacing(CaseSpec& spec, const std::string& text) {
@@ -446,9 +496,14 @@ void override_spacing(CaseSpec& spec, const std::string& text) {
   spec.stretch_x->h = spec.stretch_y->h = h;
   spec.stretch_x->max_spacing = std::max(spec.stretch_x->max_spacing, h);
   spec.stretch_y->max_spacing = std::max(spec.stretch_y->max_spacing, h);
+  const auto fail = [&](const std::string& m) {
+    throw ConfigError("--spacing `" + text + "`: " + m);
+  };
+  check_block_cells(spec, fail);
   const auto g = make_grid(spec);
   spec.nx = g.nx();
   spec.ny = g.ny();
+  check_grid_size(spec.nx, spec.ny, spec.max_cells, fail);
 }
 
 Grid make_grid(const CaseSpec& spec) {

@@ -4,6 +4,7 @@
 // so a bad file fails before any work, with the file, key, value and accepted values named.
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,12 @@
 #include "partita/ns2d/solver.hpp"
 
 namespace partita::ns2d {
+
+// Grid limits (docs/fluid_ns2d.md, "Grid limits"). Memory: about 2.2 kB per cell, measured
+// (peak RSS of schaefer_turek_2d1 for 2 steps: 33 MB at 250 x 41, 362 MB at 1000 x 164, i.e.
+// 2.14 kB per added cell; CHOLMOD's factors grow a little faster than the cells).
+inline constexpr double kDefaultMaxCells = 4e6;  // about 9 GB
+inline constexpr double kBytesPerCell = 2.2e3;
 
 // How a body takes part in a coupled run (participant.hpp): none (held at rest by direct
 // forcing), velocity (direct forcing at the partner's point velocities, returns the force),
@@ -81,6 +88,9 @@ struct CaseSpec {
   std::array<double, 2> gravity{0.0, 0.0};
   double x0 = 0.0, y0 = 0.0, lx = 0.0, ly = 0.0;  // m
   int nx = 0, ny = 0;  // cells (uniform grid), or the counts the stretched grid came out with
+  // `[grid] max_cells`: grids of more cells are refused before anything is allocated
+  // (check_grid_size); the int index range of the operators is a limit no key lifts.
+  double max_cells = kDefaultMaxCells;
   // Stretched grid ([grid] spacing, block_x, block_y, growth, max_spacing): when set, the
   // grid is uniform with this spacing over the block and grows geometrically outside it.
   std::optional<Stretch> stretch_x, stretch_y;
@@ -107,6 +117,11 @@ struct CaseSpec {
   std::optional<double> reference_drag, reference_lift;  // N/m
   bool participant = false;  // read as the settings of a coupled run (participant.hpp)
 };
+
+// Cells, unknowns and memory of an nx x ny grid against `max_cells` and the operators' int
+// index range, before anything is allocated; `fail` receives the message (and throws).
+void check_grid_size(double nx, double ny, double max_cells,
+                     const std::function<void(const std::string&)>& fail);
 
 // `participant`: the settings of a coupled run (participant.hpp): a `[participant]` table is
 // accepted (read by read_participant_settings), the coupler owns time (`time.end`, `time.dt`,
