@@ -6,7 +6,10 @@
 // back as messages with gmsh's last logged error attached, never as exceptions.
 #include <gmsh.h>
 
+#include <cmath>
 #include <exception>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "raw_mesh.hpp"
@@ -59,8 +62,31 @@ class GmshSession {
   }
 };
 
+// Thrown when a .geo at `size` would give more than max_elements elements (status 2).
+struct TooManyElements : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Elements a .geo meshed at `size` would have, estimated from the model's bounding box before
+// meshing: 2 triangles per size^2 in 2D, 6 tetrahedra per size^3 in 3D (a quad mesh has half
+// the 2D count). The box over-counts thin or curved shapes, which errs on the safe side.
+void check_element_count(const std::string& file, int gdim, double size, double max_elements) {
+  double x0, y0, z0, x1, y1, z1;
+  gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
+  const double lx = x1 - x0, ly = y1 - y0, lz = z1 - z0;
+  const double estimate = gdim == 3 ? 6.0 * (lx / size) * (ly / size) * (lz / size)
+                                    : 2.0 * (lx / size) * (ly / size);
+  if (std::isfinite(estimate) && estimate <= max_elements) return;
+  std::ostringstream os;
+  os << std::setprecision(3) << file << ": at size " << size << " m its bounding box (" << lx
+     << " x " << ly;
+  if (gdim == 3) os << " x " << lz;
+  os << " m) gives about " << estimate << " elements; at most " << max_elements;
+  throw TooManyElements(os.str());
+}
+
 void read(const std::string& file, double size, int order, bool quad, bool incomplete,
-          RawMesh& out) {
+          double max_elements, RawMesh& out) {
   GmshSession gm;
   const bool geo = file.size() >= 4 && file.compare(file.size() - 4, 4, ".geo") == 0;
   if (geo && size > 0.0) {
@@ -75,6 +101,7 @@ void read(const std::string& file, double size, int order, bool quad, bool incom
     gmsh::vectorpair ents;
     gmsh::model::getEntities(ents, 3);
     const int gdim = ents.empty() ? 2 : 3;
+    if (size > 0.0 && max_elements > 0.0) check_element_count(file, gdim, size, max_elements);
     gm.call(file + " (meshing)", [&] {
       if (quad && gdim == 2) gmsh::option::setNumber("Mesh.RecombineAll", 1);
       gmsh::option::setNumber("Mesh.SecondOrderIncomplete", incomplete ? 1 : 0);
@@ -111,11 +138,14 @@ void read(const std::string& file, double size, int order, bool quad, bool incom
 }  // namespace partita::mesh
 
 extern "C" __attribute__((visibility("default"))) int partita_mesh_gmsh_read(
-    const char* file, double size, int order, int quad, int incomplete,
+    const char* file, double size, int order, int quad, int incomplete, double max_elements,
     partita::mesh::RawMesh* out, std::string* error) {
   try {
-    partita::mesh::read(file, size, order, quad != 0, incomplete != 0, *out);
+    partita::mesh::read(file, size, order, quad != 0, incomplete != 0, max_elements, *out);
     return 0;
+  } catch (const partita::mesh::TooManyElements& e) {
+    *error = e.what();
+    return 2;
   } catch (const std::exception& e) {
     *error = e.what();
   } catch (...) {

@@ -29,10 +29,11 @@ struct RawMesh {
 };
 
 // The gmsh module's entry points (C linkage so that dlsym finds them by name). Each returns 0 on
-// success, else 1 with the message in *error; no exception leaves the module.
+// success, else 1 with the message in *error (read: 2 when the estimated element count is over
+// max_elements, before meshing); no exception leaves the module.
 extern "C" {
 using GmshReadFn = int (*)(const char* file, double size, int order, int quad, int incomplete,
-                           RawMesh* out, std::string* error);
+                           double max_elements, RawMesh* out, std::string* error);
 using GmshNodesFn = int (*)(int gmsh_type, std::vector<double>* coords, int* dim,
                             std::string* error);
 }

@@ -129,10 +129,12 @@ Mesh read_mesh(const MeshSource& src) {
   raw = RawMesh{};
   std::string error;
   const GmshModule& gm = gmsh_module();
-  if (gm.read(where.c_str(), src.size, src.order, src.cells == CellShape::quad ? 1 : 0,
-              src.second_order == SecondOrder::incomplete ? 1 : 0, &raw, &error) != 0) {
-    throw Error(error);
-  }
+  const int status = gm.read(where.c_str(), src.size, src.order,
+                             src.cells == CellShape::quad ? 1 : 0,
+                             src.second_order == SecondOrder::incomplete ? 1 : 0,
+                             src.max_elements, &raw, &error);
+  if (status == 2) throw MeshTooLarge(error);
+  if (status != 0) throw Error(error);
   return mesh_from_raw(where, raw);
 }
 

@@ -1,6 +1,8 @@
 // Bad input and failure modes: each error names what is wrong and what would be accepted.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include "fem_test_util.hpp"
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
@@ -225,6 +227,56 @@ TEST(CaseErrors, MaterialOnABoundaryGroupIsRefused) {
   EXPECT_NE(msg.find("must be a surface group"), std::string::npos) << msg;
 }
 
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// Values a typo or a hostile file gives: each is refused naming its key, before anything large
+// is allocated (a mesh of 1e-7 m took 25 s to a bad_alloc; load_steps overflowed to -1; a
+// shear modulus of 1e308 gave a NaN residual that named no input).
+TEST(CaseErrors, ValuesBeyondWhatTheProgramHoldsNameTheirKey) {
+  const std::string base = settings("body", "neo-hookean", R"(["x", "y"])");
+  const struct {
+    const char* what;
+    std::string text;
+    std::vector<const char*> expected;
+  } rows[] = {
+      {"mesh size 1e-7", replaced(base, "order = 1", "order = 1\nsize = 1e-7"),
+       {"`solid.mesh.size` = 1e-07", "strip.geo: at size 1e-07 m its bounding box (1 x 0.1 m) "
+        "gives about 2e+13 elements; at most 2e+06 (`mesh.max_elements`, default 2e+06)"}},
+      {"mesh size over a lowered limit",
+       replaced(base, "order = 1", "order = 1\nsize = 0.01\nmax_elements = 1000"),
+       {"`solid.mesh.size` = 0.01", "about 2e+03 elements; at most 1e+03"}},
+      {"load_steps at INT64_MAX",
+       base + "[solid.static]\nload_steps = 9223372036854775807\n",
+       {"`solid.static.load_steps` = 9223372036854775807", "out of range", "[1, 1e+06]"}},
+      {"max_iterations beyond int", base + "[solid.static]\nmax_iterations = 3000000000\n",
+       {"`solid.static.max_iterations` = 3000000000", "[1, 1e+06]"}},
+      {"shear modulus 1e308",
+       replaced(base, "youngs_modulus = 1e6", "shear_modulus = 1e308"),
+       {"`solid.materials[0].shear_modulus` = 1e+308", "Lame parameters lambda = inf",
+        "beyond the double range"}},
+      {"young's modulus inf", replaced(base, "youngs_modulus = 1e6", "youngs_modulus = inf"),
+       {"`solid.materials[0].youngs_modulus` = inf", "must be a finite number"}},
+  };
+  for (const auto& row : rows) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string msg = error_of("limits", row.text);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const char* piece : row.expected) {
+      EXPECT_NE(msg.find(piece), std::string::npos) << row.what << ": expected `" << piece
+                                                    << "` in " << msg;
+    }
+    EXPECT_LT(s, 10.0) << row.what;  // refused before meshing (gmsh start-up ~0.1 s)
+  }
+  // The limit is a default: a size under it meshes.
+  EXPECT_EQ(error_of("limits_ok", replaced(base, "order = 1", "order = 1\nsize = 0.05")),
+            "no error");
+}
+
 SolidCase strip_case(const std::string& name, double traction, int max_iterations) {
   const auto dir = test::scratch_dir("errors_" + name);
   test::write_file(dir, "strip.geo", kStrip);
@@ -262,6 +314,35 @@ TEST(SolverErrors, InvertedElementNamesTheElement) {
     EXPECT_NE(std::string(e.what()).find("element " + std::to_string(e.element_id) + " inverted"),
               std::string::npos);
   }
+}
+
+TEST(SolverErrors, NonFiniteFirstResidualNamesTheMaterialKeys) {
+  // E = 1e308 Pa: finite Lame parameters, but stresses and forces beyond the double range.
+  const auto dir = test::scratch_dir("errors_huge_modulus");
+  test::write_file(dir, "strip.geo", kStrip);
+  const std::string text =
+      replaced(settings("body", "saint-venant-kirchhoff", R"(["x", "y"])"), "youngs_modulus = 1e6",
+               "youngs_modulus = 1e308") +
+      "[[solid.traction]]\ngroup = \"tip\"\nvalue = [0.0, -1e307]\n";
+  const auto file = test::write_file(dir, "case.toml", text);
+  SolidCase sc = setup_solid_case(Config::load(file).table("solid"));
+  try {
+    solve_static(*sc.model, sc.loads, sc.statics);
+    FAIL() << "expected NewtonError";
+  } catch (const NewtonError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("the first residual, before any step"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("youngs_modulus, shear_modulus"), std::string::npos) << msg;
+  }
+}
+
+// Reported as a segfault in Model::finalize; already an error (Model::finalize names the free
+// rigid-body modes): kept as a test.
+TEST(CaseErrors, CaseWithoutDirichletIsAnErrorNotACrash) {
+  std::string text = settings("body", "neo-hookean", R"(["x", "y"])");
+  text = text.substr(0, text.find("[[solid.dirichlet]]"));
+  const std::string msg = error_of("no_dirichlet", text);
+  EXPECT_NE(msg.find("no Dirichlet condition"), std::string::npos) << msg;
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "partita/fem/case_setup.hpp"
 
 #include <Eigen/Core>
+#include <cmath>
+#include <sstream>
 
 #include "partita/common/error.hpp"
 
@@ -42,6 +44,10 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
     const double c2 = m.number("c2", {.min = 0.0});
     if (c1 + c2 <= 0.0)
       m.fail("c1", "c1 + c2 must be > 0 (the small-strain shear modulus is 2 (c1 + c2))");
+    for (const char* k : {"c1", "c2", "lambda"}) {
+      if (!std::isfinite(4.0 * m.number(k)))  // 4 c2 enters the small-strain lambda
+        m.fail(k, "is beyond the double range of the stress computation (Pa)");
+    }
     return make_mooney_rivlin(c1, c2, m.number("lambda", {.min = 0.0}));
   }
   m.check_keys({"group", "model", "density", "viscosity", "youngs_modulus", "shear_modulus",
@@ -59,6 +65,12 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
     E = 2.0 * (1.0 + nu) * m.number("shear_modulus", positive);
   }
   const double lambda = lame_lambda(E, nu), mu = lame_mu(E, nu);
+  if (!std::isfinite(lambda) || !std::isfinite(mu)) {
+    std::ostringstream os;
+    os << "gives Lame parameters lambda = " << lambda << ", mu = " << mu
+       << " Pa, beyond the double range: give the modulus in Pa (steel is about 2e11)";
+    m.fail(m.has("youngs_modulus") ? "youngs_modulus" : "shear_modulus", os.str());
+  }
   if (model == "linear-elastic") return make_linear_elastic(lambda, mu);
   if (model == "saint-venant-kirchhoff") return make_saint_venant_kirchhoff(lambda, mu);
   return make_neo_hookean(lambda, mu);
@@ -78,7 +90,8 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
                      : Analysis::dynamic;
 
   const Config mc = s.table("mesh");
-  mc.check_keys({"file", "size", "order", "cells", "second_order"});
+  mc.check_keys({"file", "size", "order", "cells", "second_order", "max_elements"});
+  out.mesh_source.max_elements = mc.number("max_elements", kDefaultMaxElements, {.min = 1.0});
   out.mesh_source.file = mc.file_path("file");
   out.mesh_source.size = over.size ? *over.size : mc.number("size", 0.0, {.min = 0.0});
   out.mesh_source.order =
@@ -93,6 +106,11 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   Mesh mesh;
   try {
     mesh = read_mesh(out.mesh_source);
+  } catch (const MeshTooLarge& e) {
+    std::ostringstream os;
+    os << e.what() << " (`mesh.max_elements`, default " << kDefaultMaxElements
+       << "): give a larger size, or raise `mesh.max_elements` if the machine has the memory";
+    mc.fail("size", os.str());
   } catch (const ConfigError&) {
     throw;
   } catch (const Error& e) {
@@ -187,8 +205,10 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
 
   if (auto st = s.optional_table("static")) {
     st->check_keys({"load_steps", "max_iterations", "tolerance", "line_search", "linear_solver"});
-    out.statics.load_steps = static_cast<int>(st->integer("load_steps", 1, {.min = 1}));
-    out.statics.max_iterations = static_cast<int>(st->integer("max_iterations", 30, {.min = 1}));
+    // int counters: bounded far below INT_MAX (9223372036854775807 became -1 load steps).
+    out.statics.load_steps = static_cast<int>(st->integer("load_steps", 1, {.min = 1, .max = 1e6}));
+    out.statics.max_iterations =
+        static_cast<int>(st->integer("max_iterations", 30, {.min = 1, .max = 1e6}));
     out.statics.tolerance = st->number("tolerance", 1e-10, {.min = 0.0, .min_exclusive = true});
     out.statics.line_search =
         st->choice("line_search", {"none", "backtracking"}, "backtracking") == "none"
@@ -235,21 +255,22 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     out.end_time =
         over.end_time ? *over.end_time : dy.number("end_time", {.min = 0.0, .min_exclusive = true});
     out.dynamics.rho_inf = dy.number("rho_inf", 1.0, {.min = 0.0, .max = 1.0});
-    out.dynamics.max_iterations = static_cast<int>(dy.integer("max_iterations", 20, {.min = 1}));
+    out.dynamics.max_iterations =
+        static_cast<int>(dy.integer("max_iterations", 20, {.min = 1, .max = 1e6}));
     out.dynamics.tolerance = dy.number("tolerance", 1e-10, {.min = 0.0, .min_exclusive = true});
     const std::string ls =
         dy.choice("linear_solver", {"automatic", "cholmod", "umfpack"}, "automatic");
     out.dynamics.linear_solver = ls == "cholmod"   ? LinearSolverKind::cholmod
                                  : ls == "umfpack" ? LinearSolverKind::umfpack
                                                    : LinearSolverKind::automatic;
-    out.output_every = static_cast<int>(dy.integer("output_every", 1, {.min = 1}));
+    out.output_every = static_cast<int>(dy.integer("output_every", 1, {.min = 1, .max = 1e9}));
   }
 
   if (auto o = s.optional_table("output")) {
     o->check_keys({"points", "points_csv", "fields", "fields_every"});
     out.points_csv = o->string("points_csv", out.points_csv);
     out.fields = o->string("fields", "");
-    out.fields_every = static_cast<int>(o->integer("fields_every", 10, {.min = 1}));
+    out.fields_every = static_cast<int>(o->integer("fields_every", 10, {.min = 1, .max = 1e9}));
     for (const auto& p : o->tables("points")) {
       p.check_keys({"name", "position"});
       const std::string name = p.string("name");

@@ -96,6 +96,15 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
     for (int it = 0;; ++it) {
       const double rn = r.norm();
       rep.residuals.push_back(rn);
+      if (!std::isfinite(rn) && step == 1 && it == 0) {
+        // Before any Newton step: the input itself is beyond double arithmetic.
+        throw NewtonError("Newton: the first residual, before any step, is " +
+                              std::to_string(rn) + ": the material parameters ([[materials]] "
+                              "youngs_modulus, shear_modulus, c1, c2, lambda) or the loads "
+                              "([[traction]], [[pressure]], [body_force] gravity) are too large "
+                              "for double arithmetic; give them in Pa, N/m^2, m/s^2",
+                          rep);
+      }
       if (!std::isfinite(rn)) {
         throw NewtonError("Newton: the residual became " + std::to_string(rn) + " in load step " +
                               std::to_string(step) + "; history: " + history(rep.residuals),

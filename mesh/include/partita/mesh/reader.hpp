@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "partita/common/error.hpp"
 #include "partita/mesh/mesh.hpp"
 
 namespace partita::mesh {
@@ -30,6 +31,15 @@ struct MeshSource {
   int order = 1;               // 1 or 2
   CellShape cells = CellShape::simplex;
   SecondOrder second_order = SecondOrder::complete;
+  // A .geo meshed at `size` whose estimated element count (from its bounding box, before
+  // meshing) is above this is refused with MeshTooLarge; 0: no limit.
+  double max_elements = 0.0;
+};
+
+// The element estimate of a .geo at its size is over MeshSource::max_elements.
+class MeshTooLarge : public Error {
+ public:
+  using Error::Error;
 };
 
 // Throws partita::Error on a missing file, a gmsh failure (with gmsh's last error), a gmsh

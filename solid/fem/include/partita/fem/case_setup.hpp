@@ -46,6 +46,10 @@ struct SolidCase {
 };
 
 // Overrides of case keys (tests and convergence studies run one case at several resolutions).
+// `mesh.max_elements` default: a .geo whose element estimate at `mesh.size` is above it is
+// refused before meshing (docs/solid_fem.md, "Limits"); a guard against a mistyped size.
+inline constexpr double kDefaultMaxElements = 2e6;
+
 struct CaseOverrides {
   std::optional<double> size;       // mesh.size, m
   std::optional<int> order;         // mesh.order

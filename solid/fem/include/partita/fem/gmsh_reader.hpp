@@ -6,6 +6,7 @@
 namespace partita::fem {
 using mesh::CellShape;
 using mesh::MeshSource;
+using mesh::MeshTooLarge;
 using mesh::SecondOrder;
 using mesh::gmsh_reference_nodes;
 using mesh::read_mesh;
