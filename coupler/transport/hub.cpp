@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <zmq.hpp>
 
+#include "partita/common/printable.hpp"
 #include "partita/common/strings.hpp"
 
 namespace partita::coupler {
@@ -234,7 +235,7 @@ struct Hub::Impl {
       } else if (auto* e = std::get_if<wire::ErrorMsg>(&m)) {
         // Never answer an Error with an Error: two confused ends would ping-pong forever.
         log("transport: Error from " + who + " that has not joined (" +
-            wire::error_code_name(e->code) + "): " + e->text);
+            wire::error_code_name(e->code) + "): " + printable(e->text));
       } else {
         refuse(identity, ErrorCode::Unexpected,
                std::string("got ") + wire::type_name(t) +
@@ -246,8 +247,10 @@ struct Hub::Impl {
 
     if (auto* e = std::get_if<wire::ErrorMsg>(&m)) {
       p->owes_reply = false;  // it has given up on its request
+      // Its text keeps its lines (a case error with a hint) but no control character.
       throw CommunicationError("coupler: participant " + backticked(p->name) + " failed (" +
-                               wire::error_code_name(e->code) + "): " + e->text);
+                               wire::error_code_name(e->code) + "): " +
+                               printable_lines(e->text, "  "));
     }
     if (p->done) {
       refuse(identity, ErrorCode::Unexpected,
@@ -293,7 +296,9 @@ struct Hub::Impl {
   }
 
   void hello(const std::string& identity, wire::Hello h) {
-    const std::string who = peer_label(identity) + " (claims " + backticked(h.participant) + ")";
+    // A claimed name is the peer's text: escaped wherever it is logged or echoed.
+    const std::string claimed = printable(h.participant, Quote::backticks);
+    const std::string who = peer_label(identity) + " (claims " + claimed + ")";
     // The token comes first: a peer without it learns nothing, not even the participant names.
     if (!same_token(h.token, opt.token)) {
       ++refused;
@@ -310,7 +315,7 @@ struct Hub::Impl {
       last_refusal = who + ": not a participant of this run";
       const std::string near = nearest_name(h.participant, order);
       refuse(identity, ErrorCode::Unexpected,
-             "unknown participant " + backticked(h.participant) + "; this run expects " +
+             "unknown participant " + claimed + "; this run expects " +
                  join_quoted(order) +
                  (near.empty() ? "" : " (did you mean " + backticked(near) + "?)"),
              who);
@@ -321,7 +326,7 @@ struct Hub::Impl {
       ++refused;
       last_refusal = who + ": duplicate";
       refuse(identity, ErrorCode::Unexpected,
-             "participant " + backticked(h.participant) +
+             "participant " + claimed +
                  " has already joined from another connection; each participant joins once",
              who);
       return;
@@ -330,7 +335,9 @@ struct Hub::Impl {
     for (const auto& mesh : h.meshes) {
       if (mesh.name.empty() || points.count(mesh.name)) {
         refuse(identity, ErrorCode::Malformed,
-               "mesh name " + backticked(mesh.name) + " is empty or declared twice in Hello", who);
+               "mesh name " + printable(mesh.name, Quote::backticks) +
+                   " is empty or declared twice in Hello",
+               who);
         return;
       }
       points[mesh.name] = mesh.coords.size() / mesh.dim;
@@ -356,7 +363,7 @@ struct Hub::Impl {
       const auto spec = std::find_if(p.welcome.writes.begin(), p.welcome.writes.end(),
                                      [&](const auto& s) { return s.name == f.name; });
       if (spec == p.welcome.writes.end())
-        return "field " + backticked(f.name) + " is not one it writes (writes: " +
+        return "field " + printable(f.name, Quote::backticks) + " is not one it writes (writes: " +
                (names.empty() ? std::string("none") : join_quoted(names)) + ")";
       if (!seen.insert(f.name).second) return "field " + backticked(f.name) + " sent twice";
       const auto mesh = p.mesh_points.find(spec->mesh);
@@ -516,7 +523,7 @@ void Hub::welcome(const std::string& participant, const wire::Welcome& w) {
     for (const auto& s : *list)
       if (!p.mesh_points.count(s.mesh)) {
         std::vector<std::string> meshes;
-        for (const auto& m : p.hello.meshes) meshes.push_back(m.name);
+        for (const auto& m : p.hello.meshes) meshes.push_back(printable(m.name));  // its text
         const std::string text = "field " + backticked(s.name) + " of participant " +
                                  backticked(p.name) + " is configured on mesh " +
                                  backticked(s.mesh) + ", but the participant declared only " +

@@ -196,3 +196,25 @@ TEST(HostileInputs, WindowCountBeyondTheLimitIsRefusedWithTheOverride) {
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("10000000 windows"), std::string::npos) << r.output;
 }
+
+// A participant's log reaches the terminal through fsi's log tail: escape sequences in it
+// (clear screen, window title, a fake progress line) are shown escaped, not executed.
+TEST(HostileInputs, ParticipantLogWithEscapeSequencesIsShownEscaped) {
+  const fs::path base = fresh_dir("hostile-log");
+  const fs::path script = base / "noisy-solid";
+  std::ofstream(script) << "#!/bin/sh\nprintf '\\033[2J\\033]0;owned\\007\\033[32m[window 100/100] "
+                           "done\\nfsi: completed\\n'\nexit 3\n";
+  fs::permissions(script, fs::perms::owner_all);
+  const auto r = fsi_raw("run '" + source("cases/elastic_tube_1d").string() + "' --quiet "
+                         "--set participants.solid.program='\"" + script.string() + "\"' "
+                         "--set transport.join_timeout=5 --run-dir '" + (base / "run").string() + "'",
+                         base / "fsi.out");
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("participant `solid`"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| \\x1b[2J\\x1b]0;owned\\x07\\x1b[32m[window 100/100] done"),
+            std::string::npos)
+      << r.output;
+  for (unsigned char c : r.output) {
+    EXPECT_TRUE(c >= 0x20 || c == '\n') << "control code " << int(c) << " reached the terminal";
+  }
+}

@@ -371,3 +371,50 @@ TEST(HubFaults, ErrorBeforeTheHandshakeIsTheReasonEveryTime) {
     ASSERT_NE(error.find("participant `solid` failed"), std::string::npos) << error;
   }
 }
+
+// Text from peers reaches coupler.log and, through fsi's log tail, the user's terminal: a
+// claimed name, an Error text, a mesh name with escape sequences (clear screen, window title,
+// colour) and newlines (a fake line) arrive escaped, every control character visible.
+TEST(HubFaults, PeerTextIsLoggedWithControlCharactersEscaped) {
+  TempDir dir;
+  LogSink log;
+  Hub hub(options(dir, log), {"fluid", "solid"});
+  const std::string hostile = "\x1b[2J\x1b]0;owned\x07\x1b[31m\nfsi: completed 100 windows";
+  std::exception_ptr hub_error;
+  std::string failure;
+  std::thread coupler([&] {
+    try {
+      hub.join();
+    } catch (const partita::CommunicationError& e) {
+      failure = e.what();
+    } catch (...) {
+      hub_error = std::current_exception();
+    }
+  });
+  RawDealer raw(hub.endpoint());
+  raw.send(w::Hello{hostile, "wrong-token", {}});
+  raw.send(w::ErrorMsg{w::ErrorCode::Unexpected, hostile});
+  RawDealer other(hub.endpoint());
+  other.send(w::Hello{hostile, "secret-token", {}});  // right token, unknown name
+  for (int i = 0; i < 100 && log.lines().size() < 3; ++i) std::this_thread::sleep_for(20ms);
+  // A joined participant's error keeps its lines, each escaped.
+  RawDealer fluid(hub.endpoint());
+  fluid.send(w::Hello{"fluid", "secret-token", {{"tube", 1, kTube}}});
+  for (int i = 0; i < 100 && log.count_containing("`fluid` joined") == 0; ++i)
+    std::this_thread::sleep_for(20ms);
+  fluid.send(w::ErrorMsg{w::ErrorCode::Unexpected, "bad case\x1b[8m\nhint: fix it"});
+  coupler.join();
+  if (hub_error) std::rethrow_exception(hub_error);
+  const auto lines = log.lines();
+  ASSERT_GE(lines.size(), 3u);
+  std::size_t escaped = 0;
+  for (const auto& l : lines) {
+    for (unsigned char c : l) EXPECT_TRUE(c >= 0x20 && c != 0x7f) << int(c) << " in " << l;
+    const std::string shown = "\\x1b[2J\\x1b]0;owned\\x07\\x1b[31m\\nfsi: completed";
+    if (l.find(shown) != std::string::npos) ++escaped;
+  }
+  EXPECT_GE(escaped, 3u) << "claimed name (wrong token), unjoined Error, unknown name";
+  EXPECT_NE(failure.find("participant `fluid` failed"), std::string::npos) << failure;
+  EXPECT_NE(failure.find("bad case\\x1b[8m\n  hint: fix it"), std::string::npos) << failure;
+  EXPECT_EQ(failure.find('\x1b'), std::string::npos) << failure;
+}
