@@ -268,6 +268,15 @@ std::string Config::name(std::string_view key, const std::string& fallback) cons
   return has(key) ? name(key) : fallback;
 }
 
+std::string Config::file_name(std::string_view key, const std::string& fallback) const {
+  if (!has(key)) return fallback;
+  std::string v = string(key);
+  if (const std::string why = file_name_problem(v); !why.empty()) {
+    fail(key, why + ": " + file_name_rule() + ".");
+  }
+  return v;
+}
+
 std::string Config::choice(std::string_view key, const std::vector<std::string>& accepted) const {
   std::string v = string(key);
   for (const auto& a : accepted) {

@@ -10,7 +10,8 @@ bool alnum(char c) {
 }
 }  // namespace
 
-std::string name_problem(std::string_view name) {
+namespace {
+std::string problem(std::string_view name, bool dots) {
   if (name.empty()) return "is empty";
   if (name.size() > kMaxNameLength) {
     return "has " + std::to_string(name.size()) + " characters (at most " +
@@ -18,11 +19,21 @@ std::string name_problem(std::string_view name) {
   }
   if (!alnum(name[0])) return "starts with " + printable(name.substr(0, 1), Quote::backticks);
   for (char c : name) {
-    if (!alnum(c) && c != '_' && c != '-') {
+    if (!alnum(c) && c != '_' && c != '-' && !(dots && c == '.')) {
       return "contains " + printable(std::string_view(&c, 1), Quote::backticks);
     }
   }
   return "";
+}
+
+}  // namespace
+
+std::string name_problem(std::string_view name) { return problem(name, false); }
+std::string file_name_problem(std::string_view name) { return problem(name, true); }
+
+std::string file_name_rule() {
+  return "a file name here is 1 to " + std::to_string(kMaxNameLength) +
+         " characters from A-Z a-z 0-9 _ - . and starts with a letter or a digit (no folders)";
 }
 
 std::string name_rule() {

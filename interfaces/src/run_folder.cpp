@@ -6,15 +6,22 @@
 #include <system_error>
 
 #include "partita/common/error.hpp"
+#include "partita/common/names.hpp"
+#include "partita/common/printable.hpp"
 
 namespace partita {
 
 std::filesystem::path participant_file(const std::string& fallback_name,
                                        const std::string& suffix) {
-  const char* name = std::getenv("PARTITA_NAME");
+  const char* env = std::getenv("PARTITA_NAME");
   const char* run = std::getenv("PARTITA_RUN_DIR");
-  return std::filesystem::path(run && *run ? run : ".") /
-         (std::string(name && *name ? name : fallback_name) + "." + suffix);
+  const std::string name = env && *env ? env : fallback_name;
+  // fsi sets a checked name; one started by hand may have any: it must not leave the folder.
+  if (const std::string why = name_problem(name); !why.empty()) {
+    throw ConfigError("PARTITA_NAME " + printable(name, Quote::backticks) + " " + why + ": " +
+                      name_rule() + ".");
+  }
+  return std::filesystem::path(run && *run ? run : ".") / (name + "." + suffix);
 }
 
 void write_interface_points(const std::filesystem::path& file, const std::vector<double>& xy,

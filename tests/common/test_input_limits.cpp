@@ -123,6 +123,18 @@ TEST(Names, TheRuleAndWhatBreaksIt) {
   EXPECT_EQ(name_problem("flüid"), "contains `\\xc3`");
 }
 
+TEST(Names, FileNamesMayHaveDotsButNoFolders) {
+  EXPECT_EQ(file_name_problem("points.csv"), "");
+  EXPECT_EQ(file_name_problem("../points.csv"), "starts with `.`");
+  EXPECT_EQ(file_name_problem("a/../../b"), "contains `/`");
+  EXPECT_EQ(file_name_problem(".hidden"), "starts with `.`");
+  EXPECT_EQ(name_problem("points.csv"), "contains `.`");
+  const auto c = Config::parse("points_csv = \"../../x.csv\"\n", "s.toml");
+  EXPECT_NE(error_of([&] { c.file_name("points_csv", "p.csv"); })
+                .find("`points_csv` = \"../../x.csv\": starts with `.`: a file name here"),
+            std::string::npos);
+}
+
 TEST(Names, ConfigNameNamesTheKeyAndTheRule) {
   const auto c = Config::parse("[run]\nname = \"../../escaped\"\n", "case.toml");
   const std::string msg = error_of([&] { c.table("run").name("name"); });

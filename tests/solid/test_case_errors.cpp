@@ -259,6 +259,11 @@ TEST(CaseErrors, ValuesBeyondWhatTheProgramHoldsNameTheirKey) {
        replaced(base, "youngs_modulus = 1e6", "shear_modulus = 1e308"),
        {"`solid.materials[0].shear_modulus` = 1e+308", "Lame parameters lambda = inf",
         "beyond the double range"}},
+      // File names in the run folder: no path may leave it.
+      {"points_csv with a path", base + "[solid.output]\npoints_csv = \"../../x.csv\"\n",
+       {"`solid.output.points_csv` = \"../../x.csv\": starts with `.`", "no folders"}},
+      {"fields with a path", base + "[solid.output]\nfields = \"a/b\"\n",
+       {"`solid.output.fields` = \"a/b\": contains `/`"}},
       {"young's modulus inf", replaced(base, "youngs_modulus = 1e6", "youngs_modulus = inf"),
        {"`solid.materials[0].youngs_modulus` = inf", "must be a finite number"}},
   };

@@ -268,8 +268,9 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
 
   if (auto o = s.optional_table("output")) {
     o->check_keys({"points", "points_csv", "fields", "fields_every"});
-    out.points_csv = o->string("points_csv", out.points_csv);
-    out.fields = o->string("fields", "");
+    // File names in the run folder (<participant>.<points_csv>, <participant>.<fields>.h5).
+    out.points_csv = o->file_name("points_csv", out.points_csv);
+    out.fields = o->file_name("fields", "");
     out.fields_every = static_cast<int>(o->integer("fields_every", 10, {.min = 1, .max = 1e9}));
     for (const auto& p : o->tables("points")) {
       p.check_keys({"name", "position"});

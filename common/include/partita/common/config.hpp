@@ -76,6 +76,8 @@ class Config {
   // A string that becomes part of a file name: it must pass name_problem() (names.hpp).
   std::string name(std::string_view key) const;
   std::string name(std::string_view key, const std::string& fallback) const;
+  // A file name in an output folder: must pass file_name_problem() (names.hpp).
+  std::string file_name(std::string_view key, const std::string& fallback) const;
   std::string choice(std::string_view key, const std::vector<std::string>& accepted) const;
   std::string choice(std::string_view key, const std::vector<std::string>& accepted,
                      const std::string& fallback) const;

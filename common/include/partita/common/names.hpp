@@ -18,4 +18,9 @@ std::string name_problem(std::string_view name);
 // The rule, as an error message says it.
 std::string name_rule();
 
+// A file name inside a folder (`points.csv`): the name rule with `.` allowed after the first
+// character. Without `/` it cannot name another folder.
+std::string file_name_problem(std::string_view name);
+std::string file_name_rule();
+
 }  // namespace partita
