@@ -60,6 +60,16 @@ TEST(InputFile, FifoDeviceAndFolderAreRefusedWithoutReading) {
   EXPECT_NE(msg.find("is a folder, not a settings file"), std::string::npos) << msg;
 }
 
+// A participant's settings (PARTITA_SETTINGS) go through the same checks: partita-solid and
+// partita-fluid2d read them with Config::load_settings.
+TEST(InputFile, SettingsFilesAreCheckedTheSameWay) {
+  ::setenv("PARTITA_SETTINGS", "/dev/zero", 1);
+  const std::string msg = error_of([] { Config::load_settings(); });
+  ::unsetenv("PARTITA_SETTINGS");
+  EXPECT_NE(msg.find("/dev/zero is a character device, not a settings file"), std::string::npos)
+      << msg;
+}
+
 TEST(InputFile, LargerThanOneMiBIsRefusedWithItsSize) {
   TempDir t;
   const fs::path big = t.dir / "case.toml";
