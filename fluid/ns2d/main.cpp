@@ -136,7 +136,7 @@ int run(const Args& a) {
     std::error_code ec;
     std::filesystem::create_directories(spec.output, ec);
     if (ec) {
-      throw partita::Error("partita-fluid2d: cannot create the output folder " +
+      throw partita::Error("cannot create the output folder " +
                            spec.output.string() + ": " + ec.message() +
                            ". Give a writable one with --output DIR (or `[output] folder`).");
     }
