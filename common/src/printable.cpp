@@ -43,7 +43,6 @@ std::string printable(std::string_view text, Quote quote) {
   for (std::size_t i = 0; i < text.size();) {
     const auto c = static_cast<unsigned char>(text[i]);
     if (c >= 0x20 && c < 0x7f) {
-      if (c == '\\') out += '\\';
       out += static_cast<char>(c);
       ++i;
       continue;

@@ -167,7 +167,8 @@ TEST(Printable, AnsiSequencesAndControlCodesBecomeVisibleEscapes) {
   EXPECT_EQ(printable("\xc2\x9b" "2J"), "\\xc2\\x9b2J");
   EXPECT_EQ(printable("\x9b" "2J"), "\\x9b2J");
   EXPECT_EQ(printable("Lamé λ"), "Lamé λ");
-  EXPECT_EQ(printable("tab\there \\ back"), "tab\\there \\\\ back");
+  EXPECT_EQ(printable("tab\there \\ back"), "tab\\there \\ back");
+  EXPECT_EQ(printable(printable(hostile)), out);  // the hub escapes, then fsi: no change
   EXPECT_EQ(printable("x", Quote::backticks), "`x`");
 }
 

@@ -59,6 +59,14 @@ struct Scratch {
   }
 };
 
+// The tube case with participant `fluid` renamed to `name` everywhere (its tables and every
+// reference), so nothing but the name itself can be wrong.
+std::string renamed_fluid(const std::string& name) {
+  std::string s = replaced(tube_case(), "[participants.fluid]", "[participants.\"" + name + "\"]");
+  s = replaced(s, "[participants.fluid.settings]", "[participants.\"" + name + "\".settings]");
+  return replaced(s, "\"fluid\"", "\"" + name + "\"");
+}
+
 struct HostileCase {
   const char* what;
   std::string text;
@@ -70,14 +78,13 @@ struct HostileCase {
 TEST(HostileInputs, NamesThatWouldLeaveTheRunFolderAreRefusedAndNothingIsWritten) {
   const std::string tube = tube_case();
   const std::vector<HostileCase> rows{
-      {"participant key with ../",
-       replaced(replaced(tube, "[participants.fluid]", "[participants.\"../earlier/fluid\"]"),
-                "[participants.fluid.settings]", "[participants.\"../earlier/fluid\".settings]"),
+      // Before the name rule: `fsi check` said valid, `fsi run` overwrote the earlier run's
+      // fluid.settings.toml and appended to its fluid.log.
+      {"participant key with ../", renamed_fluid("../earlier/fluid"),
        {"participant `../earlier/fluid` (a key of [participants]) starts with `.`"}},
-      {"participant key with an absolute path",
-       replaced(replaced(tube, "[participants.fluid]", "[participants.\"/tmp/fluid\"]"),
-                "[participants.fluid.settings]", "[participants.\"/tmp/fluid\".settings]"),
+      {"participant key with an absolute path", renamed_fluid("/tmp/fluid"),
        {"participant `/tmp/fluid`", "starts with `/`"}},
+      // Before: valid, and the run folder went to <output>/../../escaped-<time>.
       {"run.name escaping the output folder",
        replaced(tube, "name = \"elastic_tube_1d\"", "name = \"../../escaped\""),
        {"`run.name` = \"../../escaped\": starts with `.`"}},

@@ -4,9 +4,11 @@
 // log: control characters become visible escapes, so no such text can move the cursor, change
 // colours, set a window title, clear the screen or fake a line of its own.
 //
-//   \n \r \t \\      as written here;   other C0 codes, DEL: \xHH;
+//   \n \r \t as written here;   other C0 codes, DEL: \xHH;
 //   C1 codes (U+0080..U+009F, as UTF-8) and bytes that are not valid UTF-8: \xHH each byte.
-// Printable ASCII and valid UTF-8 of other code points pass unchanged.
+// Printable ASCII (a backslash too) and valid UTF-8 of other code points pass unchanged, so
+// escaping twice (the hub, then fsi) changes nothing more: printable(printable(s)) ==
+// printable(s). A literal `\x1b` typed by a peer reads like an escaped ESC; no byte of it acts.
 #include <string>
 #include <string_view>
 
