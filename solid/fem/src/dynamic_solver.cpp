@@ -80,7 +80,8 @@ StepReport GeneralizedAlpha::step() {
   };
   StepReport rep;
   rep.load_factor = t_ + dt;
-  SparseMatrix K, G;
+  SparseMatrix& K = K_;
+  SparseMatrix& G = G_;
   Eigen::VectorXd f_int, g;
   double scale = 0.0;
   bool converged = false;
@@ -112,9 +113,22 @@ StepReport GeneralizedAlpha::step() {
       break;
     }
     if (it >= opt_.max_iterations) break;
-    if (follower_) K -= G;  // d(f_int - g)/du: same pattern
-    SparseMatrix S = (1.0 - am_) * c_a * M_ + (1.0 - af_) * K;
-    solver_->factorize(S);
+    // S = (1-am) c_a M + (1-af) (K - G), d r / d u_{n+1}; M, K and G share the model's pattern.
+    if (!same_pattern(S_, M_)) S_ = M_;
+    if (!same_pattern(K, M_) || (follower_ && !same_pattern(G, M_)))
+      throw Error("internal: generalized-alpha: the tangent left the model's sparsity pattern");
+    const double cm = (1.0 - am_) * c_a, ck = 1.0 - af_;
+    const double* m = M_.valuePtr();
+    const double* k = K.valuePtr();
+    double* s = S_.valuePtr();
+    const auto nnz = static_cast<std::size_t>(M_.nonZeros());
+    if (follower_) {
+      const double* gv = G.valuePtr();
+      for (std::size_t i = 0; i < nnz; ++i) s[i] = cm * m[i] + ck * (k[i] - gv[i]);
+    } else {
+      for (std::size_t i = 0; i < nnz; ++i) s[i] = cm * m[i] + ck * k[i];
+    }
+    solver_->factorize(S_);
     const Eigen::VectorXd du = solver_->solve(-r);
     model_.add_free(du, 1.0, u1);
     if (it > 0 && du.norm() <= opt_.displacement_tolerance * model_.restrict_free(u1).norm()) {

@@ -2,6 +2,7 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
+#include <algorithm>
 #include <optional>
 
 #include "partita/common/error.hpp"
@@ -54,7 +55,12 @@ SparseDirectSolver::~SparseDirectSolver() = default;
 
 void SparseDirectSolver::factorize(const SparseMatrix& A) {
   Impl& s = *impl_;
-  s.matrix = A;
+  // Same pattern as the last matrix (every Newton iteration): copy the values only.
+  if (same_pattern(s.matrix, A)) {
+    std::copy(A.valuePtr(), A.valuePtr() + A.nonZeros(), s.matrix.valuePtr());
+  } else {
+    s.matrix = A;
+  }
   s.factorized = true;
   ++s.factorizations;
   if (s.requested == LinearSolverKind::umfpack ||

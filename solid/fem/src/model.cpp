@@ -153,9 +153,30 @@ void Model::finalize(RigidModes rigid_modes) {
   pattern_.resize(nf, nf);
   pattern_.setFromTriplets(trip.begin(), trip.end());
   pattern_.makeCompressed();
-  for (auto& e : elements_) e.slots = slots_for(element_dofs(e));
+  for (auto& e : elements_) {
+    e.dofs = element_dofs(e);
+    e.slots = slots_for(e.dofs);
+    e.geometry = reference_geometry(e.type, coordinates(e.nodes), e.id);
+  }
   for (auto& f : pressures_) f.slots = slots_for(node_dofs(f.nodes));
+  build_traction_curves();
   finalized_ = true;
+}
+
+bool same_pattern(const SparseMatrix& a, const SparseMatrix& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols() || !a.isCompressed() || !b.isCompressed() ||
+      a.nonZeros() != b.nonZeros())
+    return false;
+  const auto outer = static_cast<std::size_t>(a.outerSize() + 1);
+  const auto nnz = static_cast<std::size_t>(a.nonZeros());
+  return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + outer, b.outerIndexPtr()) &&
+         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + nnz, b.innerIndexPtr());
+}
+
+void Model::reset_to_pattern(SparseMatrix& A) const {
+  if (!finalized_) throw Error("internal: Model::reset_to_pattern before finalize");
+  if (!same_pattern(A, pattern_)) A = pattern_;
+  std::fill(A.valuePtr(), A.valuePtr() + A.nonZeros(), 0.0);
 }
 
 std::vector<int> Model::slots_for(const std::vector<int>& dofs) const {
@@ -187,14 +208,11 @@ void Model::assemble(const Eigen::VectorXd& u, Eigen::VectorXd& f_int, SparseMat
                      double load_factor, const Eigen::VectorXd* velocity, double dv_du) const {
   if (!finalized_) throw Error("internal: Model::assemble before finalize");
   f_int.setZero(static_cast<Eigen::Index>(num_dofs()));
-  if (K) {
-    *K = pattern_;
-    std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), 0.0);
-  }
-  Eigen::VectorXd ue, ve, fe;
+  if (K) reset_to_pattern(*K);
+  Eigen::VectorXd ue, ve, fe;  // resized only when the element type changes
   Eigen::MatrixXd Ke;
   for (const auto& e : elements_) {
-    const auto dofs = element_dofs(e);
+    const std::vector<int>& dofs = e.dofs;
     ue.resize(static_cast<Eigen::Index>(dofs.size()));
     for (std::size_t i = 0; i < dofs.size(); ++i) ue(static_cast<Eigen::Index>(i)) = u(dofs[i]);
     Viscosity visc;
@@ -204,8 +222,8 @@ void Model::assemble(const Eigen::VectorXd& u, Eigen::VectorXd& f_int, SparseMat
         ve(static_cast<Eigen::Index>(i)) = (*velocity)(dofs[i]);
       visc = Viscosity{&ve, e.viscosity, dv_du};
     }
-    internal_force(e.type, coordinates(e.nodes), ue, *e.material, e.id, fe, Ke,
-                   K ? Tangent::compute : Tangent::skip, &visc);
+    internal_force(e.geometry, ue, *e.material, e.id, fe, Ke, K ? Tangent::compute : Tangent::skip,
+                   &visc);
     for (std::size_t i = 0; i < dofs.size(); ++i)
       f_int(dofs[i]) += fe(static_cast<Eigen::Index>(i));
     if (!K) continue;

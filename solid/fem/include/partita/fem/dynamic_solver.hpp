@@ -86,6 +86,9 @@ class GeneralizedAlpha {
   double t_ = 0.0;
   Eigen::VectorXd u_, v_, a_;  // all DOFs
   SparseMatrix M_;             // free DOFs
+  // The Newton matrices in the model's pattern (M's), kept from step to step so that their
+  // storage is reused and c M + (1-af) K is formed entry by entry in place.
+  SparseMatrix K_, G_, S_;
   FollowerLoad follower_;
   std::unique_ptr<SparseDirectSolver> solver_;
   int step_ = 0;

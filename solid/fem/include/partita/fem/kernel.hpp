@@ -9,6 +9,7 @@
 // E by eps = sym grad u, and the geometric term is dropped.
 #include <Eigen/Core>
 #include <cstddef>
+#include <vector>
 
 #include "partita/common/error.hpp"
 #include "partita/fem/material.hpp"
@@ -36,8 +37,28 @@ struct Viscosity {
   double dv_du = 0.0;                   // 1/s
 };
 
+// What the internal force of one element needs from its reference configuration, at its
+// stiffness quadrature points: dN_a/dX and dV = |det dX/dxi| w. It depends on X only, so a
+// Model computes it once (finalize) and not at every Newton iteration.
+struct ReferenceGeometry {
+  ElementType type = ElementType::quad4;
+  int nodes = 0, dim = 0, points = 0;
+  std::vector<double> dNdX;  // per point a nodes x dim row-major block (1/m)
+  std::vector<double> dV;    // per point, m^2 in 2D (per unit depth), m^3 in 3D
+};
+// Xe: nodes x dim reference coordinates (m). Throws an Error naming the element when it is
+// degenerate (det dX/dxi = 0).
+ReferenceGeometry reference_geometry(ElementType type, const Eigen::MatrixXd& Xe,
+                                     std::size_t element_id);
+
 // Xe: nodes x dim reference coordinates (m); ue: displacements, node-major (u_0x, u_0y, ...).
+// Computes the reference geometry and calls the overload below.
 void internal_force(ElementType type, const Eigen::MatrixXd& Xe, const Eigen::VectorXd& ue,
+                    const Material& material, std::size_t element_id, Eigen::VectorXd& fe,
+                    Eigen::MatrixXd& Ke, Tangent tangent, const Viscosity* viscosity = nullptr);
+// The same from precomputed reference geometry, with fixed-size element matrices for each
+// element type (no heap allocation once fe and Ke have their size).
+void internal_force(const ReferenceGeometry& geometry, const Eigen::VectorXd& ue,
                     const Material& material, std::size_t element_id, Eigen::VectorXd& fe,
                     Eigen::MatrixXd& Ke, Tangent tangent, const Viscosity* viscosity = nullptr);
 

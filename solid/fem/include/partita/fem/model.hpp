@@ -12,10 +12,18 @@
 // prescribed DOFs are not unknowns, the tangent is assembled only over free DOFs (K_ff), and
 // the prescribed values enter through u. K_ff keeps one sparsity pattern for the whole run, so
 // the sparse direct solver analyses it once.
+//
+// What depends on the reference configuration only is computed once in finalize() (the mesh
+// does not change after construction): per element its DOFs, its slots in the pattern and its
+// shape-function gradients and dV at the quadrature points; per boundary curve (2D) its facets'
+// DOFs, slots and shape functions for follower tractions. A matrix handed to assemble() that
+// already has the pattern (the previous iteration's) keeps its storage; only its values are
+// refilled.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <array>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +35,10 @@
 namespace partita::fem {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;  // column-major, int indices
+
+// Same size and the same stored entries (compressed, same row indices per column): matrices
+// whose values can be combined entry by entry.
+bool same_pattern(const SparseMatrix& a, const SparseMatrix& b);
 
 class Model {
  public:
@@ -128,6 +140,9 @@ class Model {
   BoundaryNodes boundary_nodes(const std::string& group) const;
   // Consistent mass over free DOFs (same pattern as K).
   SparseMatrix mass() const;
+  // Gives A the tangent's pattern over the free DOFs with all values 0; an A that has it already
+  // keeps its storage (no allocation). After finalize.
+  void reset_to_pattern(SparseMatrix& A) const;
 
   Eigen::VectorXd restrict_free(const Eigen::VectorXd& full) const;
   void add_free(const Eigen::VectorXd& free, double alpha, Eigen::VectorXd& full) const;
@@ -141,7 +156,28 @@ class Model {
     double density;
     double viscosity;        // Pa s
     std::vector<int> slots;  // index into K.valuePtr() per (row, col) of Ke, -1 if prescribed
+    std::vector<int> dofs;   // dim * node + component per element DOF (finalize)
+    ReferenceGeometry geometry;  // dN/dX and dV at the stiffness points (finalize)
   };
+  // A boundary curve's facets for follower tractions (2D), built in finalize for every curve
+  // group: their DOFs, slots, and per facet type the shape functions at the points.
+  struct FacetShapes {
+    ElementType type;
+    std::vector<double> weights;  // reference measure per point
+    std::vector<double> N, dN;    // per point, nodes values each
+  };
+  struct TractionFacet {
+    std::size_t id;  // gmsh element tag
+    std::size_t shapes;  // index into TractionCurve::shapes
+    std::vector<std::size_t> nodes;
+    std::vector<int> dofs;
+    std::vector<int> slots;
+  };
+  struct TractionCurve {
+    std::vector<FacetShapes> shapes;
+    std::vector<TractionFacet> facets;
+  };
+  void build_traction_curves();
   struct PressureFacet {
     ElementType type;
     std::vector<std::size_t> nodes;
@@ -166,6 +202,7 @@ class Model {
   Eigen::VectorXd prescribed_;
   std::size_t num_free_ = 0;
   SparseMatrix pattern_;
+  std::map<std::string, TractionCurve> traction_curves_;  // by group name (finalize)
   bool finalized_ = false;
   int rigid_mode_ = -1;  // a free rigid-body mode (finalize), -1 if none
   bool viscous_ = false;
