@@ -85,16 +85,19 @@ void element_internal_force(const ReferenceGeometry& g, const Eigen::VectorXd& u
     if (!with_tangent) continue;
     for (int I = 0; I < NS; ++I)
       for (int J = 0; J < NS; ++J) Dr(I, J) = D == 2 ? Dm(rows[I], rows[J]) : Dm(I, J);
-    DB.noalias() = dV * (Dr * B);
-    Ke.noalias() += B.transpose() * DB;
+    // lazyProduct: Eigen would send an 18 x 3 x 18 fixed-size product to its cache-blocked
+    // GEMM kernel (gebp), slower at this size than the plain triple loop.
+    DB.noalias() = dV * Dr.lazyProduct(B);
+    Ke.noalias() += B.transpose().lazyProduct(DB);
     if (viscous) {
       DB = finite ? Eigen::Matrix<double, NS, ND>(Bdot + visc->dv_du * B)
                   : Eigen::Matrix<double, NS, ND>(visc->dv_du * B);
       DB = (dV * visc->eta) * (W.asDiagonal() * DB);
-      Ke.noalias() += B.transpose() * DB;
+      Ke.noalias() += B.transpose().lazyProduct(DB);
     }
     if (finite) {
-      const SquareD<N> G = dNdX * S.template topLeftCorner<D, D>() * dNdX.transpose();
+      const SquareD<N> G =
+          (dNdX * S.template topLeftCorner<D, D>()).lazyProduct(dNdX.transpose());
       for (int b = 0; b < N; ++b)
         for (int a = 0; a < N; ++a)
           for (int i = 0; i < D; ++i) Ke(a * D + i, b * D + i) += dV * G(a, b);

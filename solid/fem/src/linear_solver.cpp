@@ -12,7 +12,10 @@ namespace partita::fem {
 struct SparseDirectSolver::Impl {
   LinearSolverKind requested;
   LinearSolverKind active = LinearSolverKind::cholmod;
-  std::optional<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> llt;
+  // The upper triangle (stype = +1): CHOLMOD's supernodal factorization wants the permuted
+  // matrix's upper part and gets it from an upper input with one transpose, from a lower input
+  // with two (cholmod_transpose_sym was 10 % of a CSM3 step with Eigen::Lower).
+  std::optional<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Upper>> llt;
   std::optional<Eigen::UmfPackLU<SparseMatrix>> lu;
   SparseMatrix matrix;  // copy of the last factorized matrix, for the residual check
   bool factorized = false;
