@@ -4,11 +4,14 @@
 // assembly equals an element-by-element assembly through internal_force(type, X, ...), which
 // recomputes the reference geometry; two models with different meshes used alternately in one
 // process, with the same matrices handed back and forth, give what each gives alone; two
-// generalized-alpha integrators stepped alternately give what each gives stepped alone.
+// generalized-alpha integrators stepped alternately give what each gives stepped alone. And the
+// factorization kept over a step's Newton iterations (NewtonMatrix::kept_while_contracting)
+// reaches full Newton's answer to within the Newton tolerance with fewer factorizations.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <iostream>
 
 #include "fem_test_util.hpp"
 #include "partita/fem/dynamic_solver.hpp"
@@ -247,6 +250,55 @@ TEST(AssemblyCache, TwoIntegratorsSteppedAlternately) {
   ASSERT_GT(ub1.cwiseAbs().maxCoeff(), 1e-4);
   EXPECT_EQ((ua1 - ua2).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((ub1 - ub2).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// Modified Newton against full Newton on a soft distorted strip swinging under gravity, with
+// and without a follower traction (UMFPACK and CHOLMOD): the same displacements to within what
+// the Newton tolerance (1e-10 of the residual) leaves, with fewer factorizations.
+TEST(AssemblyCache, KeptFactorizationReachesFullNewtonsAnswer) {
+  const std::shared_ptr<const Material> svk(make_saint_venant_kirchhoff(2e5, 1e5));
+  for (bool follower : {false, true}) {
+    auto run = [&](NewtonMatrix matrix, int& factorizations, int& iterations) {
+      const auto m = model_on(distorted(std::string("mn_") + (follower ? "f" : "d") +
+                                            (matrix == NewtonMatrix::every_iteration ? "0" : "1"),
+                                        CellShape::quad, 0.04),
+                              svk);
+      DynamicOptions opt;
+      opt.time_step = 0.01;
+      opt.rho_inf = 0.8;
+      opt.newton_matrix = matrix;
+      GeneralizedAlpha ga(*m, m->gravity_load(Eigen::Vector3d(0.0, -10.0, 0.0)), opt);
+      Eigen::VectorXd t = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m->num_dofs()));
+      for (std::size_t n = 0; n < m->mesh().nodes.size(); ++n)
+        t(static_cast<Eigen::Index>(2 * n)) = -200.0;  // Pa, pushes the tip edge inwards
+      if (follower)
+        ga.set_follower_load([&](const Eigen::VectorXd& u, Eigen::VectorXd& g, SparseMatrix* dg) {
+          m->follower_traction_load("right", u, t, g, dg);
+        });
+      const Eigen::VectorXd z = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m->num_dofs()));
+      ga.start(z, z);
+      iterations = 0;
+      for (int k = 0; k < 15; ++k)
+        iterations += static_cast<int>(ga.step().residuals.size()) - 1;
+      factorizations = ga.factorizations();
+      return Eigen::VectorXd(ga.u());
+    };
+    int f_full = 0, f_kept = 0, it_full = 0, it_kept = 0;
+    const Eigen::VectorXd u_full = run(NewtonMatrix::every_iteration, f_full, it_full);
+    const Eigen::VectorXd u_kept = run(NewtonMatrix::kept_while_contracting, f_kept, it_kept);
+    const double scale = u_full.cwiseAbs().maxCoeff();
+    ASSERT_GT(scale, 0.05) << "the strip must swing into the nonlinear range (m)";
+    // Measured: 1.7e-12 (dead) and 1.3e-12 (follower) relative; the bound leaves 1e-10 x 100 for the
+    // residual tolerance's effect on u through the Newton matrix's conditioning.
+    EXPECT_LT((u_full - u_kept).cwiseAbs().maxCoeff() / scale, 1e-8) << "follower " << follower;
+    EXPECT_LT(f_kept, f_full) << "follower " << follower;
+    EXPECT_GE(f_kept, 15);  // at least one per step
+    EXPECT_GE(it_kept, it_full);
+    std::cout << "follower " << follower << ": full Newton " << it_full << " iterations, "
+              << f_full << " factorizations; kept " << it_kept << " iterations, " << f_kept
+              << " factorizations; max |du| / max |u| = "
+              << (u_full - u_kept).cwiseAbs().maxCoeff() / scale << "\n";
+  }
 }
 
 }  // namespace

@@ -204,8 +204,8 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   if (out.analysis == Analysis::dynamic) {
     const Config dy = s.table("dynamic");
     dy.check_keys({"integrator", "time_step", "end_time", "rho_inf", "max_iterations", "tolerance",
-                   "linear_solver", "output_every", "rtol", "atol", "max_order", "initial_step",
-                   "max_step", "max_steps"});
+                   "linear_solver", "newton_matrix", "output_every", "rtol", "atol", "max_order",
+                   "initial_step", "max_step", "max_steps"});
     out.integrator =
         dy.choice("integrator", {"generalized-alpha", "ida"}, "generalized-alpha") == "ida"
             ? DynamicIntegrator::ida
@@ -213,7 +213,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     const std::vector<std::string> ida_keys = {"rtol",         "atol",     "max_order",
                                                "initial_step", "max_step", "max_steps"};
     const std::vector<std::string> ga_keys = {"rho_inf", "max_iterations", "tolerance",
-                                              "linear_solver"};
+                                              "linear_solver", "newton_matrix"};
     const bool ida = out.integrator == DynamicIntegrator::ida;
     for (const auto& key : ida ? ga_keys : ida_keys) {
       if (dy.has(key))
@@ -242,6 +242,12 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     out.dynamics.linear_solver = ls == "cholmod"   ? LinearSolverKind::cholmod
                                  : ls == "umfpack" ? LinearSolverKind::umfpack
                                                    : LinearSolverKind::automatic;
+    // "kept-while-contracting": modified Newton within a step (dynamic_solver.hpp).
+    out.dynamics.newton_matrix =
+        dy.choice("newton_matrix", {"every-iteration", "kept-while-contracting"},
+                  "every-iteration") == "kept-while-contracting"
+            ? NewtonMatrix::kept_while_contracting
+            : NewtonMatrix::every_iteration;
     out.output_every = static_cast<int>(dy.integer("output_every", 1, {.min = 1}));
   }
 

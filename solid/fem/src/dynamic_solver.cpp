@@ -83,24 +83,29 @@ StepReport GeneralizedAlpha::step() {
   SparseMatrix& K = K_;
   SparseMatrix& G = G_;
   Eigen::VectorXd f_int, g;
-  double scale = 0.0;
+  double scale = 0.0, last_rn = 0.0;
   bool converged = false;
+  const bool keep = opt_.newton_matrix == NewtonMatrix::kept_while_contracting;
+  bool factorized = false;  // the solver holds a factorization made in this step
+  const bool viscous = model_.viscous();
   for (int it = 0;; ++it) {
     const Eigen::VectorXd a1 = accel(u1);
     const Eigen::VectorXd ua = (1.0 - af_) * u1 + af_ * un;
-    if (model_.viscous()) {
-      // v_{n+1-af}; d v_{n+1-af} / d u_{n+1-af} = gamma / (beta dt) (the (1-af) cancel).
-      const Eigen::VectorXd va =
-          (1.0 - af_) * (vn + dt * ((1.0 - gamma_) * an + gamma_ * a1)) + af_ * vn;
-      model_.assemble(ua, f_int, &K, 1.0, &va, gamma_ / (beta_ * dt));
-    } else {
-      model_.assemble(ua, f_int, &K);
-    }
+    // v_{n+1-af}; d v_{n+1-af} / d u_{n+1-af} = gamma / (beta dt) (the (1-af) cancel).
+    Eigen::VectorXd va;
+    if (viscous) va = (1.0 - af_) * (vn + dt * ((1.0 - gamma_) * an + gamma_ * a1)) + af_ * vn;
+    // The forces at ua, and their tangents into K and G when `tangent`.
+    auto evaluate = [&](bool tangent) {
+      model_.assemble(ua, f_int, tangent ? &K : nullptr, 1.0, viscous ? &va : nullptr,
+                      gamma_ / (beta_ * dt));
+      if (follower_) follower_(ua, g, tangent ? &G : nullptr);
+    };
+    // Modified Newton guesses that the kept factorization will do; a refactorization then
+    // assembles again with the tangent.
+    bool have_tangent = !(keep && factorized);
+    evaluate(have_tangent);
     Eigen::VectorXd f_ext = f_ext_;
-    if (follower_) {
-      follower_(ua, g, &G);
-      f_ext += model_.restrict_free(g);
-    }
+    if (follower_) f_ext += model_.restrict_free(g);
     const Eigen::VectorXd inertia = M_ * model_.restrict_free((1.0 - am_) * a1 + am_ * an);
     const Eigen::VectorXd r = inertia + model_.restrict_free(f_int) - f_ext;
     const double rn = r.norm();
@@ -113,22 +118,13 @@ StepReport GeneralizedAlpha::step() {
       break;
     }
     if (it >= opt_.max_iterations) break;
-    // S = (1-am) c_a M + (1-af) (K - G), d r / d u_{n+1}; M, K and G share the model's pattern.
-    if (!same_pattern(S_, M_)) S_ = M_;
-    if (!same_pattern(K, M_) || (follower_ && !same_pattern(G, M_)))
-      throw Error("internal: generalized-alpha: the tangent left the model's sparsity pattern");
-    const double cm = (1.0 - am_) * c_a, ck = 1.0 - af_;
-    const double* m = M_.valuePtr();
-    const double* k = K.valuePtr();
-    double* s = S_.valuePtr();
-    const auto nnz = static_cast<std::size_t>(M_.nonZeros());
-    if (follower_) {
-      const double* gv = G.valuePtr();
-      for (std::size_t i = 0; i < nnz; ++i) s[i] = cm * m[i] + ck * (k[i] - gv[i]);
-    } else {
-      for (std::size_t i = 0; i < nnz; ++i) s[i] = cm * m[i] + ck * k[i];
+    const bool reuse = keep && factorized && rn <= opt_.reuse_contraction * last_rn;
+    last_rn = rn;
+    if (!reuse) {
+      if (!have_tangent) evaluate(true);
+      factorize_newton_matrix(c_a);
+      factorized = true;
     }
-    solver_->factorize(S_);
     const Eigen::VectorXd du = solver_->solve(-r);
     model_.add_free(du, 1.0, u1);
     if (it > 0 && du.norm() <= opt_.displacement_tolerance * model_.restrict_free(u1).norm()) {
@@ -151,6 +147,26 @@ StepReport GeneralizedAlpha::step() {
   t_ += dt;
   ++step_;
   return rep;
+}
+
+// S = (1-am) c_a M + (1-af) (K - G) = d r / d u_{n+1}, formed entry by entry (M, K and G share
+// the model's pattern), and factorized.
+void GeneralizedAlpha::factorize_newton_matrix(double c_a) {
+  if (!same_pattern(S_, M_)) S_ = M_;
+  if (!same_pattern(K_, M_) || (follower_ && !same_pattern(G_, M_)))
+    throw Error("internal: generalized-alpha: the tangent left the model's sparsity pattern");
+  const double cm = (1.0 - am_) * c_a, ck = 1.0 - af_;
+  const double* m = M_.valuePtr();
+  const double* k = K_.valuePtr();
+  double* s = S_.valuePtr();
+  const auto nnz = static_cast<std::size_t>(M_.nonZeros());
+  if (follower_) {
+    const double* gv = G_.valuePtr();
+    for (std::size_t i = 0; i < nnz; ++i) s[i] = cm * m[i] + ck * (k[i] - gv[i]);
+  } else {
+    for (std::size_t i = 0; i < nnz; ++i) s[i] = cm * m[i] + ck * k[i];
+  }
+  solver_->factorize(S_);
 }
 
 int GeneralizedAlpha::symbolic_analyses() const { return solver_->symbolic_analyses(); }

@@ -24,6 +24,13 @@
 
 namespace partita::fem {
 
+// Newton's matrix within a time step: factorized at every iteration (full Newton), or the
+// step's first factorization kept while the residual contracts by at least reuse_contraction
+// per iteration (modified Newton; only the residual is assembled then), and factorized afresh
+// at the current iterate when it does not. The converged answer differs by the Newton
+// tolerance only.
+enum class NewtonMatrix { every_iteration, kept_while_contracting };
+
 struct DynamicOptions {
   double time_step = 0.0;    // s
   double rho_inf = 1.0;      // spectral radius at infinite frequency, [0, 1]
@@ -31,6 +38,8 @@ struct DynamicOptions {
   double tolerance = 1e-10;  // relative residual
   double displacement_tolerance = 1e-10;
   LinearSolverKind linear_solver = LinearSolverKind::automatic;
+  NewtonMatrix newton_matrix = NewtonMatrix::every_iteration;
+  double reuse_contraction = 0.1;  // |r_k+1| <= this |r_k| keeps the factorization
 };
 
 class GeneralizedAlpha {
@@ -89,6 +98,7 @@ class GeneralizedAlpha {
   // The Newton matrices in the model's pattern (M's), kept from step to step so that their
   // storage is reused and c M + (1-af) K is formed entry by entry in place.
   SparseMatrix K_, G_, S_;
+  void factorize_newton_matrix(double c_a);
   FollowerLoad follower_;
   std::unique_ptr<SparseDirectSolver> solver_;
   int step_ = 0;
