@@ -41,8 +41,8 @@ Physical Curve("left") = {4};
 // non-affine elements whose dN/dX differ from element to element and from point to point.
 Mesh distorted(const std::string& name, CellShape cells, double amp) {
   const auto dir = test::scratch_dir("assembly_cache_" + name);
-  Mesh mesh = read_mesh(MeshSource{test::write_file(dir, "rect.geo", kRect), 0.0, 2, cells,
-                                   SecondOrder::complete});
+  Mesh mesh = read_mesh(
+      MeshSource{test::write_file(dir, "rect.geo", kRect), 0.0, 2, cells, SecondOrder::complete});
   for (auto& X : mesh.nodes) {
     const double x = X[0], y = X[1];
     X[0] += amp * std::sin(3.0 * y + 1.0) * x;
@@ -89,7 +89,8 @@ void reference_assembly(const Model& model, const Material& material, const Eige
       for (std::size_t a = 0; a < npe; ++a) {
         const std::size_t node = blk.connectivity[e * npe + a];
         for (int c = 0; c < 2; ++c) {
-          X(static_cast<Eigen::Index>(a), c) = model.mesh().nodes[node][static_cast<std::size_t>(c)];
+          X(static_cast<Eigen::Index>(a), c) =
+              model.mesh().nodes[node][static_cast<std::size_t>(c)];
           dofs.push_back(static_cast<int>(2 * node) + c);
           ue(static_cast<Eigen::Index>(2 * a) + c) = u(dofs.back());
         }
@@ -196,7 +197,8 @@ TEST(AssemblyCache, FollowerTractionPerCurveAndPerModel) {
   const auto c = model_on(distorted("ft_straight", CellShape::quad, 0.0), svk);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c->num_dofs()));
   Eigen::VectorXd t1 = zero;
-  for (std::size_t n = 0; n < c->mesh().nodes.size(); ++n) t1(static_cast<Eigen::Index>(2 * n)) = 1.0;
+  for (std::size_t n = 0; n < c->mesh().nodes.size(); ++n)
+    t1(static_cast<Eigen::Index>(2 * n)) = 1.0;
   c->follower_traction_load("top", zero, t1, f);
   double fx = 0.0, fy = 0.0;
   for (Eigen::Index i = 0; i < f.size(); i += 2) {
@@ -278,8 +280,7 @@ TEST(AssemblyCache, KeptFactorizationReachesFullNewtonsAnswer) {
       const Eigen::VectorXd z = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m->num_dofs()));
       ga.start(z, z);
       iterations = 0;
-      for (int k = 0; k < 15; ++k)
-        iterations += static_cast<int>(ga.step().residuals.size()) - 1;
+      for (int k = 0; k < 15; ++k) iterations += static_cast<int>(ga.step().residuals.size()) - 1;
       factorizations = ga.factorizations();
       return Eigen::VectorXd(ga.u());
     };
@@ -288,14 +289,14 @@ TEST(AssemblyCache, KeptFactorizationReachesFullNewtonsAnswer) {
     const Eigen::VectorXd u_kept = run(NewtonMatrix::kept_while_contracting, f_kept, it_kept);
     const double scale = u_full.cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0.05) << "the strip must swing into the nonlinear range (m)";
-    // Measured: 1.7e-12 (dead) and 1.3e-12 (follower) relative; the bound leaves 1e-10 x 100 for the
-    // residual tolerance's effect on u through the Newton matrix's conditioning.
+    // Measured: 1.7e-12 (dead) and 1.3e-12 (follower) relative; the bound leaves 1e-10 x 100 for
+    // the residual tolerance's effect on u through the Newton matrix's conditioning.
     EXPECT_LT((u_full - u_kept).cwiseAbs().maxCoeff() / scale, 1e-8) << "follower " << follower;
     EXPECT_LT(f_kept, f_full) << "follower " << follower;
     EXPECT_GE(f_kept, 15);  // at least one per step
     EXPECT_GE(it_kept, it_full);
-    std::cout << "follower " << follower << ": full Newton " << it_full << " iterations, "
-              << f_full << " factorizations; kept " << it_kept << " iterations, " << f_kept
+    std::cout << "follower " << follower << ": full Newton " << it_full << " iterations, " << f_full
+              << " factorizations; kept " << it_kept << " iterations, " << f_kept
               << " factorizations; max |du| / max |u| = "
               << (u_full - u_kept).cwiseAbs().maxCoeff() / scale << "\n";
   }

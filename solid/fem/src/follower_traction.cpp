@@ -86,13 +86,14 @@ void Model::follower_traction_load(const std::string& group, const Eigen::Vector
     Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMax, 2> x(n, 2);  // current coordinates
     for (int a = 0; a < n; ++a)
       for (int c = 0; c < 2; ++c)
-        x(a, c) = mesh_.nodes[facet.nodes[static_cast<std::size_t>(a)]][static_cast<std::size_t>(c)] +
-                  u(dofs[static_cast<std::size_t>(2 * a + c)]);
+        x(a, c) =
+            mesh_.nodes[facet.nodes[static_cast<std::size_t>(a)]][static_cast<std::size_t>(c)] +
+            u(dofs[static_cast<std::size_t>(2 * a + c)]);
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMax, 1> fe =
         Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMax, 1>::Zero(2 * n);
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMax, 2 * kMax> Ke =
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMax, 2 * kMax>::Zero(2 * n,
-                                                                                          2 * n);
+                                                                                           2 * n);
     for (std::size_t q = 0; q < sh.weights.size(); ++q) {
       const double* N = sh.N.data() + q * static_cast<std::size_t>(n);
       const double* dN = sh.dN.data() + q * static_cast<std::size_t>(n);

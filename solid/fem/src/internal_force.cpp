@@ -96,8 +96,7 @@ void element_internal_force(const ReferenceGeometry& g, const Eigen::VectorXd& u
       Ke.noalias() += B.transpose().lazyProduct(DB);
     }
     if (finite) {
-      const SquareD<N> G =
-          (dNdX * S.template topLeftCorner<D, D>()).lazyProduct(dNdX.transpose());
+      const SquareD<N> G = (dNdX * S.template topLeftCorner<D, D>()).lazyProduct(dNdX.transpose());
       for (int b = 0; b < N; ++b)
         for (int a = 0; a < N; ++a)
           for (int i = 0; i < D; ++i) Ke(a * D + i, b * D + i) += dV * G(a, b);
@@ -145,9 +144,9 @@ void internal_force(ElementType type, const Eigen::MatrixXd& Xe, const Eigen::Ve
                  tangent, viscosity);
 }
 
-void internal_force(const ReferenceGeometry& g, const Eigen::VectorXd& ue,
-                    const Material& material, std::size_t element_id, Eigen::VectorXd& fe,
-                    Eigen::MatrixXd& Ke, Tangent tangent, const Viscosity* visc) {
+void internal_force(const ReferenceGeometry& g, const Eigen::VectorXd& ue, const Material& material,
+                    std::size_t element_id, Eigen::VectorXd& fe, Eigen::MatrixXd& Ke,
+                    Tangent tangent, const Viscosity* visc) {
   if (ue.size() != g.nodes * g.dim || (visc && visc->ve && visc->ve->size() != ue.size()))
     throw Error("internal: internal_force of element " + std::to_string(element_id) + " got " +
                 std::to_string(ue.size()) + " displacements for " + std::to_string(g.nodes) +

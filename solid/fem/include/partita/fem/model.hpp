@@ -154,9 +154,9 @@ class Model {
     std::vector<std::size_t> nodes;
     const Material* material;
     double density;
-    double viscosity;        // Pa s
-    std::vector<int> slots;  // index into K.valuePtr() per (row, col) of Ke, -1 if prescribed
-    std::vector<int> dofs;   // dim * node + component per element DOF (finalize)
+    double viscosity;            // Pa s
+    std::vector<int> slots;      // index into K.valuePtr() per (row, col) of Ke, -1 if prescribed
+    std::vector<int> dofs;       // dim * node + component per element DOF (finalize)
     ReferenceGeometry geometry;  // dN/dX and dV at the stiffness points (finalize)
   };
   // A boundary curve's facets for follower tractions (2D), built in finalize for every curve
@@ -167,7 +167,7 @@ class Model {
     std::vector<double> N, dN;    // per point, nodes values each
   };
   struct TractionFacet {
-    std::size_t id;  // gmsh element tag
+    std::size_t id;      // gmsh element tag
     std::size_t shapes;  // index into TractionCurve::shapes
     std::vector<std::size_t> nodes;
     std::vector<int> dofs;
