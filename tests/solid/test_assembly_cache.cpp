@@ -17,6 +17,7 @@
 #include "partita/fem/dynamic_solver.hpp"
 #include "partita/fem/gmsh_reader.hpp"
 #include "partita/fem/kernel.hpp"
+#include "partita/fem/linear_solver.hpp"
 #include "partita/fem/model.hpp"
 
 namespace partita::fem {
@@ -299,6 +300,30 @@ TEST(AssemblyCache, KeptFactorizationReachesFullNewtonsAnswer) {
               << " factorizations; kept " << it_kept << " iterations, " << f_kept
               << " factorizations; max |du| / max |u| = "
               << (u_full - u_kept).cwiseAbs().maxCoeff() / scale << "\n";
+  }
+}
+
+// CHOLMOD chooses simplicial or supernodal itself (linear_solver.cpp); either way `automatic`
+// must still see an indefinite matrix as not positive definite and move to LU, which an LDL^T
+// factorization (no failure on negative pivots) would not.
+TEST(LinearSolver, AutomaticMovesToLuOnAnIndefiniteMatrixOnly) {
+  auto matrix = [](double off) {
+    SparseMatrix A(3, 3);
+    std::vector<Eigen::Triplet<double>> t = {{0, 0, 2.0}, {1, 1, 2.0}, {2, 2, 2.0}, {0, 1, off},
+                                             {1, 0, off}, {1, 2, 0.5}, {2, 1, 0.5}};
+    A.setFromTriplets(t.begin(), t.end());
+    A.makeCompressed();
+    return A;
+  };
+  const Eigen::Vector3d b(1.0, -2.0, 0.5);
+  for (double off : {0.5, 3.0}) {  // eigenvalues all > 0, then one < 0 (det < 0)
+    const SparseMatrix A = matrix(off);
+    SparseDirectSolver s(LinearSolverKind::automatic);
+    s.factorize(A);
+    const Eigen::VectorXd x = s.solve(b);
+    EXPECT_LT((A * x - b).norm(), 1e-14);
+    EXPECT_EQ(s.active(), off < 1.0 ? LinearSolverKind::cholmod : LinearSolverKind::umfpack)
+        << "off-diagonal " << off;
   }
 }
 

@@ -12,10 +12,13 @@ namespace partita::fem {
 struct SparseDirectSolver::Impl {
   LinearSolverKind requested;
   LinearSolverKind active = LinearSolverKind::cholmod;
-  // The upper triangle (stype = +1): CHOLMOD's supernodal factorization wants the permuted
-  // matrix's upper part and gets it from an upper input with one transpose, from a lower input
-  // with two (cholmod_transpose_sym was 10 % of a CSM3 step with Eigen::Lower).
-  std::optional<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Upper>> llt;
+  // LL^T, simplicial or supernodal as CHOLMOD chooses (CHOLMOD_AUTO: supernodal when the
+  // factorization's flops per nonzero of L reach Common->supernodal_switch, 40): the Turek-Hron
+  // flag's 2556 DOFs factorize 1.5x faster simplicial, where the fixed supernodal choice spent
+  // its time in small BLAS calls. The upper triangle (stype = +1): the factorization wants the
+  // permuted matrix's upper part and gets it from an upper input with one transpose, from a lower
+  // input with two (cholmod_transpose_sym was 10 % of a CSM3 step with Eigen::Lower).
+  std::optional<Eigen::CholmodDecomposition<SparseMatrix, Eigen::Upper>> llt;
   std::optional<Eigen::UmfPackLU<SparseMatrix>> lu;
   SparseMatrix matrix;  // copy of the last factorized matrix, for the residual check
   bool factorized = false;
@@ -28,6 +31,9 @@ struct SparseDirectSolver::Impl {
       // A non-SPD matrix is an expected event here (we switch to UMFPACK), not a warning to
       // print on stderr.
       llt->cholmod().print = 0;
+      // LL^T also when simplicial (CHOLMOD's simplicial default is LDL^T, which factorizes an
+      // indefinite matrix without complaint, and `automatic` would never move to LU).
+      llt->cholmod().final_ll = 1;
       llt->analyzePattern(A);
       ++analyses;
     }

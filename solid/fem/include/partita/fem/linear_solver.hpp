@@ -5,8 +5,8 @@
 //        per Newton step: s.factorize(K); du = s.solve(-r);
 // The symbolic analysis (fill-reducing ordering, elimination tree) is done on the first
 // factorize() only; later calls reuse it, so the matrix must keep its sparsity pattern
-// (Model guarantees that). `automatic` starts with CHOLMOD (supernodal LL^T, for the SPD
-// tangent of a stable equilibrium) and switches for good to UMFPACK (LU) the first time the
+// (Model guarantees that). `automatic` starts with CHOLMOD (LL^T, simplicial or supernodal as
+// CHOLMOD's flop-count rule picks, for the SPD tangent of a stable equilibrium) and switches for good to UMFPACK (LU) the first time the
 // matrix is not positive definite (e.g. compressive geometric stiffness past a limit point).
 #include <Eigen/Core>
 #include <memory>
