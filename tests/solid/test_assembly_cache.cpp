@@ -287,19 +287,25 @@ TEST(AssemblyCache, KeptFactorizationReachesFullNewtonsAnswer) {
     };
     int f_full = 0, f_kept = 0, it_full = 0, it_kept = 0;
     const Eigen::VectorXd u_full = run(NewtonMatrix::every_iteration, f_full, it_full);
-    const Eigen::VectorXd u_kept = run(NewtonMatrix::kept_while_contracting, f_kept, it_kept);
     const double scale = u_full.cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0.05) << "the strip must swing into the nonlinear range (m)";
-    // Measured: 1.7e-12 (dead) and 1.3e-12 (follower) relative; the bound leaves 1e-10 x 100 for
-    // the residual tolerance's effect on u through the Newton matrix's conditioning.
-    EXPECT_LT((u_full - u_kept).cwiseAbs().maxCoeff() / scale, 1e-8) << "follower " << follower;
-    EXPECT_LT(f_kept, f_full) << "follower " << follower;
-    EXPECT_GE(f_kept, 15);  // at least one per step
-    EXPECT_GE(it_kept, it_full);
-    std::cout << "follower " << follower << ": full Newton " << it_full << " iterations, " << f_full
-              << " factorizations; kept " << it_kept << " iterations, " << f_kept
-              << " factorizations; max |du| / max |u| = "
-              << (u_full - u_kept).cwiseAbs().maxCoeff() / scale << "\n";
+    for (NewtonMatrix kept :
+         {NewtonMatrix::kept_while_contracting, NewtonMatrix::kept_across_steps}) {
+      const bool across = kept == NewtonMatrix::kept_across_steps;
+      const Eigen::VectorXd u_kept = run(kept, f_kept, it_kept);
+      // Measured: 1.7e-12 (dead) and 1.3e-12 (follower) relative within a step, 6.1e-12 and
+      // 1.2e-11 across steps; the bound leaves 1e-10 x 100 for the residual tolerance's effect
+      // on u through the Newton matrix's conditioning.
+      const double diff = (u_full - u_kept).cwiseAbs().maxCoeff() / scale;
+      EXPECT_LT(diff, 1e-8) << "follower " << follower << " across " << across;
+      EXPECT_LT(f_kept, f_full) << "follower " << follower << " across " << across;
+      EXPECT_GE(f_kept, across ? 1 : 15);  // within a step: at least one per step
+      EXPECT_GE(it_kept, it_full);
+      std::cout << "follower " << follower << (across ? ", across steps" : ", within a step")
+                << ": full Newton " << it_full << " iterations, " << f_full
+                << " factorizations; kept " << it_kept << " iterations, " << f_kept
+                << " factorizations; max |du| / max |u| = " << diff << "\n";
+    }
   }
 }
 

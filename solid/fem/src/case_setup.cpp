@@ -242,12 +242,13 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     out.dynamics.linear_solver = ls == "cholmod"   ? LinearSolverKind::cholmod
                                  : ls == "umfpack" ? LinearSolverKind::umfpack
                                                    : LinearSolverKind::automatic;
-    // "kept-while-contracting": modified Newton within a step (dynamic_solver.hpp).
-    out.dynamics.newton_matrix =
-        dy.choice("newton_matrix", {"every-iteration", "kept-while-contracting"},
-                  "every-iteration") == "kept-while-contracting"
-            ? NewtonMatrix::kept_while_contracting
-            : NewtonMatrix::every_iteration;
+    // "kept-while-contracting" / "kept-across-steps": modified Newton (dynamic_solver.hpp).
+    const std::string nm = dy.choice(
+        "newton_matrix", {"every-iteration", "kept-while-contracting", "kept-across-steps"},
+        "every-iteration");
+    out.dynamics.newton_matrix = nm == "kept-while-contracting" ? NewtonMatrix::kept_while_contracting
+                                 : nm == "kept-across-steps"    ? NewtonMatrix::kept_across_steps
+                                                                : NewtonMatrix::every_iteration;
     out.output_every = static_cast<int>(dy.integer("output_every", 1, {.min = 1}));
   }
 

@@ -36,6 +36,9 @@ void GeneralizedAlpha::set_follower_load(FollowerLoad load) {
         "linear_solver = \"cholmod\" needs a symmetric tangent; a follower load (the coupled "
         "solid's participant.load = \"follower\") makes it unsymmetric: use \"umfpack\" or "
         "\"automatic\"");
+  // A follower load switched on or off changes the Newton matrix's form (and maybe the solver):
+  // a carried factorization is not used across that.
+  if (static_cast<bool>(load) != static_cast<bool>(follower_)) carried_factorization_ = false;
   // The constructor chose CHOLMOD-first for a symmetric model: LU from here on.
   if (load && !follower_ && model_.symmetric())
     solver_ = std::make_unique<SparseDirectSolver>(LinearSolverKind::umfpack);
@@ -66,6 +69,7 @@ void GeneralizedAlpha::start(const Eigen::VectorXd& u0, const Eigen::VectorXd& v
   model_.add_free(mass_solver.solve(rhs), 1.0, a_);
   t_ = 0.0;
   step_ = 0;
+  carried_factorization_ = false;
 }
 
 StepReport GeneralizedAlpha::step() {
@@ -85,8 +89,10 @@ StepReport GeneralizedAlpha::step() {
   Eigen::VectorXd f_int, g;
   double scale = 0.0, last_rn = 0.0;
   bool converged = false;
-  const bool keep = opt_.newton_matrix == NewtonMatrix::kept_while_contracting;
-  bool factorized = false;  // the solver holds a factorization made in this step
+  const bool keep = opt_.newton_matrix != NewtonMatrix::every_iteration;
+  const bool across = opt_.newton_matrix == NewtonMatrix::kept_across_steps;
+  // The solver holds a usable factorization: made in this step, or carried from an earlier one.
+  bool factorized = across && carried_factorization_;
   const bool viscous = model_.viscous();
   for (int it = 0;; ++it) {
     const Eigen::VectorXd a1 = accel(u1);
@@ -118,7 +124,9 @@ StepReport GeneralizedAlpha::step() {
       break;
     }
     if (it >= opt_.max_iterations) break;
-    const bool reuse = keep && factorized && rn <= opt_.reuse_contraction * last_rn;
+    // A carried factorization is tried once unchecked (there is no earlier residual in this
+    // step); from then on the residual must contract.
+    const bool reuse = keep && factorized && (it == 0 || rn <= opt_.reuse_contraction * last_rn);
     last_rn = rn;
     if (!reuse) {
       if (!have_tangent) evaluate(true);
@@ -133,6 +141,7 @@ StepReport GeneralizedAlpha::step() {
       break;
     }
   }
+  carried_factorization_ = across && factorized && converged;
   if (!converged) {
     std::ostringstream msg;
     msg << "generalized-alpha: Newton did not converge in time step " << step_ + 1

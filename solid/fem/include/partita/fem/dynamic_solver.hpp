@@ -28,8 +28,10 @@ namespace partita::fem {
 // step's first factorization kept while the residual contracts by at least reuse_contraction
 // per iteration (modified Newton; only the residual is assembled then), and factorized afresh
 // at the current iterate when it does not. The converged answer differs by the Newton
-// tolerance only.
-enum class NewtonMatrix { every_iteration, kept_while_contracting };
+// tolerance only. kept_across_steps also carries the factorization into the following steps
+// (the step's first iteration uses it unchecked, the contraction test from the second on), for
+// runs whose Newton matrix changes little from step to step (a coupled solid's windows).
+enum class NewtonMatrix { every_iteration, kept_while_contracting, kept_across_steps };
 
 struct DynamicOptions {
   double time_step = 0.0;    // s
@@ -99,6 +101,7 @@ class GeneralizedAlpha {
   // storage is reused and c M + (1-af) K is formed entry by entry in place.
   SparseMatrix K_, G_, S_;
   void factorize_newton_matrix(double c_a);
+  bool carried_factorization_ = false;  // kept_across_steps: the solver's factorization is valid
   FollowerLoad follower_;
   std::unique_ptr<SparseDirectSolver> solver_;
   int step_ = 0;
