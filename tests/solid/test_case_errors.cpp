@@ -90,6 +90,28 @@ TEST(CaseErrors, IdaIntegratorIsRead) {
   EXPECT_DOUBLE_EQ(sc.dynamics.time_step, 0.01);  // the output interval
 }
 
+TEST(CaseErrors, NewtonMatrixIsReadAndChecked) {
+  const std::string base = kDynamicStrip;
+  const auto dir = test::scratch_dir("newton_matrix_case");
+  test::write_file(dir, "strip.geo", kStrip);
+  for (const auto& [value, expected] :
+       {std::pair{"every-iteration", NewtonMatrix::every_iteration},
+        std::pair{"kept-while-contracting", NewtonMatrix::kept_while_contracting},
+        std::pair{"kept-across-steps", NewtonMatrix::kept_across_steps}}) {
+    const auto file =
+        test::write_file(dir, "case.toml", base + "newton_matrix = \"" + value + "\"\n");
+    EXPECT_EQ(setup_solid_case(Config::load(file).table("solid")).dynamics.newton_matrix, expected)
+        << value;
+  }
+  std::string msg = error_of("newton_matrix_bad", base + "newton_matrix = \"kept\"\n");
+  EXPECT_NE(msg.find("newton_matrix"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("kept-while-contracting"), std::string::npos) << msg;
+  msg = error_of("newton_matrix_ida", base +
+                                          "integrator = \"ida\"\nnewton_matrix = "
+                                          "\"kept-across-steps\"\n");
+  EXPECT_NE(msg.find("generalized-alpha setting"), std::string::npos) << msg;
+}
+
 TEST(CaseErrors, UnknownGroupListsTheMeshGroups) {
   const std::string msg = error_of("group", settings("bdy", "neo-hookean", R"(["x", "y"])"));
   EXPECT_NE(msg.find("no physical group `bdy`"), std::string::npos) << msg;
@@ -163,7 +185,8 @@ model = "linear-elastic"
 youngs_modulus = 1e6
 poisson_ratio = 0.0
 [[solid.dirichlet]]
-group = ")" + clamp_group + R"("
+group = ")" +
+         clamp_group + R"("
 [[solid.traction]]
 group = "tip"
 value = [1000.0, 0.0]
@@ -201,8 +224,7 @@ TEST(CaseErrors, UnknownGroupOfAMshFileListsItsGroups) {
     msg = e.what();
   }
   EXPECT_NE(msg.find("no physical group `interface`"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("`body` (surface), `clamp` (curve), `tip` (curve)"), std::string::npos)
-      << msg;
+  EXPECT_NE(msg.find("`body` (surface), `clamp` (curve), `tip` (curve)"), std::string::npos) << msg;
   EXPECT_NE(msg.find("solid.dirichlet"), std::string::npos) << msg;
   EXPECT_NE(msg.find("case.toml"), std::string::npos) << msg;
   EXPECT_NE(msg.find("a .msh needs it in its $PhysicalNames"), std::string::npos) << msg;
