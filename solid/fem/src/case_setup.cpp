@@ -224,8 +224,8 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   if (out.analysis == Analysis::dynamic) {
     const Config dy = s.table("dynamic");
     dy.check_keys({"integrator", "time_step", "end_time", "rho_inf", "max_iterations", "tolerance",
-                   "linear_solver", "output_every", "rtol", "atol", "max_order", "initial_step",
-                   "max_step", "max_steps"});
+                   "linear_solver", "newton_matrix", "output_every", "rtol", "atol", "max_order",
+                   "initial_step", "max_step", "max_steps"});
     out.integrator =
         dy.choice("integrator", {"generalized-alpha", "ida"}, "generalized-alpha") == "ida"
             ? DynamicIntegrator::ida
@@ -233,7 +233,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     const std::vector<std::string> ida_keys = {"rtol",         "atol",     "max_order",
                                                "initial_step", "max_step", "max_steps"};
     const std::vector<std::string> ga_keys = {"rho_inf", "max_iterations", "tolerance",
-                                              "linear_solver"};
+                                              "linear_solver", "newton_matrix"};
     const bool ida = out.integrator == DynamicIntegrator::ida;
     for (const auto& key : ida ? ga_keys : ida_keys) {
       if (dy.has(key))
@@ -263,6 +263,13 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     out.dynamics.linear_solver = ls == "cholmod"   ? LinearSolverKind::cholmod
                                  : ls == "umfpack" ? LinearSolverKind::umfpack
                                                    : LinearSolverKind::automatic;
+    // "kept-while-contracting" / "kept-across-steps": modified Newton (dynamic_solver.hpp).
+    const std::string nm = dy.choice(
+        "newton_matrix", {"every-iteration", "kept-while-contracting", "kept-across-steps"},
+        "every-iteration");
+    out.dynamics.newton_matrix = nm == "kept-while-contracting" ? NewtonMatrix::kept_while_contracting
+                                 : nm == "kept-across-steps"    ? NewtonMatrix::kept_across_steps
+                                                                : NewtonMatrix::every_iteration;
     out.output_every = static_cast<int>(dy.integer("output_every", 1, {.min = 1, .max = 1e9}));
   }
 
