@@ -61,13 +61,15 @@ std::map<std::string, std::vector<double>> read_columns(const fs::path& file,
 
 // A channel with a parabolic inflow (Turek-Hron's, shortened to 1 m: a CFD1-like flow at
 // Re = Ubar D / nu = 20), one coupled body, h = `h` m; `bodies` more [[body]] tables.
-Config channel(double h, const std::string& coupled, const std::string& bodies = "") {
+Config channel(double h, const std::string& coupled, const std::string& bodies = "",
+               double mean_velocity = 0.2) {
   const int nx = static_cast<int>(std::lround(1.0 / h)), ny = static_cast<int>(std::lround(0.41 / h));
   std::ostringstream os;
   os << "[fluid]\ndensity = 1000.0\nkinematic_viscosity = 1.0e-3\n"
      << "[grid]\norigin = [0.0, 0.0]\nsize = [1.0, 0.41]\ncells = [" << nx << ", " << ny << "]\n"
      << "[boundary]\nwest = \"inflow\"\neast = \"outflow\"\nsouth = \"wall\"\nnorth = \"wall\"\n"
-     << "[inflow]\nprofile = \"parabolic\"\nmean_velocity = 0.2\nramp_time = 0.5\n"
+     << "[inflow]\nprofile = \"parabolic\"\nmean_velocity = " << mean_velocity
+     << "\nramp_time = 0.5\n"
      << "[time]\ncfl = 0.5\nmax_cfl = 0.8\nvelocity_scale = 0.45\n"
      << "[[body]]\n" << coupled << "\ncoupling = \"velocity\"\n" << bodies;
   return Config::parse(os.str(), "channel.toml");
@@ -278,6 +280,61 @@ TEST(FluidOutputs, StressTractionTotalMeetsTheMomentumBalanceForce) {
   }
 }
 
+// A cylinder (r = 0.05 m) oscillating across a channel at rest, y = A sin(omega t), A = 2 mm,
+// 5 Hz, D/10: the probe polygon 2 h out encloses a layer of fluid (m_l = rho 2 pi r d (1 + d/2r)
+// = 6.9 kg/m if it moved with the cylinder), so the stress total is the force on the cylinder
+// plus the rate of change of that layer's momentum. The momentum-balance force of the direct
+// forcing (`total_force()`, which carries the fluid inside the outline) is the reference; it is
+// -2.03 m_l a here (the confined added mass). Measured over the second period: the gap of the
+// lift is 0.40 m_l a (RMS 4.58 N/m) without the layer term (around a cylinder the layer does not
+// move rigidly: potential flow slips past it), and RMS 0.56 N/m with the layer's momentum sampled
+// before and after each substep. A rigid-layer term (rho A_k a_k) overshot: RMS 6.6 N/m. Bounds:
+// more than 2 N/m without (half the measured), less than 0.3 x that with (2.5x margin).
+TEST(FluidOutputs, LayerInertiaTermRemovesTheProbeLayersMassFromTheStressTraction) {
+  const double A = 0.002, omega = 2 * kPi * 5.0, W = 0.002;
+  const int windows = 200;  // two periods
+  std::array<double, 2> rms{};
+  for (const bool layer : {false, true}) {
+    const std::string body = std::string("shape = \"circle\"\ncenter = [0.2, 0.2]\nradius = 0.05\n") +
+                             "traction = \"stress\"\ntraction_inertia = \"" +
+                             (layer ? "layer" : "none") + "\"";
+    // The channel at rest: an inflow of 1e-9 m/s (the inflow must be positive).
+    CaseSpec spec = read_case(channel(0.01, body, "", 1e-9), true);
+    CoupledFluid f(spec, ParticipantSettings{});
+    const std::size_t n = f.points();
+    double sum = 0.0, fa = 0.0, aa = 0.0, ffa = 0.0;
+    int count = 0;
+    for (int w = 1; w <= windows; ++w) {
+      const double t = w * W;
+      std::vector<double> u(2 * n, 0.0), d(2 * n, 0.0);
+      for (std::size_t k = 0; k < n; ++k) {
+        u[2 * k + 1] = A * omega * std::cos(omega * t);
+        d[2 * k + 1] = A * std::sin(omega * t);
+      }
+      f.solve_window(W, u, d, {});
+      const auto F = f.total_force();
+      const auto tr = f.traction();
+      const auto wt = f.current_weights();
+      double T = 0.0;
+      for (std::size_t k = 0; k < n; ++k) T += tr[2 * k + 1] * wt[k];
+      if (w > windows / 2) {
+        sum += (T - F[1]) * (T - F[1]);
+        ++count;
+        const double ml_a = -1000.0 * 2 * kPi * 0.05 * 0.02 * 1.2 * A * omega * omega *
+                            std::sin(omega * (t - 0.5 * W));  // m_l a at the window's middle
+        fa += (T - F[1]) * ml_a;
+        aa += ml_a * ml_a;
+        ffa += F[1] * ml_a;
+      }
+    }
+    rms[layer] = std::sqrt(sum / count);
+    std::cout << "traction_inertia = " << (layer ? "layer" : "none") << ": RMS gap of the lift "
+              << rms[layer] << " N/m; gap / (m_l a) " << fa / aa << "; F / (m_l a) " << ffa / aa << "\n";
+  }
+  EXPECT_GT(rms[0], 2.0) << "the layer's inertia should show without the term";
+  EXPECT_LT(rms[1], 0.3 * rms[0]);
+}
+
 // For an affine field u = a x + b y, v = c x - a y (divergence free) and p = e x + f y, bilinear
 // interpolation and central differences are exact, so the sampled stress is the closed form
 // -rho p I + rho nu (grad u + grad u^T) to round-off, on a uniform and a stretched grid and at
@@ -377,6 +434,8 @@ TEST(FluidOutputs, TractionKeysAreCheckedWhereTheyDoNotApply) {
   fails(circle + "traction = \"pressure\"", "stress");
   fails(circle + "traction_probe = 2.0", "applies to `traction = \"stress\"` only");
   fails(circle + "traction = \"stress\"\ntraction_probe = 0.5", "traction_probe");
+  fails(circle + "traction_inertia = \"layer\"", "applies to `traction = \"stress\"` only");
+  fails(circle + "traction = \"stress\"\ntraction_inertia = \"fluid\"", "traction_inertia");
   try {  // on a body that is not velocity-coupled
     read_case(channel(0.01, circle, "[[body]]\n" + std::string("shape = \"circle\"\n") +
                                         "center = [0.6, 0.2]\nradius = 0.05\ntraction = \"stress\"\n"),

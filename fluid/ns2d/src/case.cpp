@@ -280,7 +280,8 @@ CaseSpec read_case(const Config& root, bool participant) {
                   "point_spacing",
                   "retraction", "flag_length", "flag_thickness", "vertices", "coupling",
                   "geometry", "group", "mesh_size", "mesh_order", "mesh_cells", "solid_density",
-                  "continuity", "interpolation", "traction", "traction_probe"});
+                  "continuity", "interpolation", "traction", "traction_probe",
+                  "traction_inertia"});
     const auto shape = b.choice("shape", {"circle", "cylinder_flag", "polygon", "gmsh"});
     CircleBody c;
     if (shape != "gmsh") {
@@ -395,6 +396,11 @@ CaseSpec read_case(const Config& root, bool participant) {
     // Beyond the kernel's half width (1.5 h for roma3, 2 h for peskin4) the field is no longer
     // smeared by the spreading directly; past 4 h the probe misses the wall's boundary layer.
     c.traction_probe = b.number("traction_probe", 2.0, between(1.0, 4.0, false));
+    if (b.has("traction_inertia") && !c.stress_traction) {
+      b.fail("traction_inertia", "applies to `traction = \"stress\"` only (the inertia of the "
+                                 "fluid between the outline and the stress probes)");
+    }
+    c.traction_layer_inertia = b.choice("traction_inertia", {"none", "layer"}, "none") == "layer";
     s.bodies.push_back(c);
   }
   {

@@ -125,6 +125,7 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
   }
   if (sharp_) weight_ = outline_weights(ref_xy_);
   probe_ = body.traction_probe * h;
+  layer_inertia_ = body.traction_layer_inertia;
   stress_.assign(2 * n, 0.0);
   u_start_.assign(2 * n, 0.0);
   d_start_.assign(2 * n, 0.0);
@@ -241,6 +242,8 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
     sharp_window(steps, velocity, displacement, step, fixed);
   } else if (mode_ == BodyCoupling::velocity) {
     std::vector<double> sum(2 * n, 0.0), u_prev = u_start_, u_j(2 * n), x_j = ref_xy_;
+    for (std::size_t i = 0; moves && i < 2 * n; ++i) x_j[i] = ref_xy_[i] + d_start_[i];
+    std::vector<double> x_prev = x_j;  // the outline at the substep's start
     std::vector<double> stress(2 * n, 0.0);
     std::vector<double> shares = inertia_shares(ref_, area_);
     Vec ux(ni), uy(ni);
@@ -269,9 +272,17 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
       } else {
         solver_->bodies()[body_index_]->set_target_velocity(ux, uy);
       }
+      std::vector<double> m_before;
+      if (layer_inertia_) m_before = layer_momentum(x_prev);
       step(j);
       add_fixed_body_forces(fixed);
-      const std::vector<double> t_j = stress_at(x_j);
+      std::vector<double> dmdt;
+      if (layer_inertia_) {
+        dmdt = layer_momentum(x_j);
+        for (std::size_t i = 0; i < 2 * n; ++i) dmdt[i] = (dmdt[i] - m_before[i]) / dt;
+      }
+      const std::vector<double> t_j = stress_at(x_j, layer_inertia_ ? &dmdt : nullptr);
+      x_prev = x_j;
       for (std::size_t i = 0; i < 2 * n; ++i) stress[i] += t_j[i];
       const DirectForcing& b = *solver_->bodies()[body_index_];
       for (std::size_t k = 0; k < n; ++k) {
@@ -366,7 +377,8 @@ std::array<double, 2> CoupledFluid::total_body_force() const {
 // 1 + d kappa (20 % on the D/20 cylinder at d = 2h). Then sum_k t_k w_k = sum_k sigma n w^P_k,
 // the momentum flux through the probe polygon (the convective part rho u (u.n) and the inertia
 // of the fluid between the polygons left out; docs/fluid_ns2d.md, "Stress traction").
-std::vector<double> CoupledFluid::stress_at(const std::vector<double>& xy) const {
+std::vector<double> CoupledFluid::stress_at(const std::vector<double>& xy,
+                                            const std::vector<double>* dmdt) const {
   const std::vector<double> nrm = outline_normals(xy);
   std::vector<double> probe(xy.size());
   for (std::size_t i = 0; i < xy.size(); ++i) probe[i] = xy[i] + probe_ * nrm[i];
@@ -379,8 +391,30 @@ std::vector<double> CoupledFluid::stress_at(const std::vector<double>& xy) const
                                   solver_->viscosity(), probe[2 * k], probe[2 * k + 1]);
     t[2 * k] = (s[0] * nx + s[1] * ny) * scale;
     t[2 * k + 1] = (s[1] * nx + s[2] * ny) * scale;
+    if (dmdt) {
+      t[2 * k] -= (*dmdt)[2 * k];
+      t[2 * k + 1] -= (*dmdt)[2 * k + 1];
+    }
   }
   return t;
+}
+
+std::vector<double> CoupledFluid::layer_momentum(const std::vector<double>& xy) const {
+  const std::vector<double> nrm = outline_normals(xy);
+  std::vector<double> probe(xy.size()), mid(xy.size());
+  for (std::size_t i = 0; i < xy.size(); ++i) {
+    probe[i] = xy[i] + probe_ * nrm[i];
+    mid[i] = xy[i] + 0.5 * probe_ * nrm[i];
+  }
+  const std::vector<double> w = outline_weights(xy), wp = outline_weights(probe);
+  const StressSampler sampler(solver_->layout());
+  std::vector<double> m(xy.size());
+  for (std::size_t k = 0; k < xy.size() / 2; ++k) {
+    const double per_length = spec_.density * probe_ * 0.5 * (1.0 + wp[k] / w[k]);
+    m[2 * k] = per_length * sampler.velocity_u(solver_->u(), mid[2 * k], mid[2 * k + 1]);
+    m[2 * k + 1] = per_length * sampler.velocity_v(solver_->v(), mid[2 * k], mid[2 * k + 1]);
+  }
+  return m;
 }
 
 std::vector<double> CoupledFluid::current_positions() const {

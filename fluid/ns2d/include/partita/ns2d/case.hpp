@@ -64,6 +64,9 @@ struct CircleBody {
   // point along its outward normal (participant.hpp, docs/fluid_ns2d.md "Participant modes").
   bool stress_traction = false;
   double traction_probe = 2.0;  // grid spacings
+  // `traction_inertia`: "none" (default) or "layer" (subtract the inertia of the fluid between
+  // the outline and the probes; participant.hpp).
+  bool traction_layer_inertia = false;
 };
 
 // `[perturbation]` (standalone cases): a uniform acceleration (m/s^2) on the fluid inside a disk

@@ -42,6 +42,11 @@
 //                          the kernel's half width (1.5 h for roma3), where the field is the
 //                          fluid's own and not the smeared forcing layer (docs/fluid_ns2d.md,
 //                          "Stress traction", for the measured gap to the momentum balance).
+//                          With `traction_inertia = "layer"` less the rate of change of the
+//                          momentum of the fluid between the outline and the probes (sampled
+//                          across the layer before and after each substep): the probe polygon
+//                          encloses that fluid too, and a flag's faces carry it along, so
+//                          without the term the solid bears it as a negative mass.
 //   `normal` (2 per point) and `weight` (1 per point, m): the outward unit normal and the arc
 //   length (half the chords beside the point) of the outline at the window's end positions.
 // force (IFEM, Zhang et al. 2004): reads `force` (N/m, what each point exerts ON the fluid, as
@@ -202,7 +207,14 @@ class CoupledFluid {
   void place_body(const std::vector<double>& xy, const Vec& ux, const Vec& uy);
   void check_input(const char* field, std::span<const double> v) const;
   // Velocity mode: sigma(X_k + d n_k) n_k at the points `xy` from the current field, Pa.
-  std::vector<double> stress_at(const std::vector<double>& xy) const;
+  // sigma(P_k) n_k (w^P_k / w_k) at the probes of outline xy; with `dmdt` (per point, N/m^2:
+  // the rate of change of the layer's momentum per unit outline length), less it.
+  std::vector<double> stress_at(const std::vector<double>& xy,
+                                const std::vector<double>* dmdt = nullptr) const;
+  // rho A_k u(X_k + d/2 n_k) / w_k per point (kg/(m s) per unit depth): the momentum of the
+  // fluid between outline xy and its probe polygon beside point k, A_k = d (w_k + w^P_k) / 2,
+  // per unit outline length (midpoint rule across the layer).
+  std::vector<double> layer_momentum(const std::vector<double>& xy) const;
   // Adds each step's force on every body that is not the coupled one to `sum` (N/m).
   void add_fixed_body_forces(std::vector<std::array<double, 2>>& sum) const;
   // The sharp coupled body (participant_sharp.cpp): set up in the constructor, one window's
@@ -239,6 +251,7 @@ class CoupledFluid {
   bool outline_ = true;                // the declared points are an outline (not volume points)
   bool stress_traction_ = false;       // the coupled body's `traction = "stress"`
   double probe_ = 0.0;                 // m, the stress probes' distance outside the outline
+  bool layer_inertia_ = false;         // `traction_inertia = "layer"`
   std::vector<double> stress_;         // Pa per point, velocity mode
   std::vector<std::array<double, 2>> body_forces_;
   bool sharp_ = false;           // the coupled body is sharp (moved by Solver::move_sharp_body)
