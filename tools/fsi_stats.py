@@ -70,6 +70,30 @@ def periodic(t, y, t0):
     return tc
 
 
+def periodic_values(run_dir, t0=None):
+    """{quantity: value} of a periodic run over the last whole period of u_y(A) after t0 (default
+    the run's second half), the u_y frequency over every whole period; with the crossing times.
+    Fails (exit 2) with fewer than two whole periods."""
+    s = columns(run_dir / "solid.points.csv", ["time", "A_ux", "A_uy"])
+    f = columns(run_dir / "fluid.forces.csv", ["time", "fx", "fy"])
+    t = s["time"]
+    t0 = t0 if t0 is not None else 0.5 * t[-1]
+    tc = periodic(t, s["A_uy"], t0)
+    if len(tc) < 3:
+        fail(f"fewer than two whole periods of u_y(A) after t = {t0:g} s (run ends at "
+             f"{t[-1]:g} s); run longer or give --from")
+    last = (t >= tc[-2]) & (t <= tc[-1])
+    lastf = (f["time"] >= tc[-2]) & (f["time"] <= tc[-1])
+    series = {"uy_A": s["A_uy"][last], "ux_A": s["A_ux"][last], "drag": f["fx"][lastf],
+              "lift": f["fy"][lastf]}
+    out = {"uy_A_frequency": (len(tc) - 1) / (tc[-1] - tc[0])}
+    for key, _, _ in QUANTITIES:
+        y = series[key]
+        out[f"{key}_mean"] = 0.5 * (y.max() + y.min())
+        out[f"{key}_amplitude"] = 0.5 * (y.max() - y.min())
+    return out, tc
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("run_dir", type=pathlib.Path)
@@ -78,25 +102,11 @@ def main():
     ap.add_argument("--csv", type=pathlib.Path, default=None)
     a = ap.parse_args()
     ref, ref_path = reference(a.test)
-    s = columns(a.run_dir / "solid.points.csv", ["time", "A_ux", "A_uy"])
-    f = columns(a.run_dir / "fluid.forces.csv", ["time", "fx", "fy"])
-    t = s["time"]
-    t0 = a.t0 if a.t0 is not None else 0.5 * t[-1]
-    tc = periodic(t, s["A_uy"], t0)
-    if len(tc) < 3:
-        fail(f"fewer than two whole periods of u_y(A) after t = {t0:g} s (run ends at "
-             f"{t[-1]:g} s); run longer or give --from")
-    freq = (len(tc) - 1) / (tc[-1] - tc[0])
-    last = (t >= tc[-2]) & (t <= tc[-1])
-    lastf = (f["time"] >= tc[-2]) & (f["time"] <= tc[-1])
-    series = {"uy_A": s["A_uy"][last], "ux_A": s["A_ux"][last], "drag": f["fx"][lastf],
-              "lift": f["fy"][lastf]}
-    rows = [("uy_A_frequency", freq, ref.get("uy_A_frequency"), "Hz")]
+    values, tc = periodic_values(a.run_dir, a.t0)
+    units = {"uy_A_frequency": "Hz"}
     for key, _, unit in QUANTITIES:
-        y = series[key]
-        rows.append((f"{key}_mean", 0.5 * (y.max() + y.min()), ref.get(f"{key}_mean"), unit))
-        rows.append((f"{key}_amplitude", 0.5 * (y.max() - y.min()), ref.get(f"{key}_amplitude"),
-                     unit))
+        units[f"{key}_mean"] = units[f"{key}_amplitude"] = unit
+    rows = [(name, v, ref.get(name), units[name]) for name, v in values.items()]
     print(f"{a.test}, {a.run_dir}: {len(tc) - 1} whole periods of u_y(A) from t = {tc[0]:.4f} "
           f"to {tc[-1]:.4f} s; reference {ref_path}")
     print(f"{'quantity':>20} {'this run':>13} {'reference':>13} {'error':>9}")

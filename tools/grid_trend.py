@@ -58,23 +58,9 @@ def steady_values(run, average):
 
 
 def periodic_values(run, t0):
-    s = fsi_stats.columns(run / "solid.points.csv", ["time", "A_ux", "A_uy"])
-    f = fsi_stats.columns(run / "fluid.forces.csv", ["time", "fx", "fy"])
-    t = s["time"]
-    start = t0 if t0 is not None else 0.5 * t[-1]
-    tc = fsi_stats.periodic(t, s["A_uy"], start)
-    if len(tc) < 3:
-        fail(f"{run}: fewer than two whole periods of u_y(A) after t = {start:g} s (run ends at "
-             f"{t[-1]:g} s); run longer or give --from")
-    last = (t >= tc[-2]) & (t <= tc[-1])
-    lastf = (f["time"] >= tc[-2]) & (f["time"] <= tc[-1])
-    series = {"uy_A": s["A_uy"][last], "ux_A": s["A_ux"][last], "drag": f["fx"][lastf],
-              "lift": f["fy"][lastf]}
-    out = {"uy_A_frequency": ((len(tc) - 1) / (tc[-1] - tc[0]), float("nan"))}
-    for key, y in series.items():
-        out[f"{key}_mean"] = (0.5 * (y.max() + y.min()), float("nan"))
-        out[f"{key}_amplitude"] = (0.5 * (y.max() - y.min()), float("nan"))
-    return out, float(t[-1])
+    vals, _ = fsi_stats.periodic_values(run, t0)
+    t_end = float(fsi_stats.columns(run / "solid.points.csv", ["time"])["time"][-1])
+    return {k: (v, float("nan")) for k, v in vals.items()}, t_end
 
 
 def observed_order(h, f):
