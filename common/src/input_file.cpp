@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <vector>
@@ -90,9 +91,19 @@ class DepthScan {
     while (i_ < t_.size()) statement();
     return max_;
   }
+  // The offset of the first byte >= 0x80 outside strings and comments, or npos. TOML allows
+  // non-ASCII text only there; toml++ 3.3 (Debian 12) reaches an unreachable branch
+  // (undefined behaviour in a release build) classifying such a byte as whitespace.
+  std::size_t non_ascii() const { return non_ascii_; }
 
  private:
   char peek(std::size_t k = 0) const { return i_ + k < t_.size() ? t_[i_ + k] : '\0'; }
+  // Called at every byte the scan steps over outside strings and comments.
+  void outside(std::size_t at) {
+    if (non_ascii_ == std::string_view::npos && at < t_.size() &&
+        static_cast<unsigned char>(t_[at]) >= 0x80)
+      non_ascii_ = at;
+  }
   void note(int depth) { max_ = std::max(max_, depth); }
   void skip_blanks() {
     while (peek() == ' ' || peek() == '\t') ++i_;
@@ -130,6 +141,7 @@ class DepthScan {
         continue;
       }
       if (peek() == '.') ++parts;
+      outside(i_);
       ++i_;
     }
     return parts;
@@ -148,6 +160,7 @@ class DepthScan {
       i_ += array ? 2 : 1;
       header_ = key(']') + (array ? 1 : 0);
       note(header_);
+      while (i_ < t_.size() && peek() != '\n' && peek() != '#') outside(i_++);
       return skip_line();  // after ']' only a comment may follow
     }
     const int k = key('=');
@@ -198,6 +211,7 @@ class DepthScan {
         in_key = open.back().first == '{';
         parts = 1;
       }
+      outside(i_);
       ++i_;
     }
   }
@@ -206,6 +220,7 @@ class DepthScan {
   std::size_t i_ = 0;
   int header_ = 0;
   int max_ = 0;
+  std::size_t non_ascii_ = std::string_view::npos;
 };
 
 }  // namespace
@@ -213,7 +228,15 @@ class DepthScan {
 int toml_depth(std::string_view text) { return DepthScan(text).run(); }
 
 void check_toml_depth(std::string_view text, const std::string& origin) {
-  const int depth = toml_depth(text);
+  DepthScan scan(text);
+  const int depth = scan.run();
+  if (const std::size_t at = scan.non_ascii(); at != std::string_view::npos) {
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+    throw ConfigError(printable(origin) + ":" + std::to_string(line) +
+                      ": a non-ASCII character outside a string or comment; TOML allows them "
+                      "only in quoted strings and comments (keys and table names are ASCII "
+                      "letters, digits, '_' and '-'): quote the key or remove the character.");
+  }
   if (depth > kMaxTomlDepth) {
     throw ConfigError(printable(origin) + ": tables or arrays nested " + std::to_string(depth) +
                       " levels deep (dotted keys and table headers count one level per part); at "
