@@ -411,7 +411,7 @@ def chart_run(run_dir, out_dir=None, reference=None):
     return written
 
 
-PUBLISHED = {  # /work/shared/reference/elastic_tube_1d.toml, converged serial-implicit run
+PUBLISHED = {  # ../shared/reference/elastic_tube_1d.toml, converged serial-implicit run
     "elastic_tube_1d": {"field": "pressure", "x": 5.0, "t": 1.0, "value": -222.85,
                         "source": "shared/reference/elastic_tube_1d.toml (p(x=5, t=1), converged)",
                         "requires": {"participants.fluid.settings.outlet": "non-reflecting",

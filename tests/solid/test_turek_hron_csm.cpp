@@ -1,6 +1,6 @@
 // Verification: Turek & Hron CSM1 and CSM2 (static flag under gravity), the case files in
 // cases/turek_hron_csm{1,2}/ run at a CI-size mesh. Reference (level 5+1) in
-// /work/shared/reference/turek_hron.toml. The bounds come from the convergence table in
+// ../shared/reference/turek_hron.toml. The bounds come from the convergence table in
 // BENCHMARKS.md (docs/solid_fem.md): at the CI mesh the error is the discretization error
 // measured there, plus a margin; the full-size case files meet the 0.5 %.
 #include <gtest/gtest.h>
