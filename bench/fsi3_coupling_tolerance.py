@@ -18,7 +18,6 @@ point, and the run's wall time. Runs that exist in OUT with a completed summary.
 """
 import argparse
 import concurrent.futures as cf
-import csv
 import json
 import pathlib
 import subprocess
@@ -99,10 +98,7 @@ def main():
     for r in rows:
         for q in ("uy_amplitude", "lift_amplitude", "drag_mean"):
             r[f"{q}_vs_ref"] = (r.get(q, float("nan")) / ref[q] - 1.0) if ref else float("nan")
-    with open(a.out / "table.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    fsi_stats.write_csv(a.out / "table.csv", rows)
     print(f"source {a.source}, to t = {a.end} s; iterations over windows after the first "
           f"{a.skip}; amplitudes over the last whole period; reference IQN-ILS at 1e-7")
     print("| acceleration | limit (d; v = 10 d) | iterations/window | max | u_y(A) amplitude (m) "

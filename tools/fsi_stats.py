@@ -60,6 +60,14 @@ def columns(path, names):
     return out
 
 
+def write_csv(path, rows):
+    """rows (a list of dicts with the same keys) as a CSV file with a header."""
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
 def periodic(t, y, t0):
     """Upward crossings of y's mid-value after t0: (crossing times, mid-value)."""
     m = t >= t0
@@ -118,10 +126,7 @@ def main():
         out.append({"quantity": name, "value": v, "reference": r, "relative_error": err,
                     "unit": unit})
     if a.csv:
-        with open(a.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(out[0]))
-            w.writeheader()
-            w.writerows(out)
+        write_csv(a.csv, out)
 
 
 if __name__ == "__main__":

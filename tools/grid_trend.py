@@ -24,7 +24,6 @@ extrapolation is made: the table then says the trend is not yet monotone, not a 
 Exit status 0, or 2 with a message naming what is wrong.
 """
 import argparse
-import csv
 import math
 import pathlib
 import sys
@@ -147,10 +146,7 @@ def main():
             f"h={h:.4g}: " + ", ".join(f"{k} {100 * vals[k][1]:.2f}%" for k in keys)
             + f" (t_end {t_end:g} s)" for h, _, vals, t_end in values))
     if a.csv:
-        with open(a.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        fsi_stats.write_csv(a.csv, rows)
 
 
 if __name__ == "__main__":

@@ -243,7 +243,10 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
   } else if (mode_ == BodyCoupling::velocity) {
     std::vector<double> sum(2 * n, 0.0), u_prev = u_start_, u_j(2 * n), x_j = ref_xy_;
     for (std::size_t i = 0; moves && i < 2 * n; ++i) x_j[i] = ref_xy_[i] + d_start_[i];
-    std::vector<double> x_prev = x_j;  // the outline at the substep's start
+    // The probe layer's momentum at the window's start; after each substep it is the next
+    // substep's start value (the outline does not move between them).
+    std::vector<double> m_before;
+    if (layer_inertia_) m_before = layer_momentum(x_j);
     std::vector<double> stress(2 * n, 0.0);
     std::vector<double> shares = inertia_shares(ref_, area_);
     Vec ux(ni), uy(ni);
@@ -272,17 +275,16 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
       } else {
         solver_->bodies()[body_index_]->set_target_velocity(ux, uy);
       }
-      std::vector<double> m_before;
-      if (layer_inertia_) m_before = layer_momentum(x_prev);
       step(j);
       add_fixed_body_forces(fixed);
       std::vector<double> dmdt;
       if (layer_inertia_) {
-        dmdt = layer_momentum(x_j);
-        for (std::size_t i = 0; i < 2 * n; ++i) dmdt[i] = (dmdt[i] - m_before[i]) / dt;
+        const std::vector<double> m_after = layer_momentum(x_j);
+        dmdt.resize(2 * n);
+        for (std::size_t i = 0; i < 2 * n; ++i) dmdt[i] = (m_after[i] - m_before[i]) / dt;
+        m_before = m_after;
       }
       const std::vector<double> t_j = stress_at(x_j, layer_inertia_ ? &dmdt : nullptr);
-      x_prev = x_j;
       for (std::size_t i = 0; i < 2 * n; ++i) stress[i] += t_j[i];
       const DirectForcing& b = *solver_->bodies()[body_index_];
       for (std::size_t k = 0; k < n; ++k) {
