@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Periodic statistics of a Turek-Hron FSI2/FSI3 run against the benchmark's values.
 
-    /usr/bin/python3 tools/fsi_stats.py RUN_DIR --test FSI3 [--from T0] [--csv OUT.csv]
+    /usr/bin/python3 tools/fsi_stats.py RUN_DIR --test FSI3 [--from T0] [--force forcing|stress]
+                                        [--csv OUT.csv]
 
 RUN_DIR is an `fsi run` folder of cases/turek_hron_fsi2 or fsi3: solid.points.csv (window, time,
 A_ux, A_uy) and fluid.forces.csv (the fluid's force on cylinder + flag in its `fx`, `fy`).
@@ -12,6 +13,16 @@ the last whole period. The reference is [results.<TEST>] of turek_hron.toml in t
 reference folder ($PARTITA_SHARED/reference, or ../shared/reference beside the repository):
 Turek & Hron 2006, LNCSE 53, doi:10.1007/3-540-34596-5_15. Exit status 0, or 2 with a message
 naming what is wrong (missing files or columns, fewer than two whole periods in the window).
+
+Two estimates of the force on the coupled body (the flag), both from the same run:
+- `--force forcing` (default): fluid.forces.csv as the fluid wrote it, the force of the
+  delta-function forcing plus the inertia of the fluid inside the body (docs/fluid_ns2d.md);
+- `--force stress`: the same drag and lift with the flag's part replaced by the traction the fluid
+  sent to the solid (the coupler's interface.h5, fields/traction on the fluid's outline points)
+  integrated over the outline's current arc lengths, the outline moved by the solid's
+  displacement (fields/displacement) projected from the two nearest solid interface points.
+  That is the force the solid is driven by (less what the consistent traction mapping does not
+  conserve). Where the two disagree, the gap is the force estimate's own error (BENCHMARKS.md).
 """
 import argparse
 import csv
@@ -68,6 +79,76 @@ def write_csv(path, rows):
         w.writerows(rows)
 
 
+def coupled_body(run_dir):
+    """1-based index of the fluid's [[body]] that is coupled (has a `coupling` key) in the run's
+    case.toml, as in fluid.forces.csv's body<k>_fx columns."""
+    path = run_dir / "case.toml"
+    try:
+        bodies = tomllib.loads(path.read_text())["participants"]["fluid"]["settings"]["body"]
+    except (OSError, KeyError, tomllib.TOMLDecodeError) as e:
+        fail(f"cannot read the fluid's [[participants.fluid.settings.body]] from {path} ({e})")
+    coupled = [k + 1 for k, b in enumerate(bodies) if "coupling" in b]
+    if len(coupled) != 1:
+        fail(f"{path}: {len(coupled)} coupled fluid bodies; --force stress needs exactly one")
+    return coupled[0]
+
+
+def outline_weights(xy):
+    """Arc length per outline point, half of each neighbouring chord (fluid/ns2d/src/stress.cpp)."""
+    chord = np.linalg.norm(np.roll(xy, -1, axis=0) - xy, axis=1)
+    return 0.5 * (chord + np.roll(chord, 1))
+
+
+def stress_forces(run_dir):
+    """{time, fx, fy}: drag and lift with the coupled body's forcing force replaced by its stress
+    force (module docstring), on the rows of fluid.forces.csv that interface.h5 also holds."""
+    try:
+        import h5py
+    except ImportError:
+        fail("--force stress reads interface.h5 with h5py: use Debian's /usr/bin/python3 "
+             "(apt-get install python3-h5py)")
+    k = coupled_body(run_dir)
+    f = columns(run_dir / "fluid.forces.csv", ["time", "fx", "fy", f"body{k}_fx", f"body{k}_fy"])
+    path = run_dir / "interface.h5"
+    try:
+        with h5py.File(path, "r") as h5:
+            t = h5["time"][:, 0]
+            traction, disp = h5["fields/traction"][:], h5["fields/displacement"][:]
+            xf, xs = h5["mesh/fluid"][:], h5["mesh/solid"][:]
+    except (OSError, KeyError) as e:
+        fail(f"cannot read time, fields/traction, fields/displacement, mesh/fluid and mesh/solid "
+             f"from {path} ({e})")
+    if traction.shape[1] != 2 * len(xf) or disp.shape[1] != 2 * len(xs):
+        fail(f"{path}: traction must be on mesh/fluid and displacement on mesh/solid (2D)")
+    # The solid's displacement at each fluid point: projected on the segment between its two
+    # nearest solid interface points (the coupler's nearest projection on straight edges).
+    near = np.argsort(((xf[:, None, :] - xs[None, :, :]) ** 2).sum(-1), axis=1)[:, :2]
+    a, b = xs[near[:, 0]], xs[near[:, 1]]
+    s = np.clip(((xf - a) * (b - a)).sum(1) / ((b - a) ** 2).sum(1), 0.0, 1.0)[None, :, None]
+    d = disp.reshape(len(t), -1, 2)
+    moved = xf[None] + d[:, near[:, 0]] * (1.0 - s) + d[:, near[:, 1]] * s
+    w = np.stack([outline_weights(x) for x in moved])
+    tr = traction.reshape(len(t), -1, 2)
+    flag = (tr * w[:, :, None]).sum(1)
+    # Rows in both files (a restart may leave forces.csv with rows the record lacks, or back).
+    idx = np.clip(np.searchsorted(t, f["time"]), 1, len(t) - 1)
+    idx -= np.abs(t[idx - 1] - f["time"]) < np.abs(t[idx] - f["time"])  # the nearest time
+    both = np.abs(t[idx] - f["time"]) < 1e-9 * max(1.0, abs(t[-1]))
+    if both.sum() < 2:
+        fail(f"{path} and fluid.forces.csv share fewer than two window times")
+    i = idx[both]
+    return {"time": f["time"][both],
+            "fx": f["fx"][both] - f[f"body{k}_fx"][both] + flag[i, 0],
+            "fy": f["fy"][both] - f[f"body{k}_fy"][both] + flag[i, 1]}
+
+
+def forces(run_dir, force="forcing"):
+    """{time, fx, fy} of the estimate `force` (forcing or stress; module docstring)."""
+    if force == "stress":
+        return stress_forces(run_dir)
+    return columns(run_dir / "fluid.forces.csv", ["time", "fx", "fy"])
+
+
 def periodic(t, y, t0):
     """Upward crossings of y's mid-value after t0: (crossing times, mid-value)."""
     m = t >= t0
@@ -78,12 +159,13 @@ def periodic(t, y, t0):
     return tc
 
 
-def periodic_values(run_dir, t0=None):
+def periodic_values(run_dir, t0=None, force="forcing"):
     """{quantity: value} of a periodic run over the last whole period of u_y(A) after t0 (default
     the run's second half), the u_y frequency over every whole period; with the crossing times.
-    Fails (exit 2) with fewer than two whole periods."""
+    Drag and lift from the estimate `force` (forcing or stress). Fails (exit 2) with fewer than
+    two whole periods."""
     s = columns(run_dir / "solid.points.csv", ["time", "A_ux", "A_uy"])
-    f = columns(run_dir / "fluid.forces.csv", ["time", "fx", "fy"])
+    f = forces(run_dir, force)
     t = s["time"]
     t0 = t0 if t0 is not None else 0.5 * t[-1]
     tc = periodic(t, s["A_uy"], t0)
@@ -107,16 +189,17 @@ def main():
     ap.add_argument("run_dir", type=pathlib.Path)
     ap.add_argument("--test", required=True, choices=["FSI2", "FSI3"])
     ap.add_argument("--from", dest="t0", type=float, default=None)
+    ap.add_argument("--force", choices=["forcing", "stress"], default="forcing")
     ap.add_argument("--csv", type=pathlib.Path, default=None)
     a = ap.parse_args()
     ref, ref_path = reference(a.test)
-    values, tc = periodic_values(a.run_dir, a.t0)
+    values, tc = periodic_values(a.run_dir, a.t0, a.force)
     units = {"uy_A_frequency": "Hz"}
     for key, _, unit in QUANTITIES:
         units[f"{key}_mean"] = units[f"{key}_amplitude"] = unit
     rows = [(name, v, ref.get(name), units[name]) for name, v in values.items()]
     print(f"{a.test}, {a.run_dir}: {len(tc) - 1} whole periods of u_y(A) from t = {tc[0]:.4f} "
-          f"to {tc[-1]:.4f} s; reference {ref_path}")
+          f"to {tc[-1]:.4f} s; drag and lift: {a.force} estimate; reference {ref_path}")
     print(f"{'quantity':>20} {'this run':>13} {'reference':>13} {'error':>9}")
     out = []
     for name, v, r, unit in rows:

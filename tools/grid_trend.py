@@ -41,9 +41,9 @@ def fail(msg):
     sys.exit(2)
 
 
-def steady_values(run, average):
+def steady_values(run, average, force):
     s = fsi_stats.columns(run / "solid.points.csv", ["time", "A_ux", "A_uy"])
-    f = fsi_stats.columns(run / "fluid.forces.csv", ["time", "fx", "fy"])
+    f = fsi_stats.forces(run, force)
     out = {}
     for key, col in STEADY:
         src = s if col.startswith("A_") else f
@@ -56,8 +56,8 @@ def steady_values(run, average):
     return out, float(s["time"][-1])
 
 
-def periodic_values(run, t0):
-    vals, _ = fsi_stats.periodic_values(run, t0)
+def periodic_values(run, t0, force):
+    vals, _ = fsi_stats.periodic_values(run, t0, force)
     t_end = float(fsi_stats.columns(run / "solid.points.csv", ["time"])["time"][-1])
     return {k: (v, float("nan")) for k, v in vals.items()}, t_end
 
@@ -92,6 +92,8 @@ def main():
     ap.add_argument("--test", required=True, choices=["FSI1", "FSI2", "FSI3"])
     ap.add_argument("--from", dest="t0", type=float, default=None)
     ap.add_argument("--average", type=float, default=1.0)
+    ap.add_argument("--force", choices=["forcing", "stress"], default="forcing",
+                    help="drag and lift estimate (tools/fsi_stats.py)")
     ap.add_argument("--csv", type=pathlib.Path, default=None)
     a = ap.parse_args()
     grids = []
@@ -112,11 +114,11 @@ def main():
     ref, ref_path = fsi_stats.reference(a.test)
     values = []
     for h, run in grids:
-        vals, t_end = (steady_values(run, a.average) if a.test == "FSI1"
-                       else periodic_values(run, a.t0))
+        vals, t_end = (steady_values(run, a.average, a.force) if a.test == "FSI1"
+                       else periodic_values(run, a.t0, a.force))
         values.append((h, run, vals, t_end))
     keys = list(values[0][2])
-    print(f"{a.test}: {len(grids)} grids; reference {ref_path}")
+    print(f"{a.test}: {len(grids)} grids; drag and lift: {a.force} estimate; reference {ref_path}")
     header = " ".join(f"{'h=' + format(h, '.4g'):>14}" for h, *_ in values)
     print(f"{'quantity':>18} {header} {'p':>6} {'extrapolated':>13} {'GCI':>7} "
           f"{'reference':>12}  trend")

@@ -9,15 +9,25 @@ script must return them to the sampling's accuracy (an extremum between samples 
 at most 1 - cos(pi f dt) ~ 1.5e-5 relative at 11 Hz; the crossing interpolation is linear).
 The reference comes from a synthetic turek_hron.toml through PARTITA_SHARED. Also: exit status
 2 naming the problem for a missing file and for a run with fewer than two whole periods.
+
+`--force stress` (the flag's force from the traction in interface.h5 on its moved outline): a
+rectangle outline under a uniform traction (q, p) and a uniform stretch e in x must give the
+force (q, p) times the stretched perimeter 2 (L (1 + e) + H) to round-off (the projection of a
+linear displacement onto straight segments is exact); on the periodic run a flag stress lift of
+80 sin(...) in place of its forcing lift of 100 sin(...) must give a lift amplitude of 130.
 """
 import argparse
 import csv
 import math
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
+
+import h5py
+import numpy as np
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--source", required=True)
@@ -32,6 +42,32 @@ def check(cond, what):
         failures.append(what)
 
 
+CASE = ("[participants.fluid.settings]\n[[participants.fluid.settings.body]]\nshape = \"circle\"\n"
+        "[[participants.fluid.settings.body]]\nshape = \"polygon\"\ncoupling = \"velocity\"\n")
+
+
+def rectangle(n, length=0.35, height=0.02, x0=0.25, y0=0.19):
+    """n points per side of a closed rectangle outline, counter-clockwise."""
+    s = np.arange(n) / n
+    sides = [np.c_[x0 + length * s, y0 + 0 * s], np.c_[x0 + length + 0 * s, y0 + height * s],
+             np.c_[x0 + length * (1 - s), y0 + height + 0 * s], np.c_[x0 + 0 * s, y0 + height * (1 - s)]]
+    return np.vstack(sides)
+
+
+def write_interface(folder, t, traction, stretch):
+    """interface.h5 as the coupler writes it: traction (per time, uniform) on a 4-per-side fluid
+    outline, a displacement stretching x by `stretch` (per time) on a 9-per-side solid outline."""
+    xf, xs = rectangle(4), rectangle(9)
+    with h5py.File(folder / "interface.h5", "w") as h5:
+        h5["time"] = np.asarray(t)[:, None]
+        h5["mesh/fluid"], h5["mesh/solid"] = xf, xs
+        h5["fields/traction"] = np.tile(traction, (1, len(xf)))
+        d = np.zeros((len(t), len(xs), 2))
+        d[:, :, 0] = np.asarray(stretch)[:, None] * (xs[:, 0] - 0.25)[None, :]
+        h5["fields/displacement"] = d.reshape(len(t), -1)
+    (folder / "case.toml").write_text(CASE)
+
+
 def write_run(folder, t_end, dt=1e-4):
     folder.mkdir(parents=True)
     n = int(round(t_end / dt))
@@ -44,12 +80,18 @@ def write_run(folder, t_end, dt=1e-4):
                         1e-3 + 0.035 * math.sin(2 * math.pi * 5.5 * t)])
     with open(folder / "fluid.forces.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["window", "time", "body1_fx", "body1_fy", "fx", "fy"])
+        w.writerow(["window", "time", "body1_fx", "body1_fy", "body2_fx", "body2_fy", "fx", "fy"])
         for k in range(n + 1):
             t = k * dt
             fx = 460 + 28 * math.cos(2 * math.pi * 11 * t)
             fy = 2 + 150 * math.sin(2 * math.pi * 5.5 * t + 0.3)
-            w.writerow([k, t, fx, fy, fx, fy])
+            flag_fy = 100 * math.sin(2 * math.pi * 5.5 * t + 0.3)
+            w.writerow([k, t, fx - 60, fy - flag_fy, 60, flag_fy, fx, fy])
+    # The flag's stress force: 80 sin(...) up, 60 N/m along x, on an outline that does not move.
+    t = np.arange(n + 1) * dt
+    perimeter = 2 * (0.35 + 0.02)
+    fy = 80 * np.sin(2 * np.pi * 5.5 * t + 0.3) / perimeter
+    write_interface(folder, t, np.c_[np.full_like(t, 60 / perimeter), fy], np.zeros_like(t))
 
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -71,6 +113,34 @@ with tempfile.TemporaryDirectory() as tmp:
                        ("drag_amplitude", 1e-3), ("lift_mean", 1e-2), ("lift_amplitude", 1e-4)]:
             err = abs(float(rows[q]["relative_error"]))
             check(err < tol, f"{q}: relative error {err:.2e} < {tol:g}")
+    r = subprocess.run([sys.executable, str(script), str(tmp / "run"), "--test", "FSI3", "--force",
+                        "stress", "--csv", str(tmp / "stress.csv")],
+                       capture_output=True, text=True, env=env)
+    check(r.returncode == 0, f"--force stress: exit 0 ({r.stderr.strip()})")
+    if r.returncode == 0:
+        rows = {row["quantity"]: row for row in csv.DictReader(open(tmp / "stress.csv"))}
+        for q, want in [("lift_amplitude", 130.0), ("drag_mean", 460.0), ("uy_A_amplitude", 0.035)]:
+            v = float(rows[q]["value"])
+            check(abs(v / want - 1) < 1e-4, f"--force stress: {q} {v:.6g} = {want:g}")
+    sys.path.insert(0, str(script.parent))
+    import fsi_stats  # noqa: E402
+    one = tmp / "stretched"
+    one.mkdir()
+    with open(one / "fluid.forces.csv", "w") as f:
+        f.write("window,time,body1_fx,body1_fy,body2_fx,body2_fy,fx,fy\n"
+                "0,0.1,1,2,5,5,6,7\n1,0.2,1,2,5,5,6,7\n")
+    write_interface(one, [0.1, 0.2], np.array([[3.0, -4.0], [3.0, -4.0]]), [0.0, 0.1])
+    got = fsi_stats.stress_forces(one)
+    for k, e in enumerate([0.0, 0.1]):
+        per = 2 * (0.35 * (1 + e) + 0.02)
+        err = max(abs(got["fx"][k] - (1 + 3 * per)), abs(got["fy"][k] - (2 - 4 * per)))
+        check(err < 1e-12, f"stress force on an outline stretched by {e}: error {err:.1e}")
+    shutil.copytree(tmp / "run", tmp / "no_record")
+    (tmp / "no_record" / "interface.h5").unlink()
+    r = subprocess.run([sys.executable, str(script), str(tmp / "no_record"), "--test", "FSI3", "--force",
+                        "stress"], capture_output=True, text=True, env=env)
+    check(r.returncode == 2 and "interface.h5" in r.stderr,
+          f"--force stress without interface.h5: exit 2 ({r.stderr.strip()})")
     r = subprocess.run([sys.executable, str(script), str(tmp / "nothing"), "--test", "FSI3"],
                        capture_output=True, text=True, env=env)
     check(r.returncode == 2 and "no file" in r.stderr, f"missing run: exit 2 ({r.stderr.strip()})")
@@ -80,5 +150,5 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 2 and "fewer than two whole periods" in r.stderr,
           f"short run: exit 2 ({r.stderr.strip()})")
 
-print(f"{9 + 3 - len(failures)} passed, {len(failures)} failed")
+print(f"{9 + 3 + 4 + 3 - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)
