@@ -7,6 +7,9 @@
                         [--boundary tube|tube-gs|tube-explicit|none] [--out FILE.png]
     fsi chart work-precision SWEEP_DIR [SWEEP_DIR...] --reference RUN_DIR [--field pressure]
                         [--group KEY|method] [--label KEY] [--at common|final] [--out FILE.png]
+                        [--metric trajectory|periodic] [--test FSI2|FSI3] [--quantity Q,...]
+                        [--force forcing|stress] [--from T0]
+    (the work-precision charts are in chart_work_precision.py)
 
 KEY is a case-file key (e.g. run.window_size, participants.solid.settings.young_modulus); its
 value at a sweep point is the case file's, then the sweep's --set, then the point's own value.
@@ -661,120 +664,6 @@ def chart_stability(sweep_dirs, xkey, ykey, panel="method", boundary="tube", out
     return written
 
 
-# ----------------------------------------------------------------------------- work-precision
-def relative_error(run_dir, ref_dir, field, at="common"):
-    """Relative L2 difference of `field` against the reference run: over every time both runs
-    hold (at = "common"), or at the final time."""
-    t, f, _ = read_fields(run_dir)
-    rt, rf, _ = read_fields(ref_dir)
-    a, r = f[field], rf[field]
-    if at == "final":
-        j = int(np.argmin(np.abs(rt - t[-1])))
-        if abs(rt[j] - t[-1]) > 1e-9 * max(1.0, abs(t[-1])):
-            raise ValueError(f"the reference has no time {t[-1]}")
-        return float(np.linalg.norm(a[-1] - r[j]) / np.linalg.norm(r[j])), 1
-    idx = [(i, int(np.argmin(np.abs(rt - tt)))) for i, tt in enumerate(t)]
-    idx = [(i, j) for i, j in idx if abs(rt[j] - t[i]) <= 1e-9 * max(1.0, abs(t[i]))]
-    if not idx:
-        raise ValueError("no common times with the reference")
-    num_ = sum(float(np.sum((a[i] - r[j]) ** 2)) for i, j in idx)
-    den = sum(float(np.sum(r[j] ** 2)) for i, j in idx)
-    return math.sqrt(num_ / den), len(idx)
-
-
-def work_precision_subject(base, swept):
-    """The case a work-precision chart is about: the tube's name, outlet and wall stiffness E
-    where the case has them (participants.solid.settings.young_modulus); any other case (the 2D
-    ones have no E) by its name and the keys its sweep varies."""
-    E = get_key(base, "participants.solid.settings.young_modulus")
-    if isinstance(E, (int, float)) and not isinstance(E, bool):
-        return f"{case_title(base)}, E = {E:g} Pa"
-    return f"{case_title(base)}, swept: {', '.join(short(k) for k in swept) or 'nothing'}"
-
-
-def chart_work_precision(sweep_dirs, reference, field="pressure", group="method",
-                         label="run.window_size", at="common", out=None):
-    pts, base = [], None
-    for d in sweep_dirs:
-        _, b, ps = load_sweep(d)
-        base = base or b
-        pts += ps
-    out = out or os.path.join(sweep_dirs[0], "charts", "work_precision.png")
-    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    ref_summary = read_summary(reference) or {}
-    rows = []
-    for p in pts:
-        g = str(value_of(p["doc"], group))
-        lab = value_of(p["doc"], label)
-        err, n = float("nan"), 0
-        if p["outcome"] in ("converged", "not-converged"):
-            try:
-                err, n = relative_error(p["run_dir"], reference, field, at)
-            except (OSError, KeyError, ValueError) as e:
-                print(f"fsi chart work-precision: {p['run_dir']}: {e}", file=sys.stderr)
-        rows.append([g, lab, p["summary"].get("wall_seconds", float("nan")), err, n,
-                     point_mark(p), p["summary"].get("mean_iterations", ""), p["run_dir"]])
-    groups = sorted({r[0] for r in rows},
-                    key=lambda s: (METHOD_ORDER.index(s) if s in METHOD_ORDER else 99, s))
-    fig, ax = plt.subplots(figsize=(9.5, 6.5))
-    markers = ["o", "s", "D", "^", "v", "P"]
-    offsets = [(6, 5), (6, -11), (-44, 5), (-44, -11), (6, 14), (-44, 14)]
-    good = [r for r in rows if r[3] == r[3] and r[3] > 0]
-    ytop = max([r[3] for r in good], default=1.0) * 2.5
-    failed = {}
-    lab_short = "dt" if label == "run.window_size" else label
-    for gi, g in enumerate(groups):
-        rs = sorted([r for r in rows if r[0] == g], key=lambda r: float(r[1]))
-        ok = [r for r in rs if r[3] == r[3] and r[3] > 0]
-        col = f"C{gi}"
-        if ok:
-            ax.loglog([r[2] for r in ok], [r[3] for r in ok], marker=markers[gi % 6], color=col,
-                      ms=6, lw=1.3, alpha=0.9, label=g)
-            for r in ok:
-                ax.annotate(f"{r[1]}", (r[2], r[3]), textcoords="offset points",
-                            xytext=offsets[gi % 6], fontsize=7, color=col)
-        for r in rs:
-            if r in ok:
-                continue
-            if not (r[2] == r[2] and r[2] > 0):
-                continue
-            ax.scatter([r[2]], [ytop], marker="x", color=col, s=60, zorder=3,
-                       label=None if ok else g)
-            failed.setdefault((g, r[5]), []).append(str(r[1]))
-    if failed:
-        ax.text(0.01, 0.01, "\n".join(f"{g}: {o} at {lab_short} {', '.join(v)}"
-                                      for (g, o), v in failed.items()),
-                transform=ax.transAxes, fontsize=8, va="bottom", ha="left",
-                bbox=dict(boxstyle="round", fc="white", ec="#999", alpha=0.9))
-    xs_ = [r[2] for r in rows if r[2] == r[2] and r[2] > 0]
-    if xs_:
-        ax.set_xlim(min(xs_) / 1.5, max(xs_) * 1.5)
-    ax.set_xlabel("wall time of the coupled run [s]")
-    ax.set_ylabel(f"relative L2 error of {field} [-]" +
-                  (" (all common times)" if at == "common" else " (final time)"))
-    ref_doc = {}
-    try:
-        ref_doc = load_toml(os.path.join(reference, "case.toml"))
-    except (OSError, tomllib.TOMLDecodeError):
-        pass
-    ref_txt = (f"reference: {method_of(ref_doc) if ref_doc else '?'} run, dt = "
-               f"{get_key(ref_doc, 'run.window_size', '?')} s, "
-               f"wall {ref_summary.get('wall_seconds', float('nan')):.3g} s")
-    lab = "window size dt [s]" if label == "run.window_size" else label
-    swept = sorted({k for p in pts for k in p["values"]})
-    ax.set_title(f"Work-precision: {work_precision_subject(base, swept)}; point labels: {lab}\n"
-                 f"{ref_txt}; x at the top: diverged or failed", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8.5, loc="upper right")
-    fig.tight_layout()
-    stem = os.path.splitext(out)[0]
-    return [_save(fig, out),
-            write_csv(stem + ".csv", [group, label, "wall_seconds", f"relative_error_{field}",
-                                      "times_compared", "outcome", "mean_iterations", "run_dir"],
-                      [r[:-1] + [os.path.relpath(r[-1], os.path.dirname(os.path.abspath(out)))]
-                       for r in rows])]
-
-
 # ----------------------------------------------------------------------------- command line
 def fluid2d_faces(f, nx, ny, size):
     """Face coordinates (x: nx + 1, y: ny + 1 values) of a partita-fluid2d field file `f` (open
@@ -867,6 +756,14 @@ def main(argv):
     a.add_argument("--group", default="method")
     a.add_argument("--label", default="run.window_size")
     a.add_argument("--at", default="common", choices=["common", "final"])
+    a.add_argument("--metric", default="trajectory", choices=["trajectory", "periodic"],
+                   help="trajectory: L2 error of --field in time; periodic: Turek-Hron values")
+    a.add_argument("--test", default="FSI3", choices=["FSI2", "FSI3"])
+    a.add_argument("--quantity", default="uy_A_amplitude,uy_A_frequency,drag_mean,lift_amplitude",
+                   help="periodic quantities of tools/fsi_stats.py, comma-separated")
+    a.add_argument("--force", default="forcing", choices=["forcing", "stress"])
+    a.add_argument("--from", dest="t0", type=float, default=None,
+                   help="periodic: measure from this time (default: each run's second half)")
     a.add_argument("--out", help="PNG file (default SWEEP_DIR/charts/work_precision.png)")
     args = ap.parse_args(argv)
     if args.what == "run":
@@ -879,7 +776,13 @@ def main(argv):
         files = chart_stability(args.sweep_dirs, args.x, args.y,
                                 None if args.panel in ("", "none") else args.panel,
                                 args.boundary, args.out)
+    elif args.metric == "periodic":
+        from chart_work_precision import chart_work_precision_periodic
+        files = chart_work_precision_periodic(args.sweep_dirs, args.reference, args.test,
+                                              args.quantity.split(","), args.group, args.label,
+                                              args.force, args.t0, args.out)
     else:
+        from chart_work_precision import chart_work_precision
         files = chart_work_precision(args.sweep_dirs, args.reference, args.field, args.group,
                                      args.label, args.at, args.out)
     for f in files:

@@ -38,9 +38,12 @@ QUANTITIES = (("uy_A", "u_y(A)", "m"), ("ux_A", "u_x(A)", "m"), ("drag", "drag",
               ("lift", "lift", "N/m"))
 
 
+class StatsError(Exception):
+    """What is wrong with a run folder or the reference (the command lines exit 2 with it)."""
+
+
 def fail(msg):
-    print(f"fsi_stats.py: {msg}", file=sys.stderr)
-    sys.exit(2)
+    raise StatsError(msg)
 
 
 def reference(test):
@@ -213,4 +216,8 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except StatsError as e:
+        print(f"fsi_stats.py: {e}", file=sys.stderr)
+        sys.exit(2)

@@ -152,4 +152,8 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except fsi_stats.StatsError as e:
+        print(f"grid_trend.py: {e}", file=sys.stderr)
+        sys.exit(2)

@@ -2,7 +2,7 @@
 """fsi sweep: run a case over a grid of case-file values, one run folder per point.
 
     fsi sweep CASE --vary KEY=V1,V2,... [--vary KEY=...] [--set KEY=VALUE]... \
-              [--out DIR] [--jobs N] [--timeout S]
+              [--from CHECKPOINT] [--out DIR] [--jobs N] [--timeout S]
 
 Every combination of the --vary values is a point; --set applies to all points. A --with
 KEY=W1,W2,... right after a --vary moves in step with it (same number of values): for keys that
@@ -12,6 +12,10 @@ points/<index>/ (each point's run folder) and results.csv (one row per point). R
 command again resumes: points with a summary.json are kept, interrupted ones are run again.
 A failed or diverged point is an outcome, recorded like any other; a completed explicit run is
 "stable" or "growing" (run_history.py), never "converged": explicit schemes do not iterate.
+With --from every point is branched from the same checkpoint (`fsi run CASE --from`,
+docs/restart.md): a sweep of coupling settings in a state that takes long to reach, such as
+FSI3's periodic flag; only what a branch may change can be varied (the [coupling] table,
+end_time), and each point's run refuses anything else before it makes a folder.
 """
 import argparse
 import csv
@@ -84,6 +88,8 @@ def main(argv):
     ap.add_argument("--out", help="sweep folder (default: <case>/sweeps/<first key>...)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--timeout", type=float, default=3600, help="seconds per point")
+    ap.add_argument("--from", dest="from_", metavar="CHECKPOINT",
+                    help="branch every point from this checkpoint or run folder")
     ap.add_argument("--fsi", default=os.environ.get("PARTITA_FSI", "fsi"))
     args = ap.parse_args(argv)
     if not args.vary:
@@ -114,6 +120,11 @@ def main(argv):
     if not os.path.exists(case):
         sys.exit(f"fsi sweep: {args.case}: no such case folder or file")
     case_dir = case if os.path.isdir(case) else os.path.dirname(case)
+    source = None
+    if args.from_:
+        source = os.path.abspath(args.from_)
+        if not os.path.exists(source):
+            sys.exit(f"fsi sweep: --from {args.from_}: no such checkpoint or run folder")
     out = os.path.abspath(args.out or os.path.join(
         case_dir, "sweeps", "-".join(k.split(".")[-1] for k in keys)))
     # Validate once before starting anything: a typo fails here, not in every point.
@@ -136,6 +147,8 @@ def main(argv):
     spec = {"case": case, "vary": {k: v for k, v in grid},
             "with": {k: [[lk, lv] for lk, lv in l] for k, l in linked.items()},
             "set": args.set, "points": points}
+    if source:
+        spec["from"] = source
     os.makedirs(os.path.join(out, "points"), exist_ok=True)
     spec_file = os.path.join(out, "sweep.json")
     if os.path.exists(spec_file):
@@ -172,6 +185,8 @@ def main(argv):
             while queue and len(running) < args.jobs:
                 i, p, run_dir = queue.pop(0)
                 cmd = [args.fsi, "run", case, "--quiet", "--run-dir", run_dir]
+                if source:
+                    cmd += ["--from", source]
                 for s in args.set + [f"{k}={v}" for k, v in p.items()]:
                     cmd += ["--set", s]
                 log = open(run_dir + ".log", "w")

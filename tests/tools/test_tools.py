@@ -45,6 +45,12 @@ def tools():
     return chart, report
 
 
+def work_precision():
+    sys.path.insert(0, os.path.join(ARGS.source, "tools"))
+    import chart_work_precision
+    return chart_work_precision
+
+
 def fixed_pressure_case(src, dst):
     """The tube's case file with a fixed-pressure outlet (as the case folders' make.sh do)."""
     out = []
@@ -188,7 +194,7 @@ class Unit(unittest.TestCase):
     def test_relative_error_zero_against_itself(self):
         a = os.path.join(self.tmp, "a")
         fake_run(a)
-        err, n = self.chart.relative_error(a, a, "pressure")
+        err, n = work_precision().relative_error(a, a, "pressure")
         self.assertEqual((err, n), (0.0, 3))
 
     def test_work_precision_of_a_2d_case(self):
@@ -234,7 +240,7 @@ class Unit(unittest.TestCase):
         with open(os.path.join(ref, "summary.json"), "w") as f:
             json.dump({"status": "completed", "wall_seconds": 40.0}, f)
         interface(ref, 0.0)
-        files = self.chart.chart_work_precision([sweep], ref, field="displacement")
+        files = work_precision().chart_work_precision([sweep], ref, field="displacement")
         png = os.path.join(sweep, "charts", "work_precision.png")
         csv_ = os.path.join(sweep, "charts", "work_precision.csv")
         self.assertEqual(files, [png, csv_])
@@ -250,12 +256,73 @@ class Unit(unittest.TestCase):
             self.assertAlmostEqual(e / exact, 1.0, delta=1e-9)
         self.assertEqual({r["outcome"] for r in rows}, {"converged"})
         # The generic title names the swept key; the tube's still carries E.
-        self.assertEqual(self.chart.work_precision_subject(self.chart.load_toml(case),
+        self.assertEqual(work_precision().work_precision_subject(self.chart.load_toml(case),
                                                            ["run.window_size"]),
                          "flag 2d, swept: window size dt [s]")
         tube = self.chart.load_toml(os.path.join(ARGS.source, "cases", "elastic_tube_1d",
                                                  "case.toml"))
-        self.assertIn("E = ", self.chart.work_precision_subject(tube, ["run.window_size"]))
+        self.assertIn("E = ", work_precision().work_precision_subject(tube, ["run.window_size"]))
+
+    def test_periodic_work_precision(self):
+        # Two branched points (Aitken, IQN-ILS) of a periodic run whose u_y(A) amplitude is 2 %
+        # and 1 % above the reference run's, 0.035 m; the published value (a synthetic
+        # turek_hron.toml through PARTITA_SHARED) is 0.036 m. The CSV must hold both errors per
+        # quantity and the wall time per simulated second (wall / (windows x window size)); the
+        # sampling (1e-3 s) bounds the amplitude's error by 1 - cos(pi 5.5 1e-3) ~ 1.5e-4.
+        import numpy as np
+        shared = os.path.join(self.tmp, "shared", "reference")
+        os.makedirs(shared)
+        with open(os.path.join(shared, "turek_hron.toml"), "w") as f:
+            f.write("[results.FSI3]\nuy_A_amplitude = 0.036\nuy_A_frequency = 5.5\n")
+        os.environ["PARTITA_SHARED"] = os.path.join(self.tmp, "shared")
+        case = os.path.join(self.tmp, "fsi3.toml")
+        with open(case, "w") as f:
+            f.write('[run]\nname = "fsi3"\nwindow_size = 0.001\nend_time = 6\n'
+                    '[participants.fluid.settings.grid]\nspacing = 0.005\n'
+                    '[coupling]\nscheme = "serial-implicit"\n'
+                    '[coupling.acceleration]\nkind = "iqn-ils"\n')
+
+        def periodic_run(folder, amplitude, wall):
+            os.makedirs(folder)
+            t = np.arange(5.0, 5.6, 1e-3)
+            with open(os.path.join(folder, "solid.points.csv"), "w") as f:
+                f.write("window,time,A_ux,A_uy\n")
+                for k, tt in enumerate(t):
+                    f.write(f"{k},{tt},{-3e-3},{amplitude * np.sin(2 * np.pi * 5.5 * tt)}\n")
+            with open(os.path.join(folder, "fluid.forces.csv"), "w") as f:
+                f.write("window,time,fx,fy\n")
+                for k, tt in enumerate(t):
+                    f.write(f"{k},{tt},460,{150 * np.sin(2 * np.pi * 5.5 * tt)}\n")
+            with open(os.path.join(folder, "summary.json"), "w") as f:
+                json.dump({"status": "completed", "wall_seconds": wall, "windows": len(t),
+                           "window_size": 1e-3, "mean_iterations": 3.0}, f)
+
+        sweep = os.path.join(self.tmp, "branches")
+        os.makedirs(os.path.join(sweep, "points"))
+        kinds = ["aitken", "iqn-ils"]
+        with open(os.path.join(sweep, "sweep.json"), "w") as f:
+            json.dump({"case": case, "vary": {"coupling.acceleration.kind": kinds}, "with": {},
+                       "set": [], "points": [{"coupling.acceleration.kind": k} for k in kinds]},
+                      f)
+        for i, (amp, wall) in enumerate([(0.035 * 1.02, 120.0), (0.035 * 1.01, 60.0)]):
+            periodic_run(os.path.join(sweep, "points", f"{i:04d}"), amp, wall)
+        ref = os.path.join(self.tmp, "fine")
+        periodic_run(ref, 0.035, 600.0)
+        shutil.copy(case, os.path.join(ref, "case.toml"))
+        files = work_precision().chart_work_precision_periodic(
+            [sweep], ref, "FSI3", ["uy_A_amplitude", "uy_A_frequency"])
+        self.assertTrue(os.path.getsize(files[0]) > 1000)
+        rows = [r for r in read_rows(files[1]) if r["quantity"] == "uy_A_amplitude"]
+        self.assertEqual([r["method"] for r in rows], ["Aitken", "IQN-ILS"])
+        for r, rel in zip(rows, [0.02, 0.01]):
+            self.assertAlmostEqual(float(r["relative_error_vs_reference_run"]), rel, delta=2e-4)
+            self.assertAlmostEqual(float(r["relative_error_vs_published"]),
+                                   abs(0.035 * (1 + rel) - 0.036) / 0.036, delta=2e-4)
+        self.assertAlmostEqual(float(rows[0]["wall_seconds_per_simulated_second"]),
+                               120.0 / 0.6, delta=1e-6)
+        with self.assertRaisesRegex(ValueError, "unknown quantity"):
+            work_precision().chart_work_precision_periodic([sweep], ref, "FSI3", ["nonsense"])
+        del os.environ["PARTITA_SHARED"]
 
     def test_run_charts_and_escaped_report(self):
         run = os.path.join(self.tmp, "run")
@@ -434,6 +501,43 @@ class SweepResume(unittest.TestCase):
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+class SweepFrom(unittest.TestCase):
+    """fsi sweep --from: every point branched from one checkpoint (docs/restart.md). Each point's
+    summary names the checkpoint and holds only the windows after it; a missing source is
+    refused before anything is made."""
+
+    def test_points_branch_from_the_checkpoint(self):
+        tmp = tempfile.mkdtemp(prefix="partita-tools-from-")
+        setup_env(tmp)
+        try:
+            case = fixed_pressure_case(ARGS.source, os.path.join(tmp, "case.toml"))
+            src = os.path.join(tmp, "source")
+            r = subprocess.run([ARGS.fsi, "run", case, "--quiet", "--run-dir", src,
+                                "--set", "run.end_time=0.04", "--set", "run.window_size=0.01",
+                                "--set", "run.checkpoint_interval=2"],
+                               capture_output=True, text=True, timeout=100)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            out = os.path.join(tmp, "sweep")
+            cmd = [ARGS.fsi, "sweep", case, "--jobs", "2", "--out", out, "--from", src,
+                   "--vary", "coupling.acceleration.kind=aitken,iqn-ils",
+                   "--set", "run.end_time=0.07", "--set", "run.window_size=0.01"]
+            r = subprocess.run(cmd, capture_output=True, text=True, timeout=100)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            for i in range(2):
+                with open(os.path.join(out, "points", f"{i:04d}", "summary.json")) as f:
+                    summary = json.load(f)
+                self.assertEqual(summary["status"], "completed")
+                # The newest checkpoint is w2 (the finished run writes none at its end).
+                self.assertEqual(summary["branched_from"]["window"], 2)
+                self.assertEqual(summary["windows"], 5)  # windows 3-7, t = 0.02 to 0.07
+            gone = subprocess.run(cmd[:7] + ["--from", os.path.join(tmp, "nothing")] + cmd[9:],
+                                  capture_output=True, text=True, timeout=60)
+            self.assertEqual(gone.returncode, 1, gone.stdout + gone.stderr)
+            self.assertIn("no such checkpoint or run folder", gone.stderr)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 class ExplicitOutcomes(unittest.TestCase):
     """A completed explicit run is not "converged": the sweep records it as stable or growing.
     Explicit coupling of the fixed-pressure tube is stable for E above 4 (0.01/dt)^2 E_GS,
@@ -479,6 +583,7 @@ def main():
     else:
         suite = unittest.TestSuite([loader.loadTestsFromTestCase(Integration),
                                     loader.loadTestsFromTestCase(SweepResume),
+                                    loader.loadTestsFromTestCase(SweepFrom),
                                     loader.loadTestsFromTestCase(ExplicitOutcomes)])
     res = unittest.TextTestRunner(verbosity=2).run(suite)
     return 0 if res.wasSuccessful() else 1
