@@ -5,8 +5,10 @@
 // them. Prints per window the stress-traction lift, the work sum_k t_k (d_{n+1} - d_n)_k w_k and
 // its sum (`energy`), and `ga_energy`: the work of the load generalized-alpha applies,
 // (1 - af) t_{n+1} + af t_n, on the mode's increments. A fluid that damps the motion gives
-// negative energy.
+// negative energy. `forcinglift` is the lift of the forcing estimate (`force()`: the delta
+// forcing plus the inertia of the fluid inside the outline), beside the stress traction's.
 //   probe_flag_oscillation <settings.toml> <freq> <amp m> <rest windows> <windows> [W] [rho_inf]
+//                          [bend]
 // freq > 0: m(t) = sin(2 pi freq t) sampled exactly (Hz); freq < 0: the generalized-alpha
 // discrete mode of -freq rad per window, d_n = Re(e^{i theta n}), v_n = Re(R e^{i theta n}),
 // R the Newmark ratio (rho_inf, default 0.8). W defaults to 0.01 s.
@@ -17,11 +19,13 @@
 #include <cstdlib>
 #include <iostream>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "partita/common/config.hpp"
 #include "partita/ns2d/case.hpp"
 #include "partita/ns2d/participant.hpp"
+#include "partita/ns2d/stress.hpp"
 
 using namespace partita;
 using namespace partita::ns2d;
@@ -38,10 +42,13 @@ int main(int argc, char** argv) {
   const std::size_t n = f.points();
   const auto& ref = f.reference_coordinates();
   std::vector<double> phi(n);
+  // argv[8] = "bend": phi = 1 - cos(pi s / 2), s from 0 at the clamp to 1 at the tip (x = 0.6),
+  // a cantilever's first mode roughly; otherwise a smooth step to 1 within 4 cm (a translation).
+  const bool bend = argc > 8 && std::string(argv[8]) == "bend";
   for (std::size_t k = 0; k < n; ++k) {
     const double x = ref[2 * k];
-    const double s = std::clamp((x - 0.249) / 0.04, 0.0, 1.0);
-    phi[k] = s * s * (3.0 - 2.0 * s);
+    const double s = std::clamp((x - 0.249) / (bend ? 0.351 : 0.04), 0.0, 1.0);
+    phi[k] = bend ? 1.0 - std::cos(0.5 * std::numbers::pi * s) : s * s * (3.0 - 2.0 * s);
   }
   const double om = 2.0 * std::numbers::pi * freq;
   // freq < 0: a generalized-alpha discrete mode of -freq rad per window (rho_inf = argv[7]):
@@ -77,12 +84,13 @@ int main(int argc, char** argv) {
     f.solve_window(W, u, d, {});
     const auto& tr = f.stress_traction();
     const auto wt = f.current_weights();
-    double lift = 0.0, work = 0.0, forcing_work = 0.0;
+    double lift = 0.0, work = 0.0, forcing_work = 0.0, forcing_lift = 0.0;
     const auto& fo = f.force();
     for (std::size_t k = 0; k < n; ++k) {
       lift += tr[2 * k + 1] * wt[k];
       work += tr[2 * k + 1] * (d[2 * k + 1] - dprev[2 * k + 1]) * wt[k];
       forcing_work += fo[2 * k + 1] * (d[2 * k + 1] - dprev[2 * k + 1]);
+      forcing_lift += fo[2 * k + 1];
     }
     energy += work;
     // The load generalized-alpha applies, (1 - af) F_{n+1} + af F_n, on the window's increment:
@@ -94,8 +102,33 @@ int main(int argc, char** argv) {
     ga_energy += ((1 - af) * lift_phi + af * lift_prev) * dd / wsum;
     lift_prev = lift_phi;
     std::printf("  ga_energy %.5g\n", ga_energy);
-    std::printf("%d %.4f lift %.5g work %.5g energy %.5g forcingwork %.5g slip %.3g sub %d\n", w,
-                t, lift, work, energy, forcing_work, f.slip(), f.substeps());
+    // The fluid's momentum inside the flag (x 0.249-0.6 m, y 0.19-0.21 m, moved by the window's
+    // d_y = amp phi(x) m(t)): the Eulerian velocity sampled on 70 x 4 midpoints (`interior`),
+    // and the same with the flag's own velocity (`rigid`, what the forcing estimate assumes).
+    const StressSampler sampler(f.solver().layout());
+    double interior = 0.0, rigid = 0.0;
+    {
+      const int nx = 70, ny = 4;
+      const double dx = 0.351 / nx, dy = 0.02 / ny;
+      // the displacement and velocity shapes at x from the nearest Lagrangian point's ratio
+      const double dref = amp != 0.0 ? 1.0 / amp : 0.0;
+      double mt = 0.0, vt = 0.0;  // m(t) and its rate from a point with phi = 1
+      for (std::size_t k = 0; k < n; ++k)
+        if (phi[k] > 0.999) { mt = d[2 * k + 1] * dref; vt = u[2 * k + 1] * dref; break; }
+      for (int i = 0; i < nx; ++i) {
+        const double x = 0.249 + (i + 0.5) * dx;
+        const double sx = std::clamp((x - 0.249) / (bend ? 0.351 : 0.04), 0.0, 1.0);
+        const double ph = bend ? 1.0 - std::cos(0.5 * std::numbers::pi * sx) : sx * sx * (3.0 - 2.0 * sx);
+        for (int j = 0; j < ny; ++j) {
+          const double y = 0.19 + (j + 0.5) * dy + amp * ph * mt;
+          interior += 1000.0 * sampler.velocity_v(f.solver().v(), x, y) * dx * dy;
+          rigid += 1000.0 * amp * ph * vt * dx * dy;
+        }
+      }
+    }
+    std::printf("%d %.4f lift %.5g work %.5g energy %.5g forcingwork %.5g slip %.3g sub %d "
+                "forcinglift %.5g interior %.6g rigid %.6g\n", w, t, lift, work, energy,
+                forcing_work, f.slip(), f.substeps(), forcing_lift, interior, rigid);
     std::fflush(stdout);
   }
   return 0;
