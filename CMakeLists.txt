@@ -12,6 +12,12 @@ endif()
 option(FSI_WERROR "Treat compiler warnings as errors" ON)
 option(FSI_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(FSI_BUILD_TESTS "Build the test suite" ON)
+# Only the participant library (partita_common + partita_interfaces, installed as
+# Partita::interfaces): needs ZeroMQ (cppzmq) and toml++, not the other four dependencies.
+option(FSI_INTERFACES_ONLY "Build and install only the participant library" OFF)
+# The interpreter of fsi's Python commands (sweep, chart, report); PARTITA_PYTHON overrides it
+# when fsi runs.
+set(FSI_PYTHON "/usr/bin/python3" CACHE STRING "Python 3 with numpy and matplotlib, for fsi's tools")
 # Sub-folders of fluid/, solid/ and tests/ to leave out of this build tree (developer aid).
 set(FSI_SKIP "" CACHE STRING "Folders of fluid/, solid/, tests/ not to build, e.g. fem;ns2d")
 
@@ -20,6 +26,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(PartitaDependencies)
 
 # Warnings for our own code only (dependency headers are SYSTEM includes).
@@ -40,6 +47,14 @@ if(FSI_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(FSI_INTERFACES_ONLY)
+  add_subdirectory(common)
+  add_subdirectory(interfaces)
+  include(PartitaPackaging)
+  message(STATUS "FSI_INTERFACES_ONLY: the participant library alone (no programs, no tests)")
+  return()
+endif()
+
 if(FSI_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -55,6 +70,7 @@ add_subdirectory(fluid)
 add_subdirectory(solid)
 add_subdirectory(launcher)
 add_subdirectory(bench)
+include(PartitaPackaging)
 if(FSI_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -3,12 +3,22 @@
 # - SUNDIALS 6.4 ships a config; its targets are SUNDIALS::<package>_shared.
 # - HDF5's FindHDF5 needs the C language enabled and links hdf5::hdf5 plus hdf5::hdf5_cpp.
 # - SuiteSparse 5.12 and gmsh 4.8 ship no CMake config: we make imported targets here.
+# The participant library needs only the first two (ZeroMQ through cppzmq, and toml++); with
+# FSI_INTERFACES_ONLY the rest is not looked for.
+
+find_package(cppzmq REQUIRED)
+find_package(tomlplusplus REQUIRED)
+add_library(partita_zmq INTERFACE)
+target_link_libraries(partita_zmq INTERFACE cppzmq)
+add_library(partita_toml INTERFACE)
+target_link_libraries(partita_toml INTERFACE tomlplusplus::tomlplusplus)
+if(FSI_INTERFACES_ONLY)
+  return()
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(cppzmq REQUIRED)
 find_package(SUNDIALS REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
-find_package(tomlplusplus REQUIRED)
 
 foreach(comp ida_shared kinsol_shared nvecserial_shared sunlinsolklu_shared sunmatrixsparse_shared)
   if(NOT TARGET SUNDIALS::${comp})
@@ -40,7 +50,3 @@ target_link_libraries(partita_gmsh INTERFACE ${GMSH_LIBRARY})
 
 add_library(partita_eigen INTERFACE)
 target_link_libraries(partita_eigen INTERFACE Eigen3::Eigen)
-add_library(partita_zmq INTERFACE)
-target_link_libraries(partita_zmq INTERFACE cppzmq)
-add_library(partita_toml INTERFACE)
-target_link_libraries(partita_toml INTERFACE tomlplusplus::tomlplusplus)

@@ -4,6 +4,14 @@
 #   mapping/       partita_mapping        data mapping between non-matching interface points
 #   convergence/ predictor/ scheme/ output/ config/  partita_coupler_core
 # partita-coupler (app/) is the process the launcher starts.
+#
+# Headers are included as "coupler/<concept>/<file>.hpp". The include folder given to users of
+# these libraries holds `coupler` alone (a link to this folder in the build tree), not the
+# repository root, so nothing outside coupler/ becomes includable through them. The coupler's
+# libraries are internal: they are not installed (the participant library is, interfaces/).
+set(PARTITA_COUPLER_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${PARTITA_COUPLER_INCLUDE})
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${PARTITA_COUPLER_INCLUDE}/coupler SYMBOLIC)
 function(partita_coupler_lib name)
   set(srcs)
   foreach(d ${ARGN})
@@ -15,7 +23,7 @@ function(partita_coupler_lib name)
     file(WRITE ${srcs} "// no sources yet\n")
   endif()
   add_library(${name} STATIC ${srcs})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PARTITA_COUPLER_INCLUDE}>)
   target_link_libraries(${name} PUBLIC partita_common partita_eigen PRIVATE partita_warnings)
 endfunction()
 
@@ -31,4 +39,5 @@ target_link_libraries(partita_coupler_core PUBLIC partita_acceleration partita_t
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
   add_executable(partita-coupler app/main.cpp)
   target_link_libraries(partita-coupler PRIVATE partita_coupler_core partita_warnings)
+  install(TARGETS partita-coupler COMPONENT programs)
 endif()

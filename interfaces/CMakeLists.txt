@@ -1,17 +1,25 @@
 # partita_interfaces: the participant library (what solvers link to) and the wire codec (which
-# the coupler shares). See PROTOCOL.md for the format other languages implement.
+# the coupler shares). See PROTOCOL.md for the format other languages implement. Installed and
+# exported as Partita::interfaces (find_package(Partita), partita.pc); its dependencies are
+# ZeroMQ (cppzmq, private) and partita_common (toml++).
 file(GLOB PARTITA_INTERFACES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(NOT PARTITA_INTERFACES_SOURCES)
-  set(PARTITA_INTERFACES_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp)
-  file(WRITE ${PARTITA_INTERFACES_SOURCES} "// no sources yet\n")
-endif()
 add_library(partita_interfaces STATIC ${PARTITA_INTERFACES_SOURCES})
-target_include_directories(partita_interfaces PUBLIC include)
-target_link_libraries(partita_interfaces PUBLIC partita_common PRIVATE partita_zmq partita_warnings)
-set_target_properties(partita_interfaces PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(Partita::interfaces ALIAS partita_interfaces)
+set_target_properties(partita_interfaces PROPERTIES EXPORT_NAME interfaces
+  POSITION_INDEPENDENT_CODE ON)
+target_include_directories(partita_interfaces PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(partita_interfaces PUBLIC partita_common
+  PRIVATE cppzmq $<BUILD_INTERFACE:partita_warnings>)
 
 # partita_state: state.hpp alone (header-only), for solver libraries that serialize their restart
 # state without linking the participant library and ZeroMQ.
 add_library(partita_state INTERFACE)
-target_include_directories(partita_state INTERFACE include)
+target_include_directories(partita_state INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(partita_state INTERFACE partita_common)
+
+install(TARGETS partita_interfaces EXPORT PartitaTargets COMPONENT interfaces
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/partita DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT interfaces)
+install(FILES PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT interfaces)

@@ -1,5 +1,13 @@
 # fsi: the one command users run. Validates a case, creates the run folder, starts the coupler
 # and the participants, shows progress, and stops everything cleanly on failure or Ctrl-C.
-add_executable(fsi main.cpp run_folder.cpp supervisor.cpp overrides.cpp)
+add_executable(fsi main.cpp run_folder.cpp supervisor.cpp overrides.cpp tools.cpp)
 target_link_libraries(fsi PRIVATE partita_coupler_core partita_toml partita_warnings)
-target_compile_definitions(fsi PRIVATE PARTITA_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
+# Where fsi finds its Python tools (tools.cpp): installed, <bin>/../share/partita/tools (the
+# relative path below); in the build tree, this source tree's tools/.
+file(RELATIVE_PATH PARTITA_BIN_TO_TOOLS /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_DATADIR}/partita/tools)
+target_compile_definitions(fsi PRIVATE PARTITA_SOURCE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools"
+  PARTITA_BIN_TO_TOOLS="${PARTITA_BIN_TO_TOOLS}" PARTITA_DEFAULT_PYTHON="${FSI_PYTHON}")
+
+install(TARGETS fsi COMPONENT programs)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/tools/ DESTINATION ${CMAKE_INSTALL_DATADIR}/partita/tools
+  COMPONENT programs FILES_MATCHING PATTERN "*.py")

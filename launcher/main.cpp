@@ -5,7 +5,8 @@
 //       (a new run of CASE from another run's checkpoint, RUN_DIR/checkpoints/w<N>.h5, or
 //       RUN_DIR for its newest; coupler/output/branch.hpp)
 //   fsi check CASE [--set KEY=VALUE]...
-//   fsi sweep | chart | report ...   (tools/*.py, run with Debian's /usr/bin/python3)
+//   fsi sweep | chart | report ...   (tools/*.py, run with /usr/bin/python3; tools.hpp)
+//   fsi --version
 // CASE is a case folder (holding case.toml) or a case file. Exit status: 0 success, 2 bad case
 // or command line, 3 the coupling failed numerically, 4 a participant or the coupler failed,
 // 130 interrupted (Ctrl-C).
@@ -31,8 +32,10 @@
 #include "partita/common/error.hpp"
 #include "partita/common/input_file.hpp"
 #include "partita/common/printable.hpp"
+#include "partita/common/version.hpp"
 #include "run_folder.hpp"
 #include "supervisor.hpp"
+#include "tools.hpp"
 
 using namespace partita;
 using namespace partita::launcher;
@@ -63,6 +66,7 @@ constexpr const char* kUsage =
     "       fsi sweep CASE --vary KEY=V1,V2,... [--vary ...] [--set ...] [--out DIR] [--jobs N]\n"
     "       fsi chart run|sweep|stability|work-precision FOLDER [options]\n"
     "       fsi report FOLDER\n"
+    "       fsi --version\n"
     "CASE is a case folder holding case.toml, or a case file.\n";
 
 Args parse_args(int argc, char** argv) {
@@ -518,29 +522,8 @@ int run(const Args& args) {
 
 }  // namespace
 
-// The sweep, chart and report commands are Python (matplotlib is Python): hand over to them
-// with Debian's interpreter, telling them where this fsi is.
-int exec_tool(const std::string& tool, int argc, char** argv) {
-  const fs::path script = fs::path(PARTITA_TOOLS_DIR) / (tool + ".py");
-  if (!fs::exists(script)) {
-    std::cerr << "fsi: " << script.string() << " is missing: the source tree moved since fsi was "
-              << "built; rebuild.\n";
-    return 1;
-  }
-  const std::string self = fs::read_symlink("/proc/self/exe").string();
-  ::setenv("PARTITA_FSI", self.c_str(), 1);
-  std::vector<std::string> args{"/usr/bin/python3", script.string()};
-  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
-  std::vector<char*> cargs;
-  for (auto& a : args) cargs.push_back(a.data());
-  cargs.push_back(nullptr);
-  ::execv(cargs[0], cargs.data());
-  std::cerr << "fsi: cannot run /usr/bin/python3 (" << std::strerror(errno)
-            << "): install the Debian packages python3, python3-numpy, python3-matplotlib\n";
-  return 1;
-}
-
 int main(int argc, char** argv) {
+  if (print_version_if_asked(argc, argv, "fsi")) return 0;
   if (argc >= 2) {
     const std::string c = argv[1];
     if (c == "sweep" || c == "chart" || c == "report") return exec_tool(c, argc, argv);

@@ -19,3 +19,5 @@ target_link_libraries(partita_mesh PUBLIC partita_common PRIVATE partita_warning
 add_library(partita_mesh_gmsh MODULE src/gmsh_module.cpp)
 target_link_libraries(partita_mesh_gmsh PRIVATE partita_gmsh partita_warnings)
 add_dependencies(partita_mesh partita_mesh_gmsh)
+# Installed where reader.cpp looks for it, <bin>/../lib (not the multiarch library folder).
+install(TARGETS partita_mesh_gmsh LIBRARY DESTINATION lib COMPONENT programs)

@@ -30,6 +30,7 @@
 #include "coupler/scheme/scheme.hpp"
 #include "coupler/transport/hub.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/version.hpp"
 
 using namespace partita;
 using namespace partita::coupler;
@@ -98,6 +99,8 @@ struct Summary {
     std::ofstream os(file);
     os << std::setprecision(8) << "{\n";
     os << "  \"status\": \"" << status << "\",\n";
+    os << "  \"partita_version\": \"" << json_escape(std::string(version())) << "\",\n";
+    os << "  \"partita_revision\": \"" << json_escape(std::string(revision())) << "\",\n";
     os << "  \"error\": \"" << json_escape(error) << "\",\n";
     os << "  \"case\": \"" << json_escape(case_name) << "\",\n";
     os << "  \"scheme\": \"" << scheme << "\",\n";
@@ -423,6 +426,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
+  if (print_version_if_asked(argc, argv, "partita-coupler")) return 0;
   constexpr const char* usage =
       "usage: partita-coupler <case.toml> <run folder> [--restart|--from <checkpoint.h5>]";
   if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {

@@ -32,3 +32,4 @@ target_link_libraries(partita_ns2d_participant
 
 add_executable(partita-fluid2d main.cpp)
 target_link_libraries(partita-fluid2d PRIVATE partita_ns2d partita_ns2d_participant partita_warnings)
+install(TARGETS partita-fluid2d COMPONENT programs)

@@ -32,6 +32,7 @@
 #include <string>
 
 #include "partita/common/error.hpp"
+#include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/ns2d/case.hpp"
 #include "partita/ns2d/output.hpp"
@@ -85,6 +86,7 @@ int help() {
          "  --initial-time T     the start time instead of the snapshot's `time` attribute\n"
          "  --quiet              no progress lines\n"
          "  -h, --help           this text\n"
+         "  --version            the release and git revision of this build\n"
          "Writes DIR/forces.csv, DIR/fields_*.h5 + fields.xmf and DIR/summary.toml.\n"
          "Exit status: 0 done, 1 case or numerical error (the message names it), 2 usage,\n"
          "3 stopped by SIGTERM/SIGINT (state written; continue with --initial).\n";
@@ -219,7 +221,9 @@ int run(const Args& a) {
 
   std::ofstream sum(spec.output / "summary.toml");
   sum.precision(8);
-  sum << "case = \"" << spec.file.string() << "\"\n"
+  sum << "partita_version = \"" << partita::version() << "\"\n"
+      << "partita_revision = \"" << partita::revision() << "\"\n"
+      << "case = \"" << spec.file.string() << "\"\n"
       << "cells = [" << spec.nx << ", " << spec.ny << "]\n"
       << "h = " << partita::ns2d::body_spacing(spec) << "  # m, at the bodies\n"
       << "stretched = " << (spec.stretch_x ? "true" : "false") << "\n"
@@ -293,6 +297,7 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (partita::print_version_if_asked(argc, argv, "partita-fluid2d")) return 0;
   // Under `fsi run` (PARTITA_ENDPOINT set by the launcher): a participant of the coupled run, with
   // the settings file the launcher wrote (PARTITA_SETTINGS; partita/ns2d/participant.hpp).
   if (const char* endpoint = std::getenv("PARTITA_ENDPOINT"); endpoint && *endpoint) {

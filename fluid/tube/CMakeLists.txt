@@ -8,3 +8,4 @@ set_target_properties(partita_tube_fluid PROPERTIES POSITION_INDEPENDENT_CODE ON
 
 add_executable(partita-tube-fluid main.cpp)
 target_link_libraries(partita-tube-fluid PRIVATE partita_tube_fluid partita_interfaces partita_warnings)
+install(TARGETS partita-tube-fluid COMPONENT programs)

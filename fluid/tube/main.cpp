@@ -9,6 +9,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/tube/fluid.hpp"
 
@@ -52,7 +53,8 @@ int run(partita::Participant& participant, const partita::tube::FluidOptions& op
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (partita::print_version_if_asked(argc, argv, "partita-tube-fluid")) return 0;
   return partita::run_participant(
       "fluid", "partita-tube-fluid", [](partita::Participant& participant) {
         return run(participant,

@@ -31,3 +31,4 @@ target_link_libraries(partita_fem_participant
 add_executable(partita-solid main.cpp)
 target_link_libraries(partita-solid PRIVATE partita_fem partita_fem_participant partita_common
   partita_warnings)
+install(TARGETS partita-solid COMPONENT programs)

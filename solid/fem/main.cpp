@@ -24,6 +24,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/version.hpp"
 #include "partita/fem/case_setup.hpp"
 #include "partita/fem/field_output.hpp"
 #include "partita/fem/ida_integrator.hpp"
@@ -65,7 +66,8 @@ int run(int argc, char** argv) {
         output = argv[++i];
       }
     } else if (a == "-h" || a == "--help") {
-      std::cout << "usage: partita-solid <case.toml> [--table solid] [--output DIR]\n";
+      std::cout << "usage: partita-solid <case.toml> [--table solid] [--output DIR]\n"
+                   "       partita-solid --version\n";
       return 0;
     } else if (file.empty()) {
       file = a;
@@ -269,6 +271,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (partita::print_version_if_asked(argc, argv, "partita-solid")) return 0;
   // Under `fsi run` (PARTITA_ENDPOINT set by the launcher): a participant of the coupled run,
   // in the mode of the settings' [participant] table (partita/fem/participant.hpp).
   if (const char* endpoint = std::getenv("PARTITA_ENDPOINT"); endpoint && *endpoint) {

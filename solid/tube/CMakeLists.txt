@@ -8,3 +8,4 @@ set_target_properties(partita_tube_solid PROPERTIES POSITION_INDEPENDENT_CODE ON
 
 add_executable(partita-tube-solid main.cpp)
 target_link_libraries(partita-tube-solid PRIVATE partita_tube_solid partita_interfaces partita_warnings)
+install(TARGETS partita-tube-solid COMPONENT programs)

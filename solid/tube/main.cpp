@@ -10,6 +10,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/tube/wall.hpp"
 
@@ -57,7 +58,8 @@ int run(partita::Participant& participant, const partita::tube::WallSettings& se
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (partita::print_version_if_asked(argc, argv, "partita-tube-solid")) return 0;
   return partita::run_participant(
       "solid", "partita-tube-solid", [](partita::Participant& participant) {
         return run(participant,

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "partita/common/error.hpp"
+#include "partita/common/version.hpp"
 
 namespace partita::fem {
 
@@ -170,7 +171,9 @@ void RunRecord::finish(const std::string& error) {
   finished_ = true;
   std::ofstream os(dir_ / "summary.json");
   os << "{\n  \"status\": " << json_string(error.empty() ? "completed" : "failed")
-     << ",\n  \"error\": " << json_string(error);
+     << ",\n  \"error\": " << json_string(error)
+     << ",\n  \"partita_version\": " << json_string(std::string(version()))
+     << ",\n  \"partita_revision\": " << json_string(std::string(revision()));
   for (const auto& [k, v] : entries_) os << ",\n  " << json_string(k) << ": " << v;
   std::ostringstream wall;
   wall << std::setprecision(6) << now_seconds() - start_;
