@@ -162,7 +162,9 @@ std::filesystem::path find_program(const std::string& program, const std::filesy
   if (program.find('/') != std::string::npos) {
     fs::path p = program;
     if (p.is_relative()) p = case_dir / p;
-    if (runnable(p)) return fs::canonical(p);
+    // Absolute, but symbolic links kept: a venv's bin/python is a link to the system python,
+    // and only when started by the link's name does Python use the venv.
+    if (runnable(p)) return fs::absolute(p).lexically_normal();
     tried.push_back(p);
   } else {
     const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();

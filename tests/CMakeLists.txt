@@ -17,7 +17,7 @@ function(partita_add_gtest name)
 endfunction()
 
 foreach(d deps common interfaces coupler tube integration restart solid solid_participant fluid
-          fluid_participant fsi tools fuzz)
+          fluid_participant fsi tools fuzz install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt AND NOT "${d}" IN_LIST FSI_SKIP)
     add_subdirectory(${d})
   endif()

@@ -3,20 +3,77 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "partita/common/error.hpp"
 #include "partita/common/strings.hpp"
 
 namespace partita::coupler {
 
+namespace {
+
+// %g with `digits` significant digits: 12 for coordinates, so two that differ by 1e-9 m show it.
+std::string number(double v, int digits = 6) {
+  std::ostringstream os;
+  os << std::setprecision(digits) << v;
+  return os.str();
+}
+
+// The largest coordinate difference of two point sets of one size, the coordinate it is at, and
+// the tolerance same_points() allows (the scale taken from the first set, as there).
+struct Difference {
+  double largest = 0.0;
+  std::size_t at = 0;  // index into coords
+  double allowed = 0.0;
+};
+Difference difference(const InterfaceMesh& a, const InterfaceMesh& b) {
+  Difference d;
+  double scale = 0.0;
+  for (std::size_t i = 0; i < a.coords.size(); ++i) {
+    scale = std::max(scale, std::abs(a.coords[i]));
+    const double diff = std::abs(a.coords[i] - b.coords[i]);
+    if (diff > d.largest || std::isnan(diff)) {
+      d.largest = diff;
+      d.at = i;
+    }
+  }
+  d.allowed = kSamePointsTolerance * std::max(1.0, scale);
+  return d;
+}
+
+std::string point_text(const InterfaceMesh& m, std::size_t point) {
+  std::string s = "(";
+  for (int k = 0; k < m.dim; ++k)
+    s += (k ? ", " : "") + number(m.coords[point * static_cast<std::size_t>(m.dim) +
+                                           static_cast<std::size_t>(k)],
+                                  12);
+  return s + ")";
+}
+
+}  // namespace
+
 bool InterfaceMesh::same_points(const InterfaceMesh& other) const {
   if (dim != other.dim || coords.size() != other.coords.size()) return false;
-  double scale = 0.0, diff = 0.0;
-  for (std::size_t i = 0; i < coords.size(); ++i) {
-    scale = std::max(scale, std::abs(coords[i]));
-    diff = std::max(diff, std::abs(coords[i] - other.coords[i]));
-  }
-  return diff <= 1e-10 * std::max(1.0, scale);
+  const Difference d = difference(*this, other);
+  return d.largest <= d.allowed;
+}
+
+std::string point_mismatch(const InterfaceMesh& a, const std::string& a_name,
+                           const InterfaceMesh& b, const std::string& b_name) {
+  if (a.same_points(b)) return "";
+  if (a.dim != b.dim || a.points() != b.points())
+    return backticked(a_name) + " declares " + std::to_string(a.points()) + " points in " +
+           std::to_string(a.dim) + "D, " + backticked(b_name) + " " + std::to_string(b.points()) +
+           " in " + std::to_string(b.dim) + "D";
+  const Difference d = difference(a, b);
+  const std::size_t point = d.at / static_cast<std::size_t>(a.dim);
+  return backticked(a_name) + " and " + backticked(b_name) + " both declare " +
+         std::to_string(a.points()) + " points in " + std::to_string(a.dim) + "D, but point " +
+         std::to_string(point) + " differs by " + number(d.largest) + " m, " +
+         point_text(a, point) + " against " + point_text(b, point) +
+         " (the largest coordinate difference; points are the same within " + number(d.allowed) +
+         " m: 1e-10 times the largest |coordinate|, or 1 m if that is less)";
 }
 
 namespace {
@@ -43,12 +100,11 @@ MappingPlan plan_mappings(const CaseSpec& spec, const std::map<std::string, Inte
     const InterfaceMesh& from = meshes.at(x.from);
     const InterfaceMesh& to = meshes.at(x.to);
     if (x.mapping.method.empty()) {
-      if (from.same_points(to)) continue;
+      const std::string mismatch = point_mismatch(from, x.from, to, x.to);
+      if (mismatch.empty()) continue;
       throw ConfigError(
-          spec.file.string() + ": " + exchange_name(x) + ": the interface points differ (`" +
-          x.from + "` declares " + std::to_string(from.points()) + " points in " +
-          std::to_string(from.dim) + "D, `" + x.to + "` " + std::to_string(to.points()) + " in " +
-          std::to_string(to.dim) + "D), so the field must be mapped: add `mapping = ` one of " +
+          spec.file.string() + ": " + exchange_name(x) + ": the interface points differ (" +
+          mismatch + "), so the field must be mapped: add `mapping = ` one of " +
           join_quoted(mapping::method_names()) +
           " to this exchange, with `constraint = \"conservative\"` for forces (docs/mapping.md).");
     }

@@ -26,9 +26,17 @@ struct InterfaceMesh {
   int cell_vertices = 0;       // 0, 2 (segments) or 3 (triangles)
   std::vector<std::uint32_t> cells;
   std::size_t points() const { return coords.size() / static_cast<std::size_t>(dim); }
-  // Same dimension and the same points in the same order, to 1e-10 of the coordinates' size.
+  // Same dimension and the same points in the same order, to kSamePointsTolerance of the
+  // coordinates' size: |x_i - y_i| <= 1e-10 max(1, max |x_i|) for every coordinate.
   bool same_points(const InterfaceMesh& other) const;
 };
+inline constexpr double kSamePointsTolerance = 1e-10;
+
+// Why the points of `a` (participant `a_name`) and `b` are not the same points, for an error
+// message: dimensions, counts, or (counts equal) the point that differs most, by how much and
+// the tolerance; "" when same_points().
+std::string point_mismatch(const InterfaceMesh& a, const std::string& a_name,
+                           const InterfaceMesh& b, const std::string& b_name);
 
 // reader participant -> field -> mapping from the writer's points to the reader's.
 using MappingPlan = std::map<std::string, std::map<std::string, std::shared_ptr<const mapping::Mapping>>>;

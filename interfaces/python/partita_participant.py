@@ -1,7 +1,11 @@
 """Participant side of the Partita wire protocol (../PROTOCOL.md), in pure Python.
 
 Needs pyzmq (Debian: python3-zmq); numpy is used when present (read() then returns numpy
-arrays), otherwise plain lists. Same call order as the C++ partita::Participant:
+arrays), otherwise plain lists. Install it with pip from the source tree (pyproject.toml beside
+this file; pyzmq from Debian is used as it is):
+
+    python3 -m pip install --no-deps --no-build-isolation ./interfaces/python
+ Same call order as the C++ partita::Participant:
 
     p = Participant.from_environment("solid")      # PARTITA_ENDPOINT, PARTITA_TOKEN, PARTITA_TIMEOUT
     p.add_mesh("tube", 1, coords)                  # each interface point set, point-major
@@ -39,8 +43,12 @@ try:
 except ImportError:  # numpy is optional
     _np = None
 
+# The Partita release this module belongs to (pyproject.toml reads it; tests/interfaces checks it
+# against the C++ project's version). The wire protocol's own version is VERSION below.
+__version__ = "0.1.0"
+
 MAGIC = 0x41545250  # bytes "PRTA"
-VERSION = 3
+VERSION = 3  # wire protocol version (PROTOCOL.md, header)
 HEADER_BYTES = 16
 DEFAULT_MAX_MESSAGE_BYTES = 1 << 30  # 1 GiB, as the C++ side
 LINGER_MS = 1000  # time a last Error/Finalize may take to leave at close

@@ -89,6 +89,24 @@ TEST(MappingPlan, DifferentPointsWithoutAMappingAreRefusedNamingTheExchangeAndTh
   EXPECT_NE(e.find("constraint = \"conservative\"` for forces"), std::string::npos) << e;
 }
 
+// Same count, one point moved by 1e-9 m, ten times the tolerance (1e-10 of the largest
+// coordinate, 1 here): refused, saying which point, by how much and what is allowed; moved by
+// 5e-11 m, half the tolerance, the points are the same and need no mapping.
+TEST(MappingPlan, PointsOfOneCountThatDifferSayWhichPointAndByHowMuch) {
+  const auto spec = spec_of(case_text("", "mapping = \"nearest-neighbor\"\n"));
+  InterfaceMesh moved = curve(5, 0, false);
+  moved.coords[4] += 1e-9;  // point 2, x = 0.5
+  const std::string e = error_of(spec, {{"fluid", moved}, {"solid", curve(5, 0, false)}});
+  EXPECT_NE(e.find("`solid` and `fluid` both declare 5 points in 2D, but point 2 differs by "
+                   "1e-09 m, (0.5, 0.0479425538604) against (0.500000001, 0.0479425538604)"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("points are the same within 1e-10 m"), std::string::npos) << e;
+  EXPECT_EQ(e.find("0.000000"), std::string::npos) << e;
+  moved.coords[4] = 0.5 + 5e-11;
+  EXPECT_EQ(error_of(spec, {{"fluid", moved}, {"solid", curve(5, 0, false)}}), "");
+}
+
 TEST(MappingPlan, AProjectionOntoAMeshWithoutCellsNamesWhoseMeshItIs) {
   // Consistent projection of a (solid -> fluid) projects onto the solid's cells.
   const auto spec = spec_of(case_text("mapping = \"nearest-projection\"\n", "mapping = \"nearest-neighbor\"\n"));

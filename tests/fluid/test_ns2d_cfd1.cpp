@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "partita/common/config.hpp"
+#include "partita/common/version.hpp"
 
 namespace {
 
@@ -311,6 +312,9 @@ TEST(Ns2dVerification, RunContinuesFromASnapshotAndNeverOverwritesIt) {
   const auto c = partita::Config::load(whole / "summary.toml");
   const auto b = partita::Config::load(second / "summary.toml");
   EXPECT_LT(b.number("steps"), c.number("steps") - a.number("steps") + 2);  // it went on from 0.8 s
+  // The summary names the build it came from (the program and this test link the same one).
+  EXPECT_EQ(c.string("partita_version"), partita::version());
+  EXPECT_EQ(c.string("partita_revision"), partita::revision());
   // Both end within a step of 1.5 s (dt about 0.02 s); the flow still accelerates from the
   // start there (drag about 1.5 % of its value per 0.1 s), and the restart changes only one AB2
   // step and the step sequence: measured 0.06 % apart (18.3875 and 18.3772 N/m); bound 0.5 %.

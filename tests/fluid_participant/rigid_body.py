@@ -31,9 +31,14 @@ import sys
 import time
 import tomllib
 
-here = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
-from partita_participant import Participant, StateReader, StateWriter  # noqa: E402
+try:  # the package (pip install ./interfaces/python)
+    from partita_participant import Participant, StateReader, StateWriter
+except ModuleNotFoundError as e:  # not installed: the copy in this source tree
+    if e.name != "partita_participant":
+        raise
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                    "interfaces", "python"))
+    from partita_participant import Participant, StateReader, StateWriter
 
 KEYS = {"mode", "amplitude", "frequency", "mass", "stiffness", "x0", "force", "writes",
         "components", "nan_at", "fluid"}

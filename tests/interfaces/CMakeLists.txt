@@ -10,3 +10,10 @@ partita_add_gtest(test_hub_faults SOURCES test_hub_faults.cpp
   LIBS partita_transport partita_interfaces partita_zmq LABELS fault)
 partita_add_gtest(test_python_participant SOURCES test_python_participant.cpp
   LIBS partita_transport partita_interfaces partita_zmq LABELS integration)
+# The Python participant pip-installed into a venv and used by a coupled run (skipped, exit 77,
+# without python3-venv).
+add_test(NAME python_participant_package
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python_package.py ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:fsi> ${PROJECT_VERSION})
+set_tests_properties(python_participant_package PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+  TIMEOUT 300)

@@ -7,8 +7,13 @@ import runpy
 import sys
 
 here = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
-import partita_participant  # noqa: E402
+try:  # the package (pip install ./interfaces/python)
+    import partita_participant
+except ModuleNotFoundError as e:  # not installed: the copy in this source tree
+    if e.name != "partita_participant":
+        raise
+    sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
+    import partita_participant
 
 partita_participant.Participant.declare_restartable = lambda self: None
 runpy.run_path(os.path.join(here, "..", "..", "solid", "tube", "python", "tube_law_solid.py"),

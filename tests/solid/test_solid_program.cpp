@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "fem_test_util.hpp"
+#include "partita/common/version.hpp"
 
 namespace partita::fem {
 namespace {
@@ -108,6 +109,13 @@ TEST(SolidProgram, StandaloneRunWritesTheRunFolderOfFsi) {
   EXPECT_NE(summary.find("\"newton_iterations\": "), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"B_uy\": -"), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"wall_seconds\": "), std::string::npos) << summary;
+  // The build it came from (the program and this test link the same partita_common).
+  EXPECT_NE(summary.find("\"partita_version\": \"" + std::string(partita::version()) + "\""),
+            std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find("\"partita_revision\": \"" + std::string(partita::revision()) + "\""),
+            std::string::npos)
+      << summary;
 
   // --output names the run folder; one that exists and is not empty is refused.
   ASSERT_EQ(run_solid(dir, "case.toml --output '" + run.string() + "'", out), 1) << out;

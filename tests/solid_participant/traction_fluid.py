@@ -23,9 +23,14 @@ import sys
 import time
 import tomllib
 
-here = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
-from partita_participant import Participant, StateWriter  # noqa: E402
+try:  # the package (pip install ./interfaces/python)
+    from partita_participant import Participant, StateWriter
+except ModuleNotFoundError as e:  # not installed: the copy in this source tree
+    if e.name != "partita_participant":
+        raise
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                    "interfaces", "python"))
+    from partita_participant import Participant, StateWriter
 
 KEYS = {"points_file", "mode", "traction", "stiffness", "reference_file", "components", "field"}
 

@@ -14,9 +14,14 @@ import os
 import sys
 import tomllib
 
-here = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(here, "..", "..", "..", "interfaces", "python"))
-from partita_participant import Participant, PartitaError, StateReader, StateWriter  # noqa: E402
+try:  # the package (pip install ./interfaces/python)
+    from partita_participant import Participant, PartitaError, StateReader, StateWriter
+except ModuleNotFoundError as e:  # not installed: the copy in this source tree
+    if e.name != "partita_participant":
+        raise
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..",
+                                    "interfaces", "python"))
+    from partita_participant import Participant, PartitaError, StateReader, StateWriter
 
 STATE_FORMAT = "tube_law_solid.py state 1"
 
