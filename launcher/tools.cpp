@@ -28,7 +28,10 @@ fs::path find_tools_dir(const std::string& tool, std::vector<fs::path>& tried) {
     std::error_code ec;
     const fs::path self = fs::read_symlink("/proc/self/exe", ec);
     if (!ec) candidates.push_back((self.parent_path() / PARTITA_BIN_TO_TOOLS).lexically_normal());
-    candidates.push_back(PARTITA_SOURCE_TOOLS_DIR);
+    // The source tree's tools only for the fsi of its own build tree: an installed fsi must not
+    // depend on a source tree that may have moved on (or be gone).
+    if (!ec && fs::equivalent(self.parent_path(), PARTITA_BUILD_BIN_DIR, ec))
+      candidates.push_back(PARTITA_SOURCE_TOOLS_DIR);
   }
   for (const auto& dir : candidates) {
     tried.push_back(dir);

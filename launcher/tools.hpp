@@ -3,7 +3,7 @@
 // numpy and matplotlib. Found from where this fsi lies, so an installed fsi works without the
 // source tree:
 //   the tools folder  $PARTITA_TOOLS_DIR, else <folder of fsi>/../share/partita/tools (installed),
-//                     else the source tree's tools/ (fsi in its build tree)
+//                     else, for the fsi of the build tree only (build/bin), the source tools/
 //   the interpreter   $PARTITA_PYTHON, else FSI_PYTHON of the build (default /usr/bin/python3)
 #include <filesystem>
 #include <string>

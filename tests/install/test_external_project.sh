@@ -52,7 +52,7 @@ if cmake -S "$src/tests/install/external" -B "$work/ext9" -DCMAKE_PREFIX_PATH="$
      -DPARTITA_REQUEST=9.0 > "$work/ext9.log" 2>&1; then
   fail "find_package(Partita 9.0) accepted version $version"
 fi
-grep -q "PartitaConfigVersion.cmake" "$work/ext9.log" || { cat "$work/ext9.log"; fail "refused for another reason"; }
+grep -q "compatible with requested version \"9.0\"" "$work/ext9.log" || { cat "$work/ext9.log"; fail "refused for another reason"; }
 
 step "pkg-config --cflags --libs partita"
 export PKG_CONFIG_PATH=$(dirname "$pc")
