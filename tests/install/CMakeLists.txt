@@ -3,6 +3,8 @@
 #                             (find_package) and a pkg-config build link it and run
 #   install_programs          this build installed and moved; --version, fsi run, fsi chart
 #   version_<program>         `<program> --version` prints the version and revision
+#   version_revision_fallbacks  the revision outside git, given, and from git
+# install_programs installs this build as it is: it needs every program built (cmake --build).
 # The sub-build compiles with this build's compiler launcher (ccache), when it has one.
 set(partita_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
 set(partita_programs)
@@ -27,3 +29,9 @@ foreach(p fsi ${partita_programs})
   set_tests_properties(version_${p} PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "^${p} ${version_re} \\(revision [^)]+\\)")
 endforeach()
+
+# The revision without git ("unknown"), given (PARTITA_REVISION), and from this tree's git.
+add_test(NAME version_revision_fallbacks
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/revision_test -P ${CMAKE_CURRENT_SOURCE_DIR}/revision_without_git.cmake)
+set_tests_properties(version_revision_fallbacks PROPERTIES LABELS unit)

@@ -8,7 +8,7 @@ interfaces/python; then
   - a copy of solid/tube/python/tube_law_solid.py outside the source tree (so its fallback to
     the tree's module cannot apply) is the solid of a short elastic-tube run under `fsi run`,
     started with the venv's python; the run completes.
-Exit status 77 (skipped) when python3-venv or pyzmq is missing, 1 on a failure.
+Exit status 77 (skipped) when python3-venv, setuptools or pyzmq is missing, 1 on a failure.
 
     test_python_package.py SOURCE_DIR FSI VERSION
 """
@@ -39,6 +39,12 @@ def main():
         import zmq  # noqa: F401
     except ImportError:
         print("SKIP: %s cannot import zmq (Debian package python3-zmq)" % sys.executable)
+        return SKIP
+    try:
+        import setuptools  # noqa: F401  (the build backend, used without build isolation)
+    except ImportError:
+        print("SKIP: %s cannot import setuptools (Debian package python3-setuptools)"
+              % sys.executable)
         return SKIP
     work = tempfile.mkdtemp(prefix="partita-pip-")
     try:
