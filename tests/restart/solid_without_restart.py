@@ -7,11 +7,9 @@ import runpy
 import sys
 
 here = os.path.dirname(os.path.abspath(__file__))
-try:  # the package (pip install ./interfaces/python)
+try:  # the package (pip install ./interfaces/python), else the copy in this source tree
     import partita_participant
-except ModuleNotFoundError as e:  # not installed: the copy in this source tree
-    if e.name != "partita_participant":
-        raise
+except ModuleNotFoundError:
     sys.path.insert(0, os.path.join(here, "..", "..", "interfaces", "python"))
     import partita_participant
 

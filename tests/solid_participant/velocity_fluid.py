@@ -11,14 +11,11 @@ import os
 import sys
 import tomllib
 
-try:  # the package (pip install ./interfaces/python)
-    from partita_participant import Participant
-except ModuleNotFoundError as e:  # not installed: the copy in this source tree
-    if e.name != "partita_participant":
-        raise
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
-                                    "interfaces", "python"))
-    from partita_participant import Participant
+try:  # the package (pip install ./interfaces/python), else the copy in this source tree
+    import partita_participant  # noqa: F401
+except ModuleNotFoundError:
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "interfaces", "python"))
+from partita_participant import Participant  # noqa: E402
 
 KEYS = {"points_file", "acceleration"}
 
