@@ -139,11 +139,20 @@ def chart_work_precision(sweep_dirs, reference, field="pressure", group="method"
                        for r in rows])]
 
 
-def seconds_per_simulated_second(summary):
-    """Wall seconds of a run over the flow time it simulated (windows x window_size)."""
+def seconds_per_simulated_second(summary, seconds=None):
+    """`seconds` (default the run's wall seconds) over the flow time it simulated (windows x
+    window_size)."""
     span = float(summary.get("windows", 0)) * float(summary.get("window_size", float("nan")))
-    wall = float(summary.get("wall_seconds", float("nan")))
-    return wall / span if span > 0 else float("nan")
+    if seconds is None:
+        seconds = float(summary.get("wall_seconds", float("nan")))
+    return seconds / span if span > 0 else float("nan")
+
+
+def point_cpu(p):
+    """CPU seconds fsi sweep recorded for a point (tools/sweep.py `reap`), or None."""
+    from sweep import cpu_of
+    c = cpu_of(p["run_dir"])
+    return c if isinstance(c, float) else None
 
 
 def periodic_of(run_dir, t0, force):
@@ -180,10 +189,15 @@ def chart_work_precision_periodic(sweep_dirs, reference, test="FSI3",
     if unknown:
         raise ValueError(f"unknown quantity {', '.join(unknown)}; choose from "
                          f"{', '.join(ref_vals)}")
+    # The work: CPU seconds of all the point's processes where the sweep recorded them for every
+    # point (other jobs on the machine inflate wall times, not these), else wall seconds.
+    cpu = {p["run_dir"]: point_cpu(p) for p in pts}
+    use_cpu = all(c is not None for c in cpu.values())
+    work = "CPU" if use_cpu else "wall"
     rows = []
     for p in pts:
         g, lab = str(value_of(p["doc"], group)), value_of(p["doc"], label)
-        cost = seconds_per_simulated_second(p["summary"])
+        cost = seconds_per_simulated_second(p["summary"], cpu[p["run_dir"]] if use_cpu else None)
         vals, why = (periodic_of(p["run_dir"], t0, force) if p["outcome"] == "converged"
                      else (None, p["outcome"]))
         if vals is None:
@@ -218,7 +232,8 @@ def chart_work_precision_periodic(sweep_dirs, reference, test="FSI3",
                           ls="--", lw=1.0, markerfacecolor="none",
                           label=f"{g}: against Turek & Hron")
         ax.set_title(q, fontsize=10)
-        ax.set_xlabel("wall time per simulated second [s/s]")
+        ax.set_xlabel(f"{work} time per simulated second [s/s]" +
+                      (" (all processes)" if use_cpu else ""))
         ax.set_ylabel("relative error [-]")
         ax.grid(True, which="both", alpha=0.3)
     for ax in list(axes.flat)[len(quantities):]:
@@ -236,7 +251,7 @@ def chart_work_precision_periodic(sweep_dirs, reference, test="FSI3",
     fig.tight_layout()
     stem = os.path.splitext(out)[0]
     return [_save(fig, out),
-            write_csv(stem + ".csv", [group, label, "quantity", "wall_seconds_per_simulated_second",
+            write_csv(stem + ".csv", [group, label, "quantity", f"{work}_seconds_per_simulated_second",
                                       "value", "relative_error_vs_reference_run",
                                       "relative_error_vs_published", "outcome", "mean_iterations",
                                       "run_dir"],

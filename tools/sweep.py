@@ -8,7 +8,8 @@ Every combination of the --vary values is a point; --set applies to all points. 
 KEY=W1,W2,... right after a --vary moves in step with it (same number of values): for keys that
 must change together, e.g. a wall's stiffness and the fluid's matching outlet wave speed. Points run on
 --jobs processes (default: the number of cores). The sweep folder holds sweep.json (the grid),
-points/<index>/ (each point's run folder) and results.csv (one row per point). Running the same
+points/<index>/ (each point's run folder) and results.csv (one row per point, with the
+CPU seconds of the point's processes beside its wall time). Running the same
 command again resumes: points with a summary.json are kept, interrupted ones are run again.
 A failed or diverged point is an outcome, recorded like any other; a completed explicit run is
 "stable" or "growing" (run_history.py), never "converged": explicit schemes do not iterate.
@@ -195,20 +196,20 @@ def main(argv):
             time.sleep(0.05)
             for i in list(running):
                 proc, t0, log, p, run_dir = running[i]
-                if proc.poll() is None and time.time() - t0 < args.timeout:
+                code, cpu = reap(proc, time.time() - t0 >= args.timeout)
+                if code is None:
                     continue
-                if proc.poll() is None:
-                    proc.terminate()
-                    proc.wait()
                 log.close()
-                codes[i] = proc.returncode
+                codes[i] = code
                 with open(run_dir + ".code", "w") as f:  # kept for resumed sweeps' results
-                    f.write(f"{proc.returncode}\n")
+                    f.write(f"{code}\n")
+                with open(run_dir + ".cpu", "w") as f:
+                    f.write(f"{cpu:.3f}\n")
                 done += 1
                 s = read_summary(run_dir)
                 label = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in p.items())
                 el = time.time() - start
-                print(f"[{done}/{total}] {label}: {outcome_of(s, proc.returncode, run_dir)}"
+                print(f"[{done}/{total}] {label}: {outcome_of(s, code, run_dir)}"
                       f"  (elapsed {el:.0f} s)", flush=True)
                 del running[i]
     except KeyboardInterrupt:
@@ -221,6 +222,29 @@ def main(argv):
     write_results(out, keys, points)
     print(f"fsi sweep: results in {os.path.join(out, 'results.csv')}")
     return 0
+
+
+def reap(proc, overdue):
+    """(exit code, CPU seconds) of a finished point's `fsi run`, or (None, None) while it runs.
+    The CPU seconds (user + system) are those of fsi and every process it waited for: the
+    coupler and the participants (wait4's rusage), a measure of work that other jobs on the
+    machine do not inflate as they inflate the wall time. An overdue run is terminated first."""
+    if overdue:
+        proc.terminate()
+    pid, status, ru = os.wait4(proc.pid, 0 if overdue else os.WNOHANG)
+    if pid == 0:
+        return None, None
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    return proc.returncode, ru.ru_utime + ru.ru_stime
+
+
+def cpu_of(run_dir):
+    """The CPU seconds `reap` recorded for a point, or "" (a point of an older sweep)."""
+    try:
+        with open(run_dir + ".cpu") as f:
+            return float(f.read().strip())
+    except (OSError, ValueError):
+        return ""
 
 
 def write_results(out, keys, points):
@@ -239,6 +263,7 @@ def write_results(out, keys, points):
                      "max_iterations": s.get("max_iterations_in_a_window", ""),
                      "windows": s.get("windows", ""),
                      "wall_seconds": s.get("wall_seconds", ""),
+                     "cpu_seconds": cpu_of(run_dir),
                      "probe_amplification": s.get("probe_amplification", ""),
                      "growth_per_window": growth_of(s, run_dir),
                      "error": s.get("error", "")[:300]})

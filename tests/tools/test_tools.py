@@ -320,6 +320,15 @@ class Unit(unittest.TestCase):
                                    abs(0.035 * (1 + rel) - 0.036) / 0.036, delta=2e-4)
         self.assertAlmostEqual(float(rows[0]["wall_seconds_per_simulated_second"]),
                                120.0 / 0.6, delta=1e-6)
+        # With the CPU seconds fsi sweep records for every point, the work is those instead.
+        for i, cpu in enumerate([90.0, 45.0]):
+            with open(os.path.join(sweep, "points", f"{i:04d}.cpu"), "w") as f:
+                f.write(f"{cpu}\n")
+        files = work_precision().chart_work_precision_periodic([sweep], ref, "FSI3",
+                                                               ["uy_A_amplitude"])
+        rows = read_rows(files[1])
+        self.assertEqual([float(r["CPU_seconds_per_simulated_second"]) for r in rows],
+                         [90.0 / 0.6, 45.0 / 0.6])
         with self.assertRaisesRegex(ValueError, "unknown quantity"):
             work_precision().chart_work_precision_periodic([sweep], ref, "FSI3", ["nonsense"])
         del os.environ["PARTITA_SHARED"]
@@ -530,6 +539,10 @@ class SweepFrom(unittest.TestCase):
                 # The newest checkpoint is w2 (the finished run writes none at its end).
                 self.assertEqual(summary["branched_from"]["window"], 2)
                 self.assertEqual(summary["windows"], 5)  # windows 3-7, t = 0.02 to 0.07
+                with open(os.path.join(out, "points", f"{i:04d}.cpu")) as f:
+                    self.assertGreater(float(f.read()), 0.0)  # fsi, coupler and participants
+            rows = read_rows(os.path.join(out, "results.csv"))
+            self.assertTrue(all(float(r["cpu_seconds"]) > 0.0 for r in rows))
             gone = subprocess.run(cmd[:7] + ["--from", os.path.join(tmp, "nothing")] + cmd[9:],
                                   capture_output=True, text=True, timeout=60)
             self.assertEqual(gone.returncode, 1, gone.stdout + gone.stderr)
