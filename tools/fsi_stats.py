@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Periodic statistics of a Turek-Hron FSI2/FSI3 run against the benchmark's values.
 
-    /usr/bin/python3 tools/fsi_stats.py RUN_DIR --test FSI3 [--from T0] [--force forcing|stress]
-                                        [--csv OUT.csv]
+    /usr/bin/python3 tools/fsi_stats.py RUN_DIR --test FSI3 [--from T0] [--to T1]
+                                        [--force forcing|stress] [--csv OUT.csv]
 
 RUN_DIR is an `fsi run` folder of cases/turek_hron_fsi2 or fsi3: solid.points.csv (window, time,
 A_ux, A_uy) and fluid.forces.csv (the fluid's force on cylinder + flag in its `fx`, `fy`).
@@ -152,9 +152,9 @@ def forces(run_dir, force="forcing"):
     return columns(run_dir / "fluid.forces.csv", ["time", "fx", "fy"])
 
 
-def periodic(t, y, t0):
-    """Upward crossings of y's mid-value after t0: (crossing times, mid-value)."""
-    m = t >= t0
+def periodic(t, y, t0, t1=None):
+    """Upward crossings of y's mid-value between t0 and t1 (default: the end)."""
+    m = (t >= t0) & (t <= (t1 if t1 is not None else t[-1]))
     t, y = t[m], y[m]
     mid = 0.5 * (y.max() + y.min())
     up = np.where((y[:-1] < mid) & (y[1:] >= mid))[0]
@@ -162,16 +162,16 @@ def periodic(t, y, t0):
     return tc
 
 
-def periodic_values(run_dir, t0=None, force="forcing"):
+def periodic_values(run_dir, t0=None, force="forcing", t1=None):
     """{quantity: value} of a periodic run over the last whole period of u_y(A) after t0 (default
     the run's second half), the u_y frequency over every whole period; with the crossing times.
     Drag and lift from the estimate `force` (forcing or stress). Fails (exit 2) with fewer than
-    two whole periods."""
+    two whole periods. With t1, only the periods that end by t1 count (the run may go on)."""
     s = columns(run_dir / "solid.points.csv", ["time", "A_ux", "A_uy"])
     f = forces(run_dir, force)
     t = s["time"]
     t0 = t0 if t0 is not None else 0.5 * t[-1]
-    tc = periodic(t, s["A_uy"], t0)
+    tc = periodic(t, s["A_uy"], t0, t1)
     if len(tc) < 3:
         fail(f"fewer than two whole periods of u_y(A) after t = {t0:g} s (run ends at "
              f"{t[-1]:g} s); run longer or give --from")
@@ -192,11 +192,13 @@ def main():
     ap.add_argument("run_dir", type=pathlib.Path)
     ap.add_argument("--test", required=True, choices=["FSI2", "FSI3"])
     ap.add_argument("--from", dest="t0", type=float, default=None)
+    ap.add_argument("--to", dest="t1", type=float, default=None,
+                    help="count only the periods that end by this time")
     ap.add_argument("--force", choices=["forcing", "stress"], default="forcing")
     ap.add_argument("--csv", type=pathlib.Path, default=None)
     a = ap.parse_args()
     ref, ref_path = reference(a.test)
-    values, tc = periodic_values(a.run_dir, a.t0, a.force)
+    values, tc = periodic_values(a.run_dir, a.t0, a.force, a.t1)
     units = {"uy_A_frequency": "Hz"}
     for key, _, unit in QUANTITIES:
         units[f"{key}_mean"] = units[f"{key}_amplitude"] = unit

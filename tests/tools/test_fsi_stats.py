@@ -113,6 +113,11 @@ with tempfile.TemporaryDirectory() as tmp:
                        ("drag_amplitude", 1e-3), ("lift_mean", 1e-2), ("lift_amplitude", 1e-4)]:
             err = abs(float(rows[q]["relative_error"]))
             check(err < tol, f"{q}: relative error {err:.2e} < {tol:g}")
+    r = subprocess.run([sys.executable, str(script), str(tmp / "run"), "--test", "FSI3", "--from",
+                        "0.2", "--to", "1.0"], capture_output=True, text=True, env=env)
+    last = float(r.stdout.split(" s;")[0].split(" to ")[-1]) if r.returncode == 0 else 99.0
+    check(r.returncode == 0 and last <= 1.0 and last > 1.0 - 1 / 5.5,
+          f"--to 1.0: the last whole period ends by t = 1 s ({last:g}; {r.stderr.strip()})")
     r = subprocess.run([sys.executable, str(script), str(tmp / "run"), "--test", "FSI3", "--force",
                         "stress", "--csv", str(tmp / "stress.csv")],
                        capture_output=True, text=True, env=env)
@@ -150,5 +155,5 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 2 and "fewer than two whole periods" in r.stderr,
           f"short run: exit 2 ({r.stderr.strip()})")
 
-print(f"{9 + 3 + 4 + 3 - len(failures)} passed, {len(failures)} failed")
+print(f"{9 + 3 + 4 + 3 + 1 - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)
