@@ -13,7 +13,15 @@ function(partita_add_gtest name)
   if(NOT A_LABELS)
     set(A_LABELS unit)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${A_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Labels are set by a script ctest reads after the discovered tests: given to
+  # gtest_discover_tests(PROPERTIES LABELS a b), the list was split on its way through the
+  # generated script and only the first label reached the tests (`ctest -L fault` missed every
+  # "integration fault" test).
+  set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${labels_script}
+    "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${A_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
 foreach(d deps common interfaces coupler tube integration restart solid solid_participant fluid
