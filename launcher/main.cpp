@@ -6,9 +6,10 @@
 //       RUN_DIR for its newest; coupler/output/branch.hpp)
 //   fsi check CASE [--set KEY=VALUE]...
 //   fsi sweep | chart | report ...   (tools/*.py, run with Debian's /usr/bin/python3)
-// CASE is a case folder (holding case.toml) or a case file. Exit status: 0 success, 2 bad case
-// or command line, 3 the coupling failed numerically, 4 a participant or the coupler failed,
-// 130 interrupted (Ctrl-C).
+// CASE is a case folder (holding case.toml) or a case file. Exit status from the shared table
+// (partita/common/exit_status.hpp): 0 success, 2 bad case, settings or command line (a
+// participant's too), 3 the coupling failed numerically, 4 a participant or the coupler failed,
+// 5 a file that cannot be written, 128 + N stopped by signal N (Ctrl-C 130).
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -29,6 +30,7 @@
 #include "coupler/output/checkpoint.hpp"
 #include "overrides.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/exit_status.hpp"
 #include "partita/common/input_file.hpp"
 #include "partita/common/printable.hpp"
 #include "run_folder.hpp"
@@ -42,7 +44,7 @@ namespace {
 
 volatile sig_atomic_t g_interrupted = 0;
 bool g_branching = false;  // fsi run CASE --from: refusals say no run folder was made
-void on_signal(int) { g_interrupted = 1; }
+void on_signal(int s) { g_interrupted = s; }
 
 struct Args {
   std::string command;
@@ -174,6 +176,11 @@ class Progress {
     if (tag == "log") {
       clear();
       std::cout << printable(s.substr(4)) << std::endl;  // may quote a peer's text
+      return;
+    }
+    if (tag == "warn") {  // the coupler's warnings reach the terminal even with --quiet
+      clear();
+      std::cerr << "fsi: " << printable(s.substr(5)) << std::endl;
       return;
     }
     if (tag != "window" || quiet_) return;
@@ -403,7 +410,7 @@ int run(const Args& args) {
       std::cerr << "fsi: interrupted: stopping the coupler and participants" << std::endl;
       stop_all(children, 5.0);
       std::cerr << "fsi: stopped; output so far is in " << rf.dir.string() << std::endl;
-      return 130;
+      return exit_status::kSignalBase + g_interrupted;
     }
     if (pipe_open) {
       pollfd pfd{pipefd[0], POLLIN, 0};
@@ -427,7 +434,7 @@ int run(const Args& args) {
                 stop_all(children, 5.0);
                 std::cerr << "fsi: run failed: " << e.what() << "\nfsi: output so far is in "
                           << rf.dir.string() << std::endl;
-                return 4;
+                return exit_status::kCommunication;
               }
             } else if (l == "finishing") {
               finishing = true;  // participants now leave one by one, as they should
@@ -451,16 +458,32 @@ int run(const Args& args) {
         // themselves (they normally do within milliseconds) before stop_all's SIGTERM, which
         // could cut that account off (seen: the solid's message missing from solid.log).
         wait_all(children, 2.0);
-        const std::string summary = read_file(rf.dir / "summary.json");
-        const std::string err = json_value(summary, "error");
+        // A coupler killed by a signal (SIGKILL, the OOM killer, a crash) wrote no summary of
+        // this run: fsi writes one (a restart's folder may still hold the last run's), and one
+        // for a coupler that exited without any.
+        std::error_code ec;
+        const bool no_summary = WIFSIGNALED(coupler.status) ||
+                                !fs::exists(rf.dir / "summary.json", ec) ||
+                                fs::file_size(rf.dir / "summary.json", ec) == 0;
+        const std::string err = no_summary
+                                    ? write_vanished_summary(rf.dir, coupler)
+                                    : json_value(read_file(rf.dir / "summary.json"), "error");
         failure = "the coupler " + describe_status(coupler.status) +
                   (err.empty() ? "" : ": " + printable_lines(err)) + "\n  coupler log (" +
                   (rf.dir / "coupler.log").string() + "):\n" + log_tail(rf.dir / "coupler.log", 8);
-        code = WIFEXITED(coupler.status) && WEXITSTATUS(coupler.status) == 3 ? 3 : 4;
-        if (WIFEXITED(coupler.status) && WEXITSTATUS(coupler.status) == 2) code = 2;
+        // The coupler's own status says what failed (the shared table); a communication failure
+        // because a participant refused its settings (it exits 2) is a case error.
+        const int cs = WIFEXITED(coupler.status) ? WEXITSTATUS(coupler.status) : -1;
+        code = cs == exit_status::kBadInput || cs == exit_status::kNumerical ||
+                       cs == exit_status::kFiles || cs == exit_status::kOutOfMemory
+                   ? cs
+                   : exit_status::kCommunication;
         // Participants that failed first are the likely cause: show them too.
         for (std::size_t i = 1; i < children.size(); ++i) {
           if (!children[i].running && !exited_ok(children[i].status)) {
+            if (code == exit_status::kCommunication && WIFEXITED(children[i].status) &&
+                WEXITSTATUS(children[i].status) == exit_status::kBadInput)
+              code = exit_status::kBadInput;
             failure += "  participant `" + children[i].name + "` " +
                        describe_status(children[i].status) + "; last lines of its log:\n" +
                        log_tail(children[i].log, 8);
@@ -549,7 +572,7 @@ int main(int argc, char** argv) {
     return run(parse_args(argc, argv));
   } catch (const ConfigError& e) {
     std::cerr << "fsi: error: " << e.what() << std::endl;
-    return 2;
+    return exit_status::kBadInput;
   } catch (const coupler::CheckpointError& e) {
     // Raised only before anything is written (check_restart, check_branch): say so, it is what
     // users fear.
@@ -558,9 +581,9 @@ int main(int argc, char** argv) {
                                 "was not changed."
                               : "\nfsi: nothing in the run folder was changed.")
               << std::endl;
-    return 2;
-  } catch (const std::exception& e) {
+    return exit_status::kBadInput;
+  } catch (const std::exception& e) {  // a folder that cannot be made is 5, and so on
     std::cerr << "fsi: error: " << e.what() << std::endl;
-    return 1;
+    return exit_status::of(e);
   }
 }

@@ -139,6 +139,38 @@ std::string describe_status(int status) {
   return "ended with wait status " + std::to_string(status);
 }
 
+std::string write_vanished_summary(const std::filesystem::path& run_dir, const Child& coupler) {
+  // Windows the run completed: rows of coupling.csv (header excluded).
+  std::uint64_t windows = 0;
+  {
+    std::ifstream in(run_dir / "coupling.csv");
+    std::string line;
+    if (std::getline(in, line))
+      while (std::getline(in, line)) windows += line.empty() ? 0 : 1;
+  }
+  const bool killed = WIFSIGNALED(coupler.status);
+  const std::string error =
+      "the " + coupler.name + " " + describe_status(coupler.status) +
+      " without writing its summary; fsi wrote this one. The run folder holds the output of the " +
+      std::to_string(windows) + " windows completed (coupling.csv); a run with checkpoints " +
+      "continues with `fsi run --restart`.";
+  std::ofstream os(run_dir / "summary.json", std::ios::trunc);
+  os << "{\n"
+     << "  \"status\": \"" << (killed ? "killed" : "failed") << "\",\n"
+     << "  \"error\": \"" << error << "\",\n"
+     << "  \"process\": \"" << coupler.name << "\",\n"
+     << "  \"pid\": " << coupler.pid << ",\n"
+     << "  \"signal\": " << (killed ? WTERMSIG(coupler.status) : 0) << ",\n"
+     << "  \"signal_name\": \"" << (killed ? sigabbrev_np(WTERMSIG(coupler.status)) : "")
+     << "\",\n"
+     << "  \"exit_status\": " << (WIFEXITED(coupler.status) ? WEXITSTATUS(coupler.status) : -1)
+     << ",\n"
+     << "  \"windows\": " << windows << ",\n"
+     << "  \"written_by\": \"fsi\"\n"
+     << "}\n";
+  return error;
+}
+
 std::string log_tail(const std::filesystem::path& file, int n) {
   std::ifstream in(file);
   std::deque<std::string> lines;

@@ -39,6 +39,11 @@ void stop_all(std::vector<Child>& children, double grace_seconds);
 // "exited with status 3", "was killed by signal 11 (Segmentation fault)".
 std::string describe_status(int status);
 bool exited_ok(int status);
+// A summary.json for a coupler that ended without writing one (SIGKILL, a crash, or an exit
+// before its summary): status "killed" (by a signal) or "failed", the process, its signal or
+// exit status and the windows coupling.csv holds, all marked written_by = "fsi". Returns the
+// error text it wrote.
+std::string write_vanished_summary(const std::filesystem::path& run_dir, const Child& coupler);
 // The last `n` lines of a log file, indented, for error messages.
 std::string log_tail(const std::filesystem::path& file, int n);
 

@@ -3,8 +3,10 @@
 // (--restart continues the run in the folder; --from starts this new run from another run's
 // checkpoint, coupler/output/branch.hpp)
 // with PARTITA_ENDPOINT, PARTITA_TOKEN and optionally PARTITA_PROGRESS_FD in the environment.
-// Exit status: 0 success, 2 bad case, 3 coupling failed numerically, 4 communication failure,
-// 1 anything else. Whatever happens, <run>/summary.json says how the run ended.
+// Exit status from the shared table (partita/common/exit_status.hpp): 0 success, 2 bad case or
+// checkpoint, 3 coupling failed numerically, 4 communication failure, 5 an output that cannot be
+// written, 6 out of memory, 128 + N stopped by signal N, 1 anything else. Whatever happens but
+// SIGKILL, <run>/summary.json says how the run ended (after a SIGKILL, fsi writes it).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -30,6 +32,7 @@
 #include "coupler/scheme/scheme.hpp"
 #include "coupler/transport/hub.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/exit_status.hpp"
 
 using namespace partita;
 using namespace partita::coupler;
@@ -152,7 +155,10 @@ struct Summary {
        << Num{loop_seconds > 0 ? std::max(0.0, loop_seconds - compute) / loop_seconds : 0.0}
        << ",\n";
     os << "  \"messages\": " << hub.messages_sent + hub.messages_received << ",\n";
-    os << "  \"bytes\": " << hub.bytes_sent + hub.bytes_received << "\n";
+    os << "  \"bytes\": " << hub.bytes_sent + hub.bytes_received << ",\n";
+    // Frames from peers that never proved the token, and the log lines about them held back.
+    os << "  \"unjoined_frames\": " << hub.unjoined_frames << ",\n";
+    os << "  \"unjoined_lines_suppressed\": " << hub.unjoined_lines_suppressed << "\n";
     os << "}\n";
   }
 };
@@ -204,6 +210,12 @@ int run(const std::filesystem::path& case_file, const std::filesystem::path& run
   ho.log = [&](const std::string& line) {
     std::cerr << "hub: " << line << std::endl;
     events << "hub: " << line << std::endl;
+    // A warning (every network interface, a socket folder open to others) is for the user at
+    // the terminal, not only for the log: fsi prints `warn` lines on its stderr.
+    if (progress_fd >= 0 && line.find("warning: ") != std::string::npos) {
+      std::string msg = "warn " + line + "\n";
+      [[maybe_unused]] auto n = ::write(progress_fd, msg.data(), msg.size());
+    }
   };
   Hub hub(ho, {spec.first, spec.second});
   if (progress_fd >= 0) {
@@ -435,7 +447,7 @@ int main(int argc, char** argv) {
   const bool start_args = mode == "--restart" || mode == "--from";
   if (argc != 3 && !start_args) {
     std::cerr << usage << "  (normally started by `fsi run`)\n";
-    return 2;
+    return exit_status::kBadInput;
   }
   const std::filesystem::path run_dir = argv[2];
   // One coupler per run folder: it holds an exclusive lock on the folder while it runs (released
@@ -445,7 +457,7 @@ int main(int argc, char** argv) {
   if (lock_fd >= 0 && ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
     std::cerr << "partita-coupler: error: another coupler is running in " << run_dir.string()
               << "; one run folder takes one run at a time.\n";
-    return 2;
+    return exit_status::kBadInput;
   }
   Summary summary;
   int code = 0;
@@ -454,24 +466,18 @@ int main(int argc, char** argv) {
                         : mode == "--restart" ? Start::Restart
                                               : Start::Branch;
     code = run(argv[1], run_dir, start, start_args ? argv[4] : "", summary);
-  } catch (const ConfigError& e) {
+  } catch (const CheckpointError& e) {  // an unusable checkpoint is the user's input
     summary.error = e.what();
-    code = 2;
-  } catch (const NumericalError& e) {
-    summary.error = e.what();
-    code = 3;
-  } catch (const CommunicationError& e) {
-    summary.error = e.what();
-    code = 4;
+    code = exit_status::kBadInput;
   } catch (const std::exception& e) {
     summary.error = e.what();
-    code = 1;
+    code = exit_status::of(e);
   }
   if (g_signal != 0) {
     summary.status = "interrupted";
     summary.error = std::string("stopped by signal ") + strsignal(g_signal) +
                     (summary.error.empty() ? "" : " (" + summary.error + ")");
-    code = 128 + g_signal;
+    code = exit_status::kSignalBase + g_signal;
   }
   if (code != 0) std::cerr << "partita-coupler: error: " << summary.error << std::endl;
   summary.write(run_dir / "summary.json");

@@ -56,6 +56,15 @@ bool same_token(const std::string& a, const std::string& b) {
   return diff == 0;
 }
 
+// At most `bytes` of a peer's text, cut at a character boundary, before it is escaped: an Error
+// text or a claimed name can be as long as a whole message.
+std::string clipped(const std::string& text, std::size_t bytes) {
+  if (text.size() <= bytes) return text;
+  std::size_t n = bytes;
+  while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xc0) == 0x80) --n;
+  return text.substr(0, n) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
 Clock::time_point deadline_after(double seconds) {
   return Clock::now() +
          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
@@ -88,6 +97,10 @@ struct Hub::Impl {
   HubStats stats;
   std::size_t refused = 0;  // Hellos refused during join, for the timeout message
   std::string last_refusal;
+  // The log budget of peers that have not joined (kUnjoinedLog* in hub.hpp): a token bucket.
+  double unjoined_tokens = kUnjoinedLogBurst;
+  Clock::time_point unjoined_refill = Clock::now();
+  std::uint64_t unjoined_lines = 0, unjoined_held_back = 0;
 
   void log(const std::string& s) const {
     if (!opt.log) return;
@@ -96,6 +109,44 @@ struct Hub::Impl {
     } catch (...) {
       // A failing log sink must not take the coupler down with it.
     }
+  }
+
+  // A line caused by a peer that has not joined: written while the budget lasts, else counted.
+  // The next line written says how many were held back before it.
+  void log_unjoined(const std::string& s) {
+    const auto now = Clock::now();
+    unjoined_tokens = std::min(kUnjoinedLogBurst,
+                               unjoined_tokens + kUnjoinedLogPerSecond *
+                                                     std::chrono::duration<double>(now - unjoined_refill).count());
+    unjoined_refill = now;
+    if (unjoined_lines >= kUnjoinedLogLines || unjoined_tokens < 1) {
+      ++stats.unjoined_lines_suppressed;
+      ++unjoined_held_back;
+      return;
+    }
+    unjoined_tokens -= 1;
+    ++unjoined_lines;
+    std::string line = clipped(s, kUnjoinedLogLineBytes);
+    if (unjoined_held_back)
+      line += " [" + std::to_string(unjoined_held_back) +
+              " more lines about peers that have not joined were not logged before this one]";
+    unjoined_held_back = 0;
+    if (unjoined_lines == kUnjoinedLogLines)
+      line += " [the last line about peers that have not joined: " +
+              std::to_string(kUnjoinedLogLines) +
+              " is the limit; the rest are counted in summary.json, unjoined_lines_suppressed]";
+    log(line);
+  }
+
+  // Says how many lines were held back since the last one written (at the end of the join, of
+  // the run, at an abort), so a flood that stopped is still on record.
+  void log_held_back() {
+    if (!unjoined_held_back) return;
+    log("transport: " + std::to_string(unjoined_held_back) +
+        " more lines about peers that have not joined were not logged (" +
+        std::to_string(stats.unjoined_frames) + " frames from such peers so far; the log budget " +
+        "of unjoined peers is spent)");
+    unjoined_held_back = 0;
   }
 
   Peer& peer(const std::string& name, const char* call) {
@@ -130,14 +181,16 @@ struct Hub::Impl {
   // Answers garbage or a refused request: an Error reply plus a log line. Never throws.
   void refuse(const std::string& identity, ErrorCode code, const std::string& text,
               const std::string& who, bool req_envelope = false) {
-    log("transport: refused " + who + ": " + wire::error_code_name(code) + ": " + text);
+    const bool joined = by_identity.count(identity) != 0;
+    const auto note = [&](const std::string& line) { joined ? log(line) : log_unjoined(line); };
+    note("transport: refused " + who + ": " + wire::error_code_name(code) + ": " + text);
     bool sent = false;
     try {
       sent = send_to(identity, wire::ErrorMsg{code, text}, req_envelope);
     } catch (...) {
       sent = false;
     }
-    if (!sent) log("transport: could not send the Error reply to " + who + " (disconnected)");
+    if (!sent) note("transport: could not send the Error reply to " + who + " (disconnected)");
   }
 
   // Sends a reply the scheme depends on; throws when the participant is unreachable.
@@ -207,6 +260,7 @@ struct Hub::Impl {
     const auto known = by_identity.find(identity);
     Peer* p = known == by_identity.end() ? nullptr : known->second;
     const std::string who = p ? "participant " + backticked(p->name) : peer_label(identity);
+    if (!p) ++stats.unjoined_frames;
 
     if (frames.size() != 2) {
       // A REQ socket puts an empty delimiter frame first: answer in kind so it can read why.
@@ -234,8 +288,9 @@ struct Hub::Impl {
         hello(identity, std::move(*h));
       } else if (auto* e = std::get_if<wire::ErrorMsg>(&m)) {
         // Never answer an Error with an Error: two confused ends would ping-pong forever.
-        log("transport: Error from " + who + " that has not joined (" +
-            wire::error_code_name(e->code) + "): " + printable(e->text));
+        log_unjoined("transport: Error from " + who + " that has not joined (" +
+                     wire::error_code_name(e->code) +
+                     "): " + printable(clipped(e->text, kUnjoinedLogLineBytes)));
       } else {
         refuse(identity, ErrorCode::Unexpected,
                std::string("got ") + wire::type_name(t) +
@@ -297,7 +352,7 @@ struct Hub::Impl {
 
   void hello(const std::string& identity, wire::Hello h) {
     // A claimed name is the peer's text: escaped wherever it is logged or echoed.
-    const std::string claimed = printable(h.participant, Quote::backticks);
+    const std::string claimed = printable(clipped(h.participant, 128), Quote::backticks);
     const std::string who = peer_label(identity) + " (claims " + claimed + ")";
     // The token comes first: a peer without it learns nothing, not even the participant names.
     if (!same_token(h.token, opt.token)) {
@@ -487,6 +542,10 @@ std::map<std::string, wire::Hello> Hub::join() {
       if (d.refused)
         text +=
             "; " + std::to_string(d.refused) + " Hello(s) refused, the last from " + d.last_refusal;
+      if (d.stats.unjoined_frames)
+        text += "; " + std::to_string(d.stats.unjoined_frames) +
+                " frames came from peers that had not joined";
+      d.log_held_back();
       throw CommunicationError(text);
     }
   }
@@ -506,6 +565,7 @@ std::map<std::string, wire::Hello> Hub::join() {
     for (int i = 0; i < 64 && d.pump(grace); ++i) {
     }
   }
+  d.log_held_back();
   std::map<std::string, wire::Hello> out;
   for (auto& [name, p] : d.peers) {
     out[name] = p.hello;
@@ -577,10 +637,16 @@ void Hub::finish() {
     p.done = true;
     p.last_reply = "Bye";
   }
+  d.log_held_back();
 }
 
 void Hub::abort(const std::string& reason) noexcept {
   Impl& d = *impl_;
+  try {
+    d.log_held_back();
+  } catch (...) {
+    // Out of memory for the note: the count is in the stats all the same.
+  }
   for (auto& [name, p] : d.peers) {
     if (!p.joined || !p.owes_reply) continue;
     try {

@@ -34,7 +34,20 @@ struct HubStats {
   std::uint64_t messages_sent = 0, messages_received = 0;
   std::uint64_t bytes_sent = 0, bytes_received = 0;
   double wait_seconds = 0;  // s, wall time spent blocked in collect_initial(), collect(), finish()
+  // Frames from peers that had not joined (no valid Hello yet), and the log lines about them
+  // that the budget below kept out of the log.
+  std::uint64_t unjoined_frames = 0, unjoined_lines_suppressed = 0;
 };
+
+// What peers that have not joined can make the coupler write (PROTOCOL.md section 7): a burst
+// of kUnjoinedLogBurst lines, then kUnjoinedLogPerSecond a second, at most kUnjoinedLogLines in
+// all, each cut to kUnjoinedLogLineBytes. A flood of bad frames from a peer without the token
+// thus adds at most ~130 kB to coupler.log and coupler.events; the rest is counted
+// (HubStats::unjoined_lines_suppressed, summary.json).
+inline constexpr double kUnjoinedLogBurst = 32;
+inline constexpr double kUnjoinedLogPerSecond = 2;
+inline constexpr std::uint64_t kUnjoinedLogLines = 256;
+inline constexpr std::size_t kUnjoinedLogLineBytes = 512;
 
 class Hub {
  public:

@@ -12,9 +12,10 @@
 // divergence), DIR/fields_*.h5 + DIR/fields.xmf (velocity, pressure, vorticity for ParaView;
 // every [output] fields_every steps and at the end) and DIR/summary.toml (grid, step, cost,
 // final forces, errors against [reference]).
-// Exit status 0 on success, 1 on a case or numerical error (message on stderr), 2 on usage,
-// 3 when stopped by SIGTERM or SIGINT (the state written: summary.toml says `stopped = true`,
-// the last fields_NNNNNN.h5 continues the run with --initial).
+// Exit status from the shared table (partita/common/exit_status.hpp): 0 success, 2 a case or
+// usage error, 3 a numerical failure, 5 an output that cannot be written, 6 out of memory,
+// 128 + N when stopped by signal N (SIGTERM 143, SIGINT 130: the state written, summary.toml
+// says `stopped = true`, the last fields_NNNNNN.h5 continues the run with --initial).
 // Under `fsi run` (PARTITA_ENDPOINT set) it is a participant of the coupled run instead
 // (partita/ns2d/participant.hpp, docs/fluid_ns2d.md "Participant modes").
 #include <sys/resource.h>
@@ -32,6 +33,7 @@
 #include <string>
 
 #include "partita/common/error.hpp"
+#include "partita/common/exit_status.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/ns2d/case.hpp"
 #include "partita/ns2d/output.hpp"
@@ -54,10 +56,9 @@ struct Args {
 };
 
 // SIGTERM / SIGINT: the step in progress ends, the state is written (a snapshot to continue
-// from with --initial, and summary.toml with `stopped = true`), exit status 3.
+// from with --initial, and summary.toml with `stopped = true`), exit status 128 + the signal.
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void request_stop(int sig) { g_stop_signal = sig; }
-constexpr int kStoppedStatus = 3;
 
 constexpr const char* kUsage =
     "usage: partita-fluid2d CASE.toml [--cells NXxNY | --spacing H] [--end SECONDS] [--output DIR]\n"
@@ -86,8 +87,10 @@ int help() {
          "  --quiet              no progress lines\n"
          "  -h, --help           this text\n"
          "Writes DIR/forces.csv, DIR/fields_*.h5 + fields.xmf and DIR/summary.toml.\n"
-         "Exit status: 0 done, 1 case or numerical error (the message names it), 2 usage,\n"
-         "3 stopped by SIGTERM/SIGINT (state written; continue with --initial).\n";
+         "Exit status (the table every Partita program shares): 0 done, 2 case or usage error,\n"
+         "3 numerical failure, 5 an output that cannot be written, 6 out of memory, 1 anything\n"
+         "else (the message names it), 128 + N stopped by signal N (SIGTERM 143, SIGINT 130;\n"
+         "state written: continue with --initial).\n";
   return 0;
 }
 
@@ -136,7 +139,7 @@ int run(const Args& a) {
     std::error_code ec;
     std::filesystem::create_directories(spec.output, ec);
     if (ec) {
-      throw partita::Error("cannot create the output folder " +
+      throw partita::FileError("cannot create the output folder " +
                            spec.output.string() + ": " + ec.message() +
                            ". Give a writable one with --output DIR (or `[output] folder`).");
     }
@@ -285,7 +288,7 @@ int run(const Args& a) {
                  "%s: continue with --initial %s\n",
                  static_cast<int>(g_stop_signal), s.time(), spec.end_time,
                  (spec.output / snap).c_str(), (spec.output / snap).c_str());
-    return kStoppedStatus;
+    return partita::exit_status::kSignalBase + static_cast<int>(g_stop_signal);
   }
   return 0;
 }
@@ -342,15 +345,12 @@ int main(int argc, char** argv) {
   if (a.initial_time && a.initial.empty()) return usage("--initial-time needs --initial FILE");
   try {
     return run(a);
-  } catch (const partita::Error& e) {
-    std::cerr << "partita-fluid2d: " << e.what() << "\n";
-    return 1;
-  } catch (const std::bad_alloc&) {
+  } catch (const std::bad_alloc& e) {
     std::cerr << "partita-fluid2d: out of memory; use a coarser grid (--cells, [grid] cells or "
                  "spacing)\n";
-    return 1;
+    return partita::exit_status::of(e);
   } catch (const std::exception& e) {
     std::cerr << "partita-fluid2d: " << e.what() << "\n";
-    return 1;
+    return partita::exit_status::of(e);
   }
 }

@@ -5,6 +5,8 @@
 // once with this participant's reason instead of waiting for a timeout.
 #include "partita/interfaces/participant.hpp"
 
+#include "partita/common/exit_status.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -631,18 +633,20 @@ void Participant::report_error(const std::string& what) noexcept {
 int run_participant(const std::string& name, const std::string& program,
                     const std::function<int(Participant&)>& body) {
   std::unique_ptr<Participant> participant;
-  auto fail = [&](const std::string& what) {
+  // The exit status says what kind of failure it was (partita/common/exit_status.hpp): fsi
+  // reports a participant's bad settings (2) as a case error, not as a failed process.
+  auto fail = [&](const std::string& what, const std::exception& e) {
     std::cerr << program << ": " << what << "\n";
     if (participant) participant->report_error(what);
-    return 1;
+    return exit_status::of(e);
   };
   try {
     participant = std::make_unique<Participant>(Participant::from_environment(name));
     return body(*participant);
   } catch (const Error& e) {
-    return fail(e.what());
+    return fail(e.what(), e);
   } catch (const std::exception& e) {  // a bug, not a user error: still stop the run cleanly
-    return fail(std::string("internal error: ") + e.what());
+    return fail(std::string("internal error: ") + e.what(), e);
   }
 }
 

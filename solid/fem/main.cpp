@@ -9,7 +9,9 @@
 // Reads the settings table (`solid` by default; a dotted path such as
 // `participants.solid.settings` also works; under `fsi run`, PARTITA_SETTINGS names a file whose
 // root is the settings), meshes or reads the mesh, solves, prints the output points after each
-// load step and writes them to DIR/points.csv. Exit 0 on success, 1 on a user or numerical error.
+// load step and writes them to DIR/points.csv. Exit status from the shared table
+// (partita/common/exit_status.hpp): 0 success, 2 a case error, 3 a numerical failure, 5 an output
+// that cannot be written, 6 out of memory, 1 anything else.
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -24,6 +26,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/exit_status.hpp"
 #include "partita/fem/case_setup.hpp"
 #include "partita/fem/field_output.hpp"
 #include "partita/fem/ida_integrator.hpp"
@@ -285,11 +288,11 @@ int main(int argc, char** argv) {
     std::cerr << "partita-solid: error: " << e.what() << "\n";
     if (g_record) g_record->finish(e.what());
     g_record.reset();
-    return 1;
+    return partita::exit_status::of(e);
   } catch (const std::exception& e) {
     std::cerr << "partita-solid: internal error: " << e.what() << "\n";
     if (g_record) g_record->finish(std::string("internal error: ") + e.what());
     g_record.reset();
-    return 2;
+    return partita::exit_status::of(e);
   }
 }

@@ -27,5 +27,6 @@ partita_add_gtest(test_ns2d_sharp_moving
 # (every row is refused before the grid is allocated; about 1 s).
 partita_add_gtest(test_ns2d_program_errors
   SOURCES test_ns2d_program_errors.cpp
+  LIBS partita_common
   LABELS integration fault)
 add_dependencies(test_ns2d_program_errors partita-fluid2d)

@@ -1,6 +1,7 @@
 // partita-fluid2d as a user runs it, on grids it cannot hold and folders it cannot write: each
-// must end within seconds with exit status 1 and a message naming the key or option, never
-// with bad_alloc, a SIGSEGV (int indices overflowing in the operators) or an uncaught
+// must end within seconds with the shared exit status (2 for a grid, 5 for a folder;
+// partita/common/exit_status.hpp) and a message naming the key or option, never with
+// bad_alloc, a SIGSEGV (int indices overflowing in the operators) or an uncaught
 // filesystem_error, and without allocating the grid first.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "channel_case.hpp"
+#include "partita/common/exit_status.hpp"
 
 namespace fs = std::filesystem;
 using partita::test::Channel;
@@ -93,7 +95,7 @@ TEST(Ns2dProgramErrors, GridsTooLargeAreRefusedBeforeAllocationNamingTheKey) {
   for (const auto& row : rows) {
     const fs::path dir = case_folder(row.grid);
     const Result r = fluid2d(dir / "case.toml", row.args + " --output '" + (dir / "out").string() + "'");
-    EXPECT_EQ(r.code, 1) << row.grid << " " << row.args << ": " << r.output;
+    EXPECT_EQ(r.code, partita::exit_status::kBadInput) << row.grid << " " << row.args << ": " << r.output;
     for (const auto& piece : row.expected) {
       EXPECT_NE(r.output.find(piece), std::string::npos)
           << row.grid << " " << row.args << ": expected `" << piece << "` in " << r.output;
@@ -109,7 +111,7 @@ TEST(Ns2dProgramErrors, MaxCellsSetsTheLimit) {
   // 2000 x 1501 = 3.002e6 cells: under the default, over the case's own max_cells.
   const fs::path dir = case_folder("cells = [250, 41]\nmax_cells = 3e6");
   Result r = fluid2d(dir / "case.toml", "--cells 2000x1501 --output '" + (dir / "out").string() + "'");
-  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_EQ(r.code, partita::exit_status::kBadInput) << r.output;
   EXPECT_NE(r.output.find("at most 3e+06 cells (`grid.max_cells`"), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
@@ -120,7 +122,7 @@ TEST(Ns2dProgramErrors, OutputFolderThatCannotBeMadeIsAClearError) {
   const fs::path dir = case_folder("cells = [20, 10]");
   std::ofstream(dir / "out") << "not a folder\n";
   const Result r = fluid2d(dir / "case.toml", "");
-  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_EQ(r.code, partita::exit_status::kFiles) << r.output;
   EXPECT_NE(r.output.find("cannot create the output folder " + (dir / "out").string()),
             std::string::npos)
       << r.output;

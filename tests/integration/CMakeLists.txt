@@ -26,3 +26,9 @@ partita_add_gtest(test_hostile_inputs SOURCES test_hostile_inputs.cpp LIBS parti
   LABELS integration fault)
 target_include_directories(test_hostile_inputs PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_hostile_inputs fsi partita-coupler partita-tube-fluid partita-tube-solid)
+# Hostile peers and lost processes around a real run: a flood of bad frames without the token,
+# a bind to every interface, a SIGKILLed coupler, the shared exit statuses.
+partita_add_gtest(test_hostile_peers SOURCES test_hostile_peers.cpp
+  LIBS partita_interfaces partita_zmq partita_hdf5 partita_eigen LABELS integration fault)
+target_include_directories(test_hostile_peers PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+add_dependencies(test_hostile_peers fsi partita-coupler partita-tube-fluid partita-tube-solid)

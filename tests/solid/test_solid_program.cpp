@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "fem_test_util.hpp"
+#include "partita/common/exit_status.hpp"
 
 namespace partita::fem {
 namespace {
@@ -124,7 +125,8 @@ TEST(SolidProgram, FailedRunSaysWhyInItsSummary) {
   test::write_file(dir, "strip.geo", kStrip);
   test::write_file(dir, "case.toml", strip_case(-5e3, 1));  // one Newton iteration: too few
   std::string out;
-  ASSERT_EQ(run_solid(dir, "case.toml", out), 1) << out;
+  // A Newton solve that fails is a numerical failure (partita/common/exit_status.hpp).
+  ASSERT_EQ(run_solid(dir, "case.toml", out), partita::exit_status::kNumerical) << out;
   const fs::path run = the_run_folder(dir / "runs");
   const std::string summary = read(run / "summary.json");
   EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
@@ -136,7 +138,7 @@ TEST(SolidProgram, FailedRunSaysWhyInItsSummary) {
 
 // A free body (no [[dirichlet]]) crashed the program in Model::finalize. Dynamic: it runs (the
 // mass restrains the rigid modes) and the corner falls as g t^2/2 (gravity only: a rigid
-// translation, exact for generalized-alpha); static: exit 1 with the singular-stiffness error.
+// translation, exact for generalized-alpha); static: exit 2 (a case error) with the singular-stiffness error.
 TEST(SolidProgram, FreeBodyRunsDynamicAndIsRefusedStatic) {
   const fs::path dir = test::scratch_dir("program_free_body") / "free";
   fs::create_directories(dir);
@@ -172,7 +174,9 @@ position = [1.0, 0.0]
   // 12 digits written; rigid translation: round-off (Newton's relative tolerance 1e-10).
   EXPECT_NEAR(uy, -0.5 * 9.81 * t * t, 1e-10);
   EXPECT_NEAR(ux, 0.0, 1e-12);
-  ASSERT_EQ(run_solid(dir, "static.toml --output " + (dir / "sta").string(), out), 1) << out;
+  ASSERT_EQ(run_solid(dir, "static.toml --output " + (dir / "sta").string(), out),
+            partita::exit_status::kBadInput)
+      << out;
   EXPECT_NE(out.find("singular stiffness"), std::string::npos) << out;
   EXPECT_NE(out.find("add a [[dirichlet]] table"), std::string::npos) << out;
 }
@@ -198,7 +202,8 @@ TEST(SolidProgram, MshRunNeedsNoGmshAndGeoRunSaysWhereGmshIs) {
   ASSERT_EQ(run_solid(dir, "case.toml", out, "PARTITA_GMSH_MODULE=/nonexistent/gmsh.so"), 0)
       << out;
   EXPECT_NE(out.find("A: ux = -0.00714988"), std::string::npos) << out;
-  ASSERT_EQ(run_solid(dir, "geo.toml", out, "PARTITA_GMSH_MODULE=/nonexistent/gmsh.so"), 1)
+  ASSERT_EQ(run_solid(dir, "geo.toml", out, "PARTITA_GMSH_MODULE=/nonexistent/gmsh.so"),
+            partita::exit_status::kBadInput)
       << out;
   EXPECT_NE(out.find("cannot load the gmsh module /nonexistent/gmsh.so"), std::string::npos)
       << out;

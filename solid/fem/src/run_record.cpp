@@ -100,7 +100,7 @@ std::filesystem::path make_run_folder(const std::filesystem::path& case_file,
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw Error("cannot create the output folder " + dir.string() + ": " + ec.message());
+  if (ec) throw FileError("cannot create the output folder " + dir.string() + ": " + ec.message());
   if (requested.empty()) fs::permissions(dir, fs::perms::owner_all, fs::perm_options::replace, ec);
   return dir;
 }

@@ -33,4 +33,11 @@ class CommunicationError : public Error {
   using Error::Error;
 };
 
+// A file or folder could not be written or read by the file system (disk full, read-only,
+// an I/O error), as opposed to a file whose contents are wrong (ConfigError).
+class FileError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace partita

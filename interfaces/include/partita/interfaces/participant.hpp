@@ -107,8 +107,9 @@ class Participant {
 // The main() of a participant program, with the error handling every one needs: connects as
 // `name` from the environment `fsi run` sets, runs `body`, and on any exception prints it as
 // "<program>: <what>" to stderr, tells the coupler (so the run stops at once with that reason)
-// and returns 1. A partita::Error is a user error; anything else is reported as an internal
-// error. The participant is created first, so a bad settings file reaches the coupler too.
+// and returns its exit status (partita/common/exit_status.hpp: 2 for bad settings, 3 for a
+// numerical failure, ...). A partita::Error is a user error; anything else is reported as an
+// internal error. The participant is created first, so a bad settings file reaches the coupler too.
 int run_participant(const std::string& name, const std::string& program,
                     const std::function<int(Participant&)>& body);
 
