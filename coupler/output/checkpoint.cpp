@@ -4,8 +4,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -62,16 +64,38 @@ std::uint64_t scheme_checksum(const SchemeState& s) {
   return h;
 }
 
+namespace {
+
+std::uint64_t hash_text(const std::string& t, std::uint64_t h) {
+  const std::uint64_t n = t.size();
+  h = fnv1a64(&n, sizeof n, h);
+  return fnv1a64(t.data(), t.size(), h);
+}
+
+}  // namespace
+
 std::uint64_t checkpoint_checksum(const CheckpointHeader& header, const SchemeState& s) {
   std::uint64_t h = scheme_checksum(s);
   if (header.format < 3) return h;
   for (const std::string* t :
-       {&header.state_hash, &header.coupling_toml, &header.participants_toml}) {
-    const std::uint64_t n = t->size();
-    h = fnv1a64(&n, sizeof n, h);
-    h = fnv1a64(t->data(), t->size(), h);
-  }
-  return h;
+       {&header.state_hash, &header.coupling_toml, &header.participants_toml})
+    h = hash_text(*t, h);
+  if (header.format < 4) return h;
+  h = hash_text(header.case_hash, h);
+  h = hash_text(header.case_name, h);
+  const std::uint64_t window = header.window;
+  h = fnv1a64(&window, sizeof window, h);
+  return fnv1a64(&header.time, sizeof header.time, h);
+}
+
+std::uint64_t participant_checksum(const CheckpointHeader& header, const std::string& name,
+                                   const std::vector<std::uint8_t>& blob) {
+  if (header.format < 4) return fnv1a64(blob.data(), blob.size());
+  std::uint64_t h = hash_text(header.case_hash, fnv1a64(nullptr, 0));
+  const std::uint64_t window = header.window;
+  h = fnv1a64(&window, sizeof window, h);
+  h = hash_text(name, h);
+  return fnv1a64(blob.data(), blob.size(), h);
 }
 
 namespace {
@@ -170,11 +194,14 @@ struct Reader {
   }
 };
 
-void sync_path(const fs::path& p, bool directory) {
+// fsync of a file or folder; the errno text of a failure, "" on success.
+std::string sync_path(const fs::path& p, bool directory) {
   const int fd = ::open(p.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
+  if (fd < 0) return std::strerror(errno);
+  const bool ok = ::fsync(fd) == 0;
+  const int err = errno;
   ::close(fd);
+  return ok ? "" : std::strerror(err);
 }
 
 // "w40.h5" -> 40; anything else -> nothing.
@@ -186,6 +213,15 @@ std::optional<std::uint64_t> window_of(const fs::path& p) {
       digits.find_first_not_of("0123456789") != std::string::npos)
     return {};
   return std::stoull(digits);
+}
+
+// ", the disk is full (N bytes free)" when the folder's file system has no room left, else "".
+std::string space_note(const fs::path& dir) {
+  std::error_code ec;
+  const auto space = fs::space(dir, ec);
+  if (ec || space.available > (1u << 20)) return "";
+  return " (the disk is full: " + std::to_string(space.available) + " bytes free on the file " +
+         "system of " + dir.string() + ")";
 }
 
 [[noreturn]] void fail_checksum_missing(const Reader& r, const std::string& name) {
@@ -243,18 +279,42 @@ fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
         H5::DataSet ds =
             parts.createDataSet(name, H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
         if (!blob.empty()) ds.write(blob.data(), H5::PredType::NATIVE_UINT8);
-        put_attr(ds, "fnv1a64", checksum_text(fnv1a64(blob.data(), blob.size())));
+        put_attr(ds, "fnv1a64", checksum_text(participant_checksum(header, name, blob)));
       }
       f.close();
     }
   } catch (const H5::Exception& e) {
     fs::remove(tmp, ec);
-    throw Error("cannot write checkpoint " + tmp.string() + ": " + e.getDetailMsg() +
-                " (disk full?)");
+    throw FileError("cannot write checkpoint " + tmp.string() + ": " + e.getDetailMsg() +
+                    space_note(dir) + "; it was removed, and no checkpoint of window " +
+                    std::to_string(header.window) + " was made");
   }
-  sync_path(tmp, false);
+  // Only a file that reached the disk and reads back as written gets the final name.
+  const std::string synced = sync_path(tmp, false);
+  if (!synced.empty()) {
+    fs::remove(tmp, ec);
+    throw FileError("cannot write checkpoint " + tmp.string() + ": fsync failed (" + synced +
+                    ")" + space_note(dir) + "; it was removed, and no checkpoint of window " +
+                    std::to_string(header.window) + " was made");
+  }
+  try {
+    CheckpointHeader back;
+    const Checkpoint read = read_checkpoint(tmp, back);
+    if (back.window != header.window || back.case_hash != header.case_hash ||
+        read.participants != cp.participants)
+      throw CheckpointError("it reads back with other contents than were written");
+  } catch (const CheckpointError& e) {
+    fs::remove(tmp, ec);
+    throw FileError("checkpoint " + tmp.string() + " does not verify after writing (" +
+                    e.what() + "); it was removed, and no checkpoint of window " +
+                    std::to_string(header.window) + " was made");
+  }
   fs::rename(tmp, final_path, ec);
-  if (ec) throw Error("cannot rename " + tmp.string() + " to " + final_path.string() + ": " + ec.message());
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw FileError("cannot rename " + tmp.string() + " to " + final_path.string() + ": " +
+                    ec.message());
+  }
   sync_path(dir, true);
   return final_path;
 }
@@ -284,6 +344,15 @@ Checkpoint read_checkpoint(const fs::path& file, CheckpointHeader& header) {
     const long long window = r.integer("window");
     if (window < 1) r.fail("attribute `window` = " + std::to_string(window) + " is not >= 1");
     header.window = static_cast<std::uint64_t>(window);
+    // A checkpoint renamed (w10.h5 -> w95.h5) would restart at the wrong window and cut the
+    // outputs there: the name must be its window (any format; from format 4 the window is
+    // also under the checksum).
+    if (const auto named = window_of(file); named && *named != header.window)
+      throw CheckpointError("checkpoint " + file.string() + " cannot be used: its name says " +
+                            "window " + std::to_string(*named) + ", but it holds the state at " +
+                            "the start of window " + std::to_string(header.window) +
+                            " (renamed?). Give it its name back (w" +
+                            std::to_string(header.window) + ".h5) or move it away.");
     header.time = r.number("time");
     if (header.format >= 3) {
       header.state_hash = r.text("state_hash");
@@ -339,14 +408,16 @@ Checkpoint read_checkpoint(const fs::path& file, CheckpointHeader& header) {
       if (a.getTypeClass() != H5T_STRING) fail_checksum_missing(r, name);
       std::string stored;
       a.read(a.getStrType(), stored);
-      const std::string computed = checksum_text(fnv1a64(blob.data(), blob.size()));
+      const std::string computed = checksum_text(participant_checksum(header, name, blob));
       if (stored != computed) {
-        throw CheckpointError("checkpoint " + file.string() + " cannot be used: the state of " +
-                              "participant `" + name + "` (/participants/" + name + ", " +
-                              std::to_string(blob.size()) + " bytes) does not match its " +
-                              "checksum (FNV-1a 64: stored " + stored + ", computed " +
-                              computed + "); the file was changed or damaged after it was "
-                              "written.");
+        throw CheckpointError(
+            "checkpoint " + file.string() + " cannot be used: the state of " + "participant `" +
+            name + "` (/participants/" + name + ", " + std::to_string(blob.size()) +
+            " bytes) does not match its checksum (FNV-1a 64: stored " + stored + ", computed " +
+            computed + (header.format >= 4 ? ", of the blob, its participant, case and window" : "") +
+            "); the file was changed or damaged after it was written" +
+            (header.format >= 4 ? ", or the state was moved in from another checkpoint" : "") +
+            ".");
       }
       cp.participants[name] = std::move(blob);
     }

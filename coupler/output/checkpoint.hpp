@@ -2,25 +2,31 @@
 // Restart checkpoints in the run folder (docs/restart.md):
 //   <run>/checkpoints/w<window>.h5   the coupler's state and every participant's state blob at
 //                                    the start of window <window>; written to w<window>.h5.tmp,
-//                                    synced, then renamed, so a file with the final name is
-//                                    complete (a killed write leaves only a .tmp, never read).
-// HDF5 layout (format 3):
+//                                    synced, read back and verified, then renamed, so a file
+//                                    with the final name is complete (a killed or failed write
+//                                    leaves at most a .tmp, never read, never renamed).
+// HDF5 layout (format 4):
 //   /  attributes  format (int), protocol (int, wire::kVersion), case_hash (string, the
 //                  case's coupling_hash()), case_name (string), window (u64), time (f64, s),
 //                  acceleration (string kind, "" for none), state_hash (string, the case's
 //                  state_hash()), coupling_toml and participants_toml (strings: the case's
 //                  [coupling] and [participants] tables, what a branch compares its own with),
 //                  scheme_fnv1a64 (string, 16 hex digits: checkpoint_checksum() of everything
-//                  below but /participants, and of the three attributes before it)
+//                  below but /participants, of the three attributes before it and, from format
+//                  4, of case_hash, case_name, window and time)
 //   /values/<field>            f64[n]  latest accepted interface values
 //   /predictor/<i>             f64[n]  converged iterated vectors, newest first (i = 0, 1)
 //   /scheme/scale              f64[n]  per-entry scaling of the iterated vector
 //   /totals/<counter>          f64[1]  windows, iterations, windows_not_converged, ...
 //   /acceleration/<entry>      f64[k]  Acceleration::save()
 //   /participants/<name>       u8[k]   the participant's opaque state blob, with attribute
-//                                      fnv1a64 (string, 16 hex digits: fnv1a64() of the blob)
+//                                      fnv1a64 (string, 16 hex digits: participant_checksum(),
+//                                      of the blob and, from format 4, of the participant's
+//                                      name, the case_hash and the window)
 // Both checksums are verified by read_checkpoint(), so a blob or a coupler dataset changed
-// after it was written (disk, copy, edit) is refused by name before anything is restarted.
+// after it was written (disk, copy, edit), a blob moved in from another case's or window's
+// checkpoint, or an edited window are refused by name before anything is restarted; so is a
+// file whose name w<N>.h5 is not its window (a renamed checkpoint).
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -30,9 +36,12 @@
 
 namespace partita::coupler {
 
+// 4: the header (case_hash, case_name, window, time) under the coupler's checksum, and each
+// blob's checksum tied to its participant, case and window.
 // 3: state_hash, coupling_toml and participants_toml, for `fsi run CASE --from` (branch.hpp).
-// 2 (the checksums; format 1 had none) is still read: it restarts, but cannot be branched from.
-inline constexpr int kCheckpointFormat = 3;
+// 2 (the checksums; format 1 had none) and 3 are still read (with their weaker checksums, and
+// the file name checked against the window): they restart; 2 cannot be branched from.
+inline constexpr int kCheckpointFormat = 4;
 inline constexpr int kOldestCheckpointFormat = 2;
 
 // 64-bit FNV-1a of n bytes, continuing from `h` (the FNV offset basis for a fresh hash).
@@ -58,8 +67,14 @@ struct CheckpointHeader {
 };
 
 // The stored scheme_fnv1a64: scheme_checksum() for format 2; for format 3 it goes on with
-// state_hash, coupling_toml and participants_toml (each as its length and bytes).
+// state_hash, coupling_toml and participants_toml (each as its length and bytes); format 4 then
+// adds case_hash, case_name (length and bytes), window (u64) and time (f64).
 std::uint64_t checkpoint_checksum(const CheckpointHeader& h, const SchemeState& s);
+// The stored fnv1a64 of participant `name`'s blob: fnv1a64() of the blob up to format 3; from
+// format 4 of case_hash, the window (u64), the name (each string as length and bytes) and then
+// the blob, so a blob is valid only in the checkpoint it was written for.
+std::uint64_t participant_checksum(const CheckpointHeader& h, const std::string& name,
+                                   const std::vector<std::uint8_t>& blob);
 
 // A checkpoint that cannot be used; what() names the file and says why and what to do.
 class CheckpointError : public Error {
@@ -67,7 +82,10 @@ class CheckpointError : public Error {
   using Error::Error;
 };
 
-// Writes dir/w<window>.h5 atomically (tmp, fsync, rename, fsync of the folder). Returns its path.
+// Writes dir/w<window>.h5 atomically: to w<window>.h5.tmp, fsync, read back and verified
+// (read_checkpoint()), renamed, the folder synced. Returns its path. A write, sync or
+// verification that fails removes the .tmp and throws FileError (the disk full, say): nothing
+// under the final name.
 std::filesystem::path write_checkpoint(const std::filesystem::path& dir,
                                        const CheckpointHeader& header, const Checkpoint& cp);
 

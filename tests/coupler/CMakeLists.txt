@@ -8,3 +8,6 @@ partita_add_gtest(test_mapping SOURCES test_mapping.cpp LIBS partita_mapping)
 partita_add_gtest(test_mapping_flag SOURCES test_mapping_flag.cpp LIBS partita_mapping)
 partita_add_gtest(test_mapping_errors SOURCES test_mapping_errors.cpp LIBS partita_mapping LABELS unit fault)
 partita_add_gtest(test_mapped_link SOURCES test_mapped_link.cpp LIBS partita_coupler_core)
+# The checkpoint file: renamed, moved or edited parts refused; a full disk (a tmpfs, as root).
+partita_add_gtest(test_checkpoint_file SOURCES test_checkpoint_file.cpp
+  LIBS partita_coupler_core partita_hdf5 LABELS unit fault)

@@ -303,6 +303,16 @@ TEST(BranchRefused, CheckpointWithoutStateHash) {
         partita::coupler::checksum_text(partita::coupler::scheme_checksum(cp.scheme));
     H5::StrType t(H5::PredType::C_S1, sum.size());
     root.createAttribute("scheme_fnv1a64", t, H5::DataSpace(H5S_SCALAR)).write(t, sum.c_str());
+    // Format 2's blob checksums are of the blobs alone.
+    H5::Group parts = f.openGroup("/participants");
+    for (const auto& [name, blob] : cp.participants) {
+      H5::DataSet ds = parts.openDataSet(name);
+      ds.removeAttr("fnv1a64");
+      const std::string own = partita::coupler::checksum_text(
+          partita::coupler::fnv1a64(blob.data(), blob.size()));
+      H5::StrType bt(H5::PredType::C_S1, own.size());
+      ds.createAttribute("fnv1a64", bt, H5::DataSpace(H5S_SCALAR)).write(bt, own.c_str());
+    }
   }
   fs::remove(src / "checkpoints" / "w10.h5");  // so that --restart below takes w20
   expect_branch_refused(

@@ -37,6 +37,7 @@
 #include <random>
 #include <thread>
 
+#include "coupler/output/checkpoint.hpp"
 #include "restart/restart_support.hpp"
 
 using namespace partita::testing;
@@ -285,7 +286,7 @@ TEST(RestartRefused, CheckpointOfAnotherFormatVersion) {
     const long long v = 99;
     f.openGroup("/").openAttribute("format").write(H5::PredType::NATIVE_LLONG, &v);
   }
-  expect_refused(dir, {w8.string(), "checkpoint format 99", "reads formats 2 to 3"});
+  expect_refused(dir, {w8.string(), "checkpoint format 99", "reads formats 2 to 4"});
 }
 
 TEST(RestartRefused, CheckpointOfAnotherProtocolVersion) {
@@ -345,6 +346,8 @@ TEST(RestartRefused, CouplerStateChangedAfterItWasWritten) {
 TEST(RestartRefused, ParticipantRefusingItsStateLeavesTheOutputsAlone) {
   const fs::path dir = finished_run("participant-refuses", 4);
   const fs::path w8 = dir / "checkpoints" / "w8.h5";
+  partita::coupler::CheckpointHeader header;
+  partita::coupler::read_checkpoint(w8, header);
   {
     H5::H5File f(w8.string(), H5F_ACC_RDWR);
     H5::Group parts = f.openGroup("/participants");
@@ -359,7 +362,9 @@ TEST(RestartRefused, ParticipantRefusingItsStateLeavesTheOutputsAlone) {
     const hsize_t dims[1] = {blob.size()};
     H5::DataSet ds = parts.createDataSet("solid", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
     ds.write(blob.data(), H5::PredType::NATIVE_UINT8);
-    const std::string sum = fnv1a64(blob);
+    // The checksum as the coupler computes it (format 4: of the blob, its name, case, window).
+    const std::string sum = partita::coupler::checksum_text(
+        partita::coupler::participant_checksum(header, "solid", blob));
     H5::StrType t(H5::PredType::C_S1, sum.size());
     ds.createAttribute("fnv1a64", t, H5::DataSpace(H5S_SCALAR)).write(t, sum.c_str());
   }
