@@ -9,6 +9,7 @@
 // 0.3 % of the steady values. Bounds: 1 % (drag) and 3 % (lift), for platform and round-off
 // differences; a regression in the numerics moves the forces far more than that.
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "partita/common/config.hpp"
+#include "partita/common/exit_status.hpp"
 
 namespace {
 
@@ -326,8 +328,9 @@ TEST(Ns2dVerification, RunContinuesFromASnapshotAndNeverOverwritesIt) {
 }
 
 // SIGTERM ends a run cleanly: the step in progress finishes, summary.toml says `stopped`, the
-// last snapshot is written (the run continues from it with --initial), exit status 3.
-TEST(Ns2dVerification, SigtermStopsWithTheStateWrittenAndStatus3) {
+// last snapshot is written (the run continues from it with --initial), exit status 128 + SIGTERM
+// (143, the shared table of partita/common/exit_status.hpp; it was 3, a numerical failure's).
+TEST(Ns2dVerification, SigtermStopsWithTheStateWrittenAndStatus143) {
   const auto out = std::filesystem::path(PARTITA_BINARY_DIR) / "test-output" / "ns2d_sigterm";
   std::filesystem::remove_all(out);
   const std::string prog = std::string(PARTITA_BINARY_DIR) + "/bin/partita-fluid2d " +
@@ -345,7 +348,7 @@ TEST(Ns2dVerification, SigtermStopsWithTheStateWrittenAndStatus3) {
                           "i=$((i+1)); done; kill -TERM $p; wait $p; exit $?'";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status)) << cmd;
-  EXPECT_EQ(WEXITSTATUS(status), 3) << cmd;
+  EXPECT_EQ(WEXITSTATUS(status), partita::exit_status::kSignalBase + SIGTERM) << cmd;
   const auto s = partita::Config::load(out / "summary.toml");
   EXPECT_TRUE(s.boolean("stopped"));
   EXPECT_GT(s.number("time"), 0.0);
