@@ -17,6 +17,7 @@
 #include <zmq.hpp>
 
 #include "partita/common/printable.hpp"
+#include "partita/interfaces/framing.hpp"
 #include "partita/common/strings.hpp"
 
 namespace partita::coupler {
@@ -65,6 +66,30 @@ std::string clipped(const std::string& text, std::size_t bytes) {
   return text.substr(0, n) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
+// Little-endian integers of a frame (the wire's byte order), read without trusting its size.
+std::uint64_t load_le(std::span<const std::byte> b, std::size_t at, std::size_t n) {
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < n; ++i) v |= std::uint64_t(std::to_integer<unsigned>(b[at + i])) << (8 * i);
+  return v;
+}
+
+// The name and token of a Hello from its first frame (the body starts with both strings), or
+// nothing when they do not lie within it.
+std::optional<std::pair<std::string, std::string>> hello_name_and_token(
+    std::span<const std::byte> frame) {
+  std::size_t at = wire::kHeaderBytes;
+  std::string out[2];
+  for (auto& text : out) {
+    if (at + 4 > frame.size()) return std::nullopt;
+    const std::uint64_t n = load_le(frame, at, 4);
+    at += 4;
+    if (n > frame.size() - at) return std::nullopt;
+    text.assign(reinterpret_cast<const char*>(frame.data() + at), n);
+    at += n;
+  }
+  return std::make_pair(out[0], out[1]);
+}
+
 Clock::time_point deadline_after(double seconds) {
   return Clock::now() +
          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
@@ -101,6 +126,14 @@ struct Hub::Impl {
   double unjoined_tokens = kUnjoinedLogBurst;
   Clock::time_point unjoined_refill = Clock::now();
   std::uint64_t unjoined_lines = 0, unjoined_held_back = 0;
+  // A message arriving in several frames (framing.hpp), by routing id: its bytes so far and how
+  // many are still due; a refused one keeps no bytes, its frames are dropped as they come.
+  struct Partial {
+    std::vector<std::byte> bytes;
+    std::uint64_t left = 0;
+    bool refused = false;
+  };
+  std::map<std::string, Partial> partials;
 
   void log(const std::string& s) const {
     if (!opt.log) return;
@@ -249,7 +282,6 @@ struct Hub::Impl {
                                e.what());
     }
     if (frames.empty()) return true;  // spurious wake-up
-    ++stats.messages_received;
     for (const auto& f : frames) stats.bytes_received += f.size();
     handle(frames);
     return true;
@@ -272,11 +304,15 @@ struct Hub::Impl {
              who, req);
       return;
     }
+    std::span<const std::byte> body(static_cast<const std::byte*>(frames[1].data()),
+                                    frames[1].size());
+    std::vector<std::byte> assembled;
+    if (!gather(identity, p, who, body, assembled)) return;  // more frames of it are due
+    if (!assembled.empty()) body = assembled;
+    ++stats.messages_received;
     wire::Message m;
     try {
-      m = wire::decode(std::span<const std::byte>(static_cast<const std::byte*>(frames[1].data()),
-                                                  frames[1].size()),
-                       opt.max_message_bytes);
+      m = wire::decode(body, opt.max_message_bytes);
     } catch (const wire::ProtocolError& e) {
       refuse(identity, e.code(), e.what(), who);
       return;
@@ -350,20 +386,98 @@ struct Hub::Impl {
     p->inbox = std::move(m);
   }
 
+  // The frames of a message longer than one (framing.hpp). Returns true when `body` (or, for
+  // the last frame of several, `assembled`) is a whole message to decode; false when more
+  // frames are due or the message was refused. The first frame's header gives the length; a
+  // peer that has not joined may start only a Hello, whose first frame must hold its name and
+  // the run's token: otherwise it is refused there and its other frames are dropped unread.
+  bool gather(const std::string& identity, Peer* p, const std::string& who,
+              std::span<const std::byte> body, std::vector<std::byte>& assembled) {
+    if (const auto it = partials.find(identity); it != partials.end()) {
+      Partial& q = it->second;
+      if (body.size() > q.left || (body.size() < q.left && body.size() != wire::kFrameBytes)) {
+        const bool refused = q.refused;
+        const std::uint64_t due = std::min<std::uint64_t>(q.left, wire::kFrameBytes);
+        partials.erase(it);
+        if (!refused)
+          refuse(identity, ErrorCode::Truncated,
+                 "a message in several frames went on with a frame of " +
+                     std::to_string(body.size()) + " bytes where " + std::to_string(due) +
+                     " were due (every frame but the last is " +
+                     std::to_string(wire::kFrameBytes) + " bytes)",
+                 who);
+        return false;
+      }
+      q.left -= body.size();
+      if (!q.refused) q.bytes.insert(q.bytes.end(), body.begin(), body.end());
+      if (q.left) return false;
+      const bool refused = q.refused;
+      if (!refused) assembled = std::move(q.bytes);
+      partials.erase(it);
+      return !refused;
+    }
+    if (body.size() != wire::kFrameBytes || load_le(body, 0, 4) != wire::kMagic ||
+        load_le(body, 4, 2) != wire::kVersion)
+      return true;  // one frame: decode() judges it
+    const std::uint64_t total = wire::kHeaderBytes + load_le(body, 8, 8);
+    if (total <= wire::kFrameBytes) return true;
+    Partial q;
+    q.left = total - body.size();
+    q.refused = true;
+    const auto type = static_cast<Type>(load_le(body, 6, 2));
+    if (total > opt.max_message_bytes) {
+      refuse(identity, ErrorCode::Oversized,
+             std::string(wire::type_name(type)) + " of " + std::to_string(total) +
+                 " bytes is more than the message size limit of " +
+                 std::to_string(opt.max_message_bytes) + " bytes",
+             who);
+    } else if (!p && type != Type::Hello) {
+      refuse(identity, ErrorCode::Unexpected,
+             std::string("got ") + wire::type_name(type) +
+                 " from a peer that has not joined; send Hello first",
+             who);
+    } else if (!p) {
+      const auto first = hello_name_and_token(body);
+      if (!first) {
+        refuse(identity, ErrorCode::Malformed,
+               "a Hello in several frames must hold its name and token in the first", who);
+      } else if (!token_accepted(identity, first->first, first->second)) {
+        // refused by token_accepted()
+      } else {
+        q.refused = false;
+      }
+    } else {
+      q.refused = false;
+    }
+    if (!q.refused) {
+      q.bytes.reserve(total);
+      q.bytes.assign(body.begin(), body.end());
+    }
+    partials[identity] = std::move(q);
+    return false;
+  }
+
+  // The token check of a Hello (constant time), with the refusal when it fails. The token
+  // comes first: a peer without it learns nothing, not even the participant names.
+  bool token_accepted(const std::string& identity, const std::string& name,
+                      const std::string& token) {
+    if (same_token(token, opt.token)) return true;
+    const std::string who =
+        peer_label(identity) + " (claims " + printable(clipped(name, 128), Quote::backticks) + ")";
+    ++refused;
+    last_refusal = who + ": wrong token";
+    refuse(identity, ErrorCode::BadToken,
+           "token refused: this run's coupler accepts only the token `fsi run` handed to its "
+           "participants (PARTITA_TOKEN)",
+           who);
+    return false;
+  }
+
   void hello(const std::string& identity, wire::Hello h) {
     // A claimed name is the peer's text: escaped wherever it is logged or echoed.
     const std::string claimed = printable(clipped(h.participant, 128), Quote::backticks);
     const std::string who = peer_label(identity) + " (claims " + claimed + ")";
-    // The token comes first: a peer without it learns nothing, not even the participant names.
-    if (!same_token(h.token, opt.token)) {
-      ++refused;
-      last_refusal = who + ": wrong token";
-      refuse(identity, ErrorCode::BadToken,
-             "token refused: this run's coupler accepts only the token `fsi run` handed to its "
-             "participants (PARTITA_TOKEN)",
-             who);
-      return;
-    }
+    if (!token_accepted(identity, h.participant, h.token)) return;
     const auto it = peers.find(h.participant);
     if (it == peers.end()) {
       ++refused;
@@ -509,8 +623,11 @@ Hub::Hub(Options options, std::vector<std::string> participants) : impl_(std::ma
   try {
     d.sock.set(zmq::sockopt::router_mandatory, true);
     d.sock.set(zmq::sockopt::linger, kLingerMs);
+    // No frame larger than framing.hpp's: a longer message comes in several, so a peer is read
+    // a frame at a time, its token checked on the first (gather()).
     d.sock.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(std::min<std::size_t>(
-                                             d.opt.max_message_bytes, INT64_MAX)));
+                                             d.opt.max_message_bytes, wire::kFrameBytes)));
+    d.sock.set(zmq::sockopt::rcvhwm, wire::kReceiveQueueFrames);
   } catch (const zmq::error_t& e) {
     throw CommunicationError(std::string("coupler: cannot configure the hub socket: ") + e.what());
   }

@@ -18,7 +18,9 @@
 // a Welcome naming a mesh the participant did not declare. It does not judge values (NaN), dt or
 // Step contents: those are the scheme's. Calling out of order (post() with no request to answer,
 // collect() before the Step that asks for it, finish() before the last Step) is a coupler bug
-// and throws std::logic_error.
+// and throws std::logic_error. A message longer than a frame (partita/interfaces/framing.hpp)
+// is gathered frame by frame, judged on its first (a stranger's Hello by its token) and, if
+// refused there, its other frames are dropped unread: no frame over 1 MiB is read at all.
 #include <chrono>
 #include <functional>
 #include <map>

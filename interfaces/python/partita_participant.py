@@ -43,6 +43,7 @@ MAGIC = 0x41545250  # bytes "PRTA"
 VERSION = 3
 HEADER_BYTES = 16
 DEFAULT_MAX_MESSAGE_BYTES = 1 << 30  # 1 GiB, as the C++ side
+FRAME_BYTES = 1 << 20  # largest frame the coupler accepts; longer messages go in several
 LINGER_MS = 1000  # time a last Error/Finalize may take to leave at close
 
 HELLO, WELCOME, INITIAL, ADVANCE, STEP, FINALIZE, BYE, ERROR = range(1, 9)
@@ -404,7 +405,14 @@ class Participant:
     # -- transport --
 
     def _send(self, frame):
-        self._sock.send(frame, copy=False)
+        # A message longer than FRAME_BYTES goes in frames of FRAME_BYTES, the last shorter
+        # (PROTOCOL.md section 1): the coupler accepts no larger frame.
+        if len(frame) <= FRAME_BYTES:
+            self._sock.send(frame, copy=False)
+            return
+        view = memoryview(frame)
+        for at in range(0, len(frame), FRAME_BYTES):
+            self._sock.send(view[at:at + FRAME_BYTES], copy=True)
 
     def _receive(self, request, awaited):
         deadline = _time.monotonic() + self.timeout_seconds

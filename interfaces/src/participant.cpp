@@ -6,6 +6,7 @@
 #include "partita/interfaces/participant.hpp"
 
 #include "partita/common/exit_status.hpp"
+#include "partita/interfaces/framing.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -125,8 +126,19 @@ struct Participant::Impl {
     zmq::message_t msg(n);
     wire::encode_into(m, std::span<std::byte>(static_cast<std::byte*>(msg.data()), n));
     try {
-      // DEALER queues while the connection is being set up; sndtimeo bounds a stuck queue.
-      if (!sock.send(msg, zmq::send_flags::none))
+      // DEALER queues while the connection is being set up; sndtimeo bounds a stuck queue. A
+      // message longer than a frame goes in frames of kFrameBytes (framing.hpp).
+      bool sent = true;
+      if (n <= wire::kFrameBytes) {
+        sent = static_cast<bool>(sock.send(msg, zmq::send_flags::none));
+      } else {
+        const auto* bytes = static_cast<const std::byte*>(msg.data());
+        for (std::size_t at = 0; sent && at < n; at += wire::kFrameBytes) {
+          zmq::message_t part(bytes + at, std::min(wire::kFrameBytes, n - at));
+          sent = static_cast<bool>(sock.send(part, zmq::send_flags::none));
+        }
+      }
+      if (!sent)
         throw CommunicationError(who() + ": could not send " + wire::type_name(wire::type_of(m)) +
                                  " to the coupler at " + opt.endpoint + " within " +
                                  format_seconds(opt.timeout_seconds) + " s");

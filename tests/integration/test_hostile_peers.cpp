@@ -7,11 +7,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <iostream>
 #include <thread>
 #include <zmq.hpp>
 
 #include "integration/run_support.hpp"
 #include "partita/common/exit_status.hpp"
+#include "partita/interfaces/framing.hpp"
 #include "partita/interfaces/wire.hpp"
 
 using namespace partita::testing;
@@ -127,6 +130,52 @@ TEST(HostilePeers, FloodOfBadFramesFromAPeerWithoutTheTokenKeepsTheLogsSmall) {
   EXPECT_NE(log.find("more lines about peers that have not joined were not logged"),
             std::string::npos);
   EXPECT_EQ(log.find(std::string(600, 'e')), std::string::npos) << "an Error text not cut";
+}
+
+// The coupler's peak resident memory (VmHWM, kB) from /proc.
+double peak_kb(pid_t pid) {
+  const std::string status = slurp("/proc/" + std::to_string(pid) + "/status");
+  const auto at = status.find("VmHWM:");
+  return at == std::string::npos ? std::nan("") : std::strtod(status.c_str() + at + 6, nullptr);
+}
+
+// One frame of 256 MiB, then a Hello of 256 MiB with a wrong token in frames of 1 MiB, from a
+// peer without the token while the coupler waits for its participants. Before, ZeroMQ read
+// every frame up to the 1 GiB limit whole: one 512 MiB frame took the coupler from 16 to 541 MB.
+// Now no frame over 1 MiB is read (framing.hpp), the Hello is refused at its first frame and
+// the rest dropped as they come: the peak grows by at most the receive queue of the
+// connection (16 frames of 1 MiB) and the allocator's slack; 48 MB is that with a margin of 2.
+TEST(HostilePeers, LargeFramesFromAPeerWithoutTheTokenDoNotRaiseTheCouplersMemory) {
+  Background fsi(alone(10));
+  ASSERT_TRUE(wait_for([&] { return fs::exists(fsi.run / "coupler.sock"); }, 20)) << fsi.err();
+  const pid_t coupler = coupler_of(fsi.pid);
+  ASSERT_GT(coupler, 0);
+  const double before = peak_kb(coupler);
+  {
+    zmq::context_t ctx{1};
+    const std::string endpoint = "ipc://" + (fsi.run / "coupler.sock").string();
+    zmq::socket_t one(ctx, zmq::socket_type::dealer);
+    one.set(zmq::sockopt::linger, 0);
+    one.connect(endpoint);
+    // A Hello (name, wrong token, no mesh) padded to 256 MiB, its header saying so.
+    std::vector<std::byte> huge = w::encode(w::Hello{"fluid", "guessed", {}});
+    huge.resize(std::size_t{256} << 20);
+    const std::uint64_t body = huge.size() - w::kHeaderBytes;
+    for (std::size_t i = 0; i < 8; ++i) huge[8 + i] = static_cast<std::byte>((body >> (8 * i)) & 0xff);
+    one.send(zmq::buffer(huge.data(), huge.size()), zmq::send_flags::none);
+    zmq::socket_t chunks(ctx, zmq::socket_type::dealer);
+    chunks.set(zmq::sockopt::linger, 0);
+    chunks.connect(endpoint);
+    for (std::size_t at = 0; at < huge.size(); at += w::kFrameBytes)
+      chunks.send(zmq::buffer(huge.data() + at, w::kFrameBytes), zmq::send_flags::none);
+    std::this_thread::sleep_for(std::chrono::seconds(3));  // what was sent has been handled
+  }
+  const double after = peak_kb(coupler);
+  EXPECT_LT(after - before, 48.0 * 1024) << "VmHWM " << before << " kB -> " << after << " kB";
+  std::cout << "[ measured ] coupler VmHWM " << before << " kB -> " << after << " kB\n";
+  EXPECT_EQ(fsi.wait(60), exit_status::kCommunication) << fsi.err();
+  const std::string log = slurp(fsi.run / "coupler.log");
+  EXPECT_NE(log.find("BadToken"), std::string::npos) << log;
 }
 
 // With transport.address = "0.0.0.0" the coupler listens on every interface: its warning must

@@ -2,7 +2,8 @@
 
 Modes: `run` plays an implicit solid (displacement = 0.5 * force + i) and checks the checkpoint
 calls it was asked for; `typo` writes a misspelt field and expects initialize() to refuse it;
-`early` fails before its handshake and reports it; `fuzz` checks the decoder on hostile frames.
+`early` fails before its handshake and reports it; `fuzz` checks the decoder on hostile frames;
+`large` sends messages longer than a frame (2.4 MB), which go in several.
 Protocol 2: `restart` is a restartable explicit solid (displacement = force + windows solved) that
 saves and restores that count; `misuse` calls save_state() unasked, then advance() without the
 asked-for state; `norestart` is not restartable and must refuse a restarted Welcome.
@@ -196,6 +197,21 @@ def early():
     return 0
 
 
+def large():
+    """A mesh of 300000 points: Hello, Initial and Advance (2.4 MB each) go in frames of 1 MiB."""
+    n = 300000
+    with pp.Participant.from_environment("solid") as p:
+        p.add_mesh("tube", 1, [float(i) for i in range(n)])
+        p.write("displacement", [0.5] * n)
+        p.initialize()
+        while p.ongoing():
+            p.write("displacement", p.read("force"))
+            p.advance(p.window_size())
+        p.finalize()
+    return 0
+
+
 if __name__ == "__main__":
     sys.exit({"run": run, "typo": typo, "early": early, "fuzz": fuzz, "restart": restart,
-              "misuse": misuse, "norestart": norestart, "state": state}[sys.argv[1]]())
+              "misuse": misuse, "norestart": norestart, "state": state,
+              "large": large}[sys.argv[1]]())

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "coupler/transport/hub.hpp"
+#include "partita/interfaces/framing.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "test_support.hpp"
 
@@ -417,4 +418,72 @@ TEST(HubFaults, PeerTextIsLoggedWithControlCharactersEscaped) {
   EXPECT_NE(failure.find("participant `fluid` failed"), std::string::npos) << failure;
   EXPECT_NE(failure.find("bad case\\x1b[8m\n  hint: fix it"), std::string::npos) << failure;
   EXPECT_EQ(failure.find('\x1b'), std::string::npos) << failure;
+}
+
+// Messages longer than a frame (partita/interfaces/framing.hpp, 1 MiB): a participant whose
+// mesh has 300000 points sends its Hello, Initial and Advance (2.4 MB each) in three frames
+// each, and the hub gets every value. A stranger's Hello of 8 MiB with a wrong token is refused
+// at its first frame, once, and its other frames are dropped unread. A frame over 1 MiB is not read:
+// ZeroMQ drops the connection (the stranger's single 2 MiB frame gets no answer).
+TEST(HubFaults, MessagesLongerThanAFrameArriveWholeAndAStrangersAreRefusedAtTheFirst) {
+  constexpr std::size_t kPoints = 300000;
+  std::vector<double> x(kPoints);
+  for (std::size_t i = 0; i < kPoints; ++i) x[i] = static_cast<double>(i);
+  TempDir dir;
+  LogSink log;
+  Hub hub(options(dir, log), {"solid"});
+
+  std::vector<double> received;
+  std::exception_ptr hub_error;
+  std::thread coupler([&] {
+    try {
+      const auto hellos = hub.join();
+      received = hellos.at("solid").meshes.at(0).coords;
+      hub.welcome("solid", w::Welcome{0.1, 0.1, 1, 0, {{"force", "tube", 1}},
+                                      {{"displacement", "tube", 1}}});
+      const w::Initial init = hub.collect_initial("solid");
+      EXPECT_EQ(init.fields.at(0).values, std::vector<double>(kPoints, 0.5));
+      hub.post("solid", w::Step{w::kOngoing, 0, 0, 0, {{"force", 1, x}}});
+      const w::Advance adv = hub.collect("solid");
+      EXPECT_EQ(adv.fields.at(0).values, x) << "Advance of 2.4 MB reassembled";
+      hub.post("solid", w::Step{w::kWindowComplete, 1, 0, 0.1, {}});
+      hub.finish();
+    } catch (...) {
+      hub_error = std::current_exception();
+    }
+  });
+  RawDealer stranger(hub.endpoint());
+  const auto hello =
+      w::encode(w::Hello{"solid", "guessed-token", {{"tube", 1, std::vector<double>(1 << 20, 1.0)}}});
+  ASSERT_GT(hello.size(), 8 * w::kFrameBytes);
+  for (std::size_t at = 0; at < hello.size(); at += w::kFrameBytes) {
+    const std::size_t n = std::min(w::kFrameBytes, hello.size() - at);
+    stranger.send_bytes(std::vector<std::byte>(hello.begin() + at, hello.begin() + at + n));
+  }
+  EXPECT_EQ(contains(stranger.expect_error(), w::ErrorCode::BadToken, "token refused"), "");
+  EXPECT_FALSE(stranger.receive(300ms)) << "one refusal for the whole message";
+  RawDealer oversized(hub.endpoint());
+  oversized.send_bytes(std::vector<std::byte>(2 * w::kFrameBytes, std::byte{0}));
+  EXPECT_FALSE(oversized.receive(300ms)) << "a frame over the limit is not read, so not answered";
+
+  Participant::Options o;
+  o.name = "solid";
+  o.endpoint = hub.endpoint();
+  o.token = "secret-token";
+  Participant p(o);
+  p.add_mesh("tube", 1, x);
+  p.write("displacement", std::vector<double>(kPoints, 0.5));
+  p.initialize();
+  std::vector<double> force(kPoints);
+  while (p.ongoing()) {
+    p.read("force", force);
+    p.write("displacement", force);
+    p.advance(p.window_size());
+  }
+  p.finalize();
+  coupler.join();
+  if (hub_error) std::rethrow_exception(hub_error);
+  EXPECT_EQ(received, x) << "Hello of 2.4 MB reassembled";
+  EXPECT_EQ(force, x);
+  EXPECT_EQ(log.count_containing("BadToken"), 1u);
 }

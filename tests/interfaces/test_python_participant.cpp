@@ -328,3 +328,26 @@ TEST(PythonParticipant, SaveStateOffAWindowsFirstStepIsAProtocolViolation) {
   }
   EXPECT_NE(py.exit_code(), 0) << py.output();
 }
+
+// Messages longer than a frame from Python (FRAME_BYTES, framing.hpp): a mesh of 300000 points
+// makes Hello, Initial and Advance 2.4 MB each; the hub reassembles every value.
+TEST(PythonParticipant, MessagesLongerThanAFrameGoInSeveral) {
+  if (!python_has_zmq()) GTEST_SKIP() << kPython << " cannot import zmq (install python3-zmq)";
+  TempDir dir;
+  LogSink log;
+  Hub hub(options(dir, log), {"solid"});
+  PythonProcess py(hub, dir, "large");
+  constexpr std::size_t kPoints = 300000;
+  std::vector<double> x(kPoints);
+  for (std::size_t i = 0; i < kPoints; ++i) x[i] = static_cast<double>(i);
+  const auto hellos = hub.join();
+  EXPECT_EQ(hellos.at("solid").meshes.at(0).coords, x);
+  hub.welcome("solid", w::Welcome{0.1, 0.1, 1, 0, {{"force", "tube", 1}},
+                                  {{"displacement", "tube", 1}}});
+  EXPECT_EQ(hub.collect_initial("solid").fields.at(0).values, std::vector<double>(kPoints, 0.5));
+  hub.post("solid", w::Step{w::kOngoing, 0, 0, 0, {{"force", 1, x}}});
+  EXPECT_EQ(hub.collect("solid").fields.at(0).values, x);
+  hub.post("solid", w::Step{w::kWindowComplete, 1, 0, 0.1, {}});
+  hub.finish();
+  EXPECT_EQ(py.exit_code(), 0) << py.output();
+}
