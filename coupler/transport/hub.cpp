@@ -17,8 +17,8 @@
 #include <zmq.hpp>
 
 #include "partita/common/printable.hpp"
-#include "partita/interfaces/framing.hpp"
 #include "partita/common/strings.hpp"
+#include "partita/interfaces/framing.hpp"
 
 namespace partita::coupler {
 
@@ -32,6 +32,10 @@ constexpr int kLingerMs = 1000;  // time the last Bye/Error may take to leave at
 // How long join() waits for the Error that follows a Hello declaring no mesh (a participant
 // failing before its handshake): the Error sent right after it need not have arrived yet.
 constexpr double kMeshlessGraceSeconds = 1.0;
+// Refused messages of peers that have not joined whose frames are still being dropped: each
+// connection is a new routing id, so their number is bounded (beyond it, the rest of such a
+// message is judged frame by frame, each refusal under the log budget).
+constexpr std::size_t kMaxRefusedPartials = 256;
 
 // A peer's routing id for logs: ZeroMQ's generated ids are 5 binary bytes.
 std::string peer_label(const std::string& id) {
@@ -69,7 +73,8 @@ std::string clipped(const std::string& text, std::size_t bytes) {
 // Little-endian integers of a frame (the wire's byte order), read without trusting its size.
 std::uint64_t load_le(std::span<const std::byte> b, std::size_t at, std::size_t n) {
   std::uint64_t v = 0;
-  for (std::size_t i = 0; i < n; ++i) v |= std::uint64_t(std::to_integer<unsigned>(b[at + i])) << (8 * i);
+  for (std::size_t i = 0; i < n; ++i)
+    v |= std::uint64_t{std::to_integer<unsigned>(b[at + i])} << (8 * i);
   return v;
 }
 
@@ -452,6 +457,8 @@ struct Hub::Impl {
     if (!q.refused) {
       q.bytes.reserve(total);
       q.bytes.assign(body.begin(), body.end());
+    } else if (!p && partials.size() >= kMaxRefusedPartials) {
+      return false;
     }
     partials[identity] = std::move(q);
     return false;
