@@ -525,6 +525,15 @@ int run(const Args& args) {
   }
   stop_all(children, 5.0);
   if (!failure.empty()) {
+    // A full disk cuts logs and summary.json short (or leaves them empty): say so, it explains
+    // the empty logs above.
+    std::error_code ec;
+    const auto space = fs::space(rf.dir, ec);
+    if (!ec && space.available < (std::uintmax_t{1} << 20))
+      failure += "  the file system of the run folder is full (" +
+                 std::to_string(space.available) +
+                 " bytes free): logs and summary.json may be cut short or empty. Free space, "
+                 "then `fsi run --restart` continues from the last checkpoint.\n";
     std::cerr << "fsi: run failed: " << failure << "fsi: output so far is in " << rf.dir.string()
               << std::endl;
     return code;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cstring>
 #include <deque>
 #include <fstream>
@@ -149,11 +150,11 @@ std::string write_vanished_summary(const std::filesystem::path& run_dir, const C
       while (std::getline(in, line)) windows += line.empty() ? 0 : 1;
   }
   const bool killed = WIFSIGNALED(coupler.status);
-  const std::string error =
-      "the " + coupler.name + " " + describe_status(coupler.status) +
-      " without writing its summary; fsi wrote this one. The run folder holds the output of the " +
-      std::to_string(windows) + " windows completed (coupling.csv); a run with checkpoints " +
-      "continues with `fsi run --restart`.";
+  std::string error =
+      "no summary.json from the " + coupler.name + ", which " + describe_status(coupler.status) +
+      "; fsi wrote this one. The run folder holds the output of the " + std::to_string(windows) +
+      " windows completed (coupling.csv); a run with checkpoints continues with `fsi run "
+      "--restart`.";
   std::ofstream os(run_dir / "summary.json", std::ios::trunc);
   os << "{\n"
      << "  \"status\": \"" << (killed ? "killed" : "failed") << "\",\n"
@@ -168,6 +169,11 @@ std::string write_vanished_summary(const std::filesystem::path& run_dir, const C
      << "  \"windows\": " << windows << ",\n"
      << "  \"written_by\": \"fsi\"\n"
      << "}\n";
+  os.close();
+  if (os.fail())  // the disk that stopped the coupler's summary stops this one too
+    error = "no summary.json from the " + coupler.name + ", which " +
+            describe_status(coupler.status) + ", and fsi could not write one either (" +
+            std::strerror(errno) + ")";
   return error;
 }
 

@@ -4,10 +4,13 @@
 // as a script sees them.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/mount.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <thread>
 #include <zmq.hpp>
@@ -207,11 +210,40 @@ TEST(HostilePeers, SigkilledCouplerLeavesASummaryWrittenByFsi) {
   const std::string summary = slurp(fsi.run / "summary.json");
   for (const char* piece : {"\"status\": \"killed\"", "\"process\": \"coupler\"",
                             "\"signal\": 9,", "\"signal_name\": \"KILL\"", "\"written_by\": \"fsi\"",
-                            "was killed by signal 9"}) {
+                            "was killed by signal 9", "no summary.json from the coupler"}) {
     EXPECT_NE(summary.find(piece), std::string::npos) << piece << " in " << summary;
   }
   EXPECT_GE(summary_number(fsi.run, "windows"), 3) << summary;
   EXPECT_NE(fsi.err().find("the coupler was killed by signal 9"), std::string::npos) << fsi.err();
+}
+
+// A run folder on a disk that fills up (a 400 KiB tmpfs; mounting one needs root, skipped
+// otherwise) with a checkpoint every window: the checkpoint that no longer fits stops the run
+// with exit status 5 (a file system refusal) and a message saying the disk is full, no broken
+// checkpoint or .tmp is left, and fsi says the run folder's file system is full, which is why
+// the logs are empty.
+TEST(HostilePeers, RunOnAFullDiskStopsSayingSoWithoutABrokenCheckpoint) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  const fs::path disk = fresh_dir("peers-full");
+  if (::mount("tmpfs", disk.c_str(), "tmpfs", 0, "size=400k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << ")";
+  const std::string cmd = "'" + binary("fsi").string() + "' run '" + kCase.string() +
+                          "' --quiet --run-dir '" + (disk / "run").string() +
+                          "' --set run.checkpoint_interval=1 --set run.end_time=10.0 2> '" +
+                          (disk.parent_path() / (disk.filename().string() + ".err")).string() +
+                          "' > /dev/null";
+  const int status = std::system(cmd.c_str());
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(disk / "run" / "checkpoints"))
+    left.push_back(e.path().filename().string());
+  ::umount(disk.c_str());
+  const std::string err = slurp(disk.parent_path() / (disk.filename().string() + ".err"));
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, exit_status::kFiles) << err;
+  EXPECT_NE(err.find("the disk is full"), std::string::npos) << err;
+  EXPECT_NE(err.find("no checkpoint of window"), std::string::npos) << err;
+  EXPECT_NE(err.find("the file system of the run folder is full"), std::string::npos) << err;
+  EXPECT_FALSE(left.empty()) << "some checkpoints fit before the disk filled";
+  for (const auto& f : left) EXPECT_EQ(f.find(".tmp"), std::string::npos) << f;
 }
 
 // The shared exit-status table as a script sees it from fsi: a case error is 2 wherever it is
