@@ -204,6 +204,31 @@ std::string sync_path(const fs::path& p, bool directory) {
   return ok ? "" : std::strerror(err);
 }
 
+// Writes `bytes` to a new file `p` and fsyncs it; the errno text of a failure, "" on success.
+std::string write_synced(const fs::path& p, const std::vector<unsigned char>& bytes) {
+  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return std::string("open failed (") + std::strerror(errno) + ")";
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = std::string("write failed after ") + std::to_string(done) + " of " +
+                              std::to_string(bytes.size()) + " bytes (" +
+                              std::strerror(n < 0 ? errno : ENOSPC) + ")";
+      ::close(fd);
+      return why;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  const bool synced = ::fsync(fd) == 0;
+  const int err = errno;
+  const bool closed = ::close(fd) == 0;
+  if (!synced) return std::string("fsync failed (") + std::strerror(err) + ")";
+  if (!closed) return std::string("close failed (") + std::strerror(errno) + ")";
+  return "";
+}
+
 // "w40.h5" -> 40; anything else -> nothing.
 std::optional<std::uint64_t> window_of(const fs::path& p) {
   const std::string name = p.filename().string();
@@ -237,10 +262,18 @@ fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
   if (ec) throw Error("cannot create the checkpoint folder " + dir.string() + ": " + ec.message());
   const fs::path final_path = dir / ("w" + std::to_string(header.window) + ".h5");
   const fs::path tmp = dir / ("w" + std::to_string(header.window) + ".h5.tmp");
+  // HDF5 builds the file in memory (the core driver, no backing store) and the bytes go to disk
+  // by plain write() and fsync(): a full disk is an error of ours to report, never a half-closed
+  // HDF5 file left in the library (it crashed in H5close at exit, after ENOSPC in a flush).
+  std::vector<unsigned char> image;
+  const std::string none_made =
+      "no checkpoint of window " + std::to_string(header.window) + " was made";
   try {
     H5::Exception::dontPrint();
+    H5::FileAccPropList in_memory;
+    in_memory.setCore(std::size_t{1} << 20, false);
     {
-      H5::H5File f(tmp.string(), H5F_ACC_TRUNC);
+      H5::H5File f(tmp.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, in_memory);
       H5::Group root = f.openGroup("/");
       put_attr(root, "format", static_cast<long long>(header.format));
       put_attr(root, "protocol", static_cast<long long>(header.protocol));
@@ -281,21 +314,27 @@ fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
         if (!blob.empty()) ds.write(blob.data(), H5::PredType::NATIVE_UINT8);
         put_attr(ds, "fnv1a64", checksum_text(participant_checksum(header, name, blob)));
       }
+      f.flush(H5F_SCOPE_LOCAL);
+      const ssize_t n = H5Fget_file_image(f.getId(), nullptr, 0);
+      if (n > 0) {
+        image.resize(static_cast<std::size_t>(n));
+        if (H5Fget_file_image(f.getId(), image.data(), image.size()) != n) image.clear();
+      }
       f.close();
     }
   } catch (const H5::Exception& e) {
-    fs::remove(tmp, ec);
-    throw FileError("cannot write checkpoint " + tmp.string() + ": " + e.getDetailMsg() +
-                    space_note(dir) + "; it was removed, and no checkpoint of window " +
-                    std::to_string(header.window) + " was made");
+    throw FileError("cannot build checkpoint " + tmp.string() + " in memory: " +
+                    e.getDetailMsg() + "; " + none_made);
   }
+  if (image.empty())
+    throw FileError("cannot build checkpoint " + tmp.string() + ": HDF5 gave no file image; " +
+                    none_made);
   // Only a file that reached the disk and reads back as written gets the final name.
-  const std::string synced = sync_path(tmp, false);
-  if (!synced.empty()) {
+  const std::string written = write_synced(tmp, image);
+  if (!written.empty()) {
     fs::remove(tmp, ec);
-    throw FileError("cannot write checkpoint " + tmp.string() + ": fsync failed (" + synced +
-                    ")" + space_note(dir) + "; it was removed, and no checkpoint of window " +
-                    std::to_string(header.window) + " was made");
+    throw FileError("cannot write checkpoint " + tmp.string() + ": " + written +
+                    space_note(dir) + "; it was removed, and " + none_made);
   }
   try {
     CheckpointHeader back;
@@ -306,8 +345,7 @@ fs::path write_checkpoint(const fs::path& dir, const CheckpointHeader& header,
   } catch (const CheckpointError& e) {
     fs::remove(tmp, ec);
     throw FileError("checkpoint " + tmp.string() + " does not verify after writing (" +
-                    e.what() + "); it was removed, and no checkpoint of window " +
-                    std::to_string(header.window) + " was made");
+                    e.what() + "); it was removed, and " + none_made);
   }
   fs::rename(tmp, final_path, ec);
   if (ec) {

@@ -82,8 +82,8 @@ class CheckpointError : public Error {
   using Error::Error;
 };
 
-// Writes dir/w<window>.h5 atomically: to w<window>.h5.tmp, fsync, read back and verified
-// (read_checkpoint()), renamed, the folder synced. Returns its path. A write, sync or
+// Writes dir/w<window>.h5 atomically: built in memory by HDF5, written to w<window>.h5.tmp by
+// write() and fsync(), read back and verified (read_checkpoint()), renamed, the folder synced. Returns its path. A write, sync or
 // verification that fails removes the .tmp and throws FileError (the disk full, say): nothing
 // under the final name.
 std::filesystem::path write_checkpoint(const std::filesystem::path& dir,
