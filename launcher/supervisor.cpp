@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cstring>
 #include <deque>
 #include <fstream>
@@ -137,6 +138,43 @@ std::string describe_status(int status) {
            strsignal(WTERMSIG(status)) + ")";
   }
   return "ended with wait status " + std::to_string(status);
+}
+
+std::string write_vanished_summary(const std::filesystem::path& run_dir, const Child& coupler) {
+  // Windows the run completed: rows of coupling.csv (header excluded).
+  std::uint64_t windows = 0;
+  {
+    std::ifstream in(run_dir / "coupling.csv");
+    std::string line;
+    if (std::getline(in, line))
+      while (std::getline(in, line)) windows += line.empty() ? 0 : 1;
+  }
+  const bool killed = WIFSIGNALED(coupler.status);
+  std::string error =
+      "no summary.json from the " + coupler.name + ", which " + describe_status(coupler.status) +
+      "; fsi wrote this one. The run folder holds the output of the " + std::to_string(windows) +
+      " windows completed (coupling.csv); a run with checkpoints continues with `fsi run "
+      "--restart`.";
+  std::ofstream os(run_dir / "summary.json", std::ios::trunc);
+  os << "{\n"
+     << "  \"status\": \"" << (killed ? "killed" : "failed") << "\",\n"
+     << "  \"error\": \"" << error << "\",\n"
+     << "  \"process\": \"" << coupler.name << "\",\n"
+     << "  \"pid\": " << coupler.pid << ",\n"
+     << "  \"signal\": " << (killed ? WTERMSIG(coupler.status) : 0) << ",\n"
+     << "  \"signal_name\": \"" << (killed ? sigabbrev_np(WTERMSIG(coupler.status)) : "")
+     << "\",\n"
+     << "  \"exit_status\": " << (WIFEXITED(coupler.status) ? WEXITSTATUS(coupler.status) : -1)
+     << ",\n"
+     << "  \"windows\": " << windows << ",\n"
+     << "  \"written_by\": \"fsi\"\n"
+     << "}\n";
+  os.close();
+  if (os.fail())  // the disk that stopped the coupler's summary stops this one too
+    error = "no summary.json from the " + coupler.name + ", which " +
+            describe_status(coupler.status) + ", and fsi could not write one either (" +
+            std::strerror(errno) + ")";
+  return error;
 }
 
 std::string log_tail(const std::filesystem::path& file, int n) {

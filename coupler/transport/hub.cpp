@@ -18,6 +18,7 @@
 
 #include "partita/common/printable.hpp"
 #include "partita/common/strings.hpp"
+#include "partita/interfaces/framing.hpp"
 
 namespace partita::coupler {
 
@@ -31,6 +32,10 @@ constexpr int kLingerMs = 1000;  // time the last Bye/Error may take to leave at
 // How long join() waits for the Error that follows a Hello declaring no mesh (a participant
 // failing before its handshake): the Error sent right after it need not have arrived yet.
 constexpr double kMeshlessGraceSeconds = 1.0;
+// Refused messages of peers that have not joined whose frames are still being dropped: each
+// connection is a new routing id, so their number is bounded (beyond it, the rest of such a
+// message is judged frame by frame, each refusal under the log budget).
+constexpr std::size_t kMaxRefusedPartials = 256;
 
 // A peer's routing id for logs: ZeroMQ's generated ids are 5 binary bytes.
 std::string peer_label(const std::string& id) {
@@ -54,6 +59,40 @@ bool same_token(const std::string& a, const std::string& b) {
     diff |= static_cast<unsigned>(x ^ y);
   }
   return diff == 0;
+}
+
+// At most `bytes` of a peer's text, cut at a character boundary, before it is escaped: an Error
+// text or a claimed name can be as long as a whole message.
+std::string clipped(const std::string& text, std::size_t bytes) {
+  if (text.size() <= bytes) return text;
+  std::size_t n = bytes;
+  while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xc0) == 0x80) --n;
+  return text.substr(0, n) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
+// Little-endian integers of a frame (the wire's byte order), read without trusting its size.
+std::uint64_t load_le(std::span<const std::byte> b, std::size_t at, std::size_t n) {
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    v |= std::uint64_t{std::to_integer<unsigned>(b[at + i])} << (8 * i);
+  return v;
+}
+
+// The name and token of a Hello from its first frame (the body starts with both strings), or
+// nothing when they do not lie within it.
+std::optional<std::pair<std::string, std::string>> hello_name_and_token(
+    std::span<const std::byte> frame) {
+  std::size_t at = wire::kHeaderBytes;
+  std::string out[2];
+  for (auto& text : out) {
+    if (at + 4 > frame.size()) return std::nullopt;
+    const std::uint64_t n = load_le(frame, at, 4);
+    at += 4;
+    if (n > frame.size() - at) return std::nullopt;
+    text.assign(reinterpret_cast<const char*>(frame.data() + at), n);
+    at += n;
+  }
+  return std::make_pair(out[0], out[1]);
 }
 
 Clock::time_point deadline_after(double seconds) {
@@ -88,6 +127,18 @@ struct Hub::Impl {
   HubStats stats;
   std::size_t refused = 0;  // Hellos refused during join, for the timeout message
   std::string last_refusal;
+  // The log budget of peers that have not joined (kUnjoinedLog* in hub.hpp): a token bucket.
+  double unjoined_tokens = kUnjoinedLogBurst;
+  Clock::time_point unjoined_refill = Clock::now();
+  std::uint64_t unjoined_lines = 0, unjoined_held_back = 0;
+  // A message arriving in several frames (framing.hpp), by routing id: its bytes so far and how
+  // many are still due; a refused one keeps no bytes, its frames are dropped as they come.
+  struct Partial {
+    std::vector<std::byte> bytes;
+    std::uint64_t left = 0;
+    bool refused = false;
+  };
+  std::map<std::string, Partial> partials;
 
   void log(const std::string& s) const {
     if (!opt.log) return;
@@ -96,6 +147,44 @@ struct Hub::Impl {
     } catch (...) {
       // A failing log sink must not take the coupler down with it.
     }
+  }
+
+  // A line caused by a peer that has not joined: written while the budget lasts, else counted.
+  // The next line written says how many were held back before it.
+  void log_unjoined(const std::string& s) {
+    const auto now = Clock::now();
+    unjoined_tokens = std::min(kUnjoinedLogBurst,
+                               unjoined_tokens + kUnjoinedLogPerSecond *
+                                                     std::chrono::duration<double>(now - unjoined_refill).count());
+    unjoined_refill = now;
+    if (unjoined_lines >= kUnjoinedLogLines || unjoined_tokens < 1) {
+      ++stats.unjoined_lines_suppressed;
+      ++unjoined_held_back;
+      return;
+    }
+    unjoined_tokens -= 1;
+    ++unjoined_lines;
+    std::string line = clipped(s, kUnjoinedLogLineBytes);
+    if (unjoined_held_back)
+      line += " [" + std::to_string(unjoined_held_back) +
+              " more lines about peers that have not joined were not logged before this one]";
+    unjoined_held_back = 0;
+    if (unjoined_lines == kUnjoinedLogLines)
+      line += " [the last line about peers that have not joined: " +
+              std::to_string(kUnjoinedLogLines) +
+              " is the limit; the rest are counted in summary.json, unjoined_lines_suppressed]";
+    log(line);
+  }
+
+  // Says how many lines were held back since the last one written (at the end of the join, of
+  // the run, at an abort), so a flood that stopped is still on record.
+  void log_held_back() {
+    if (!unjoined_held_back) return;
+    log("transport: " + std::to_string(unjoined_held_back) +
+        " more lines about peers that have not joined were not logged (" +
+        std::to_string(stats.unjoined_frames) + " frames from such peers so far; the log budget " +
+        "of unjoined peers is spent)");
+    unjoined_held_back = 0;
   }
 
   Peer& peer(const std::string& name, const char* call) {
@@ -130,14 +219,16 @@ struct Hub::Impl {
   // Answers garbage or a refused request: an Error reply plus a log line. Never throws.
   void refuse(const std::string& identity, ErrorCode code, const std::string& text,
               const std::string& who, bool req_envelope = false) {
-    log("transport: refused " + who + ": " + wire::error_code_name(code) + ": " + text);
+    const bool joined = by_identity.count(identity) != 0;
+    const auto note = [&](const std::string& line) { joined ? log(line) : log_unjoined(line); };
+    note("transport: refused " + who + ": " + wire::error_code_name(code) + ": " + text);
     bool sent = false;
     try {
       sent = send_to(identity, wire::ErrorMsg{code, text}, req_envelope);
     } catch (...) {
       sent = false;
     }
-    if (!sent) log("transport: could not send the Error reply to " + who + " (disconnected)");
+    if (!sent) note("transport: could not send the Error reply to " + who + " (disconnected)");
   }
 
   // Sends a reply the scheme depends on; throws when the participant is unreachable.
@@ -196,7 +287,6 @@ struct Hub::Impl {
                                e.what());
     }
     if (frames.empty()) return true;  // spurious wake-up
-    ++stats.messages_received;
     for (const auto& f : frames) stats.bytes_received += f.size();
     handle(frames);
     return true;
@@ -207,6 +297,7 @@ struct Hub::Impl {
     const auto known = by_identity.find(identity);
     Peer* p = known == by_identity.end() ? nullptr : known->second;
     const std::string who = p ? "participant " + backticked(p->name) : peer_label(identity);
+    if (!p) ++stats.unjoined_frames;
 
     if (frames.size() != 2) {
       // A REQ socket puts an empty delimiter frame first: answer in kind so it can read why.
@@ -218,11 +309,15 @@ struct Hub::Impl {
              who, req);
       return;
     }
+    std::span<const std::byte> body(static_cast<const std::byte*>(frames[1].data()),
+                                    frames[1].size());
+    std::vector<std::byte> assembled;
+    if (!gather(identity, p, who, body, assembled)) return;  // more frames of it are due
+    if (!assembled.empty()) body = assembled;
+    ++stats.messages_received;
     wire::Message m;
     try {
-      m = wire::decode(std::span<const std::byte>(static_cast<const std::byte*>(frames[1].data()),
-                                                  frames[1].size()),
-                       opt.max_message_bytes);
+      m = wire::decode(body, opt.max_message_bytes);
     } catch (const wire::ProtocolError& e) {
       refuse(identity, e.code(), e.what(), who);
       return;
@@ -234,8 +329,9 @@ struct Hub::Impl {
         hello(identity, std::move(*h));
       } else if (auto* e = std::get_if<wire::ErrorMsg>(&m)) {
         // Never answer an Error with an Error: two confused ends would ping-pong forever.
-        log("transport: Error from " + who + " that has not joined (" +
-            wire::error_code_name(e->code) + "): " + printable(e->text));
+        log_unjoined("transport: Error from " + who + " that has not joined (" +
+                     wire::error_code_name(e->code) +
+                     "): " + printable(clipped(e->text, kUnjoinedLogLineBytes)));
       } else {
         refuse(identity, ErrorCode::Unexpected,
                std::string("got ") + wire::type_name(t) +
@@ -295,20 +391,100 @@ struct Hub::Impl {
     p->inbox = std::move(m);
   }
 
+  // The frames of a message longer than one (framing.hpp). Returns true when `body` (or, for
+  // the last frame of several, `assembled`) is a whole message to decode; false when more
+  // frames are due or the message was refused. The first frame's header gives the length; a
+  // peer that has not joined may start only a Hello, whose first frame must hold its name and
+  // the run's token: otherwise it is refused there and its other frames are dropped unread.
+  bool gather(const std::string& identity, Peer* p, const std::string& who,
+              std::span<const std::byte> body, std::vector<std::byte>& assembled) {
+    if (const auto it = partials.find(identity); it != partials.end()) {
+      Partial& q = it->second;
+      if (body.size() > q.left || (body.size() < q.left && body.size() != wire::kFrameBytes)) {
+        const bool refused = q.refused;
+        const std::uint64_t due = std::min<std::uint64_t>(q.left, wire::kFrameBytes);
+        partials.erase(it);
+        if (!refused)
+          refuse(identity, ErrorCode::Truncated,
+                 "a message in several frames went on with a frame of " +
+                     std::to_string(body.size()) + " bytes where " + std::to_string(due) +
+                     " were due (every frame but the last is " +
+                     std::to_string(wire::kFrameBytes) + " bytes)",
+                 who);
+        return false;
+      }
+      q.left -= body.size();
+      if (!q.refused) q.bytes.insert(q.bytes.end(), body.begin(), body.end());
+      if (q.left) return false;
+      const bool refused = q.refused;
+      if (!refused) assembled = std::move(q.bytes);
+      partials.erase(it);
+      return !refused;
+    }
+    if (body.size() != wire::kFrameBytes || load_le(body, 0, 4) != wire::kMagic ||
+        load_le(body, 4, 2) != wire::kVersion)
+      return true;  // one frame: decode() judges it
+    const std::uint64_t total = wire::kHeaderBytes + load_le(body, 8, 8);
+    if (total <= wire::kFrameBytes) return true;
+    Partial q;
+    q.left = total - body.size();
+    q.refused = true;
+    const auto type = static_cast<Type>(load_le(body, 6, 2));
+    if (total > opt.max_message_bytes) {
+      refuse(identity, ErrorCode::Oversized,
+             std::string(wire::type_name(type)) + " of " + std::to_string(total) +
+                 " bytes is more than the message size limit of " +
+                 std::to_string(opt.max_message_bytes) + " bytes",
+             who);
+    } else if (!p && type != Type::Hello) {
+      refuse(identity, ErrorCode::Unexpected,
+             std::string("got ") + wire::type_name(type) +
+                 " from a peer that has not joined; send Hello first",
+             who);
+    } else if (!p) {
+      const auto first = hello_name_and_token(body);
+      if (!first) {
+        refuse(identity, ErrorCode::Malformed,
+               "a Hello in several frames must hold its name and token in the first", who);
+      } else if (!token_accepted(identity, first->first, first->second)) {
+        // refused by token_accepted()
+      } else {
+        q.refused = false;
+      }
+    } else {
+      q.refused = false;
+    }
+    if (!q.refused) {
+      q.bytes.reserve(total);
+      q.bytes.assign(body.begin(), body.end());
+    } else if (!p && partials.size() >= kMaxRefusedPartials) {
+      return false;
+    }
+    partials[identity] = std::move(q);
+    return false;
+  }
+
+  // The token check of a Hello (constant time), with the refusal when it fails. The token
+  // comes first: a peer without it learns nothing, not even the participant names.
+  bool token_accepted(const std::string& identity, const std::string& name,
+                      const std::string& token) {
+    if (same_token(token, opt.token)) return true;
+    const std::string who =
+        peer_label(identity) + " (claims " + printable(clipped(name, 128), Quote::backticks) + ")";
+    ++refused;
+    last_refusal = who + ": wrong token";
+    refuse(identity, ErrorCode::BadToken,
+           "token refused: this run's coupler accepts only the token `fsi run` handed to its "
+           "participants (PARTITA_TOKEN)",
+           who);
+    return false;
+  }
+
   void hello(const std::string& identity, wire::Hello h) {
     // A claimed name is the peer's text: escaped wherever it is logged or echoed.
-    const std::string claimed = printable(h.participant, Quote::backticks);
+    const std::string claimed = printable(clipped(h.participant, 128), Quote::backticks);
     const std::string who = peer_label(identity) + " (claims " + claimed + ")";
-    // The token comes first: a peer without it learns nothing, not even the participant names.
-    if (!same_token(h.token, opt.token)) {
-      ++refused;
-      last_refusal = who + ": wrong token";
-      refuse(identity, ErrorCode::BadToken,
-             "token refused: this run's coupler accepts only the token `fsi run` handed to its "
-             "participants (PARTITA_TOKEN)",
-             who);
-      return;
-    }
+    if (!token_accepted(identity, h.participant, h.token)) return;
     const auto it = peers.find(h.participant);
     if (it == peers.end()) {
       ++refused;
@@ -454,8 +630,11 @@ Hub::Hub(Options options, std::vector<std::string> participants) : impl_(std::ma
   try {
     d.sock.set(zmq::sockopt::router_mandatory, true);
     d.sock.set(zmq::sockopt::linger, kLingerMs);
+    // No frame larger than framing.hpp's: a longer message comes in several, so a peer is read
+    // a frame at a time, its token checked on the first (gather()).
     d.sock.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(std::min<std::size_t>(
-                                             d.opt.max_message_bytes, INT64_MAX)));
+                                             d.opt.max_message_bytes, wire::kFrameBytes)));
+    d.sock.set(zmq::sockopt::rcvhwm, wire::kReceiveQueueFrames);
   } catch (const zmq::error_t& e) {
     throw CommunicationError(std::string("coupler: cannot configure the hub socket: ") + e.what());
   }
@@ -487,6 +666,10 @@ std::map<std::string, wire::Hello> Hub::join() {
       if (d.refused)
         text +=
             "; " + std::to_string(d.refused) + " Hello(s) refused, the last from " + d.last_refusal;
+      if (d.stats.unjoined_frames)
+        text += "; " + std::to_string(d.stats.unjoined_frames) +
+                " frames came from peers that had not joined";
+      d.log_held_back();
       throw CommunicationError(text);
     }
   }
@@ -506,6 +689,7 @@ std::map<std::string, wire::Hello> Hub::join() {
     for (int i = 0; i < 64 && d.pump(grace); ++i) {
     }
   }
+  d.log_held_back();
   std::map<std::string, wire::Hello> out;
   for (auto& [name, p] : d.peers) {
     out[name] = p.hello;
@@ -577,10 +761,16 @@ void Hub::finish() {
     p.done = true;
     p.last_reply = "Bye";
   }
+  d.log_held_back();
 }
 
 void Hub::abort(const std::string& reason) noexcept {
   Impl& d = *impl_;
+  try {
+    d.log_held_back();
+  } catch (...) {
+    // Out of memory for the note: the count is in the stats all the same.
+  }
   for (auto& [name, p] : d.peers) {
     if (!p.joined || !p.owes_reply) continue;
     try {

@@ -18,7 +18,9 @@
 // a Welcome naming a mesh the participant did not declare. It does not judge values (NaN), dt or
 // Step contents: those are the scheme's. Calling out of order (post() with no request to answer,
 // collect() before the Step that asks for it, finish() before the last Step) is a coupler bug
-// and throws std::logic_error.
+// and throws std::logic_error. A message longer than a frame (partita/interfaces/framing.hpp)
+// is gathered frame by frame, judged on its first (a stranger's Hello by its token) and, if
+// refused there, its other frames are dropped unread: no frame over 1 MiB is read at all.
 #include <chrono>
 #include <functional>
 #include <map>
@@ -34,7 +36,20 @@ struct HubStats {
   std::uint64_t messages_sent = 0, messages_received = 0;
   std::uint64_t bytes_sent = 0, bytes_received = 0;
   double wait_seconds = 0;  // s, wall time spent blocked in collect_initial(), collect(), finish()
+  // Frames from peers that had not joined (no valid Hello yet), and the log lines about them
+  // that the budget below kept out of the log.
+  std::uint64_t unjoined_frames = 0, unjoined_lines_suppressed = 0;
 };
+
+// What peers that have not joined can make the coupler write (PROTOCOL.md section 7): a burst
+// of kUnjoinedLogBurst lines, then kUnjoinedLogPerSecond a second, at most kUnjoinedLogLines in
+// all, each cut to kUnjoinedLogLineBytes. A flood of bad frames from a peer without the token
+// thus adds at most ~130 kB to coupler.log and coupler.events; the rest is counted
+// (HubStats::unjoined_lines_suppressed, summary.json).
+inline constexpr double kUnjoinedLogBurst = 32;
+inline constexpr double kUnjoinedLogPerSecond = 2;
+inline constexpr std::uint64_t kUnjoinedLogLines = 256;
+inline constexpr std::size_t kUnjoinedLogLineBytes = 512;
 
 class Hub {
  public:

@@ -5,6 +5,9 @@
 // once with this participant's reason instead of waiting for a timeout.
 #include "partita/interfaces/participant.hpp"
 
+#include "partita/common/exit_status.hpp"
+#include "partita/interfaces/framing.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -123,8 +126,19 @@ struct Participant::Impl {
     zmq::message_t msg(n);
     wire::encode_into(m, std::span<std::byte>(static_cast<std::byte*>(msg.data()), n));
     try {
-      // DEALER queues while the connection is being set up; sndtimeo bounds a stuck queue.
-      if (!sock.send(msg, zmq::send_flags::none))
+      // DEALER queues while the connection is being set up; sndtimeo bounds a stuck queue. A
+      // message longer than a frame goes in frames of kFrameBytes (framing.hpp).
+      bool sent = true;
+      if (n <= wire::kFrameBytes) {
+        sent = static_cast<bool>(sock.send(msg, zmq::send_flags::none));
+      } else {
+        const auto* bytes = static_cast<const std::byte*>(msg.data());
+        for (std::size_t at = 0; sent && at < n; at += wire::kFrameBytes) {
+          zmq::message_t part(bytes + at, std::min(wire::kFrameBytes, n - at));
+          sent = static_cast<bool>(sock.send(part, zmq::send_flags::none));
+        }
+      }
+      if (!sent)
         throw CommunicationError(who() + ": could not send " + wire::type_name(wire::type_of(m)) +
                                  " to the coupler at " + opt.endpoint + " within " +
                                  format_seconds(opt.timeout_seconds) + " s");
@@ -631,18 +645,20 @@ void Participant::report_error(const std::string& what) noexcept {
 int run_participant(const std::string& name, const std::string& program,
                     const std::function<int(Participant&)>& body) {
   std::unique_ptr<Participant> participant;
-  auto fail = [&](const std::string& what) {
+  // The exit status says what kind of failure it was (partita/common/exit_status.hpp): fsi
+  // reports a participant's bad settings (2) as a case error, not as a failed process.
+  auto fail = [&](const std::string& what, const std::exception& e) {
     std::cerr << program << ": " << what << "\n";
     if (participant) participant->report_error(what);
-    return 1;
+    return exit_status::of(e);
   };
   try {
     participant = std::make_unique<Participant>(Participant::from_environment(name));
     return body(*participant);
   } catch (const Error& e) {
-    return fail(e.what());
+    return fail(e.what(), e);
   } catch (const std::exception& e) {  // a bug, not a user error: still stop the run cleanly
-    return fail(std::string("internal error: ") + e.what());
+    return fail(std::string("internal error: ") + e.what(), e);
   }
 }
 
