@@ -56,8 +56,8 @@ def work_precision_subject(base, swept):
     return f"{case_title(base)}, swept: {', '.join(short(k) for k in swept) or 'nothing'}"
 
 
-def chart_work_precision(sweep_dirs, reference, field="pressure", group="method",
-                         label="run.window_size", at="common", out=None):
+def sweep_points(sweep_dirs, out):
+    """(points of every sweep, the first sweep's base case, the PNG path with its folder made)."""
     pts, base = [], None
     for d in sweep_dirs:
         _, b, ps = load_sweep(d)
@@ -65,6 +65,12 @@ def chart_work_precision(sweep_dirs, reference, field="pressure", group="method"
         pts += ps
     out = out or os.path.join(sweep_dirs[0], "charts", "work_precision.png")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    return pts, base, out
+
+
+def chart_work_precision(sweep_dirs, reference, field="pressure", group="method",
+                         label="run.window_size", at="common", out=None):
+    pts, base, out = sweep_points(sweep_dirs, out)
     ref_summary = read_summary(reference) or {}
     rows = []
     for p in pts:
@@ -171,16 +177,10 @@ def chart_work_precision_periodic(sweep_dirs, reference, test="FSI3",
                                   group="method", label="participants.fluid.settings.grid.spacing",
                                   force="forcing", t0=None, out=None):
     """One panel per periodic quantity: its relative error against the reference run (filled,
-    solid line) and against the published value (open, dashed) over the wall time per simulated
-    second, a line per `group` value, points labelled by `label`. Returns the files written."""
+    solid line) and against the published value (open, dashed) over the CPU (or wall) time per
+    simulated second, a line per `group` value, points labelled by `label`. Returns the files written."""
     import fsi_stats
-    pts, base = [], None
-    for d in sweep_dirs:
-        _, b, ps = load_sweep(d)
-        base = base or b
-        pts += ps
-    out = out or os.path.join(sweep_dirs[0], "charts", "work_precision.png")
-    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    pts, base, out = sweep_points(sweep_dirs, out)
     ref_vals, why = periodic_of(reference, t0, force)
     if ref_vals is None:
         raise ValueError(f"the reference run {reference} has no periodic values: {why}")
