@@ -8,7 +8,7 @@
     fsi chart work-precision SWEEP_DIR [SWEEP_DIR...] --reference RUN_DIR [--field pressure]
                         [--group KEY|method] [--label KEY] [--at common|final] [--out FILE.png]
                         [--metric trajectory|periodic] [--test FSI2|FSI3] [--quantity Q,...]
-                        [--force forcing|stress] [--from T0]
+                        [--force forcing|stress] [--from T0] [--to T1]
     (the work-precision charts are in chart_work_precision.py)
 
 KEY is a case-file key (e.g. run.window_size, participants.solid.settings.young_modulus); its
@@ -764,6 +764,8 @@ def main(argv):
     a.add_argument("--force", default="forcing", choices=["forcing", "stress"])
     a.add_argument("--from", dest="t0", type=float, default=None,
                    help="periodic: measure from this time (default: each run's second half)")
+    a.add_argument("--to", dest="t1", type=float, default=None,
+                   help="periodic: only the periods that end by this time")
     a.add_argument("--out", help="PNG file (default SWEEP_DIR/charts/work_precision.png)")
     args = ap.parse_args(argv)
     if args.what == "run":
@@ -780,7 +782,7 @@ def main(argv):
         from chart_work_precision import chart_work_precision_periodic
         files = chart_work_precision_periodic(args.sweep_dirs, args.reference, args.test,
                                               args.quantity.split(","), args.group, args.label,
-                                              args.force, args.t0, args.out)
+                                              args.force, args.t0, args.out, args.t1)
     else:
         from chart_work_precision import chart_work_precision
         files = chart_work_precision(args.sweep_dirs, args.reference, args.field, args.group,

@@ -161,11 +161,11 @@ def point_cpu(p):
     return c if isinstance(c, float) else None
 
 
-def periodic_of(run_dir, t0, force):
+def periodic_of(run_dir, t0, force, t1=None):
     """fsi_stats.periodic_values of a run, or (None, the reason) when it has none."""
     import fsi_stats
     try:
-        values, _ = fsi_stats.periodic_values(pathlib.Path(run_dir), t0, force)
+        values, _ = fsi_stats.periodic_values(pathlib.Path(run_dir), t0, force, t1)
         return values, ""
     except fsi_stats.StatsError as e:
         return None, str(e)
@@ -175,13 +175,13 @@ def chart_work_precision_periodic(sweep_dirs, reference, test="FSI3",
                                   quantities=("uy_A_amplitude", "uy_A_frequency", "drag_mean",
                                               "lift_amplitude"),
                                   group="method", label="participants.fluid.settings.grid.spacing",
-                                  force="forcing", t0=None, out=None):
+                                  force="forcing", t0=None, out=None, t1=None):
     """One panel per periodic quantity: its relative error against the reference run (filled,
     solid line) and against the published value (open, dashed) over the CPU (or wall) time per
     simulated second, a line per `group` value, points labelled by `label`. Returns the files written."""
     import fsi_stats
     pts, base, out = sweep_points(sweep_dirs, out)
-    ref_vals, why = periodic_of(reference, t0, force)
+    ref_vals, why = periodic_of(reference, t0, force, t1)
     if ref_vals is None:
         raise ValueError(f"the reference run {reference} has no periodic values: {why}")
     published, _ = fsi_stats.reference(test)
@@ -198,7 +198,7 @@ def chart_work_precision_periodic(sweep_dirs, reference, test="FSI3",
     for p in pts:
         g, lab = str(value_of(p["doc"], group)), value_of(p["doc"], label)
         cost = seconds_per_simulated_second(p["summary"], cpu[p["run_dir"]] if use_cpu else None)
-        vals, why = (periodic_of(p["run_dir"], t0, force) if p["outcome"] == "converged"
+        vals, why = (periodic_of(p["run_dir"], t0, force, t1) if p["outcome"] == "converged"
                      else (None, p["outcome"]))
         if vals is None:
             print(f"fsi chart work-precision: {p['run_dir']}: {why}", file=sys.stderr)
