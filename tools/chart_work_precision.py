@@ -18,6 +18,7 @@ import pathlib
 import sys
 import tomllib
 
+import matplotlib.ticker
 import numpy as np
 
 from chart import (METHOD_ORDER, _save, get_key, load_sweep, load_toml, method_of, plt,
@@ -232,6 +233,8 @@ def chart_work_precision_periodic(sweep_dirs, reference, test="FSI3",
                           ls="--", lw=1.0, markerfacecolor="none",
                           label=f"{g}: against Turek & Hron")
         ax.set_title(q, fontsize=10)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())  # no crowded labels
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel(f"{work} time per simulated second [s/s]" +
                       (" (all processes)" if use_cpu else ""))
         ax.set_ylabel("relative error [-]")
