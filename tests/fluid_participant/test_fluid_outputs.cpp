@@ -290,49 +290,68 @@ TEST(FluidOutputs, StressTractionTotalMeetsTheMomentumBalanceForce) {
 // move rigidly: potential flow slips past it), and RMS 0.56 N/m with the layer's momentum sampled
 // before and after each substep. A rigid-layer term (rho A_k a_k) overshot: RMS 6.6 N/m. Bounds:
 // more than 2 N/m without (half the measured), less than 0.3 x that with (2.5x margin).
-TEST(FluidOutputs, LayerInertiaTermRemovesTheProbeLayersMassFromTheStressTraction) {
+// The RMS gap between the stress total's lift and the momentum-balance force over the second of
+// two periods of a cylinder oscillating across the channel, y = A sin(omega t), A = 2 mm, 5 Hz,
+// D/10, in the channel at rest (mean inflow 1e-9 m/s) or in a mean flow.
+double oscillating_cylinder_lift_gap(const std::string& inertia, double mean_velocity) {
   const double A = 0.002, omega = 2 * kPi * 5.0, W = 0.002;
   const int windows = 200;  // two periods
-  std::array<double, 2> rms{};
-  for (const bool layer : {false, true}) {
-    const std::string body = std::string("shape = \"circle\"\ncenter = [0.2, 0.2]\nradius = 0.05\n") +
-                             "traction = \"stress\"\ntraction_inertia = \"" +
-                             (layer ? "layer" : "none") + "\"";
-    // The channel at rest: an inflow of 1e-9 m/s (the inflow must be positive).
-    CaseSpec spec = read_case(channel(0.01, body, "", 1e-9), true);
-    CoupledFluid f(spec, ParticipantSettings{});
-    const std::size_t n = f.points();
-    double sum = 0.0, fa = 0.0, aa = 0.0, ffa = 0.0;
-    int count = 0;
-    for (int w = 1; w <= windows; ++w) {
-      const double t = w * W;
-      std::vector<double> u(2 * n, 0.0), d(2 * n, 0.0);
-      for (std::size_t k = 0; k < n; ++k) {
-        u[2 * k + 1] = A * omega * std::cos(omega * t);
-        d[2 * k + 1] = A * std::sin(omega * t);
-      }
-      f.solve_window(W, u, d, {});
-      const auto F = f.total_force();
-      const auto tr = f.traction();
-      const auto wt = f.current_weights();
-      double T = 0.0;
-      for (std::size_t k = 0; k < n; ++k) T += tr[2 * k + 1] * wt[k];
-      if (w > windows / 2) {
-        sum += (T - F[1]) * (T - F[1]);
-        ++count;
-        const double ml_a = -1000.0 * 2 * kPi * 0.05 * 0.02 * 1.2 * A * omega * omega *
-                            std::sin(omega * (t - 0.5 * W));  // m_l a at the window's middle
-        fa += (T - F[1]) * ml_a;
-        aa += ml_a * ml_a;
-        ffa += F[1] * ml_a;
-      }
+  const std::string body = std::string("shape = \"circle\"\ncenter = [0.2, 0.2]\nradius = 0.05\n") +
+                           "traction = \"stress\"\ntraction_inertia = \"" + inertia + "\"";
+  CaseSpec spec = read_case(channel(0.01, body, "", mean_velocity), true);
+  CoupledFluid f(spec, ParticipantSettings{});
+  const std::size_t n = f.points();
+  double sum = 0.0;
+  int count = 0;
+  for (int w = 1; w <= windows; ++w) {
+    const double t = w * W;
+    std::vector<double> u(2 * n, 0.0), d(2 * n, 0.0);
+    for (std::size_t k = 0; k < n; ++k) {
+      u[2 * k + 1] = A * omega * std::cos(omega * t);
+      d[2 * k + 1] = A * std::sin(omega * t);
     }
-    rms[layer] = std::sqrt(sum / count);
-    std::cout << "traction_inertia = " << (layer ? "layer" : "none") << ": RMS gap of the lift "
-              << rms[layer] << " N/m; gap / (m_l a) " << fa / aa << "; F / (m_l a) " << ffa / aa << "\n";
+    f.solve_window(W, u, d, {});
+    const auto F = f.total_force();
+    const auto tr = f.traction();
+    const auto wt = f.current_weights();
+    double T = 0.0;
+    for (std::size_t k = 0; k < n; ++k) T += tr[2 * k + 1] * wt[k];
+    if (w > windows / 2) {
+      sum += (T - F[1]) * (T - F[1]);
+      ++count;
+    }
   }
-  EXPECT_GT(rms[0], 2.0) << "the layer's inertia should show without the term";
-  EXPECT_LT(rms[1], 0.3 * rms[0]);
+  return std::sqrt(sum / count);
+}
+
+TEST(FluidOutputs, LayerInertiaTermRemovesTheProbeLayersMassFromTheStressTraction) {
+  std::map<std::string, double> rms;
+  for (const std::string inertia : {"none", "layer", "layer-flux"}) {
+    rms[inertia] = oscillating_cylinder_lift_gap(inertia, 1e-9);
+    std::cout << "at rest, traction_inertia = " << inertia << ": RMS gap of the lift "
+              << rms[inertia] << " N/m\n";
+  }
+  EXPECT_GT(rms["none"], 2.0) << "the layer's inertia should show without the term";
+  EXPECT_LT(rms["layer"], 0.3 * rms["none"]);
+  // At rest the flux through the probe polygon is second order in the motion: "layer-flux"
+  // keeps what "layer" gains (the bound of "layer"'s).
+  EXPECT_LT(rms["layer-flux"], 0.3 * rms["none"]);
+}
+
+// The same cylinder in a mean flow of 1 m/s (Re 100, ramped over 0.5 s: the flow is still
+// starting during the two periods). The probe polygon is then crossed by the stream, and the
+// momentum it carries through the moving polygon, rho u ((u - U).n), is part of the layer's
+// balance, which "layer" leaves out and "layer-flux" subtracts. Measured: RMS gap of the lift
+// 1.030 N/m with "layer", 0.827 N/m with "layer-flux" (0.80x; at 0.5 m/s 0.571 and 0.513, at
+// 0.2 m/s 0.549 and 0.541: the term grows with the stream). Bound: 0.9x (the measured ratio
+// with a margin of half the gain); both must stay below the at-rest "none" gap's 30 %.
+TEST(FluidOutputs, LayerFluxTermNarrowsTheGapInAMeanFlow) {
+  const double layer = oscillating_cylinder_lift_gap("layer", 1.0);
+  const double flux = oscillating_cylinder_lift_gap("layer-flux", 1.0);
+  std::cout << "mean flow 1 m/s: RMS gap of the lift, layer " << layer << " N/m, layer-flux "
+            << flux << " N/m\n";
+  EXPECT_LT(flux, 0.9 * layer);
+  EXPECT_LT(layer, 0.3 * 4.58);  // the at-rest gap without the term (test above)
 }
 
 // For an affine field u = a x + b y, v = c x - a y (divergence free) and p = e x + f y, bilinear

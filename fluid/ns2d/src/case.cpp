@@ -400,7 +400,10 @@ CaseSpec read_case(const Config& root, bool participant) {
       b.fail("traction_inertia", "applies to `traction = \"stress\"` only (the inertia of the "
                                  "fluid between the outline and the stress probes)");
     }
-    c.traction_layer_inertia = b.choice("traction_inertia", {"none", "layer"}, "none") == "layer";
+    const std::string inertia =
+        b.choice("traction_inertia", {"none", "layer", "layer-flux"}, "none");
+    c.traction_layer_inertia = inertia != "none";
+    c.traction_layer_flux = inertia == "layer-flux";
     s.bodies.push_back(c);
   }
   {

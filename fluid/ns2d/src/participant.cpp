@@ -126,6 +126,7 @@ CoupledFluid::CoupledFluid(const CaseSpec& spec, const ParticipantSettings& ps)
   if (sharp_) weight_ = outline_weights(ref_xy_);
   probe_ = body.traction_probe * h;
   layer_inertia_ = body.traction_layer_inertia;
+  layer_flux_ = body.traction_layer_flux;
   stress_.assign(2 * n, 0.0);
   u_start_.assign(2 * n, 0.0);
   d_start_.assign(2 * n, 0.0);
@@ -284,7 +285,8 @@ void CoupledFluid::attempt(double window, int steps, std::span<const double> vel
         for (std::size_t i = 0; i < 2 * n; ++i) dmdt[i] = (m_after[i] - m_before[i]) / dt;
         m_before = m_after;
       }
-      const std::vector<double> t_j = stress_at(x_j, layer_inertia_ ? &dmdt : nullptr);
+      const std::vector<double> t_j =
+          stress_at(x_j, layer_inertia_ ? &dmdt : nullptr, layer_flux_ ? &u_j : nullptr);
       for (std::size_t i = 0; i < 2 * n; ++i) stress[i] += t_j[i];
       const DirectForcing& b = *solver_->bodies()[body_index_];
       for (std::size_t k = 0; k < n; ++k) {
@@ -380,7 +382,8 @@ std::array<double, 2> CoupledFluid::total_body_force() const {
 // the momentum flux through the probe polygon (the convective part rho u (u.n) and the inertia
 // of the fluid between the polygons left out; docs/fluid_ns2d.md, "Stress traction").
 std::vector<double> CoupledFluid::stress_at(const std::vector<double>& xy,
-                                            const std::vector<double>* dmdt) const {
+                                            const std::vector<double>* dmdt,
+                                            const std::vector<double>* body_velocity) const {
   const std::vector<double> nrm = outline_normals(xy);
   std::vector<double> probe(xy.size());
   for (std::size_t i = 0; i < xy.size(); ++i) probe[i] = xy[i] + probe_ * nrm[i];
@@ -396,6 +399,13 @@ std::vector<double> CoupledFluid::stress_at(const std::vector<double>& xy,
     if (dmdt) {
       t[2 * k] -= (*dmdt)[2 * k];
       t[2 * k + 1] -= (*dmdt)[2 * k + 1];
+    }
+    if (body_velocity) {  // the momentum carried out through the moving probe arc
+      const double u = sampler.velocity_u(solver_->u(), probe[2 * k], probe[2 * k + 1]);
+      const double v = sampler.velocity_v(solver_->v(), probe[2 * k], probe[2 * k + 1]);
+      const double un = (u - (*body_velocity)[2 * k]) * nx + (v - (*body_velocity)[2 * k + 1]) * ny;
+      t[2 * k] -= spec_.density * u * un * scale;
+      t[2 * k + 1] -= spec_.density * v * un * scale;
     }
   }
   return t;

@@ -64,9 +64,11 @@ struct CircleBody {
   // point along its outward normal (participant.hpp, docs/fluid_ns2d.md "Participant modes").
   bool stress_traction = false;
   double traction_probe = 2.0;  // grid spacings
-  // `traction_inertia`: "none" (default) or "layer" (subtract the inertia of the fluid between
-  // the outline and the probes; participant.hpp).
+  // `traction_inertia`: "none" (default), "layer" (subtract the inertia of the fluid between
+  // the outline and the probes; participant.hpp) or "layer-flux" (that and the momentum carried
+  // through the moving probe polygon: the layer's whole momentum balance).
   bool traction_layer_inertia = false;
+  bool traction_layer_flux = false;
 };
 
 // `[perturbation]` (standalone cases): a uniform acceleration (m/s^2) on the fluid inside a disk

@@ -46,7 +46,10 @@
 //                          momentum of the fluid between the outline and the probes (sampled
 //                          across the layer before and after each substep): the probe polygon
 //                          encloses that fluid too, and a flag's faces carry it along, so
-//                          without the term the solid bears it as a negative mass.
+//                          without the term the solid bears it as a negative mass. With
+//                          "layer-flux" also less the momentum flux rho u ((u - U_k).n_k)
+//                          through the probe polygon, which moves with the outline point's
+//                          velocity U_k: with both, the layer's momentum balance is whole.
 //   `normal` (2 per point) and `weight` (1 per point, m): the outward unit normal and the arc
 //   length (half the chords beside the point) of the outline at the window's end positions.
 // force (IFEM, Zhang et al. 2004): reads `force` (N/m, what each point exerts ON the fluid, as
@@ -208,9 +211,11 @@ class CoupledFluid {
   void check_input(const char* field, std::span<const double> v) const;
   // Velocity mode: sigma(X_k + d n_k) n_k at the points `xy` from the current field, Pa.
   // sigma(P_k) n_k (w^P_k / w_k) at the probes of outline xy; with `dmdt` (per point, N/m^2:
-  // the rate of change of the layer's momentum per unit outline length), less it.
+  // the rate of change of the layer's momentum per unit outline length), less it; with
+  // `body_velocity` (the outline points' U_k), less rho u ((u - U_k).n_k) (w^P_k / w_k) too.
   std::vector<double> stress_at(const std::vector<double>& xy,
-                                const std::vector<double>* dmdt = nullptr) const;
+                                const std::vector<double>* dmdt = nullptr,
+                                const std::vector<double>* body_velocity = nullptr) const;
   // rho A_k u(X_k + d/2 n_k) / w_k per point (kg/(m s) per unit depth): the momentum of the
   // fluid between outline xy and its probe polygon beside point k, A_k = d (w_k + w^P_k) / 2,
   // per unit outline length (midpoint rule across the layer).
@@ -251,7 +256,8 @@ class CoupledFluid {
   bool outline_ = true;                // the declared points are an outline (not volume points)
   bool stress_traction_ = false;       // the coupled body's `traction = "stress"`
   double probe_ = 0.0;                 // m, the stress probes' distance outside the outline
-  bool layer_inertia_ = false;         // `traction_inertia = "layer"`
+  bool layer_inertia_ = false;         // `traction_inertia = "layer"` or "layer-flux"
+  bool layer_flux_ = false;            // `traction_inertia = "layer-flux"`
   std::vector<double> stress_;         // Pa per point, velocity mode
   std::vector<std::array<double, 2>> body_forces_;
   bool sharp_ = false;           // the coupled body is sharp (moved by Solver::move_sharp_body)
