@@ -45,11 +45,11 @@ int main(int argc, char** argv) {
   // argv[8] = "bend": phi = 1 - cos(pi s / 2), s from 0 at the clamp to 1 at the tip (x = 0.6),
   // a cantilever's first mode roughly; otherwise a smooth step to 1 within 4 cm (a translation).
   const bool bend = argc > 8 && std::string(argv[8]) == "bend";
-  for (std::size_t k = 0; k < n; ++k) {
-    const double x = ref[2 * k];
+  const auto shape = [bend](double x) {
     const double s = std::clamp((x - 0.249) / (bend ? 0.351 : 0.04), 0.0, 1.0);
-    phi[k] = bend ? 1.0 - std::cos(0.5 * std::numbers::pi * s) : s * s * (3.0 - 2.0 * s);
-  }
+    return bend ? 1.0 - std::cos(0.5 * std::numbers::pi * s) : s * s * (3.0 - 2.0 * s);
+  };
+  for (std::size_t k = 0; k < n; ++k) phi[k] = shape(ref[2 * k]);
   const double om = 2.0 * std::numbers::pi * freq;
   // freq < 0: a generalized-alpha discrete mode of -freq rad per window (rho_inf = argv[7]):
   // d_n = a cos(theta n), v_n = Re(R a e^{i theta n}) with the Newmark ratio R = V/D.
@@ -117,8 +117,7 @@ int main(int argc, char** argv) {
         if (phi[k] > 0.999) { mt = d[2 * k + 1] * dref; vt = u[2 * k + 1] * dref; break; }
       for (int i = 0; i < nx; ++i) {
         const double x = 0.249 + (i + 0.5) * dx;
-        const double sx = std::clamp((x - 0.249) / (bend ? 0.351 : 0.04), 0.0, 1.0);
-        const double ph = bend ? 1.0 - std::cos(0.5 * std::numbers::pi * sx) : sx * sx * (3.0 - 2.0 * sx);
+        const double ph = shape(x);
         for (int j = 0; j < ny; ++j) {
           const double y = 0.19 + (j + 0.5) * dy + amp * ph * mt;
           interior += 1000.0 * sampler.velocity_v(f.solver().v(), x, y) * dx * dy;

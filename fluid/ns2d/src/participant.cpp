@@ -379,8 +379,9 @@ std::array<double, 2> CoupledFluid::total_body_force() const {
 // t_k = sigma(P_k) n_k (w^P_k / w_k), P_k = X_k + d n_k: the force per unit outline length
 // that crosses the probe polygon, whose arc lengths w^P_k exceed the outline's w_k by about
 // 1 + d kappa (20 % on the D/20 cylinder at d = 2h). Then sum_k t_k w_k = sum_k sigma n w^P_k,
-// the momentum flux through the probe polygon (the convective part rho u (u.n) and the inertia
-// of the fluid between the polygons left out; docs/fluid_ns2d.md, "Stress traction").
+// the stress part of the momentum flux through the probe polygon; the inertia of the fluid
+// between the polygons (`dmdt`) and the convective part rho u ((u - U).n) (`body_velocity`) are
+// subtracted when given (docs/fluid_ns2d.md, "Stress traction").
 std::vector<double> CoupledFluid::stress_at(const std::vector<double>& xy,
                                             const std::vector<double>* dmdt,
                                             const std::vector<double>* body_velocity) const {
