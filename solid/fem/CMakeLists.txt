@@ -8,6 +8,9 @@ add_library(partita_fem STATIC
   src/model.cpp
   src/follower_pressure.cpp
   src/follower_traction.cpp
+  src/contact.cpp
+  src/surface_contact.cpp
+  src/contact_setup.cpp
   src/linear_solver.cpp
   src/static_solver.cpp
   src/dynamic_solver.cpp

@@ -10,6 +10,12 @@ partita_add_gtest(test_fem
   LABELS unit)
 # test_ida.cpp also tests the SUNDIALS adapter, whose header is private to partita_fem.
 target_include_directories(test_fem PRIVATE ${PROJECT_SOURCE_DIR}/solid/fem/src)
+# test_fem_contact: frictionless contact (tangents against finite differences, patch tests,
+# penalty and augmented Lagrange, cutback, Hertz against its closed form; about 15 s).
+partita_add_gtest(test_fem_contact
+  SOURCES test_contact.cpp test_contact_cases.cpp test_hertz.cpp fem_test_util.cpp
+  LIBS partita_fem partita_common
+  LABELS unit)
 # test_fem_verification: the Turek-Hron CSM case files and cases/cantilever_3d at CI size against
 # the references,
 # with bounds from the convergence tables in BENCHMARKS.md (about 25 s, mostly CSM3).

@@ -311,7 +311,7 @@ SolidCase strip_case(const std::string& name, double traction, int max_iteration
                            "[[solid.traction]]\ngroup = \"tip\"\nvalue = [0.0, " +
                            std::to_string(traction) +
                            "]\n[solid.static]\nmax_iterations = " + std::to_string(max_iterations) +
-                           "\nline_search = \"none\"\n";
+                           "\nline_search = \"none\"\nmax_cutbacks = 0\n";
   const auto file = test::write_file(dir, "case.toml", text);
   return setup_solid_case(Config::load(file).table("solid"));
 }

@@ -85,6 +85,7 @@ value = [0.0, -1.0]
 // converges to the solution that 20 load steps of plain Newton reach.
 TEST(StaticSolver, LineSearchRescuesALargeLoadStep) {
   SolidCase plain = strip(2e4, 1, LineSearch::none);
+  plain.statics.max_cutbacks = 0;  // a failed step is an error at once
   EXPECT_THROW(solve_static(*plain.model, plain.loads, plain.statics), InvertedElementError);
   SolidCase ls = strip(2e4, 1, LineSearch::backtracking);
   const StaticResult r = solve_static(*ls.model, ls.loads, ls.statics);

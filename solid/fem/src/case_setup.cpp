@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "partita/common/error.hpp"
+#include "partita/fem/contact_setup.hpp"
 
 namespace partita::fem {
 
@@ -81,10 +82,11 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
 SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   std::vector<std::string> keys = {"analysis", "mesh",       "materials", "dirichlet",
                                    "traction", "pressure",   "body_force", "static",
-                                   "dynamic",  "output"};
+                                   "dynamic",  "output",     "contact"};
   keys.insert(keys.end(), over.extra_keys.begin(), over.extra_keys.end());
   s.check_keys(keys);
   SolidCase out;
+  out.statics.max_cutbacks = kDefaultMaxCutbacks;
   out.analysis = s.choice("analysis", {"static", "dynamic"}, "static") == "static"
                      ? Analysis::static_equilibrium
                      : Analysis::dynamic;
@@ -173,6 +175,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
       pr.fail("group", e.what());
     }
   }
+  add_contact_tables(s, model, out.analysis == Analysis::dynamic);
   // A static equilibrium needs every rigid-body mode held; in dynamics the mass restrains them
   // (the Newton matrix c M + K is regular), so a free body (no [[dirichlet]]) is accepted.
   const bool dynamic = out.analysis == Analysis::dynamic;
@@ -204,12 +207,15 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   }
 
   if (auto st = s.optional_table("static")) {
-    st->check_keys({"load_steps", "max_iterations", "tolerance", "line_search", "linear_solver"});
+    st->check_keys({"load_steps", "max_iterations", "tolerance", "line_search", "linear_solver",
+                    "max_cutbacks"});
     // int counters: bounded far below INT_MAX (9223372036854775807 became -1 load steps).
     out.statics.load_steps = static_cast<int>(st->integer("load_steps", 1, {.min = 1, .max = 1e6}));
     out.statics.max_iterations =
         static_cast<int>(st->integer("max_iterations", 30, {.min = 1, .max = 1e6}));
     out.statics.tolerance = st->number("tolerance", 1e-10, {.min = 0.0, .min_exclusive = true});
+    out.statics.max_cutbacks = static_cast<int>(
+        st->integer("max_cutbacks", kDefaultMaxCutbacks, {.min = 0, .max = 60}));
     out.statics.line_search =
         st->choice("line_search", {"none", "backtracking"}, "backtracking") == "none"
             ? LineSearch::none

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "partita/common/error.hpp"
+#include "partita/fem/contact.hpp"
 #include "partita/fem/element.hpp"
 #include "partita/mesh/lumped.hpp"
 
@@ -36,6 +37,11 @@ void Model::add_region(const std::string& group, std::shared_ptr<const Material>
       elements_.push_back(std::move(el));
     }
   }
+}
+
+void Model::add_contact(std::shared_ptr<Contact> contact) {
+  if (finalized_) throw Error("internal: Model::add_contact after finalize");
+  contacts_.push_back(std::move(contact));
 }
 
 void Model::constrain(const std::string& group, std::array<bool, 3> components,
@@ -118,7 +124,7 @@ void Model::finalize(RigidModes rigid_modes) {
   }
 
   rigid_mode_ = free_rigid_mode(active);
-  if (rigid_mode_ >= 0 && rigid_modes == RigidModes::must_be_restrained) {
+  if (rigid_mode_ >= 0 && rigid_modes == RigidModes::must_be_restrained && contacts_.empty()) {
     static const char* names2[3] = {"translation x", "translation y", "rotation"};
     static const char* names3[6] = {"translation x", "translation y", "translation z",
                                     "rotation x",    "rotation y",    "rotation z"};
@@ -149,6 +155,13 @@ void Model::finalize(RigidModes rigid_modes) {
         if (fp >= 0 && fq >= 0) trip.emplace_back(fp, fq, 0.0);
       }
   }
+  for (const auto& c : contacts_)
+    for (const auto& dofs : c->couplings(*this))
+      for (int p : dofs)
+        for (int q : dofs) {
+          const int fp = free_[static_cast<std::size_t>(p)], fq = free_[static_cast<std::size_t>(q)];
+          if (fp >= 0 && fq >= 0) trip.emplace_back(fp, fq, 0.0);
+        }
   const auto nf = static_cast<Eigen::Index>(num_free_);
   pattern_.resize(nf, nf);
   pattern_.setFromTriplets(trip.begin(), trip.end());
@@ -160,6 +173,7 @@ void Model::finalize(RigidModes rigid_modes) {
   }
   for (auto& f : pressures_) f.slots = slots_for(node_dofs(f.nodes));
   build_traction_curves();
+  for (auto& c : contacts_) c->bind(*this);
   finalized_ = true;
 }
 
@@ -236,6 +250,7 @@ void Model::assemble(const Eigen::VectorXd& u, Eigen::VectorXd& f_int, SparseMat
       }
   }
   if (!pressures_.empty()) assemble_pressure(u, f_int, K, load_factor);
+  for (const auto& c : contacts_) c->add(u, f_int, K);
 }
 
 Eigen::VectorXd Model::gravity_load(const Eigen::Vector3d& g, double density_offset) const {

@@ -33,7 +33,7 @@ struct SolidCase {
   std::unique_ptr<Model> model;
   Analysis analysis = Analysis::static_equilibrium;
   StaticLoads loads;
-  StaticOptions statics;
+  StaticOptions statics;  // max_cutbacks = kDefaultMaxCutbacks unless `static.max_cutbacks`
   DynamicOptions dynamics;  // analysis = "dynamic": from rest, undeformed, loads on at t = 0
   DynamicIntegrator integrator = DynamicIntegrator::generalized_alpha;
   IdaOptions ida;         // integrator = "ida"; then dynamics.time_step is the output interval
@@ -49,6 +49,8 @@ struct SolidCase {
 // `mesh.max_elements` default: a .geo whose element estimate at `mesh.size` is above it is
 // refused before meshing (docs/solid_fem.md, "Limits"); a guard against a mistyped size.
 inline constexpr double kDefaultMaxElements = 2e6;
+// `static.max_cutbacks` default: a failed load increment is halved up to 8 times (1/256 of it).
+inline constexpr int kDefaultMaxCutbacks = 8;
 
 struct CaseOverrides {
   std::optional<double> size;       // mesh.size, m

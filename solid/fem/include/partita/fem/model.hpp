@@ -34,6 +34,8 @@
 
 namespace partita::fem {
 
+class Contact;  // contact.hpp
+
 using SparseMatrix = Eigen::SparseMatrix<double>;  // column-major, int indices
 
 // Same size and the same stored entries (compressed, same row indices per column): matrices
@@ -58,6 +60,12 @@ class Model {
   // n the outward normal (the side away from the adjacent body element). Scaled by the load
   // factor. Makes the tangent unsymmetric (symmetric() = false: use LU).
   void add_follower_pressure(const std::string& group, double pressure);
+  // A contact pair or rigid-surface contact (contact.hpp), before finalize: its couplings enter
+  // the pattern, and assemble() adds its force and tangent. With a contact the rigid-body check
+  // of finalize is left out (the contact may hold the body; a mode it does not hold is a
+  // singular matrix at the first solve).
+  void add_contact(std::shared_ptr<Contact> contact);
+  const std::vector<std::shared_ptr<Contact>>& contacts() const { return contacts_; }
   // Symmetric tangent: no follower pressure and (with velocities) no viscosity.
   bool symmetric() const { return pressures_.empty() && !viscous_; }
   bool has_follower_pressure() const { return !pressures_.empty(); }
@@ -72,6 +80,7 @@ class Model {
   bool rigid_modes_free() const { return rigid_mode_ >= 0; }
 
   const Mesh& mesh() const { return mesh_; }
+  const std::vector<std::shared_ptr<const Material>>& materials() const { return materials_; }
   int dim() const { return mesh_.dim; }
   std::size_t num_dofs() const { return mesh_.nodes.size() * static_cast<std::size_t>(dim()); }
   std::size_t num_free() const { return num_free_; }
@@ -206,6 +215,7 @@ class Model {
   bool finalized_ = false;
   int rigid_mode_ = -1;  // a free rigid-body mode (finalize), -1 if none
   bool viscous_ = false;
+  std::vector<std::shared_ptr<Contact>> contacts_;
 };
 
 }  // namespace partita::fem

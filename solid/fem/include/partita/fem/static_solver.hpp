@@ -38,6 +38,10 @@ struct StaticOptions {
   int max_backtracks = 10;
   int watchdog_steps = 5;  // non-passing full steps kept in a row (>= 1; see above)
   LinearSolverKind linear_solver = LinearSolverKind::automatic;
+  // Cutback: a failed load increment is halved and retried from the last converged state, at
+  // most this many times in a row (0: a failed increment is an error at once); after 2
+  // converged increments in a row the increment doubles back toward 1 / load_steps.
+  int max_cutbacks = 0;
 };
 
 struct StaticLoads {
@@ -50,6 +54,8 @@ struct StepReport {
   std::vector<double> residuals;  // |r_f| per Newton iteration
   int backtracks = 0;        // reduced steps (line search, inverted trial state)
   int watchdog_reverts = 0;  // returns to the watchdog checkpoint
+  int cutbacks = 0;            // halvings of the load increment before this step converged
+  int multiplier_updates = 0;  // augmented-Lagrange (Uzawa) updates with a Newton solve each
 };
 
 struct StaticResult {
