@@ -302,41 +302,45 @@ TEST(Contact, AugmentedLagrangeDrivesThePenetrationBelowItsTolerance) {
 }
 
 TEST(Contact, TwoBlocksPressedTogetherTransmitTheLoad) {
-  // Upper block (nu = 0.45) on the lower (nu = 0.2), non-matching meshes (h 0.25 below, 0.15
-  // above) so the contact surface slides (the blocks expand sideways by different amounts) and
-  // the slave points fall anywhere on the master segments. Closed form: sigma_yy = -p in both,
-  // the transmitted force p W, the lower block's top at -p H (1 - nu^2)/E.
-  // Bounds: force 1e-8 relative (equilibrium: the contact carries all of the load); pressure at
-  // every point within 1 % of p (Gauss-point-to-segment does not pass the patch test exactly on
-  // non-matching meshes; measured below, about 1e-3); lower top 1e-3 relative (the same).
-  const double p = 100.0, E = 1e4;
-  Model model(mesh_from("two_blocks", two_blocks_geo(0.25, 0.15), 1, CellShape::quad));
-  model.add_region("body_low", elastic(E, 0.3), 1.0);
-  model.add_region("body_up", elastic(E, 0.3), 1.0);
-  model.constrain("bottom_low", {false, true, false}, {0, 0, 0});
-  model.constrain("left_low", {true, false, false}, {0, 0, 0});
-  model.constrain("left_up", {true, false, false}, {0, 0, 0});
-  ContactOptions o = penalty(10 * E / 0.15, "two blocks");
-  o.search_distance = 0.5;
-  auto c = make_surface_contact(model, "bottom_up", "top_low", o);
-  model.add_contact(c);
-  model.finalize();
-  StaticLoads loads{model.traction_load("top_up", Eigen::Vector3d(0, -p, 0))};
-  const StaticResult r = solve_static(model, loads, StaticOptions{});
-  const ContactSummary s = c->summary(r.u);
-  EXPECT_NEAR(s.force(1), p, 1e-8 * p);
-  EXPECT_EQ(s.active_points, s.points);
-  double dev = 0.0;
-  for (const ContactPoint& cp : c->points(r.u)) dev = std::max(dev, std::abs(cp.pressure - p) / p);
-  EXPECT_LT(dev, 1e-2);
-  const auto& top_low = model.mesh().group("top_low").nodes;
-  const double uy = r.u(static_cast<Eigen::Index>(2 * top_low.back() + 1));
-  const double exact = -p * 1.0 * (1 - 0.3 * 0.3) / E;
-  EXPECT_NEAR(uy, exact, 1e-3 * std::abs(exact));
-  // The slide: the upper block's bottom right corner moves sideways more than the lower's top.
-  std::cout << "two blocks: force " << s.force(1) << " N/m (load " << p << "), pressure "
-            << "deviation " << dev << ", lower top u_y " << uy << " m (closed form " << exact
-            << ")\n";
+  // The upper block's bottom (slave) on the lower block's top (master), non-matching meshes (h
+  // 0.25 below, 0.15 above), quad4 and quad9, frictionless, each held sideways on its left
+  // edge only. Closed form: sigma_yy = -p in both blocks (sigma_xx = 0), so the contact carries
+  // p at every point, the force p W, and the lower block's top moves by -p H (1 - nu^2) / E.
+  // Bounds 1e-8 relative (Newton's tolerance 1e-10 and round-off): the master's own shape
+  // functions (line3 on quad9) represent the uniform state exactly. Master facets taken as
+  // chords between nodes instead (the first version) gave the quad9 midside nodes the wrong
+  // share of the load and 32 % pointwise pressure error.
+  const double p = 100.0, E = 1e4, nu = 0.3;
+  for (int order : {1, 2}) {
+    Model model(mesh_from("two_blocks" + std::to_string(order), two_blocks_geo(0.25, 0.15), order,
+                          CellShape::quad));
+    model.add_region("body_low", elastic(E, nu), 1.0);
+    model.add_region("body_up", elastic(E, nu), 1.0);
+    model.constrain("bottom_low", {false, true, false}, {0, 0, 0});
+    model.constrain("left_low", {true, false, false}, {0, 0, 0});
+    model.constrain("left_up", {true, false, false}, {0, 0, 0});
+    ContactOptions o = penalty(10 * E / 0.15, "two blocks");
+    o.search_distance = 0.5;
+    auto c = make_surface_contact(model, "bottom_up", "top_low", o);
+    model.add_contact(c);
+    model.finalize();
+    StaticLoads loads{model.traction_load("top_up", Eigen::Vector3d(0, -p, 0))};
+    const StaticResult r = solve_static(model, loads, StaticOptions{});
+    const ContactSummary s = c->summary(r.u);
+    EXPECT_NEAR(s.force(1), p, 1e-8 * p) << order;
+    EXPECT_EQ(s.active_points, s.points) << order;
+    double dev = 0.0;
+    for (const ContactPoint& cp : c->points(r.u))
+      dev = std::max(dev, std::abs(cp.pressure - p) / p);
+    EXPECT_LT(dev, 1e-8) << order;
+    const auto& top_low = model.mesh().group("top_low").nodes;
+    const double uy = r.u(static_cast<Eigen::Index>(2 * top_low.back() + 1));
+    const double exact = -p * 1.0 * (1 - nu * nu) / E;
+    EXPECT_NEAR(uy, exact, 1e-8 * std::abs(exact)) << order;
+    std::cout << "two blocks, order " << order << ": force " << s.force(1) << " N/m (load " << p
+              << "), largest pressure deviation " << dev << " of p, lower top u_y " << uy
+              << " m (closed form " << exact << ")\n";
+  }
 }
 
 TEST(Contact, CutbackRescuesALoadStepThatFails) {

@@ -8,7 +8,9 @@
 // horizontal diameter; P is what the contact carries (twice the quarter's force). The contact
 // width is measured from the pressure's second moment, a^2 = 4 int p x^2 dx / int p dx (exact for
 // the elliptic profile), and from the last pressed Gauss point; the peak is the largest point
-// pressure. Refinement: the element size hc within 1.5 a of the contact point, growing to R/8.
+// pressure. Positions are the reference ones, X, as in the infinitesimal theory: measured at the
+// current x = X + u, a comes out 0.24 a/R smaller (the surface moves toward the load by
+// (1 - 2 nu)(1 + nu) P / (2 pi E)-like amounts, 1 % of a here), -1.8 % at a = 0.076 R. Refinement: the element size hc within 1.5 a of the contact point, growing to R/8.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -84,10 +86,10 @@ HertzResult hertz_cylinder(double hc, double delta, ContactMethod method, int or
   for (const ContactPoint& cp : c->points(r.u)) {
     const double f = cp.pressure * cp.weight;
     F += f * cp.normal(1);
-    M2 += f * cp.x(0) * cp.x(0);
+    M2 += f * cp.X(0) * cp.X(0);
     out.p_max = std::max(out.p_max, cp.pressure);
-    if (cp.pressure > 0) last_on = std::max(last_on, cp.x(0));
-    else first_off = std::min(first_off, cp.x(0));
+    if (cp.pressure > 0) last_on = std::max(last_on, cp.X(0));
+    else first_off = std::min(first_off, cp.X(0));
   }
   out.max_penetration = c->summary(r.u).max_penetration;
   out.P = 2.0 * F;
@@ -131,6 +133,91 @@ TEST(Hertz, DISABLED_ConvergenceOverThreeMeshes) {
     print("Hertz penalty", hc, hertz_cylinder(hc, kDelta, ContactMethod::penalty));
     print("Hertz augmented Lagrange", hc,
           hertz_cylinder(hc, kDelta, ContactMethod::augmented_lagrange));
+  }
+}
+
+// Three indentations (a / R = 0.17, 0.076, 0.034), hc = delta / 2 (BENCHMARKS.md, "Hertz
+// contact"): the closed form's a << R.
+TEST(Hertz, DISABLED_DifferenceAgainstContactWidth) {
+  for (double delta : {0.04, 0.01, 0.0025}) {
+    const double hc = 0.5 * delta;  // a grows like sqrt(delta) roughly: hc / a from 1/8 to 1/30
+    print(("Hertz augmented Lagrange, delta " + std::to_string(delta)).c_str(), hc,
+          hertz_cylinder(hc, delta, ContactMethod::augmented_lagrange));
+  }
+}
+
+// 3D: an elastic sphere (radius R) on a rigid plane, a = (3 P R / (4 E*))^(1/3) (Johnson eq.
+// 4.22 with a rigid plane), p0 = 3 P / (2 pi a^2). A quarter of the lower hemisphere (symmetry
+// planes x = 0 and z = 0), tet10, pressed by a prescribed displacement of its equator plane.
+// a from the second moment of the pressure over the contact disc, a^2 = 5 int p r^2 dA /
+// (2 int p dA) (exact for p0 sqrt(1 - r^2/a^2)), reference positions as in 2D.
+// build/bin/test_fem_contact --gtest_also_run_disabled_tests --gtest_filter='Hertz.DISABLED_Sphere*'
+TEST(Hertz, DISABLED_SphereOnRigidPlane) {
+  const double R = 1.0, E = 1.0e3, nu = 0.3, delta = 0.01;
+  for (double hc : {0.02, 0.01}) {
+    std::ostringstream geo;
+    geo << "SetFactory(\"OpenCASCADE\");\nR = " << R << "; hc = " << hc << ";\n"
+        << "Sphere(1) = {0, R, 0, R};\n"
+        << "Box(2) = {0, 0, 0, R, R, R};\n"  // x, z >= 0, below the centre: an eighth
+        << "v() = BooleanIntersection{ Volume{1}; Delete; }{ Volume{2}; Delete; };\n"
+        << "Point(100) = {0, 0, 0, hc};\n"
+        << "Field[1] = Distance; Field[1].PointsList = {100};\n"
+        << "Field[2] = Threshold; Field[2].InField = 1; Field[2].SizeMin = hc;\n"
+        << "Field[2].SizeMax = R / 6; Field[2].DistMin = 0.15 * R; Field[2].DistMax = 0.7 * R;\n"
+        << "Background Field = 2;\n"
+        << "Mesh.MeshSizeExtendFromBoundary = 0; Mesh.MeshSizeFromPoints = 0;\n"
+        << "Mesh.MeshSizeFromCurvature = 0;\n"
+        << "Physical Volume(\"ball\") = v();\n"
+        << "eps = 1e-6;\n"
+        << "Physical Surface(\"top\") = Surface In BoundingBox{-eps, R - eps, -eps, R + eps, R + eps, R + eps};\n"
+        << "Physical Surface(\"x0\") = Surface In BoundingBox{-eps, -eps, -eps, eps, R + eps, R + eps};\n"
+        << "Physical Surface(\"z0\") = Surface In BoundingBox{-eps, -eps, -eps, R + eps, R + eps, eps};\n"
+        << "all() = Boundary{ Volume{v()}; };\n"
+        << "Physical Surface(\"skin\") = all();\n";
+    const auto dir = test::scratch_dir("hertz_sphere_" + std::to_string(hc));
+    MeshSource src;
+    src.file = test::write_file(dir, "ball.geo", geo.str());
+    src.order = 2;
+    Model model(read_mesh(src));
+    model.add_region("ball", std::shared_ptr<const Material>(
+                                 make_linear_elastic(lame_lambda(E, nu), lame_mu(E, nu))),
+                     1.0);
+    model.constrain("x0", {true, false, false}, {0, 0, 0});
+    model.constrain("z0", {false, false, true}, {0, 0, 0});
+    model.constrain("top", {false, true, false}, {0, -delta, 0});
+    ContactOptions o;
+    o.name = "sphere on plane";
+    o.penalty = 10.0 * E / hc;
+    o.method = ContactMethod::augmented_lagrange;
+    o.tolerance = 1e-4 * hc;
+    auto c = make_rigid_contact(model, "skin", make_rigid_plane({0, 0, 0}, {0, 1, 0}), o);
+    model.add_contact(c);
+    model.finalize();
+    StaticOptions opt;
+    opt.load_steps = 2;
+    opt.max_cutbacks = 8;
+    StaticLoads loads{Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()))};
+    const StaticResult r = solve_static(model, loads, opt);
+    double F = 0, M2 = 0, p_max = 0;
+    for (const ContactPoint& cp : c->points(r.u)) {
+      const double f = cp.pressure * cp.weight;
+      F += f * cp.normal(1);
+      M2 += f * (cp.X(0) * cp.X(0) + cp.X(2) * cp.X(2));
+      p_max = std::max(p_max, cp.pressure);
+    }
+    const double P = 4.0 * F, Es = E / (1 - nu * nu);
+    const double a = std::sqrt(2.5 * M2 / F), a_hertz = std::cbrt(3.0 * P * R / (4.0 * Es));
+    const double p0 = 3.0 * P / (2.0 * kPi * a_hertz * a_hertz);
+    int newton = 0, updates = 0;
+    for (const auto& st : r.steps) {
+      newton += static_cast<int>(st.residuals.size()) - 1;
+      updates += st.multiplier_updates;
+    }
+    std::cout << "Hertz sphere hc = " << hc << " m (" << model.num_free() << " DOFs, " << newton
+              << " Newton iterations, " << updates << " updates): P = " << P << " N, a = " << a
+              << " m (" << 100 * (a / a_hertz - 1) << " %), Hertz a = " << a_hertz
+              << " m; p_max = " << p_max << " Pa (" << 100 * (p_max / p0 - 1)
+              << " %), Hertz p0 = " << p0 << " Pa\n";
   }
 }
 

@@ -1,17 +1,20 @@
 // Two boundary curves against each other in 2D (contact.hpp, make_surface_contact): the slave
-// curve's quadrature points projected on the master curve's segments (straight, between
-// consecutive nodes; a line3 facet is two segments, as Model::boundary_segments gives them).
+// curve's quadrature points projected on the master curve's facets (line2 or line3, with their
+// own shape functions M_b(xi), xi in [-1, 1], so that a quadratic master passes the patch test).
 //
-// Gap of a slave point x_s to the segment (x_1, x_2), a = x_2 - x_1, l = |a|, t = a / l, the
-// outward normal n = (t_y, -t_x) (the master body is on the segment's left), d = x_s - x_1:
-//   xi = d.t / l,   g = d.n.
-// Its derivatives in (d, a) (x_s, x_1, x_2 enter through d = x_s - x_1, a = x_2 - x_1):
-//   dg/dd = n,   dg/da = -xi n   (so dg/dx_1 = -(1 - xi) n, dg/dx_2 = -xi n),
-//   d2g/dd da = -t n^T / l,   d2g/da2 = xi (n t^T + t n^T) / l - g n n^T / l^2,   d2g/dd2 = 0,
-// the closed-point projection's variation included (Wriggers, Computational Contact Mechanics,
-// 2nd ed., sec. 9.1.1, written in these variables). The point's segment is the one its
-// projection falls on (0 <= xi <= 1) with the smallest |g|; a point that projects on no
-// segment (beyond a convex corner or the master's end) is not in contact.
+// Closest point: xi solves (x_s - x(xi)) . x'(xi) = 0 (Newton), x(xi) = sum_b M_b x_b; the
+// outward normal n = (t_y, -t_x) for a facet that has the master body on its left (flipped
+// otherwise), t = x' / L, L = |x'|; the gap g = (x_s - x(xi)) . n. Its gradient (the variation of
+// xi and of n drop out at the closest point) and its Hessian, with
+//   A(dz) = t . (dx_s - sum_b M_b dx_b),   B(dz) = n . sum_b M_b' dx_b,
+//   C = n . x'',   D = L^2 - g C:
+//   dg = n . (dx_s - sum_b M_b dx_b),
+//   d2g = -(C / D) A A^T - (L / D) (A B^T + B A^T) - (g / D) B B^T
+// (from dn = -t n^T dx' / L and the closest-point condition's dxi = (L A + g B) / D; for a
+// straight facet C = 0 and this is the node-to-segment form of Wriggers, Computational Contact
+// Mechanics, 2nd ed., sec. 9.1.1). The point's facet is the one its projection falls on with the
+// smallest |g|; a point that projects on no facet (beyond a convex corner or the master's end)
+// is not in contact.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -26,12 +29,32 @@ namespace partita::fem {
 namespace {
 
 using Vec2 = Eigen::Vector2d;
-using Mat2 = Eigen::Matrix2d;
+
+// A master facet: its nodes in gmsh order (line2: ends; line3: ends, midside) and the side of
+// the master body.
+struct MasterFacet {
+  std::vector<std::size_t> nodes;
+  double sign = 1.0;  // n = sign (t_y, -t_x) points out of the master body
+};
+
+// M_b, M_b' and M_b'' of line2 / line3 at xi (gmsh order: end0, end1, mid).
+void line_shapes(std::size_t n, double xi, double* M, double* dM, double* ddM) {
+  if (n == 2) {
+    M[0] = 0.5 * (1 - xi), M[1] = 0.5 * (1 + xi);
+    dM[0] = -0.5, dM[1] = 0.5;
+    ddM[0] = ddM[1] = 0.0;
+  } else {
+    M[0] = 0.5 * xi * (xi - 1), M[1] = 0.5 * xi * (xi + 1), M[2] = 1 - xi * xi;
+    dM[0] = xi - 0.5, dM[1] = xi + 0.5, dM[2] = -2 * xi;
+    ddM[0] = 1.0, ddM[1] = 1.0, ddM[2] = -2.0;
+  }
+}
 
 struct Projection {
-  int segment = -1;
-  double xi = 0.0, g = 0.0, l = 0.0;
+  int facet = -1;
+  double xi = 0.0, g = 0.0, L = 0.0, C = 0.0;
   Vec2 t, n;
+  double M[3], dM[3], ddM[3];
 };
 
 class SurfaceContact final : public Contact {
@@ -43,33 +66,44 @@ class SurfaceContact final : public Contact {
     if (model.dim() != 2)
       throw Error(options_.name + ": surface-to-surface contact is implemented in 2D only "
                                   "(so far); use a rigid-plane or rigid-cylinder contact in 3D");
-    detail::contact_facets(model, master, options_.name);  // checks the group's dimension
-    segments_ = model.boundary_segments(master);
+    // The master's facets in group order, oriented by Model::boundary_segments (which splits a
+    // line3 into two segments, counterclockwise about the body).
+    const auto facets = detail::contact_facets(model, master, options_.name);
+    const auto segments = model.boundary_segments(master);
+    std::size_t k = 0;
+    for (const auto& f : facets) {
+      MasterFacet m{f.nodes, 1.0};
+      if (f.nodes.size() > 3)
+        throw Error(options_.name + ": master facets must be line2 or line3");
+      m.sign = segments.at(k)[0] == f.nodes[0] ? 1.0 : -1.0;
+      k += f.nodes.size() - 1;
+      master_.push_back(std::move(m));
+    }
     std::size_t n = 0;
     for (const auto& f : slave_) n += f.weight.size();
     lambda_.assign(n, 0.0);
-    // Candidates: master segments within search_distance of a slave facet (bounding boxes in
-    // the reference configuration), not sharing a node with it (a body against itself).
+    // Candidates: master facets within search_distance of a slave facet (bounding boxes in the
+    // reference configuration), not sharing a node with it (a body against itself).
     const auto& X = model.mesh().nodes;
     candidates_.resize(slave_.size());
     const double s = options_.search_distance;
-    for (std::size_t i = 0; i < slave_.size(); ++i) {
-      Vec2 lo = Vec2::Constant(std::numeric_limits<double>::max()), hi = -lo;
-      for (std::size_t nd : slave_[i].nodes)
+    auto box = [&](const std::vector<std::size_t>& nodes, Vec2& lo, Vec2& hi) {
+      lo = Vec2::Constant(std::numeric_limits<double>::max());
+      hi = -lo;
+      for (std::size_t nd : nodes)
         for (int c = 0; c < 2; ++c) {
           lo(c) = std::min(lo(c), X[nd][c]);
           hi(c) = std::max(hi(c), X[nd][c]);
         }
-      for (std::size_t j = 0; j < segments_.size(); ++j) {
+    };
+    for (std::size_t i = 0; i < slave_.size(); ++i) {
+      Vec2 lo, hi, mlo, mhi;
+      box(slave_[i].nodes, lo, hi);
+      for (std::size_t j = 0; j < master_.size(); ++j) {
+        box(master_[j].nodes, mlo, mhi);
         bool near = true;
-        for (int c = 0; c < 2; ++c) {
-          const double a = X[segments_[j][0]][c], b = X[segments_[j][1]][c];
-          near = near && std::min(a, b) <= hi(c) + s && std::max(a, b) >= lo(c) - s;
-        }
-        const auto& sn = slave_[i].nodes;
-        const bool shared = std::find(sn.begin(), sn.end(), segments_[j][0]) != sn.end() ||
-                            std::find(sn.begin(), sn.end(), segments_[j][1]) != sn.end();
-        if (near && !shared) candidates_[i].push_back(static_cast<int>(j));
+        for (int c = 0; c < 2; ++c) near = near && mlo(c) <= hi(c) + s && mhi(c) >= lo(c) - s;
+        if (near && !shares_node(i, j)) candidates_[i].push_back(static_cast<int>(j));
       }
     }
   }
@@ -90,36 +124,33 @@ class SurfaceContact final : public Contact {
       for (std::size_t q = 0; q < fa.weight.size(); ++q, ++k) {
         const Eigen::Vector3d xs = detail::current_point(model_, fa, q, u);
         const Projection pr = project(i, xs.head<2>(), u);
-        if (pr.segment < 0) continue;
+        if (pr.facet < 0) continue;
         const double p = lambda_[k] - options_.penalty * pr.g;
         if (p < 0.0) continue;
         const double w = fa.weight[q];
         const double* N = fa.N.data() + q * n;
-        // Local DOFs: slave facet nodes, then the segment's two nodes.
-        const auto m = static_cast<Eigen::Index>(2 * (n + 2));
-        Eigen::VectorXd G = Eigen::VectorXd::Zero(m);
-        for (std::size_t a = 0; a < n; ++a) G.segment<2>(static_cast<Eigen::Index>(2 * a)) = N[a] * pr.n;
-        G.segment<2>(m - 4) = -(1.0 - pr.xi) * pr.n;
-        G.segment<2>(m - 2) = -pr.xi * pr.n;
-        const std::vector<int> dofs = local_dofs(i, pr.segment);
+        const std::size_t nm = master_[static_cast<std::size_t>(pr.facet)].nodes.size();
+        // Local DOFs: the slave facet's nodes, then the master facet's.
+        const auto m = static_cast<Eigen::Index>(2 * (n + nm));
+        Eigen::VectorXd G = Eigen::VectorXd::Zero(m), A = G, B = G;
+        for (std::size_t a = 0; a < n; ++a) {
+          G.segment<2>(static_cast<Eigen::Index>(2 * a)) = N[a] * pr.n;
+          A.segment<2>(static_cast<Eigen::Index>(2 * a)) = N[a] * pr.t;
+        }
+        for (std::size_t b = 0; b < nm; ++b) {
+          const auto r = static_cast<Eigen::Index>(2 * (n + b));
+          G.segment<2>(r) = -pr.M[b] * pr.n;
+          A.segment<2>(r) = -pr.M[b] * pr.t;
+          B.segment<2>(r) = pr.dM[b] * pr.n;
+        }
+        const std::vector<int> dofs = local_dofs(i, pr.facet);
         for (Eigen::Index r = 0; r < m; ++r) f(dofs[static_cast<std::size_t>(r)]) -= w * p * G(r);
         if (!K) continue;
-        // Hessian in (x_s, x_1, x_2), then x_s = sum_a N_a x_a.
-        const Mat2 Hda = -pr.t * pr.n.transpose() / pr.l;
-        const Mat2 Haa = pr.xi * (pr.n * pr.t.transpose() + pr.t * pr.n.transpose()) / pr.l -
-                         pr.g * pr.n * pr.n.transpose() / (pr.l * pr.l);
-        Eigen::Matrix<double, 2, 6> Dd, Da;
-        Dd << Mat2::Identity(), -Mat2::Identity(), Mat2::Zero();
-        Da << Mat2::Zero(), -Mat2::Identity(), Mat2::Identity();
-        const Eigen::Matrix<double, 6, 6> Hx = Dd.transpose() * Hda * Da +
-                                               Da.transpose() * Hda.transpose() * Dd +
-                                               Da.transpose() * Haa * Da;
-        Eigen::MatrixXd T = Eigen::MatrixXd::Zero(6, m);
-        for (std::size_t a = 0; a < n; ++a)
-          T.block<2, 2>(0, static_cast<Eigen::Index>(2 * a)) = N[a] * Mat2::Identity();
-        T.block<4, 4>(2, m - 4).setIdentity();
-        const Eigen::MatrixXd Ke =
-            w * (options_.penalty * G * G.transpose() - p * T.transpose() * Hx * T);
+        const double D = pr.L * pr.L - pr.g * pr.C;
+        const Eigen::MatrixXd H = -(pr.C / D) * A * A.transpose() -
+                                  (pr.L / D) * (A * B.transpose() + B * A.transpose()) -
+                                  (pr.g / D) * B * B.transpose();
+        const Eigen::MatrixXd Ke = w * (options_.penalty * G * G.transpose() - p * H);
         std::vector<int> free(dofs.size());
         for (std::size_t r = 0; r < dofs.size(); ++r)
           free[r] = model_.free_index()[static_cast<std::size_t>(dofs[r])];
@@ -139,7 +170,7 @@ class SurfaceContact final : public Contact {
         cp.x = detail::current_point(model_, fa, q, u);
         cp.weight = fa.weight[q];
         const Projection pr = project(i, cp.x.head<2>(), u);
-        if (pr.segment >= 0) {
+        if (pr.facet >= 0) {
           cp.gap = pr.g;
           cp.normal.head<2>() = pr.n;
           cp.pressure = std::max(0.0, lambda_[k] - options_.penalty * pr.g);
@@ -158,57 +189,89 @@ class SurfaceContact final : public Contact {
     const auto i = static_cast<Eigen::Index>(2 * node);
     return Vec2(X[0] + u(i), X[1] + u(i + 1));
   }
-  std::vector<int> local_dofs(std::size_t facet, int segment) const {
+  bool shares_node(std::size_t slave, std::size_t master) const {
+    const auto& sn = slave_[slave].nodes;
+    for (std::size_t nd : master_[master].nodes)
+      if (std::find(sn.begin(), sn.end(), nd) != sn.end()) return true;
+    return false;
+  }
+  std::vector<int> local_dofs(std::size_t facet, int master) const {
     std::vector<int> dofs = slave_[facet].dofs;
-    for (std::size_t nd : segments_[static_cast<std::size_t>(segment)])
+    for (std::size_t nd : master_[static_cast<std::size_t>(master)].nodes)
       for (int c = 0; c < 2; ++c) dofs.push_back(static_cast<int>(2 * nd) + c);
     return dofs;
   }
+  // The closest point of xs on master facet j (Newton on (x_s - x(xi)) . x'(xi) = 0 from the
+  // chord's projection; one step for a straight facet). facet = -1 when it falls outside.
   Projection project_on(int j, const Vec2& xs, const Eigen::VectorXd& u) const {
+    const MasterFacet& mf = master_[static_cast<std::size_t>(j)];
+    const std::size_t nm = mf.nodes.size();
+    Vec2 y[3];
+    for (std::size_t b = 0; b < nm; ++b) y[b] = node_x(mf.nodes[b], u);
     Projection pr;
-    const auto& s = segments_[static_cast<std::size_t>(j)];
-    const Vec2 x1 = node_x(s[0], u), a = node_x(s[1], u) - x1;
-    pr.l = a.norm();
-    if (!(pr.l > 0.0))
-      throw NumericalError(options_.name + ": a master segment collapsed to zero length");
-    pr.t = a / pr.l;
-    pr.n = Vec2(pr.t(1), -pr.t(0));
-    const Vec2 d = xs - x1;
-    pr.xi = d.dot(pr.t) / pr.l;
-    pr.g = d.dot(pr.n);
-    pr.segment = j;
+    const Vec2 chord = y[1] - y[0];
+    const double l2 = chord.squaredNorm();
+    if (!(l2 > 0.0))
+      throw NumericalError(options_.name + ": a master facet collapsed to zero length");
+    double xi = 2.0 * (xs - y[0]).dot(chord) / l2 - 1.0;
+    Vec2 x, dx, ddx;
+    for (int it = 0; it < 25; ++it) {
+      line_shapes(nm, xi, pr.M, pr.dM, pr.ddM);
+      x.setZero(), dx.setZero(), ddx.setZero();
+      for (std::size_t b = 0; b < nm; ++b) {
+        x += pr.M[b] * y[b];
+        dx += pr.dM[b] * y[b];
+        ddx += pr.ddM[b] * y[b];
+      }
+      const Vec2 r = xs - x;
+      const double phi = r.dot(dx), dphi = r.dot(ddx) - dx.squaredNorm();
+      const double step = -phi / dphi;
+      xi += step;
+      if (std::abs(step) < 1e-14 || nm == 2) break;
+      if (std::abs(xi) > 3.0) return pr;  // far outside the facet: not its point
+    }
+    if (xi < -1.0 || xi > 1.0) return pr;
+    line_shapes(nm, xi, pr.M, pr.dM, pr.ddM);
+    x.setZero(), dx.setZero(), ddx.setZero();
+    for (std::size_t b = 0; b < nm; ++b) {
+      x += pr.M[b] * y[b];
+      dx += pr.dM[b] * y[b];
+      ddx += pr.ddM[b] * y[b];
+    }
+    pr.L = dx.norm();
+    pr.t = dx / pr.L;
+    pr.n = mf.sign * Vec2(pr.t(1), -pr.t(0));
+    pr.xi = xi;
+    pr.g = (xs - x).dot(pr.n);
+    pr.C = pr.n.dot(ddx);
+    pr.facet = j;
     return pr;
   }
-  // The segment of slave facet `facet`'s point at xs: among the candidates the projection
-  // inside a segment with the smallest |g|, no deeper than a segment length behind it (the far
-  // side of the master body is not a contact). A point penetrating a segment that is not a
-  // candidate is an error: the pattern lacks the pair.
+  // The facet of slave facet `facet`'s point at xs: among the candidates the projection inside
+  // a facet with the smallest |g|, no deeper than the facet's chord behind it (the far side of
+  // the master body is not a contact). A point that projects on no candidate but penetrates
+  // another master facet is an error: the pattern lacks the pair.
   Projection project(std::size_t facet, const Vec2& xs, const Eigen::VectorXd& u) const {
     Projection best;
     double best_abs = std::numeric_limits<double>::infinity();
     for (int j : candidates_[facet]) {
       const Projection pr = project_on(j, xs, u);
-      if (pr.xi < 0.0 || pr.xi > 1.0 || pr.g < -pr.l) continue;
+      if (pr.facet < 0 || pr.g < -2.0 * pr.L) continue;
       if (std::abs(pr.g) < best_abs) {
         best_abs = std::abs(pr.g);
         best = pr;
       }
     }
-    if (best.segment >= 0) return best;
-    // On no candidate: a penetrated non-candidate segment means the search region was too
-    // small (otherwise the point would silently pass through the master body).
+    if (best.facet >= 0) return best;
     const auto& cand = candidates_[facet];
-    for (int j = 0; j < static_cast<int>(segments_.size()); ++j) {
-      if (std::find(cand.begin(), cand.end(), j) != cand.end()) continue;
-      const auto& s = segments_[static_cast<std::size_t>(j)];
-      const auto& sn = slave_[facet].nodes;
-      if (std::find(sn.begin(), sn.end(), s[0]) != sn.end() ||
-          std::find(sn.begin(), sn.end(), s[1]) != sn.end())
+    for (int j = 0; j < static_cast<int>(master_.size()); ++j) {
+      if (std::find(cand.begin(), cand.end(), j) != cand.end() ||
+          shares_node(facet, static_cast<std::size_t>(j)))
         continue;
       const Projection pr = project_on(j, xs, u);
-      if (pr.xi >= 0.0 && pr.xi <= 1.0 && pr.g < 0.0 && pr.g > -pr.l) {
+      if (pr.facet >= 0 && pr.g < 0.0 && pr.g > -2.0 * pr.L) {
         throw NumericalError(
-            options_.name + ": a slave point penetrates a master segment farther than "
+            options_.name + ": a slave point penetrates a master facet farther than "
                             "`search_distance` (" + std::to_string(options_.search_distance) +
             " m) from its facet in the reference configuration; raise `search_distance`");
       }
@@ -218,7 +281,7 @@ class SurfaceContact final : public Contact {
 
   const Model& model_;
   std::vector<detail::ContactFacet> slave_;
-  std::vector<std::array<std::size_t, 2>> segments_;
+  std::vector<MasterFacet> master_;
   std::vector<std::vector<int>> candidates_;  // per slave facet
 };
 
