@@ -270,6 +270,48 @@ TEST(Contact, BlockOnRigidPlaneCarriesTheLoadAsUniformPressure) {
             << p / eps << ")\n";
 }
 
+TEST(Contact, CubeOnRigidPlaneCarriesTheLoadAsUniformPressure) {
+  // The 3D patch: a tet10 unit cube under uniform pressure p on its top, on the rigid plane
+  // y = 0, held only on the symmetry planes x = 0 (u_x) and z = 0 (u_z). Closed form as in 2D
+  // (uniaxial stress): pressure p at every point of the triangle rule, force p A, penetration
+  // p / eps. Bounds 1e-8 relative (Newton's tolerance).
+  const char* cube = R"(
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 1, 1};
+eps = 1e-6;
+Physical Volume("body") = {1};
+Physical Surface("bottom") = Surface In BoundingBox{-eps, -eps, -eps, 1 + eps, eps, 1 + eps};
+Physical Surface("top") = Surface In BoundingBox{-eps, 1 - eps, -eps, 1 + eps, 1 + eps, 1 + eps};
+Physical Surface("x0") = Surface In BoundingBox{-eps, -eps, -eps, eps, 1 + eps, 1 + eps};
+Physical Surface("z0") = Surface In BoundingBox{-eps, -eps, -eps, 1 + eps, 1 + eps, eps};
+)";
+  const double p = 100.0, eps = 1e6;
+  Model model(mesh_from("patch_cube", cube, 2, CellShape::simplex, 0.4));
+  model.add_region("body", elastic(1e4, 0.3), 1.0);
+  model.constrain("x0", {true, false, false}, {0, 0, 0});
+  model.constrain("z0", {false, false, true}, {0, 0, 0});
+  auto c = make_rigid_contact(model, "bottom", make_rigid_plane({0, 0, 0}, {0, 1, 0}),
+                              penalty(eps, "cube on plane"));
+  model.add_contact(c);
+  model.finalize();
+  StaticLoads loads{model.traction_load("top", Eigen::Vector3d(0, -p, 0))};
+  const StaticResult r = solve_static(model, loads, StaticOptions{});
+  double lo = 1e300, hi = 0.0, area = 0.0;
+  for (const ContactPoint& cp : c->points(r.u)) {
+    lo = std::min(lo, cp.pressure);
+    hi = std::max(hi, cp.pressure);
+    area += cp.weight;
+  }
+  EXPECT_NEAR(area, 1.0, 1e-12);
+  EXPECT_NEAR(lo, p, 1e-8 * p);
+  EXPECT_NEAR(hi, p, 1e-8 * p);
+  const ContactSummary s = c->summary(r.u);
+  EXPECT_NEAR(s.force(1), p, 1e-8 * p);
+  EXPECT_NEAR(s.max_penetration, p / eps, 1e-8 * p / eps);
+  std::cout << "cube on plane: pressure " << lo << " .. " << hi << " Pa, area " << area
+            << " m^2, force " << s.force(1) << " N\n";
+}
+
 TEST(Contact, PenaltyPenetrationScalesAsOneOverThePenalty) {
   // Measured on the patch above: eps * penetration = p at every eps (the closed form g = -p/eps)
   // to 1e-8 relative, so the penetration falls 10x per 10x penalty.
@@ -287,10 +329,9 @@ TEST(Contact, PenaltyPenetrationScalesAsOneOverThePenalty) {
 }
 
 TEST(Contact, AugmentedLagrangeDrivesThePenetrationBelowItsTolerance) {
-  // A soft penalty (p / eps = 1e-2 m, 4 % of the block's compression... of its height) with a
-  // 1e-9 m tolerance: Uzawa updates lambda -> lambda + eps |g|; the penetration falls by the
-  // factor of the compliance ratio per update, and the answer is the exact-contact one (top
-  // u_y = -p H (1 - nu^2) / E) to 1e-9 m.
+  // A soft penalty (p / eps = 1e-2 m, 2 % of the block's height) with a 1e-9 m tolerance: the
+  // Uzawa update lambda <- lambda - eps g; on this uniform state one update gives lambda = p
+  // exactly, and the answer is the exact-contact one (top u_y = -p H (1 - nu^2) / E) to 2e-9 m.
   const double p = 100.0, eps = 1e4, tol = 1e-9, H = 0.5, E = 1e4, nu = 0.3;
   const BlockRun r = block_on_plane(p, eps, ContactMethod::augmented_lagrange, tol);
   EXPECT_LE(r.max_penetration, tol);
@@ -299,6 +340,13 @@ TEST(Contact, AugmentedLagrangeDrivesThePenetrationBelowItsTolerance) {
   EXPECT_NEAR(r.top_uy, -p * H * (1 - nu * nu) / E, 2e-9);
   std::cout << "augmented Lagrange: penetration " << r.max_penetration << " m after "
             << r.updates << " updates (penalty alone: " << p / eps << " m)\n";
+  // A tolerance the penalty solution meets already: no update, and the pressures reported are
+  // the ones the state carries (the first version updated the multipliers once more after the
+  // last check, and reported 2 p).
+  const BlockRun loose = block_on_plane(p, eps, ContactMethod::augmented_lagrange, 1.0);
+  EXPECT_EQ(loose.updates, 0);
+  EXPECT_NEAR(loose.pressure_max, p, 1e-8 * p);
+  EXPECT_NEAR(loose.force_y, p, 1e-8 * p);
 }
 
 TEST(Contact, TwoBlocksPressedTogetherTransmitTheLoad) {

@@ -247,12 +247,14 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
         std::string which;
         for (const auto& c : model.contacts()) {
           if (c->options().method != ContactMethod::augmented_lagrange) continue;
-          const double ratio = c->update_multipliers(out.u) / c->options().tolerance;
+          const double ratio = c->summary(out.u).max_penetration / c->options().tolerance;
           if (ratio > worst) {
             worst = ratio;
             which = c->options().name;
           }
         }
+        // Within the tolerance: the multipliers stay those the state was solved with (an
+        // update now would report pressures the state does not carry).
         if (worst <= 1.0) break;
         if (update >= max_updates) {
           std::ostringstream msg;
@@ -262,6 +264,9 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
               << "the tolerance or max_updates";
           throw NewtonError(msg.str(), rep);
         }
+        for (const auto& c : model.contacts())
+          if (c->options().method == ContactMethod::augmented_lagrange)
+            c->update_multipliers(out.u);
         ++rep.multiplier_updates;
         if (!newton()) {
           std::ostringstream msg;

@@ -8,7 +8,8 @@
 //   model.add_contact(c);          // before finalize: the pair's couplings enter the pattern
 //   model.finalize();              // calls c->bind(model)
 //   model.assemble(u, f, &K);      // adds every contact's force and tangent
-//   c->update_multipliers(u);      // augmented Lagrange: after each converged Newton solve
+//   c->update_multipliers(u);      // augmented Lagrange: after a converged Newton solve whose
+//                                  // penetration (summary) is above the tolerance, then solve again
 //
 // Gauss-point-to-surface (Wriggers, Computational Contact Mechanics, 2nd ed., sec. 9.1 and
 // 9.5): the contact is integrated over the reference facets of the contacting group with a
