@@ -14,7 +14,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -149,95 +148,107 @@ TEST(Hertz, DISABLED_DifferenceAgainstContactWidth) {
 // 3D: an elastic sphere (radius R) on a rigid plane, a = (3 P R / (4 E*))^(1/3) (Johnson eq.
 // 4.22 with a rigid plane), p0 = 3 P / (2 pi a^2). An eighth of the sphere (the lower
 // hemisphere's quarter, symmetry planes x = 0 and z = 0), tet10, pressed by a prescribed
-// displacement of its equator plane. (A cap of height 0.35 R, about 3 a, held flat on top,
-// gave a 12 % smaller a on every mesh: too close to the contact for the half-space solution.)
+// displacement of its equator plane.
 // a from the second moment of the pressure over the contact disc, a^2 = 5 int p r^2 dA /
 // (2 int p dA) (exact for p0 sqrt(1 - r^2/a^2)), reference positions as in 2D.
 // build/bin/test_fem_contact --gtest_also_run_disabled_tests --gtest_filter='Hertz.DISABLED_Sphere*'
-TEST(Hertz, DISABLED_SphereOnRigidPlane) {
+struct SphereResult {
+  double a = 0, a_hertz = 0, p_max = 0, p0 = 0;
+};
+
+SphereResult hertz_sphere(double hc) {
   const double R = 1.0, E = 1.0e3, nu = 0.3, delta = 0.01;
-  for (double hc : {0.03, 0.02, 0.015}) {
-    std::ostringstream geo;
-    geo << "SetFactory(\"OpenCASCADE\");\nR = " << R << "; hc = " << hc << ";\n"
-        << "Sphere(1) = {0, R, 0, R};\n"
-        << "Box(2) = {0, 0, 0, R, R, R};\n"  // x, z >= 0, below the centre: an eighth
-        << "v() = BooleanIntersection{ Volume{1}; Delete; }{ Volume{2}; Delete; };\n"
-        << "eps = 1e-6;\n"  // the cap's lowest vertex, where the sphere meets both planes
-        << "pb() = Point In BoundingBox{-eps, -eps, -eps, eps, eps, eps};\n"
-        << "Field[1] = Distance; Field[1].PointsList = {pb()};\n"
-        << "Field[2] = Threshold; Field[2].InField = 1; Field[2].SizeMin = hc;\n"
-        << "Field[2].SizeMax = R / 5; Field[2].DistMin = 0.15 * R; Field[2].DistMax = 0.6 * R;\n"
-        << "Background Field = 2;\n"
-        << "Mesh.MeshSizeExtendFromBoundary = 0; Mesh.MeshSizeFromPoints = 0;\n"
-        << "Mesh.MeshSizeFromCurvature = 0;\n"
-        << "Physical Volume(\"ball\") = v();\n"
-        << "top() = Surface In BoundingBox{-eps, R - eps, -eps, R + eps, R + eps, R + eps};\n"
-        << "x0() = Surface In BoundingBox{-eps, -eps, -eps, eps, R + eps, R + eps};\n"
-        << "z0() = Surface In BoundingBox{-eps, -eps, -eps, R + eps, R + eps, eps};\n"
-        << "Physical Surface(\"top\") = top(); Physical Surface(\"x0\") = x0();\n"
-        << "Physical Surface(\"z0\") = z0();\n"
-        // Only the spherical surface may touch: the symmetry planes' lower edges reach y = 0 too,
-        // and a contact group with them (the first version) took forces on the planes' facets
-        // (a 11 % smaller a, p_max +63 %).
-        << "skin() = Abs(Boundary{ Volume{v()}; });\n"
-        << "skin() -= {top(), x0(), z0()};\n"
-        << "Physical Surface(\"skin\") = skin();\n";
-    const auto dir = test::scratch_dir("hertz_sphere_" + std::to_string(hc));
-    MeshSource src;
-    src.file = test::write_file(dir, "ball.geo", geo.str());
-    src.order = 2;
-    Model model(read_mesh(src));
-    model.add_region("ball", std::shared_ptr<const Material>(
-                                 make_linear_elastic(lame_lambda(E, nu), lame_mu(E, nu))),
-                     1.0);
-    model.constrain("x0", {true, false, false}, {0, 0, 0});
-    model.constrain("z0", {false, false, true}, {0, 0, 0});
-    model.constrain("top", {false, true, false}, {0, -delta, 0});
-    ContactOptions o;
-    o.name = "sphere on plane";
-    // A stiffer penalty than the default (100 E / h): at 10 E / h the Uzawa updates converge
-    // slowly here (11 updates in one load step), each a Newton solve with 3D factorizations.
-    o.penalty = 100.0 * E / hc;
-    o.method = ContactMethod::augmented_lagrange;
-    o.tolerance = 1e-3 * hc;
-    auto c = make_rigid_contact(model, "skin", make_rigid_plane({0, 0, 0}, {0, 1, 0}), o);
-    model.add_contact(c);
-    model.finalize();
-    std::cout << "Hertz sphere hc = " << hc << ": " << model.num_free() << " free DOFs\n"
-              << std::flush;
-    StaticOptions opt;
-    opt.load_steps = 2;
-    opt.max_cutbacks = 8;
-    StaticLoads loads{Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()))};
-    const StaticResult r = solve_static(model, loads, opt, [](const StepReport& s, const Eigen::VectorXd&) {
-      std::cout << "  load factor " << s.load_factor << ": " << s.residuals.size() - 1
-                << " Newton iterations, " << s.multiplier_updates << " updates, " << s.cutbacks
-                << " cutbacks\n" << std::flush;
-    });
-    double F = 0, M2 = 0, p_max = 0;
-    for (const ContactPoint& cp : c->points(r.u)) {
-      const double f = cp.pressure * cp.weight;
-      F += f * cp.normal(1);
-      M2 += f * (cp.X(0) * cp.X(0) + cp.X(2) * cp.X(2));
-      p_max = std::max(p_max, cp.pressure);
-      if (std::getenv("HERTZ_PROFILE") && cp.pressure > 0)
-        std::cout << "profile " << std::hypot(cp.X(0), cp.X(2)) << " " << cp.pressure << " "
-                  << cp.weight << " " << cp.X(1) << " " << cp.gap << "\n";
-    }
-    const double P = 4.0 * F, Es = E / (1 - nu * nu);
-    const double a = std::sqrt(2.5 * M2 / F), a_hertz = std::cbrt(3.0 * P * R / (4.0 * Es));
-    const double p0 = 3.0 * P / (2.0 * kPi * a_hertz * a_hertz);
-    int newton = 0, updates = 0;
-    for (const auto& st : r.steps) {
-      newton += static_cast<int>(st.residuals.size()) - 1;
-      updates += st.multiplier_updates;
-    }
-    std::cout << "Hertz sphere hc = " << hc << " m (" << model.num_free() << " DOFs, " << newton
-              << " Newton iterations, " << updates << " updates): P = " << P << " N, a = " << a
-              << " m (" << 100 * (a / a_hertz - 1) << " %), Hertz a = " << a_hertz
-              << " m; p_max = " << p_max << " Pa (" << 100 * (p_max / p0 - 1)
-              << " %), Hertz p0 = " << p0 << " Pa\n";
+  std::ostringstream geo;
+  geo << "SetFactory(\"OpenCASCADE\");\nR = " << R << "; hc = " << hc << ";\n"
+      << "Sphere(1) = {0, R, 0, R};\n"
+      << "Box(2) = {0, 0, 0, R, R, R};\n"  // x, z >= 0, below the centre: an eighth
+      << "v() = BooleanIntersection{ Volume{1}; Delete; }{ Volume{2}; Delete; };\n"
+      << "eps = 1e-6;\n"  // the lowest vertex, where the sphere meets both planes
+      << "pb() = Point In BoundingBox{-eps, -eps, -eps, eps, eps, eps};\n"
+      << "Field[1] = Distance; Field[1].PointsList = {pb()};\n"
+      << "Field[2] = Threshold; Field[2].InField = 1; Field[2].SizeMin = hc;\n"
+      << "Field[2].SizeMax = R / 5; Field[2].DistMin = 0.15 * R; Field[2].DistMax = 0.6 * R;\n"
+      << "Background Field = 2;\n"
+      << "Mesh.MeshSizeExtendFromBoundary = 0; Mesh.MeshSizeFromPoints = 0;\n"
+      << "Mesh.MeshSizeFromCurvature = 0;\n"
+      << "Physical Volume(\"ball\") = v();\n"
+      << "top() = Surface In BoundingBox{-eps, R - eps, -eps, R + eps, R + eps, R + eps};\n"
+      << "x0() = Surface In BoundingBox{-eps, -eps, -eps, eps, R + eps, R + eps};\n"
+      << "z0() = Surface In BoundingBox{-eps, -eps, -eps, R + eps, R + eps, eps};\n"
+      << "Physical Surface(\"top\") = top(); Physical Surface(\"x0\") = x0();\n"
+      << "Physical Surface(\"z0\") = z0();\n"
+      // The contact surface is the spherical one (the symmetry planes' lower edges reach the
+      // plane too, but they are no surface of the body).
+      << "skin() = Abs(Boundary{ Volume{v()}; });\n"
+      << "skin() -= {top(), x0(), z0()};\n"
+      << "Physical Surface(\"skin\") = skin();\n";
+  const auto dir = test::scratch_dir("hertz_sphere_" + std::to_string(hc));
+  MeshSource src;
+  src.file = test::write_file(dir, "ball.geo", geo.str());
+  src.order = 2;
+  Model model(read_mesh(src));
+  model.add_region("ball", std::shared_ptr<const Material>(
+                               make_linear_elastic(lame_lambda(E, nu), lame_mu(E, nu))),
+                   1.0);
+  model.constrain("x0", {true, false, false}, {0, 0, 0});
+  model.constrain("z0", {false, false, true}, {0, 0, 0});
+  model.constrain("top", {false, true, false}, {0, -delta, 0});
+  ContactOptions o;
+  o.name = "sphere on plane";
+  // A stiffer penalty than the default (100 E / h, tolerance 1e-3 h): the penalty solution
+  // meets the tolerance with no Uzawa update (each would be a Newton solve with 3D
+  // factorizations); measured: 0 updates on every mesh.
+  o.penalty = 100.0 * E / hc;
+  o.method = ContactMethod::augmented_lagrange;
+  o.tolerance = 1e-3 * hc;
+  auto c = make_rigid_contact(model, "skin", make_rigid_plane({0, 0, 0}, {0, 1, 0}), o);
+  model.add_contact(c);
+  model.finalize();
+  std::cout << "Hertz sphere hc = " << hc << ": " << model.num_free() << " free DOFs\n"
+            << std::flush;
+  StaticOptions opt;
+  opt.load_steps = 2;
+  opt.max_cutbacks = 8;
+  StaticLoads loads{Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()))};
+  const StaticResult r =
+      solve_static(model, loads, opt, [](const StepReport& s, const Eigen::VectorXd&) {
+        std::cout << "  load factor " << s.load_factor << ": " << s.residuals.size() - 1
+                  << " Newton iterations, " << s.multiplier_updates << " updates, " << s.cutbacks
+                  << " cutbacks\n" << std::flush;
+      });
+  double F = 0, M2 = 0, p_max = 0;
+  for (const ContactPoint& cp : c->points(r.u)) {
+    const double f = cp.pressure * cp.weight;
+    F += f * cp.normal(1);
+    M2 += f * (cp.X(0) * cp.X(0) + cp.X(2) * cp.X(2));
+    p_max = std::max(p_max, cp.pressure);
   }
+  const double P = 4.0 * F, Es = E / (1 - nu * nu);
+  const double a = std::sqrt(2.5 * M2 / F), a_hertz = std::cbrt(3.0 * P * R / (4.0 * Es));
+  const double p0 = 3.0 * P / (2.0 * kPi * a_hertz * a_hertz);
+  int newton = 0, updates = 0;
+  for (const auto& st : r.steps) {
+    newton += static_cast<int>(st.residuals.size()) - 1;
+    updates += st.multiplier_updates;
+  }
+  std::cout << "Hertz sphere hc = " << hc << " m (" << model.num_free() << " DOFs, " << newton
+            << " Newton iterations, " << updates << " updates): P = " << P << " N, a = " << a
+            << " m (" << 100 * (a / a_hertz - 1) << " %), Hertz a = " << a_hertz
+            << " m; p_max = " << p_max << " Pa (" << 100 * (p_max / p0 - 1)
+            << " %), Hertz p0 = " << p0 << " Pa\n";
+  return {a, a_hertz, p_max, p0};
+}
+
+// hc = a / 3.4 (tet10): 6331 DOFs, about 6 s. Bound 2 % (the task's), measured in
+// BENCHMARKS.md, "Hertz contact" (-0.12 % and -0.61 % on this mesh).
+TEST(Hertz, SphereOnRigidPlaneMatchesTheClosedForm) {
+  const SphereResult r = hertz_sphere(0.03);
+  EXPECT_NEAR(r.a / r.a_hertz, 1.0, 0.02);
+  EXPECT_NEAR(r.p_max / r.p0, 1.0, 0.02);
+}
+
+TEST(Hertz, DISABLED_SphereOnRigidPlane) {
+  for (double hc : {0.03, 0.02, 0.015}) hertz_sphere(hc);
 }
 
 }  // namespace
