@@ -29,6 +29,7 @@
 #include "partita/common/exit_status.hpp"
 #include "partita/common/version.hpp"
 #include "partita/fem/case_setup.hpp"
+#include "partita/fem/contact.hpp"
 #include "partita/fem/field_output.hpp"
 #include "partita/fem/ida_integrator.hpp"
 #include "partita/fem/participant.hpp"
@@ -112,7 +113,7 @@ int run(int argc, char** argv) {
   }
 
   std::filesystem::create_directories(output);
-  long history_steps = 0;  // dynamic: time steps taken
+  long history_steps = 0;  // time steps (dynamic) or load steps (static) taken
   std::ofstream csv(output / sc.points_csv);
   if (!csv) throw Error("cannot write " + (output / sc.points_csv).string());
   const int d = model.dim();
@@ -235,12 +236,23 @@ int run(int argc, char** argv) {
     int step = 0;
     auto observer = [&](const StepReport& rep, const Eigen::VectorXd& u) {
       ++step;
+      ++history_steps;
       newton_sum += static_cast<long>(rep.residuals.size()) - 1;
       csv << step << "," << rep.load_factor << "," << rep.residuals.size() - 1;
       std::cout << "step " << step << " load factor " << rep.load_factor << ": "
                 << rep.residuals.size() - 1 << " Newton iterations, |r| " << std::scientific
                 << std::setprecision(3) << rep.residuals.front() << " -> " << rep.residuals.back()
                 << std::defaultfloat << "\n";
+      if (rep.cutbacks > 0 || rep.multiplier_updates > 0)
+        std::cout << "  " << rep.cutbacks << " cutbacks, " << rep.multiplier_updates
+                  << " augmented-Lagrange updates\n";
+      for (const auto& c : model.contacts()) {
+        const ContactSummary cs = c->summary(u);
+        std::cout << "  " << c->options().name << ": force (" << cs.force(0) << ", "
+                  << cs.force(1) << (d == 3 ? ", " + std::to_string(cs.force(2)) : "") << ") "
+                  << (d == 2 ? "N/m" : "N") << ", " << cs.active_points << " of " << cs.points
+                  << " points pressed, penetration " << cs.max_penetration << " m\n";
+      }
       write_points(u, true);
       if (fields) fields->write(rep.load_factor, {{"displacement", &u}});
     };
@@ -260,8 +272,8 @@ int run(int argc, char** argv) {
   std::cout << "wall time: setup " << std::chrono::duration<double>(t1 - t0).count() << " s, solve "
             << std::chrono::duration<double>(t2 - t1).count() << " s\n";
   if (record) {
-    record->set(dynamic ? "time_steps" : "load_steps",
-                dynamic ? history_steps : static_cast<long>(sc.statics.load_steps));
+    // Static: the load steps taken (more than static.load_steps after cutbacks).
+    record->set(dynamic ? "time_steps" : "load_steps", history_steps);
     record->set("newton_iterations", newton_sum);
     record->set("factorizations", static_cast<long>(factorizations));
     record->set("solve_seconds", std::chrono::duration<double>(t2 - t1).count());

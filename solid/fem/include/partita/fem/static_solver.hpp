@@ -1,6 +1,9 @@
 #pragma once
 // Static equilibrium  f_int(u) = lambda f_ext,  u = lambda u_bar on prescribed DOFs, for load
-// factors lambda = k / n, k = 1..n (load stepping), each solved by Newton's method
+// factors lambda = k / n, k = 1..n (load stepping; a failed increment is halved and retried,
+// up to max_cutbacks times in a row, and regrown after two converged ones; with augmented-
+// Lagrange contact each load step repeats Newton after Uzawa updates of the contact pressures
+// until the penetration is within tolerance, contact.hpp), each solved by Newton's method
 //   K_ff(u^i) du = -r_f(u^i),   u^{i+1} = u^i + alpha du,
 // globalized by a watchdog (non-monotone) line search: the full step alpha = 1 is taken even
 // when it raises |r|. A step *passes* when |r_trial|^2 <= (1 - 2c alpha) ref^2 (c = 1e-4), ref
