@@ -421,5 +421,57 @@ TEST(Contact, CutbackRescuesALoadStepThatFails) {
   std::cout << "cutback: " << r.steps.size() << " load steps, " << cuts << " cutbacks\n";
 }
 
+TEST(Contact, TwoBlocksCollideAndReboundInDynamics) {
+  // Two unit blocks (rho 1000 kg/m^3, E 1e6 Pa, quad4) 0.01 m apart, moving toward each other
+  // at 0.1 m/s, surface-to-surface penalty contact eps = 3e4 Pa/m, generalized-alpha with
+  // rho_inf = 1 and no load: the contact spring k = eps W on the reduced mass m/2 = 500 kg/m
+  // gives a contact of half a period pi sqrt(m / (2 k)) = 0.40 s, six times a block's wave
+  // transit 2 H / c = 0.063 s, so the blocks part again with nearly their speeds. The pair's
+  // contact forces cancel (slave and master shares of each point's force sum to zero), so the
+  // total momentum stays 0. Bounds: momentum 1e-10 of one block's (round-off and Newton's
+  // tolerance); each block's speed after parting within 5 % of 0.1 m/s, reversed (measured).
+  const double v = 0.1;
+  Model model(mesh_from("collide", two_blocks_geo(0.25, 0.25, 0.01), 1, CellShape::quad));
+  model.add_region("body_low", elastic(1e6, 0.3), 1000.0);
+  model.add_region("body_up", elastic(1e6, 0.3), 1000.0);
+  ContactOptions o = penalty(3e4, "collision");
+  o.search_distance = 0.3;
+  auto c = make_surface_contact(model, "bottom_up", "top_low", o);
+  model.add_contact(c);
+  model.finalize(Model::RigidModes::allowed);
+  DynamicOptions dyn;
+  dyn.time_step = 2.5e-3;
+  GeneralizedAlpha ga(model, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs())),
+                      dyn);
+  const auto& up = model.mesh().group("body_up").nodes;
+  const auto& low = model.mesh().group("body_low").nodes;
+  Eigen::VectorXd u0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs())), v0 = u0;
+  for (std::size_t n : up) v0(static_cast<Eigen::Index>(2 * n + 1)) = -v;
+  for (std::size_t n : low) v0(static_cast<Eigen::Index>(2 * n + 1)) = v;
+  ga.start(u0, v0);
+  const Eigen::VectorXd w = model.nodal_volumes();
+  auto momentum = [&](const std::vector<std::size_t>& nodes) {
+    double s = 0.0;
+    for (std::size_t n : nodes)
+      s += 1000.0 * w(static_cast<Eigen::Index>(n)) * ga.v()(static_cast<Eigen::Index>(2 * n + 1));
+    return s;
+  };
+  bool touched = false;
+  double worst = 0.0;
+  while (ga.time() < 0.6 - 1e-12) {
+    ga.step();
+    touched = touched || c->summary(ga.u()).active_points > 0;
+    worst = std::max(worst, std::abs(momentum(up) + momentum(low)));
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_EQ(c->summary(ga.u()).active_points, 0);
+  EXPECT_LT(worst, 1e-10 * 1000.0 * v);
+  const double v_up = momentum(up) / 1000.0, v_low = momentum(low) / 1000.0;
+  EXPECT_NEAR(v_up, v, 0.05 * v);
+  EXPECT_NEAR(v_low, -v, 0.05 * v);
+  std::cout << "collision: speeds after parting " << v_up << ", " << v_low << " m/s (in: -+"
+            << v << "), largest total momentum " << worst << " kg m/s per m\n";
+}
+
 }  // namespace
 }  // namespace partita::fem
