@@ -117,8 +117,8 @@ TEST(Contact, RigidTangentsMatchFiniteDifferences) {
     Model model(mesh_from("fd_block" + std::to_string(order), block_geo(1, 1, 0, 0.4), order,
                           CellShape::quad));
     model.add_region("body", mat, 1.0);
-    auto plane = make_rigid_contact(model, "bottom",
-                                    make_rigid_plane({0, 0.01, 0}, {0.1, 1, 0}), penalty(1e4, "p"));
+    auto plane = make_rigid_contact(model, "bottom", make_rigid_plane({0, 0.01, 0}, {0.1, 1, 0}),
+                                    penalty(1e4, "p"));
     // Outside a circle below the block (a roller), inside a large circle around it (a tube).
     auto roller = make_rigid_contact(model, "bottom",
                                      make_rigid_cylinder({0.5, -0.6, 0}, {0, 0, 1}, 0.62, true),
@@ -338,8 +338,8 @@ TEST(Contact, AugmentedLagrangeDrivesThePenetrationBelowItsTolerance) {
   EXPECT_GT(r.updates, 0);
   EXPECT_NEAR(r.pressure_min, p, 1e-6 * p);
   EXPECT_NEAR(r.top_uy, -p * H * (1 - nu * nu) / E, 2e-9);
-  std::cout << "augmented Lagrange: penetration " << r.max_penetration << " m after "
-            << r.updates << " updates (penalty alone: " << p / eps << " m)\n";
+  std::cout << "augmented Lagrange: penetration " << r.max_penetration << " m after " << r.updates
+            << " updates (penalty alone: " << p / eps << " m)\n";
   // A tolerance the penalty solution meets already: no update, and the pressures reported are
   // the ones the state carries (the first version updated the multipliers once more after the
   // last check, and reported 2 p).
@@ -399,9 +399,9 @@ TEST(Contact, CutbackRescuesALoadStepThatFails) {
     Model model(mesh_from("cutback", block_geo(1, 0.5, 0, 0.1), 2, CellShape::quad));
     model.add_region("body", elastic(1e4, 0.3), 1.0);
     model.constrain("top", {true, true, false}, {0, -0.05, 0});
-    model.add_contact(make_rigid_contact(
-        model, "bottom", make_rigid_cylinder({0.5, -1.0, 0}, {0, 0, 1}, 1.0, true),
-        penalty(1e6, "roller")));
+    model.add_contact(make_rigid_contact(model, "bottom",
+                                         make_rigid_cylinder({0.5, -1.0, 0}, {0, 0, 1}, 1.0, true),
+                                         penalty(1e6, "roller")));
     model.finalize();
     StaticOptions opt;
     opt.load_steps = steps;
@@ -469,8 +469,8 @@ TEST(Contact, TwoBlocksCollideAndReboundInDynamics) {
   const double v_up = momentum(up) / 1000.0, v_low = momentum(low) / 1000.0;
   EXPECT_NEAR(v_up, v, 0.05 * v);
   EXPECT_NEAR(v_low, -v, 0.05 * v);
-  std::cout << "collision: speeds after parting " << v_up << ", " << v_low << " m/s (in: -+"
-            << v << "), largest total momentum " << worst << " kg m/s per m\n";
+  std::cout << "collision: speeds after parting " << v_up << ", " << v_low << " m/s (in: -+" << v
+            << "), largest total momentum " << worst << " kg m/s per m\n";
 }
 
 }  // namespace

@@ -26,7 +26,8 @@ Physical Curve("left") = {4};
 std::string base_case(const std::string& contact, const std::string& analysis = "static") {
   return R"(
 [solid]
-analysis = ")" + analysis + R"("
+analysis = ")" +
+         analysis + R"("
 [solid.mesh]
 file = "block.geo"
 order = 2
@@ -85,49 +86,60 @@ method = "augmented-lagrange"
 }
 
 TEST(ContactCase, BadTablesNameTheKey) {
-  const std::string plane = "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"bottom\"\n"
-                            "point = [0.0, 0.0]\nnormal = [0.0, 1.0]\n";
+  const std::string plane =
+      "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"bottom\"\n"
+      "point = [0.0, 0.0]\nnormal = [0.0, 1.0]\n";
   struct Row {
     const char* name;
     std::string text;
     std::vector<std::string> expect;
   };
   const std::vector<Row> rows = {
-      {"kind", "[[solid.contact]]\nkind = \"rigid-plain\"\ngroup = \"bottom\"\n",
+      {"kind",
+       "[[solid.contact]]\nkind = \"rigid-plain\"\ngroup = \"bottom\"\n",
        {"kind", "rigid-plane"}},
-      {"group", "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"botom\"\npoint = [0.0, "
-                "0.0]\nnormal = [0.0, 1.0]\n",
+      {"group",
+       "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"botom\"\npoint = [0.0, "
+       "0.0]\nnormal = [0.0, 1.0]\n",
        {"group", "bottom"}},
-      {"surface_group", "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"body\"\npoint = "
-                        "[0.0, 0.0]\nnormal = [0.0, 1.0]\n",
+      {"surface_group",
+       "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"body\"\npoint = "
+       "[0.0, 0.0]\nnormal = [0.0, 1.0]\n",
        {"group", "boundary"}},
-      {"normal", "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"bottom\"\npoint = [0.0, "
-                 "0.0]\nnormal = [0.0, 0.0]\n",
+      {"normal",
+       "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"bottom\"\npoint = [0.0, "
+       "0.0]\nnormal = [0.0, 0.0]\n",
        {"normal", "zero"}},
-      {"components", "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"bottom\"\npoint = "
-                     "[0.0, 0.0, 0.0]\nnormal = [0.0, 1.0]\n",
+      {"components",
+       "[[solid.contact]]\nkind = \"rigid-plane\"\ngroup = \"bottom\"\npoint = "
+       "[0.0, 0.0, 0.0]\nnormal = [0.0, 1.0]\n",
        {"point", "2 components"}},
-      {"both_penalties", plane + "penalty = 1e6\npenalty_scale = 10.0\n",
+      {"both_penalties",
+       plane + "penalty = 1e6\npenalty_scale = 10.0\n",
        {"penalty_scale", "not both"}},
       {"negative_penalty", plane + "penalty = -1.0\n", {"penalty"}},
-      {"tolerance_without_al", plane + "tolerance = 1e-6\n",
-       {"tolerance", "augmented-lagrange"}},
+      {"tolerance_without_al", plane + "tolerance = 1e-6\n", {"tolerance", "augmented-lagrange"}},
       {"unknown_key", plane + "radius = 1.0\n", {"radius"}},
-      {"radius", "[[solid.contact]]\nkind = \"rigid-cylinder\"\ngroup = \"bottom\"\npoint = "
-                 "[0.5, -1.0]\nradius = 0.0\n",
+      {"radius",
+       "[[solid.contact]]\nkind = \"rigid-cylinder\"\ngroup = \"bottom\"\npoint = "
+       "[0.5, -1.0]\nradius = 0.0\n",
        {"radius"}},
-      {"axis_2d", "[[solid.contact]]\nkind = \"rigid-cylinder\"\ngroup = \"bottom\"\npoint = "
-                  "[0.5, -1.0]\nradius = 1.0\naxis = [0.0, 1.0]\n",
+      {"axis_2d",
+       "[[solid.contact]]\nkind = \"rigid-cylinder\"\ngroup = \"bottom\"\npoint = "
+       "[0.5, -1.0]\nradius = 1.0\naxis = [0.0, 1.0]\n",
        {"axis", "2D"}},
-      {"side", "[[solid.contact]]\nkind = \"rigid-cylinder\"\ngroup = \"bottom\"\npoint = "
-               "[0.5, -1.0]\nradius = 1.0\nside = \"inner\"\n",
+      {"side",
+       "[[solid.contact]]\nkind = \"rigid-cylinder\"\ngroup = \"bottom\"\npoint = "
+       "[0.5, -1.0]\nradius = 1.0\nside = \"inner\"\n",
        {"side", "inside"}},
-      {"master", "[[solid.contact]]\nkind = \"surface-to-surface\"\nslave = \"bottom\"\n",
+      {"master",
+       "[[solid.contact]]\nkind = \"surface-to-surface\"\nslave = \"bottom\"\n",
        {"master"}},
   };
   for (const Row& row : rows) {
     const std::string msg = error_of(row.name, base_case(row.text));
-    for (const auto& e : row.expect) EXPECT_NE(msg.find(e), std::string::npos) << row.name << ": " << msg;
+    for (const auto& e : row.expect)
+      EXPECT_NE(msg.find(e), std::string::npos) << row.name << ": " << msg;
   }
   // Augmented Lagrange is a static method.
   std::string dyn = base_case(plane + "method = \"augmented-lagrange\"\n", "dynamic") +
@@ -172,13 +184,15 @@ end_time = 0.15
   GeneralizedAlpha ga(model, sc.loads.force, sc.dynamics);
   Eigen::VectorXd u0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()));
   Eigen::VectorXd v0 = u0;
-  for (std::size_t n = 0; n < model.mesh().nodes.size(); ++n) v0(static_cast<Eigen::Index>(2 * n + 1)) = -1.0;
+  for (std::size_t n = 0; n < model.mesh().nodes.size(); ++n)
+    v0(static_cast<Eigen::Index>(2 * n + 1)) = -1.0;
   ga.start(u0, v0);
   const Eigen::VectorXd mass_weights = model.nodal_volumes();
   auto mean_vy = [&]() {
     double s = 0, w = 0;
     for (std::size_t n = 0; n < model.mesh().nodes.size(); ++n) {
-      s += mass_weights(static_cast<Eigen::Index>(n)) * ga.v()(static_cast<Eigen::Index>(2 * n + 1));
+      s +=
+          mass_weights(static_cast<Eigen::Index>(n)) * ga.v()(static_cast<Eigen::Index>(2 * n + 1));
       w += mass_weights(static_cast<Eigen::Index>(n));
     }
     return s / w;

@@ -10,7 +10,8 @@
 // the elliptic profile), and from the last pressed Gauss point; the peak is the largest point
 // pressure. Positions are the reference ones, X, as in the infinitesimal theory: measured at the
 // current x = X + u, a comes out 0.24 a/R smaller (the surface moves toward the load by
-// (1 - 2 nu)(1 + nu) P / (2 pi E)-like amounts, 1 % of a here), -1.8 % at a = 0.076 R. Refinement: the element size hc within 1.5 a of the contact point, growing to R/8.
+// (1 - 2 nu)(1 + nu) P / (2 pi E)-like amounts, 1 % of a here), -1.8 % at a = 0.076 R. Refinement:
+// the element size hc within 1.5 a of the contact point, growing to R/8.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,10 +28,10 @@ namespace partita::fem {
 namespace {
 
 struct HertzResult {
-  double P = 0;            // N/m, the full cylinder's load
-  double a_moment = 0;     // m
-  double a_edge = 0;       // m, midway between the last pressed and the first free point
-  double p_max = 0;        // Pa
+  double P = 0;         // N/m, the full cylinder's load
+  double a_moment = 0;  // m
+  double a_edge = 0;    // m, midway between the last pressed and the first free point
+  double p_max = 0;     // Pa
   double a_hertz = 0, p0_hertz = 0;
   double max_penetration = 0;
   int updates = 0, dofs = 0, newton = 0;
@@ -57,16 +58,17 @@ HertzResult hertz_cylinder(double hc, double delta, ContactMethod method, int or
   src.file = test::write_file(dir, "disc.geo", geo.str());
   src.order = order;
   Model model(read_mesh(src));
-  model.add_region("disc", std::shared_ptr<const Material>(
-                               make_linear_elastic(lame_lambda(E, nu), lame_mu(E, nu))),
-                   1.0);
+  model.add_region(
+      "disc",
+      std::shared_ptr<const Material>(make_linear_elastic(lame_lambda(E, nu), lame_mu(E, nu))),
+      1.0);
   model.constrain("axis", {true, false, false}, {0, 0, 0});
   model.constrain("top", {false, true, false}, {0, -delta, 0});
   ContactOptions o;
   o.name = "cylinder on plane";
   o.penalty = 10.0 * E / hc;  // the case files' default scale (contact_setup.hpp)
   o.method = method;
-  o.tolerance = 1e-4 * hc;    // the case files' default tolerance
+  o.tolerance = 1e-4 * hc;  // the case files' default tolerance
   auto c = make_rigid_contact(model, "arc", make_rigid_plane({0, 0, 0}, {0, 1, 0}), o);
   model.add_contact(c);
   model.finalize();
@@ -87,8 +89,10 @@ HertzResult hertz_cylinder(double hc, double delta, ContactMethod method, int or
     F += f * cp.normal(1);
     M2 += f * cp.X(0) * cp.X(0);
     out.p_max = std::max(out.p_max, cp.pressure);
-    if (cp.pressure > 0) last_on = std::max(last_on, cp.X(0));
-    else first_off = std::min(first_off, cp.X(0));
+    if (cp.pressure > 0)
+      last_on = std::max(last_on, cp.X(0));
+    else
+      first_off = std::min(first_off, cp.X(0));
   }
   out.max_penetration = c->summary(r.u).max_penetration;
   out.P = 2.0 * F;
@@ -151,7 +155,8 @@ TEST(Hertz, DISABLED_DifferenceAgainstContactWidth) {
 // displacement of its equator plane.
 // a from the second moment of the pressure over the contact disc, a^2 = 5 int p r^2 dA /
 // (2 int p dA) (exact for p0 sqrt(1 - r^2/a^2)), reference positions as in 2D.
-// build/bin/test_fem_contact --gtest_also_run_disabled_tests --gtest_filter='Hertz.DISABLED_Sphere*'
+// build/bin/test_fem_contact --gtest_also_run_disabled_tests
+// --gtest_filter='Hertz.DISABLED_Sphere*'
 struct SphereResult {
   double a = 0, a_hertz = 0, p_max = 0, p0 = 0;
 };
@@ -187,9 +192,10 @@ SphereResult hertz_sphere(double hc) {
   src.file = test::write_file(dir, "ball.geo", geo.str());
   src.order = 2;
   Model model(read_mesh(src));
-  model.add_region("ball", std::shared_ptr<const Material>(
-                               make_linear_elastic(lame_lambda(E, nu), lame_mu(E, nu))),
-                   1.0);
+  model.add_region(
+      "ball",
+      std::shared_ptr<const Material>(make_linear_elastic(lame_lambda(E, nu), lame_mu(E, nu))),
+      1.0);
   model.constrain("x0", {true, false, false}, {0, 0, 0});
   model.constrain("z0", {false, false, true}, {0, 0, 0});
   model.constrain("top", {false, true, false}, {0, -delta, 0});
@@ -214,7 +220,8 @@ SphereResult hertz_sphere(double hc) {
       solve_static(model, loads, opt, [](const StepReport& s, const Eigen::VectorXd&) {
         std::cout << "  load factor " << s.load_factor << ": " << s.residuals.size() - 1
                   << " Newton iterations, " << s.multiplier_updates << " updates, " << s.cutbacks
-                  << " cutbacks\n" << std::flush;
+                  << " cutbacks\n"
+                  << std::flush;
       });
   double F = 0, M2 = 0, p_max = 0;
   for (const ContactPoint& cp : c->points(r.u)) {

@@ -56,8 +56,8 @@ std::vector<ContactFacet> contact_facets(const Model& model, const std::string& 
       std::vector<double> N(npe), dN(npe * static_cast<std::size_t>(rd));
       for (const auto& qp : rule) {
         shape_functions(blk.type, qp.xi, N.data(), dN.data());
-        const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                                             Eigen::RowMajor>>
+        const Eigen::Map<
+            const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
             dNm(dN.data(), static_cast<Eigen::Index>(npe), rd);
         const Eigen::MatrixXd T = X.transpose() * dNm;
         const double dA = rd == 1 ? T.col(0).norm() : area_vector(T).norm();
@@ -88,7 +88,8 @@ Eigen::Vector3d current_point(const Model& model, const ContactFacet& f, std::si
   Eigen::Vector3d x = f.X[q];
   for (std::size_t a = 0; a < n; ++a)
     for (int c = 0; c < d; ++c)
-      x(c) += f.N[q * n + a] * u(f.dofs[a * static_cast<std::size_t>(d) + static_cast<std::size_t>(c)]);
+      x(c) +=
+          f.N[q * n + a] * u(f.dofs[a * static_cast<std::size_t>(d) + static_cast<std::size_t>(c)]);
   return x;
 }
 
@@ -99,9 +100,10 @@ void add_entry(SparseMatrix& K, int row, int col, double v, const std::string& w
   const int* end = inner + outer[col + 1];
   const int* pos = std::lower_bound(begin, end, row);
   if (pos == end || *pos != row)
-    throw NumericalError(what + ": a contact point reached a master facet outside its search "
-                                "region (the tangent's pattern has no entry for the pair); "
-                                "raise `search_distance` of that [[contact]] table");
+    throw NumericalError(what +
+                         ": a contact point reached a master facet outside its search "
+                         "region (the tangent's pattern has no entry for the pair); "
+                         "raise `search_distance` of that [[contact]] table");
   K.valuePtr()[pos - inner] += v;
 }
 
@@ -140,8 +142,10 @@ class RigidPlane final : public RigidSurface {
 class RigidCylinder final : public RigidSurface {
  public:
   RigidCylinder(const Eigen::Vector3d& c, const Eigen::Vector3d& a, double R, bool outside)
-      : c_(c), P_(Eigen::Matrix3d::Identity() - a.normalized() * a.normalized().transpose()),
-        R_(R), sign_(outside ? 1.0 : -1.0) {}
+      : c_(c),
+        P_(Eigen::Matrix3d::Identity() - a.normalized() * a.normalized().transpose()),
+        R_(R),
+        sign_(outside ? 1.0 : -1.0) {}
   void gap(const Eigen::Vector3d& x, double& g, Eigen::Vector3d& n,
            Eigen::Matrix3d& H) const override {
     const Eigen::Vector3d v = P_ * (x - c_);
@@ -164,7 +168,9 @@ class RigidContact final : public Contact {
  public:
   RigidContact(const Model& model, const std::string& group,
                std::shared_ptr<const RigidSurface> surface, ContactOptions options)
-      : Contact(std::move(options)), model_(model), surface_(std::move(surface)),
+      : Contact(std::move(options)),
+        model_(model),
+        surface_(std::move(surface)),
         facets_(detail::contact_facets(model, group, options_.name)) {
     std::size_t n = 0;
     for (const auto& f : facets_) n += f.weight.size();
@@ -194,7 +200,9 @@ class RigidContact final : public Contact {
         const double w = fa.weight[q];
         const double* N = fa.N.data() + q * n;
         for (std::size_t a = 0; a < n; ++a)
-          for (int c = 0; c < d; ++c) f(fa.dofs[a * static_cast<std::size_t>(d) + static_cast<std::size_t>(c)]) -= w * p * N[a] * nrm(c);
+          for (int c = 0; c < d; ++c)
+            f(fa.dofs[a * static_cast<std::size_t>(d) + static_cast<std::size_t>(c)]) -=
+                w * p * N[a] * nrm(c);
         if (!K) continue;
         for (std::size_t a = 0; a < n; ++a)
           for (std::size_t b = 0; b < n; ++b)

@@ -12,13 +12,13 @@
 namespace partita::fem::detail {
 
 struct ContactFacet {
-  std::size_t id = 0;               // gmsh element tag
+  std::size_t id = 0;  // gmsh element tag
   std::vector<std::size_t> nodes;
-  std::vector<int> dofs;            // dim * node + c
-  std::vector<int> free;            // free index per dof, -1 prescribed (bind)
-  std::vector<double> N;            // per point, nodes values each
-  std::vector<double> weight;       // per point: quadrature weight * reference dA (m or m^2)
-  std::vector<Eigen::Vector3d> X;   // per point, reference position
+  std::vector<int> dofs;           // dim * node + c
+  std::vector<int> free;           // free index per dof, -1 prescribed (bind)
+  std::vector<double> N;           // per point, nodes values each
+  std::vector<double> weight;      // per point: quadrature weight * reference dA (m or m^2)
+  std::vector<Eigen::Vector3d> X;  // per point, reference position
 };
 
 // The facets of a boundary group (dim - 1), each with a Gauss rule of degree 2p + 2 (line3: 4

@@ -1,13 +1,14 @@
 // The `[[contact]]` tables of a solid's settings (docs/solid_fem.md, "Contact"): each becomes a
 // Contact added to the model before it is finalized. Every value goes through partita::Config,
 // so errors name the file, the table and the key.
+#include "partita/fem/contact_setup.hpp"
+
 #include <Eigen/Core>
 #include <cmath>
 #include <sstream>
 
 #include "partita/common/error.hpp"
 #include "partita/fem/contact.hpp"
-#include "partita/fem/contact_setup.hpp"
 
 namespace partita::fem {
 
@@ -36,9 +37,10 @@ std::string boundary_group(const Config& c, const std::string& key, const Mesh& 
     }
   }
   if (mesh.group(name).dim != mesh.dim - 1)
-    c.fail(key, "a contact surface is a boundary (" + std::string(mesh.dim == 2 ? "curve" : "surface") +
-                    ") group; `" + name + "` has dimension " +
-                    std::to_string(mesh.group(name).dim) + "; the mesh has " + mesh.group_list());
+    c.fail(key, "a contact surface is a boundary (" +
+                    std::string(mesh.dim == 2 ? "curve" : "surface") + ") group; `" + name +
+                    "` has dimension " + std::to_string(mesh.group(name).dim) + "; the mesh has " +
+                    mesh.group_list());
   return name;
 }
 
@@ -62,19 +64,22 @@ void add_contact_tables(const Config& settings, Model& model, bool dynamic) {
     ++index;
     const std::string kind =
         c.choice("kind", {"rigid-plane", "rigid-cylinder", "surface-to-surface"});
-    std::vector<std::string> keys = {"kind",      "method",      "penalty", "penalty_scale",
-                                     "tolerance", "max_updates"};
+    std::vector<std::string> keys = {"kind",          "method",    "penalty",
+                                     "penalty_scale", "tolerance", "max_updates"};
     if (kind == "rigid-plane") keys.insert(keys.end(), {"group", "point", "normal"});
-    if (kind == "rigid-cylinder") keys.insert(keys.end(), {"group", "point", "axis", "radius", "side"});
-    if (kind == "surface-to-surface") keys.insert(keys.end(), {"slave", "master", "search_distance"});
+    if (kind == "rigid-cylinder")
+      keys.insert(keys.end(), {"group", "point", "axis", "radius", "side"});
+    if (kind == "surface-to-surface")
+      keys.insert(keys.end(), {"slave", "master", "search_distance"});
     c.check_keys(keys);
 
     ContactOptions opt;
     std::vector<std::string> groups;
     if (kind == "surface-to-surface") {
       if (dim != 2)
-        c.fail("kind", "surface-to-surface contact is implemented for 2D meshes only (so far); "
-                       "in 3D use rigid-plane or rigid-cylinder");
+        c.fail("kind",
+               "surface-to-surface contact is implemented for 2D meshes only (so far); "
+               "in 3D use rigid-plane or rigid-cylinder");
       groups = {boundary_group(c, "slave", mesh), boundary_group(c, "master", mesh)};
     } else {
       groups = {boundary_group(c, "group", mesh)};
@@ -88,18 +93,20 @@ void add_contact_tables(const Config& settings, Model& model, bool dynamic) {
     if (c.has("penalty")) {
       opt.penalty = c.number("penalty", {.min = 0.0, .min_exclusive = true});
     } else {
-      const double scale = c.number("penalty_scale", kDefaultPenaltyScale,
-                                    {.min = 0.0, .min_exclusive = true});
+      const double scale =
+          c.number("penalty_scale", kDefaultPenaltyScale, {.min = 0.0, .min_exclusive = true});
       opt.penalty = scale * largest_modulus(model) / h;
     }
     if (!std::isfinite(opt.penalty))
-      c.fail(c.has("penalty") ? "penalty" : "penalty_scale", "gives a penalty beyond the double range");
+      c.fail(c.has("penalty") ? "penalty" : "penalty_scale",
+             "gives a penalty beyond the double range");
     const bool augmented =
         c.choice("method", {"penalty", "augmented-lagrange"}, "penalty") == "augmented-lagrange";
     opt.method = augmented ? ContactMethod::augmented_lagrange : ContactMethod::penalty;
     if (augmented && dynamic)
-      c.fail("method", "augmented-lagrange updates are made between static solves; a dynamic "
-                       "analysis takes method = \"penalty\"");
+      c.fail("method",
+             "augmented-lagrange updates are made between static solves; a dynamic "
+             "analysis takes method = \"penalty\"");
     for (const char* k : {"tolerance", "max_updates"})
       if (!augmented && c.has(k))
         c.fail(k, "is an augmented-Lagrange setting; it needs method = \"augmented-lagrange\"");
@@ -110,13 +117,15 @@ void add_contact_tables(const Config& settings, Model& model, bool dynamic) {
     std::shared_ptr<Contact> contact;
     if (kind == "rigid-plane") {
       const Eigen::Vector3d n = vector_key(c, "normal", dim);
-      if (!(n.norm() > 0.0)) c.fail("normal", "the normal must not be zero (it points to the body)");
-      contact = make_rigid_contact(model, groups[0], make_rigid_plane(vector_key(c, "point", dim), n),
-                                   opt);
+      if (!(n.norm() > 0.0))
+        c.fail("normal", "the normal must not be zero (it points to the body)");
+      contact = make_rigid_contact(model, groups[0],
+                                   make_rigid_plane(vector_key(c, "point", dim), n), opt);
     } else if (kind == "rigid-cylinder") {
       Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
       if (dim == 2 && c.has("axis"))
-        c.fail("axis", "in 2D the cylinder is a circle about `point` (the axis is z); remove `axis`");
+        c.fail("axis",
+               "in 2D the cylinder is a circle about `point` (the axis is z); remove `axis`");
       if (dim == 3) {
         axis = vector_key(c, "axis", 3);
         if (!(axis.norm() > 0.0)) c.fail("axis", "the axis must not be zero");

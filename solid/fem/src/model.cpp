@@ -159,7 +159,8 @@ void Model::finalize(RigidModes rigid_modes) {
     for (const auto& dofs : c->couplings(*this))
       for (int p : dofs)
         for (int q : dofs) {
-          const int fp = free_[static_cast<std::size_t>(p)], fq = free_[static_cast<std::size_t>(q)];
+          const int fp = free_[static_cast<std::size_t>(p)];
+          const int fq = free_[static_cast<std::size_t>(q)];
           if (fp >= 0 && fq >= 0) trip.emplace_back(fp, fq, 0.0);
         }
   const auto nf = static_cast<Eigen::Index>(num_free_);

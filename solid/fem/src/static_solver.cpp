@@ -198,7 +198,8 @@ StaticResult solve_static(const Model& model, const StaticLoads& loads, const St
   }
   StaticResult out;
   int max_updates = 0;  // augmented Lagrange: the largest max_updates of the contacts
-  for (const auto& c : model.contacts()) max_updates = std::max(max_updates, c->options().max_updates);
+  for (const auto& c : model.contacts())
+    max_updates = std::max(max_updates, c->options().max_updates);
   const auto n = static_cast<Eigen::Index>(model.num_dofs());
   out.u = Eigen::VectorXd::Zero(n);
   const Eigen::VectorXd f_ext_free = model.restrict_free(loads.force);

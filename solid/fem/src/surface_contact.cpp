@@ -61,11 +61,13 @@ class SurfaceContact final : public Contact {
  public:
   SurfaceContact(const Model& model, const std::string& slave, const std::string& master,
                  ContactOptions options)
-      : Contact(std::move(options)), model_(model),
+      : Contact(std::move(options)),
+        model_(model),
         slave_(detail::contact_facets(model, slave, options_.name)) {
     if (model.dim() != 2)
-      throw Error(options_.name + ": surface-to-surface contact is implemented in 2D only "
-                                  "(so far); use a rigid-plane or rigid-cylinder contact in 3D");
+      throw Error(options_.name +
+                  ": surface-to-surface contact is implemented in 2D only "
+                  "(so far); use a rigid-plane or rigid-cylinder contact in 3D");
     // The master's facets in group order, oriented by Model::boundary_segments (which splits a
     // line3 into two segments, counterclockwise about the body).
     const auto facets = detail::contact_facets(model, master, options_.name);
@@ -73,8 +75,7 @@ class SurfaceContact final : public Contact {
     std::size_t k = 0;
     for (const auto& f : facets) {
       MasterFacet m{f.nodes, 1.0};
-      if (f.nodes.size() > 3)
-        throw Error(options_.name + ": master facets must be line2 or line3");
+      if (f.nodes.size() > 3) throw Error(options_.name + ": master facets must be line2 or line3");
       m.sign = segments.at(k)[0] == f.nodes[0] ? 1.0 : -1.0;
       k += f.nodes.size() - 1;
       master_.push_back(std::move(m));
@@ -271,8 +272,10 @@ class SurfaceContact final : public Contact {
       const Projection pr = project_on(j, xs, u);
       if (pr.facet >= 0 && pr.g < 0.0 && pr.g > -2.0 * pr.L) {
         throw NumericalError(
-            options_.name + ": a slave point penetrates a master facet farther than "
-                            "`search_distance` (" + std::to_string(options_.search_distance) +
+            options_.name +
+            ": a slave point penetrates a master facet farther than "
+            "`search_distance` (" +
+            std::to_string(options_.search_distance) +
             " m) from its facet in the reference configuration; raise `search_distance`");
       }
     }

@@ -9,7 +9,8 @@
 //   model.finalize();              // calls c->bind(model)
 //   model.assemble(u, f, &K);      // adds every contact's force and tangent
 //   c->update_multipliers(u);      // augmented Lagrange: after a converged Newton solve whose
-//                                  // penetration (summary) is above the tolerance, then solve again
+//                                  // penetration (summary) is above the tolerance, then solve
+//                                  again
 //
 // Gauss-point-to-surface (Wriggers, Computational Contact Mechanics, 2nd ed., sec. 9.1 and
 // 9.5): the contact is integrated over the reference facets of the contacting group with a
