@@ -421,6 +421,29 @@ TEST(Contact, CutbackRescuesALoadStepThatFails) {
   std::cout << "cutback: " << r.steps.size() << " load steps, " << cuts << " cutbacks\n";
 }
 
+TEST(Contact, PenetrationBeyondTheSearchDistanceIsAnError) {
+  // Blocks 0.05 m apart with search_distance = 0.01 m: no master facet is a candidate, so the
+  // pattern has no pair for them; pushing the upper block 0.1 m down must stop with an error
+  // that names the key, not let the bodies pass through each other.
+  Model model(mesh_from("search", two_blocks_geo(0.25, 0.25, 0.05), 1, CellShape::quad));
+  model.add_region("body_low", elastic(1e4, 0.3), 1.0);
+  model.add_region("body_up", elastic(1e4, 0.3), 1.0);
+  model.constrain("bottom_low", {true, true, false}, {0, 0, 0});
+  model.constrain("top_up", {true, true, false}, {0, -0.1, 0});
+  ContactOptions o = penalty(1e6, "tight search");
+  o.search_distance = 0.01;
+  model.add_contact(make_surface_contact(model, "bottom_up", "top_low", o));
+  model.finalize();
+  StaticLoads loads{Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()))};
+  try {
+    solve_static(model, loads, StaticOptions{});
+    FAIL() << "expected an error naming search_distance";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("search_distance"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tight search"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Contact, TwoBlocksCollideAndReboundInDynamics) {
   // Two unit blocks (rho 1000 kg/m^3, E 1e6 Pa, quad4) 0.01 m apart, moving toward each other
   // at 0.1 m/s, surface-to-surface penalty contact eps = 3e4 Pa/m, generalized-alpha with
