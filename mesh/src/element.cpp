@@ -41,6 +41,19 @@ constexpr double kQy[9] = {-1, -1, 1, 1, -1, 0, 1, 0, 0};
 constexpr int kTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {3, 0}, {2, 3}, {3, 1}};
 constexpr int kTriEdge[3][2] = {{0, 1}, {1, 2}, {2, 0}};
 
+// Hexahedron nodes (gmsh): corners 0-7 of [-1,1]^3, mid-edge nodes 8-19 on the edges 01, 03,
+// 04, 12, 15, 23, 26, 37, 45, 47, 56, 67, face nodes 20-25 on the faces 0321 (z = -1),
+// 0154 (y = -1), 0473 (x = -1), 1265 (x = 1), 2376 (y = 1), 4567 (z = 1), volume node 26.
+constexpr double kHx[27] = {-1, 1, 1, -1, -1, 1, 1, -1, 0, -1, -1, 1, 1, 0,
+                            1,  -1, 0, -1, 1, 0, 0, 0, -1, 1, 0, 0, 0};
+constexpr double kHy[27] = {-1, -1, 1, 1, -1, -1, 1, 1, -1, 0, -1, 0, -1, 1,
+                            1,  1, -1, 0, 0, 1, 0, -1, 0, 0, 1, 0, 0};
+constexpr double kHz[27] = {-1, -1, -1, -1, 1, 1, 1, 1, -1, -1, 0, -1, 0, -1,
+                            0,  0, 1, 1, 1, 1, -1, 0, 0, 0, 0, 1, 0};
+
+// 1D linear Lagrange on -1, +1 at node coordinate c = -1 or +1.
+double l1(double c, double x) { return 0.5 * (1.0 + c * x); }
+
 }  // namespace
 
 int reference_dim(ElementType type) { return element_dim(type); }
@@ -52,6 +65,8 @@ int polynomial_order(ElementType type) {
     case ElementType::quad8:
     case ElementType::quad9:
     case ElementType::tet10:
+    case ElementType::hex20:
+    case ElementType::hex27:
       return 2;
     case ElementType::point1:
       return 0;
@@ -87,6 +102,13 @@ std::vector<std::array<double, 3>> reference_nodes(ElementType type) {
         out.push_back({0.5 * (out[e[0]][0] + out[e[1]][0]), 0.5 * (out[e[0]][1] + out[e[1]][1]),
                        0.5 * (out[e[0]][2] + out[e[1]][2])});
       }
+      return out;
+    }
+    case ElementType::hex8:
+    case ElementType::hex20:
+    case ElementType::hex27: {
+      std::vector<std::array<double, 3>> out;
+      for (int a = 0; a < nodes_per_element(type); ++a) out.push_back({kHx[a], kHy[a], kHz[a]});
       return out;
     }
   }
@@ -197,6 +219,55 @@ void shape_functions(ElementType type, const std::array<double, 3>& xi, double* 
       }
       return;
     }
+    case ElementType::hex8:
+      for (int a = 0; a < 8; ++a) {
+        const double x = l1(kHx[a], r), y = l1(kHy[a], s), z = l1(kHz[a], t);
+        N[a] = x * y * z;
+        dN[3 * a] = 0.5 * kHx[a] * y * z;
+        dN[3 * a + 1] = 0.5 * kHy[a] * x * z;
+        dN[3 * a + 2] = 0.5 * kHz[a] * x * y;
+      }
+      return;
+    case ElementType::hex27:
+      for (int a = 0; a < 27; ++a) {
+        const int i = static_cast<int>(kHx[a]) + 1, j = static_cast<int>(kHy[a]) + 1,
+                  k = static_cast<int>(kHz[a]) + 1;
+        N[a] = q1(i, r) * q1(j, s) * q1(k, t);
+        dN[3 * a] = dq1(i, r) * q1(j, s) * q1(k, t);
+        dN[3 * a + 1] = q1(i, r) * dq1(j, s) * q1(k, t);
+        dN[3 * a + 2] = q1(i, r) * q1(j, s) * dq1(k, t);
+      }
+      return;
+    case ElementType::hex20:
+      // Serendipity: corners 1/8 (1+r ra)(1+s sa)(1+t ta)(r ra + s sa + t ta - 2); a mid-edge
+      // node with ra = 0: 1/4 (1-r^2)(1+s sa)(1+t ta), and likewise in s and t.
+      for (int a = 0; a < 20; ++a) {
+        const double ra = kHx[a], sa = kHy[a], ta = kHz[a];
+        const double x = 1 + r * ra, y = 1 + s * sa, z = 1 + t * ta;
+        if (a < 8) {
+          const double q = r * ra + s * sa + t * ta - 2;
+          N[a] = 0.125 * x * y * z * q;
+          dN[3 * a] = 0.125 * ra * y * z * (q + x);
+          dN[3 * a + 1] = 0.125 * sa * x * z * (q + y);
+          dN[3 * a + 2] = 0.125 * ta * x * y * (q + z);
+        } else if (ra == 0.0) {
+          N[a] = 0.25 * (1 - r * r) * y * z;
+          dN[3 * a] = -0.5 * r * y * z;
+          dN[3 * a + 1] = 0.25 * (1 - r * r) * sa * z;
+          dN[3 * a + 2] = 0.25 * (1 - r * r) * y * ta;
+        } else if (sa == 0.0) {
+          N[a] = 0.25 * x * (1 - s * s) * z;
+          dN[3 * a] = 0.25 * ra * (1 - s * s) * z;
+          dN[3 * a + 1] = -0.5 * s * x * z;
+          dN[3 * a + 2] = 0.25 * x * (1 - s * s) * ta;
+        } else {
+          N[a] = 0.25 * x * y * (1 - t * t);
+          dN[3 * a] = 0.25 * ra * y * (1 - t * t);
+          dN[3 * a + 1] = 0.25 * x * sa * (1 - t * t);
+          dN[3 * a + 2] = -0.5 * t * x * y;
+        }
+      }
+      return;
   }
   throw Error("internal: shape_functions");
 }
@@ -205,7 +276,8 @@ int quadrature_degree(ElementType type, Integrand what) {
   const int p = polynomial_order(type);
   const bool tensor = type == ElementType::quad4 || type == ElementType::quad8 ||
                       type == ElementType::quad9 || type == ElementType::line2 ||
-                      type == ElementType::line3;
+                      type == ElementType::line3 || type == ElementType::hex8 ||
+                      type == ElementType::hex20 || type == ElementType::hex27;
   if (what == Integrand::mass) return 2 * p;
   // Tensor-product elements: (p+1) Gauss points per direction, exact to degree 2p+1.
   if (tensor) return 2 * p + 1;

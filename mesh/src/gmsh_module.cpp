@@ -85,6 +85,38 @@ void check_element_count(const std::string& file, int gdim, double size, double 
   throw TooManyElements(os.str());
 }
 
+// cells = "quad" in 3D asks for hexahedra. gmsh recombines an unstructured volume only into a
+// hex-dominant mix (hexahedra, prisms, pyramids, tetrahedra); a mesh that is not all hexahedra
+// is refused here rather than run as something the case did not ask for.
+void check_all_hexahedra(const std::string& file) {
+  std::vector<int> types;
+  std::vector<std::vector<std::size_t>> tags, nodes;
+  gmsh::model::mesh::getElements(types, tags, nodes, 3, -1);
+  std::ostringstream others;
+  std::size_t hexahedra = 0;
+  for (std::size_t t = 0; t < types.size(); ++t) {
+    std::string name;
+    int dim = 0, order = 0, num_nodes = 0, num_primary = 0;
+    std::vector<double> local;
+    gmsh::model::mesh::getElementProperties(types[t], name, dim, order, num_nodes, local,
+                                            num_primary);
+    if (num_primary == 8) {
+      hexahedra += tags[t].size();
+      continue;
+    }
+    others << (others.tellp() > 0 ? ", " : "") << tags[t].size() << " " << name << " (gmsh type "
+           << types[t] << ")";
+  }
+  if (others.tellp() == 0) return;
+  throw std::runtime_error(
+      file + ": cells = \"quad\" in 3D asks for hexahedra, but gmsh gave " +
+      std::to_string(hexahedra) + " hexahedra and " + others.str() +
+      ": gmsh recombines an unstructured volume only into a hex-dominant mix. Make the volumes "
+      "structured in the .geo (Transfinite Curve/Surface/Volume with Recombine Surface, or "
+      "Extrude with Layers{...}; Recombine;), or put Mesh.SubdivisionAlgorithm = 2; in it (every "
+      "tetrahedron split into hexahedra), or use cells = \"simplex\"");
+}
+
 void read(const std::string& file, double size, int order, bool quad, bool incomplete,
           double max_elements, RawMesh& out) {
   GmshSession gm;
@@ -103,11 +135,13 @@ void read(const std::string& file, double size, int order, bool quad, bool incom
     const int gdim = ents.empty() ? 2 : 3;
     if (size > 0.0 && max_elements > 0.0) check_element_count(file, gdim, size, max_elements);
     gm.call(file + " (meshing)", [&] {
-      if (quad && gdim == 2) gmsh::option::setNumber("Mesh.RecombineAll", 1);
+      if (quad) gmsh::option::setNumber("Mesh.RecombineAll", 1);
+      if (quad && gdim == 3) gmsh::option::setNumber("Mesh.Recombine3DAll", 1);
       gmsh::option::setNumber("Mesh.SecondOrderIncomplete", incomplete ? 1 : 0);
       gmsh::model::mesh::generate(gdim);
       if (order == 2) gmsh::model::mesh::setOrder(2);
     });
+    if (quad && gdim == 3) check_all_hexahedra(file);
   }
   std::vector<double> param;
   gm.call(file, [&] {

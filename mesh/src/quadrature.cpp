@@ -1,5 +1,5 @@
 // Gauss rules on the reference elements.
-//  - lines and quads: Gauss-Legendre, n = floor(degree/2) + 1 points per direction;
+//  - lines, quads and hexahedra: Gauss-Legendre, n = floor(degree/2) + 1 points per direction;
 //  - triangles: centroid (degree 1), 3 points at (1/6, 1/6) etc. (degree 2), Dunavant's 6-point
 //    rule (degree 4; D. A. Dunavant, IJNME 21 (1985) 1129, doi:10.1002/nme.1620210612);
 //  - tetrahedra: centroid (degree 1), the 4-point rule with a = (5 + 3 sqrt 5)/20 (degree 2);
@@ -43,6 +43,15 @@ std::vector<std::pair<double, double>> gauss_legendre(int n) {
 std::vector<QuadraturePoint> line_rule(int degree) {
   std::vector<QuadraturePoint> q;
   for (auto [x, w] : gauss_legendre(degree / 2 + 1)) q.push_back({{x, 0, 0}, w});
+  return q;
+}
+
+std::vector<QuadraturePoint> hex_rule(int degree) {
+  std::vector<QuadraturePoint> q;
+  const auto g = gauss_legendre(degree / 2 + 1);
+  for (auto [z, wz] : g)
+    for (auto [y, wy] : g)
+      for (auto [x, wx] : g) q.push_back({{x, y, z}, wx * wy * wz});
   return q;
 }
 
@@ -126,6 +135,11 @@ const std::vector<QuadraturePoint>& quadrature(ElementType type, int degree) {
     case ElementType::tet10:
       family = 4;
       break;
+    case ElementType::hex8:
+    case ElementType::hex20:
+    case ElementType::hex27:
+      family = 5;
+      break;
   }
   const std::lock_guard<std::mutex> lock(mutex);
   auto key = std::make_pair(family, degree);
@@ -145,8 +159,11 @@ const std::vector<QuadraturePoint>& quadrature(ElementType type, int degree) {
     case 3:
       q = quad_rule(degree);
       break;
-    default:
+    case 4:
       q = tet_rule(degree);
+      break;
+    default:
+      q = hex_rule(degree);
       break;
   }
   return cache.emplace(key, std::move(q)).first->second;

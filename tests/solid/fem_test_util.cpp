@@ -56,8 +56,12 @@ std::unique_ptr<Material> material_by_index(int i, double young_modulus) {
       return make_saint_venant_kirchhoff(lambda, mu);
     case 2:
       return make_neo_hookean(lambda, mu);
-    default:
+    case 3:
       return make_mooney_rivlin(0.3 * mu, 0.2 * mu, lambda);
+    case 4:  // the same mu and K = lambda + 2 mu / 3: D1 = 2 / K
+      return make_split_neo_hookean(0.5 * mu, 2.0 / (lambda + 2.0 * mu / 3.0));
+    default:
+      return make_split_mooney_rivlin(0.3 * mu, 0.2 * mu, 2.0 / (lambda + 2.0 * mu / 3.0));
   }
 }
 

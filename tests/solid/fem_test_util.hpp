@@ -35,8 +35,11 @@ std::string read_file(const std::filesystem::path& file);
 // test_ida.cpp).
 Mesh bar_mesh();
 
-// The four materials by index (0 linear elastic, 1 St. Venant-Kirchhoff, 2 neo-Hookean,
-// 3 Mooney-Rivlin with c1 = 0.3 mu, c2 = 0.2 mu), from Young's modulus E [Pa] and nu = 0.4.
+// The materials by index (0 linear elastic, 1 St. Venant-Kirchhoff, 2 unsplit neo-Hookean,
+// 3 unsplit Mooney-Rivlin with c1 = 0.3 mu, c2 = 0.2 mu, 4 split neo-Hookean, 5 split
+// Mooney-Rivlin with C10 = 0.3 mu, C01 = 0.2 mu; the split ones with K = lambda + 2 mu / 3),
+// from Young's modulus E [Pa] and nu = 0.4.
+inline constexpr int kNumMaterials = 6;
 std::unique_ptr<Material> material_by_index(int i, double young_modulus);
 
 }  // namespace partita::fem::test

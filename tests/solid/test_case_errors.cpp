@@ -54,7 +54,7 @@ file = "strip.geo"
 order = 1
 [[solid.materials]]
 group = "body"
-model = "neo-hookean"
+model = "neo-hookean-unsplit"
 density = 1000.0
 youngs_modulus = 1e6
 poisson_ratio = 0.3
@@ -115,7 +115,7 @@ TEST(CaseErrors, NewtonMatrixIsReadAndChecked) {
 }
 
 TEST(CaseErrors, UnknownGroupListsTheMeshGroups) {
-  const std::string msg = error_of("group", settings("bdy", "neo-hookean", R"(["x", "y"])"));
+  const std::string msg = error_of("group", settings("bdy", "neo-hookean-unsplit", R"(["x", "y"])"));
   EXPECT_NE(msg.find("no physical group `bdy`"), std::string::npos) << msg;
   EXPECT_NE(msg.find("`body` (surface), `clamp` (curve), `tip` (curve)"), std::string::npos) << msg;
   EXPECT_NE(msg.find("Did you mean `body`?"), std::string::npos) << msg;
@@ -239,13 +239,13 @@ TEST(CaseErrors, UnknownMaterialModelSuggestsTheNearest) {
 }
 
 TEST(CaseErrors, RigidBodyModeIsNamed) {
-  const std::string msg = error_of("rigid", settings("body", "neo-hookean", R"(["x"])"));
+  const std::string msg = error_of("rigid", settings("body", "neo-hookean-unsplit", R"(["x"])"));
   EXPECT_NE(msg.find("rigid-body mode"), std::string::npos) << msg;
   EXPECT_NE(msg.find("translation y"), std::string::npos) << msg;
 }
 
 TEST(CaseErrors, MaterialOnABoundaryGroupIsRefused) {
-  const std::string msg = error_of("dim", settings("tip", "neo-hookean", R"(["x", "y"])"));
+  const std::string msg = error_of("dim", settings("tip", "neo-hookean-unsplit", R"(["x", "y"])"));
   EXPECT_NE(msg.find("must be a surface group"), std::string::npos) << msg;
 }
 
@@ -260,7 +260,7 @@ std::string replaced(std::string s, const std::string& from, const std::string& 
 // is allocated (a mesh of 1e-7 m took 25 s to a bad_alloc; load_steps overflowed to -1; a
 // shear modulus of 1e308 gave a NaN residual that named no input).
 TEST(CaseErrors, ValuesBeyondWhatTheProgramHoldsNameTheirKey) {
-  const std::string base = settings("body", "neo-hookean", R"(["x", "y"])");
+  const std::string base = settings("body", "neo-hookean-unsplit", R"(["x", "y"])");
   const struct {
     const char* what;
     std::string text;
@@ -363,10 +363,39 @@ TEST(SolverErrors, NonFiniteFirstResidualNamesTheMaterialKeys) {
   }
 }
 
+// "neo-hookean" and "mooney-rivlin" named the unsplit laws before the split ones existed: the
+// bare names are refused with both choices, so no case changes what it computes unnoticed.
+TEST(CaseErrors, AmbiguousHyperelasticNamesAreRefusedWithBothChoices) {
+  std::string msg = error_of("ambiguous_nh", settings("body", "neo-hookean", R"(["x", "y"])"));
+  EXPECT_NE(msg.find("\"neo-hookean\" is ambiguous"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("\"neo-hookean-split\""), std::string::npos) << msg;
+  EXPECT_NE(msg.find("\"neo-hookean-unsplit\""), std::string::npos) << msg;
+  EXPECT_NE(msg.find("what \"neo-hookean\" computed before"), std::string::npos) << msg;
+  msg = error_of("ambiguous_mr", settings("body", "mooney-rivlin", R"(["x", "y"])"));
+  EXPECT_NE(msg.find("\"mooney-rivlin-split\""), std::string::npos) << msg;
+  EXPECT_NE(msg.find("\"mooney-rivlin-unsplit\""), std::string::npos) << msg;
+}
+
+TEST(CaseErrors, SplitNeoHookeanNeedsOneShearAndOneBulkKey) {
+  const std::string base = settings("body", "neo-hookean-split", R"(["x", "y"])");
+  // youngs_modulus / poisson_ratio belong to the other laws; the message lists the split keys.
+  std::string msg = error_of("split_keys", base);
+  EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("`C10`, `shear_modulus`, `D1`, `bulk_modulus`"), std::string::npos) << msg;
+  const std::string split =
+      replaced(replaced(base, "youngs_modulus = 1e6", "C10 = 2e5"), "poisson_ratio = 0.3",
+               "bulk_modulus = 1e6\nD1 = 2e-6");
+  msg = error_of("split_both_bulk", split);
+  EXPECT_NE(msg.find("give exactly one of `D1` (1/Pa) and `bulk_modulus`"), std::string::npos)
+      << msg;
+  msg = error_of("split_ok", replaced(split, "D1 = 2e-6", ""));
+  EXPECT_EQ(msg, "no error");
+}
+
 // Reported as a segfault in Model::finalize; already an error (Model::finalize names the free
 // rigid-body modes): kept as a test.
 TEST(CaseErrors, CaseWithoutDirichletIsAnErrorNotACrash) {
-  std::string text = settings("body", "neo-hookean", R"(["x", "y"])");
+  std::string text = settings("body", "neo-hookean-unsplit", R"(["x", "y"])");
   text = text.substr(0, text.find("[[solid.dirichlet]]"));
   const std::string msg = error_of("no_dirichlet", text);
   EXPECT_NE(msg.find("no Dirichlet condition"), std::string::npos) << msg;

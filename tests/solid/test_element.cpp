@@ -17,10 +17,18 @@ namespace {
 
 const ElementType kSolids[] = {ElementType::tri3,  ElementType::tri6,  ElementType::quad4,
                                ElementType::quad8, ElementType::quad9, ElementType::tet4,
-                               ElementType::tet10};
+                               ElementType::tet10, ElementType::hex8,  ElementType::hex20,
+                               ElementType::hex27};
 const ElementType kAll[] = {ElementType::line2, ElementType::line3, ElementType::tri3,
                             ElementType::tri6,  ElementType::quad4, ElementType::quad8,
-                            ElementType::quad9, ElementType::tet4,  ElementType::tet10};
+                            ElementType::quad9, ElementType::tet4,  ElementType::tet10,
+                            ElementType::hex8,  ElementType::hex20, ElementType::hex27};
+
+bool tensor_product(ElementType t) {
+  return reference_dim(t) == 1 || t == ElementType::quad4 || t == ElementType::quad8 ||
+         t == ElementType::quad9 || t == ElementType::hex8 || t == ElementType::hex20 ||
+         t == ElementType::hex27;
+}
 
 std::string label(ElementType t) { return element_name(t); }
 
@@ -90,6 +98,8 @@ double exact_monomial(ElementType t, int a, int b, int c) {
       }
       return factorial(a) * factorial(b) / factorial(a + b + 2);
     default:
+      if (tensor_product(t))
+        return (a % 2 || b % 2 || c % 2) ? 0.0 : 8.0 / ((a + 1) * (b + 1) * (c + 1));
       return factorial(a) * factorial(b) * factorial(c) / factorial(a + b + c + 3);
   }
 }
@@ -97,8 +107,7 @@ double exact_monomial(ElementType t, int a, int b, int c) {
 TEST(Quadrature, ExactForItsDegree) {
   for (ElementType t : kAll) {
     const int d = reference_dim(t);
-    const bool tensor =
-        d == 1 || t == ElementType::quad4 || t == ElementType::quad8 || t == ElementType::quad9;
+    const bool tensor = tensor_product(t);
     for (int degree = 1; degree <= 7; ++degree) {
       const auto& q = quadrature(t, degree);
       for (int a = 0; a <= degree; ++a)
@@ -142,7 +151,7 @@ TEST(ElementTangent, MatchesFiniteDifferencesOfInternalForce) {
     std::uniform_real_distribution<double> du(-1.0, 1.0);
     Eigen::VectorXd u(ndof);
     for (int i = 0; i < ndof; ++i) u(i) = 0.0012 * du(rng);  // ~10 % strain on 1 cm
-    for (int m = 0; m < 4; ++m) {
+    for (int m = 0; m < test::kNumMaterials; ++m) {
       const auto mat = material(m);
       Eigen::VectorXd f, fp, fm;
       Eigen::MatrixXd K, unused;
@@ -215,7 +224,7 @@ TEST(ElementTangent, ViscousTangentMatchesFiniteDifferences) {
     Eigen::VectorXd u(ndof), v0(ndof);
     for (int i = 0; i < ndof; ++i) u(i) = 0.001 * r(rng), v0(i) = 0.05 * r(rng);
     const double c = 800.0;  // 1/s
-    for (int m = 0; m < 4; ++m) {
+    for (int m = 0; m < test::kNumMaterials; ++m) {
       const auto mat = material(m);
       auto force = [&](const Eigen::VectorXd& uu, Eigen::VectorXd& f, Eigen::MatrixXd& K,
                        Tangent tan) {

@@ -34,7 +34,7 @@ file = "strip.geo"
 order = 2
 [[solid.materials]]
 group = "body"
-model = "neo-hookean"
+model = "neo-hookean-unsplit"
 density = 1000.0
 youngs_modulus = 1e6
 poisson_ratio = 0.3

@@ -74,12 +74,61 @@ TEST_P(MaterialTangent, StressFreeAndLinearizedLameAtZeroStrain) {
 }
 
 std::string material_label(const ::testing::TestParamInfo<int>& info) {
-  static const char* const names[] = {"LinearElastic", "SaintVenantKirchhoff", "NeoHookean",
-                                      "MooneyRivlin"};
+  static const char* const names[] = {"LinearElastic",      "SaintVenantKirchhoff",
+                                      "NeoHookeanUnsplit",  "MooneyRivlinUnsplit",
+                                      "NeoHookeanSplit",    "MooneyRivlinSplit"};
   return names[info.param];
 }
 
-INSTANTIATE_TEST_SUITE_P(AllMaterials, MaterialTangent, ::testing::Range(0, 4), material_label);
+INSTANTIATE_TEST_SUITE_P(AllMaterials, MaterialTangent, ::testing::Range(0, test::kNumMaterials),
+                         material_label);
+
+// The split laws against the Cauchy stress of the Abaqus Theory Manual (sec. 4.6.1), written
+// independently of the invariant chain rule in material.cpp: with Bbar = J^(-2/3) F F^T,
+//   sigma = (2 / J) dev[(C10 + C01 I1bar) Bbar - C01 Bbar^2] + (2 / D1) (J - 1) I,
+// and sigma = F S F^T / J. Round-off only (1e-12 of |sigma|).
+Mat3 split_cauchy(const Mat3& F, double c10, double c01, double d1) {
+  const double J = F.determinant();
+  const Mat3 Bb = std::pow(J, -2.0 / 3.0) * F * F.transpose();
+  const Mat3 A = (c10 + c01 * Bb.trace()) * Bb - c01 * Bb * Bb;
+  const Mat3 devA = A - A.trace() / 3.0 * Mat3::Identity();
+  return 2.0 / J * devA + 2.0 / d1 * (J - 1.0) * Mat3::Identity();
+}
+
+TEST(SplitLaws, CauchyStressMatchesTheClosedForm) {
+  const double c10 = 0.3e6, c01 = 0.2e6, d1 = 2.0 / 5e6;
+  Mat3 F;
+  F << 1.15, 0.21, -0.05, 0.08, 0.92, 0.13, -0.04, 0.1, 1.07;
+  const Mat3 E = 0.5 * (F.transpose() * F - Mat3::Identity());
+  for (const bool mr : {false, true}) {
+    const auto m = mr ? make_split_mooney_rivlin(c10, c01, d1) : make_split_neo_hookean(c10, d1);
+    Mat3 S;
+    Mat6 D;
+    m->stress(E, S, D);
+    const Mat3 sigma = F * S * F.transpose() / F.determinant();
+    const Mat3 ref = split_cauchy(F, c10, mr ? c01 : 0.0, d1);
+    EXPECT_LT((sigma - ref).norm(), 1e-12 * ref.norm()) << m->name();
+  }
+  // Confined compression F = diag(l, 1, 1) (J = l), written out: Bbar = l^(-2/3) diag(l^2, 1, 1),
+  // I1bar = l^(-2/3) (l^2 + 2), and for neo-Hookean
+  //   sigma_11 = (4 C10 / 3) l^(-5/3) (l^2 - 1) + (2 / D1) (l - 1) = F_11 S_11 F_11 / J = l S_11.
+  const double l = 0.8;
+  const Mat3 Fc = Eigen::Vector3d(l, 1.0, 1.0).asDiagonal();
+  const auto nh = make_split_neo_hookean(c10, d1);
+  Mat3 S;
+  Mat6 D;
+  nh->stress(0.5 * (Fc.transpose() * Fc - Mat3::Identity()), S, D);
+  const double sigma11 = 4.0 * c10 / 3.0 * std::pow(l, -5.0 / 3.0) * (l * l - 1.0) +
+                         2.0 / d1 * (l - 1.0);
+  EXPECT_NEAR(l * S(0, 0), sigma11, 1e-12 * std::abs(sigma11));
+}
+
+TEST(SplitLaws, SmallStrainModuli) {
+  // mu = 2 (C10 + C01), K = 2 / D1 = lambda + 2 mu / 3.
+  const auto m = make_split_mooney_rivlin(0.3e6, 0.2e6, 2.0 / 5e6);
+  EXPECT_DOUBLE_EQ(m->small_strain_mu(), 1e6);
+  EXPECT_NEAR(m->small_strain_lambda() + 2.0 / 3.0 * 1e6, 5e6, 1e-9 * 5e6);
+}
 
 TEST(NeoHookean, UndefinedForInvertedMaterialThrows) {
   const auto m = make_neo_hookean(1e6, 1e6);

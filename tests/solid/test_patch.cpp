@@ -3,7 +3,12 @@
 // represent exactly, and every interior node must reproduce it to round-off.
 //  - small strain, linear elastic: u = A X + c (constant strain);
 //  - finite strain, neo-Hookean and SVK: the homogeneous deformation x = F X (constant stress).
-// 2D elements (plane strain, F's 2x2 block) on the unit square; tet4/tet10 on the unit cube.
+// 2D elements (plane strain, F's 2x2 block) on the unit square; tet4/tet10 on the unit cube;
+// hexahedra on a structured (transfinite) cube whose interior nodes are then moved at random by
+// up to 0.15 h in each direction, so that no element is a parallelepiped (hex20/hex27 get
+// curved edges: isoparametric elements reproduce linear fields on any shape).
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -37,12 +42,28 @@ Physical Volume("body") = {1};
 Physical Surface("boundary") = {1, 2, 3, 4, 5, 6};
 )";
 
+// The unit cube, transfinite hexahedra (cells = "quad" in 3D).
+const char* kHexCube = R"(
+DefineConstant[ h = {0.25, Name "Parameters/mesh_size"} ];
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 1, 1};
+Transfinite Curve{:} = Round(1 / h) + 1;
+Transfinite Surface{:};
+Recombine Surface{:};
+Transfinite Volume{1};
+Physical Volume("body") = {1};
+Physical Surface("boundary") = {1, 2, 3, 4, 5, 6};
+)";
+
 struct PatchCase {
   const char* name;
   CellShape cells;
   int order;
   SecondOrder second;
 };
+
+bool is_hex(const PatchCase& pc) { return pc.name[0] == 'h'; }
+bool is_3d(const PatchCase& pc) { return pc.name[1] == 'e'; }  // tet*, hex*
 
 const PatchCase kCases[] = {
     {"tri3", CellShape::simplex, 1, SecondOrder::complete},
@@ -52,18 +73,37 @@ const PatchCase kCases[] = {
     {"quad9", CellShape::quad, 2, SecondOrder::complete},
     {"tet4", CellShape::simplex, 1, SecondOrder::complete},
     {"tet10", CellShape::simplex, 2, SecondOrder::complete},
+    {"hex8", CellShape::quad, 1, SecondOrder::complete},
+    {"hex20", CellShape::quad, 2, SecondOrder::incomplete},
+    {"hex27", CellShape::quad, 2, SecondOrder::complete},
 };
 
 Mesh square_mesh(const PatchCase& pc) {
   const auto dir = test::scratch_dir(std::string("patch_") + pc.name);
   MeshSource src;
-  const bool cube = pc.name[1] == 'e';  // tet4, tet10
-  src.file = test::write_file(dir, cube ? "cube.geo" : "square.geo", cube ? kCube : kSquare);
-  src.size = cube ? 0.5 : 0.3;
+  const bool cube = is_3d(pc);
+  src.file = test::write_file(dir, cube ? "cube.geo" : "square.geo",
+                              is_hex(pc) ? kHexCube : cube ? kCube : kSquare);
+  src.size = is_hex(pc) ? 0.25 : cube ? 0.5 : 0.3;
   src.order = pc.order;
   src.cells = pc.cells;
   src.second_order = pc.second;
-  return read_mesh(src);
+  Mesh mesh = read_mesh(src);
+  if (is_hex(pc)) {
+    for (const auto& [name, g] : mesh.groups)
+      for (const auto& blk : g.blocks)
+        EXPECT_TRUE(element_name(blk.type) == pc.name || g.dim < 3)
+            << pc.name << ": volume elements " << element_name(blk.type);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> jitter(-0.15 * src.size, 0.15 * src.size);
+    for (auto& X : mesh.nodes) {
+      bool interior = true;
+      for (double x : X) interior = interior && x > 1e-9 && x < 1.0 - 1e-9;
+      if (interior)
+        for (double& x : X) x += jitter(rng);
+    }
+  }
+  return mesh;
 }
 
 // Max nodal error |u - (F - I) X| over all nodes, relative to the largest displacement.

@@ -949,7 +949,7 @@ mode = "ifem-semi-implicit"
 file = "beam.geo"
 [[materials]]
 group = "beam"
-model = "neo-hookean"
+model = "neo-hookean-unsplit"
 density = 1000.0
 youngs_modulus = 1.0e6
 poisson_ratio = 0.49

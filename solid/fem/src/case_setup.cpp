@@ -10,8 +10,67 @@ namespace partita::fem {
 
 namespace {
 
-const std::vector<std::string> kMaterialModels = {"linear-elastic", "saint-venant-kirchhoff",
-                                                  "neo-hookean", "mooney-rivlin"};
+// "neo-hookean" and "mooney-rivlin" named the unsplit forms before the split ones existed; each
+// now names two laws that differ by several per cent at moderate strain, so the bare names are
+// refused with the two choices (docs/solid_fem.md, "Materials").
+const std::vector<std::string> kMaterialModels = {
+    "linear-elastic",      "saint-venant-kirchhoff", "neo-hookean-split", "neo-hookean-unsplit",
+    "mooney-rivlin-split", "mooney-rivlin-unsplit"};
+
+void refuse_ambiguous_model(const Config& m) {
+  if (!m.has("model")) return;
+  const std::string model = m.string("model");
+  if (model == "neo-hookean")
+    m.fail("model",
+           "\"neo-hookean\" is ambiguous; choose \"neo-hookean-split\" (W = C10 (I1bar - 3) + "
+           "(J - 1)^2 / D1, the form of Abaqus and CalculiX *HYPERELASTIC, NEO HOOKE; keys C10 or "
+           "shear_modulus, and D1 or bulk_modulus) or \"neo-hookean-unsplit\" (W = mu/2 (I1 - 3) "
+           "- mu ln J + lambda/2 (ln J)^2, what \"neo-hookean\" computed before; keys "
+           "youngs_modulus or shear_modulus, and poisson_ratio)");
+  if (model == "mooney-rivlin")
+    m.fail("model",
+           "\"mooney-rivlin\" is ambiguous; choose \"mooney-rivlin-split\" (W = C10 (I1bar - 3) + "
+           "C01 (I2bar - 3) + (J - 1)^2 / D1, the form of Abaqus and CalculiX *HYPERELASTIC, "
+           "MOONEY-RIVLIN; keys C10, C01, and D1 or bulk_modulus) or \"mooney-rivlin-unsplit\" "
+           "(W = c1 (I1 - 3) + c2 (I2 - 3) - 2 (c1 + 2 c2) ln J + lambda/2 (J - 1)^2, what "
+           "\"mooney-rivlin\" computed before; keys c1, c2, lambda)");
+}
+
+// The split laws' volumetric modulus: exactly one of D1 (1/Pa) and bulk_modulus K = 2 / D1 (Pa).
+double read_d1(const Config& m) {
+  if (m.has("D1") == m.has("bulk_modulus"))
+    m.fail(m.has("D1") ? "bulk_modulus" : "D1",
+           "give exactly one of `D1` (1/Pa) and `bulk_modulus` (Pa, K = 2 / D1); D1 = 0 "
+           "(incompressible) is not supported");
+  const Range positive{.min = 0.0, .min_exclusive = true};
+  const double d1 = m.has("D1") ? m.number("D1", positive) : 2.0 / m.number("bulk_modulus", positive);
+  if (!std::isfinite(d1) || !(d1 > 0.0))
+    m.fail(m.has("D1") ? "D1" : "bulk_modulus", "gives D1 = " + std::to_string(d1) +
+                                                     " 1/Pa, beyond the double range");
+  return d1;
+}
+
+std::shared_ptr<const Material> read_split_material(const Config& m, const std::string& model) {
+  const std::vector<std::string> common = {"group", "model", "density", "viscosity"};
+  std::vector<std::string> keys = common;
+  if (model == "neo-hookean-split") {
+    keys.insert(keys.end(), {"C10", "shear_modulus", "D1", "bulk_modulus"});
+    m.check_keys(keys);
+    if (m.has("C10") == m.has("shear_modulus"))
+      m.fail(m.has("C10") ? "shear_modulus" : "C10",
+             "give exactly one of `C10` and `shear_modulus` (Pa, mu = 2 C10)");
+    const Range positive{.min = 0.0, .min_exclusive = true};
+    const double c10 =
+        m.has("C10") ? m.number("C10", positive) : 0.5 * m.number("shear_modulus", positive);
+    return make_split_neo_hookean(c10, read_d1(m));
+  }
+  keys.insert(keys.end(), {"C10", "C01", "D1", "bulk_modulus"});
+  m.check_keys(keys);
+  const double c10 = m.number("C10", {.min = 0.0}), c01 = m.number("C01", {.min = 0.0});
+  if (!(c10 + c01 > 0.0))
+    m.fail("C10", "C10 + C01 must be > 0 (the small-strain shear modulus is 2 (C10 + C01))");
+  return make_split_mooney_rivlin(c10, c01, read_d1(m));
+}
 
 // A group named at `key` must exist in the mesh; otherwise the error lists the mesh's groups.
 const std::string& checked_group(const Config& c, const std::string& key, const Mesh& mesh,
@@ -38,7 +97,9 @@ std::array<double, 3> vector3(const Config& c, const std::string& key, int dim) 
 
 std::shared_ptr<const Material> read_material(const Config& m, const std::string& model) {
   const Range positive{.min = 0.0, .min_exclusive = true};
-  if (model == "mooney-rivlin") {
+  if (model == "neo-hookean-split" || model == "mooney-rivlin-split")
+    return read_split_material(m, model);
+  if (model == "mooney-rivlin-unsplit") {
     m.check_keys({"group", "model", "density", "viscosity", "c1", "c2", "lambda"});
     const double c1 = m.number("c1", {.min = 0.0});
     const double c2 = m.number("c2", {.min = 0.0});
@@ -132,6 +193,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
                             std::string(dim == 2 ? "surface" : "volume") + " group; the mesh has " +
                             m.group_list());
     }
+    refuse_ambiguous_model(mat);
     const std::string kind = mat.choice("model", kMaterialModels);
     const double rho = mat.number("density", 0.0, {.min = 0.0});
     if (rho == 0.0 && massless.empty()) massless = group;

@@ -14,7 +14,9 @@ namespace partita::fem {
 namespace {
 
 // XDMF "Mixed" topology type codes (XDMF model and format, Topology) and the permutation from
-// gmsh to VTK/XDMF node order (they differ only for tet10, edges 31 and 23).
+// gmsh to VTK/XDMF node order (they differ for tet10, edges 31 and 23, and for the quadratic
+// hexahedra: VTK numbers the edges 01 12 23 30 45 56 67 74 04 15 26 37 and the faces x-, x+,
+// y-, y+, z-, z+; gmsh as in mesh.hpp).
 int xdmf_code(ElementType t) {
   switch (t) {
     case ElementType::tri3:
@@ -31,6 +33,12 @@ int xdmf_code(ElementType t) {
       return 37;
     case ElementType::tet10:
       return 38;
+    case ElementType::hex8:
+      return 9;
+    case ElementType::hex20:
+      return 48;
+    case ElementType::hex27:
+      return 50;
     default:
       throw Error("field output: no XDMF cell for " + element_name(t));
   }
@@ -40,6 +48,13 @@ std::vector<int> to_vtk_order(ElementType t) {
   std::vector<int> p(static_cast<std::size_t>(nodes_per_element(t)));
   for (std::size_t i = 0; i < p.size(); ++i) p[i] = static_cast<int>(i);
   if (t == ElementType::tet10) std::swap(p[8], p[9]);
+  if (t == ElementType::hex20 || t == ElementType::hex27) {
+    constexpr int edges[12] = {8, 11, 13, 9, 16, 18, 19, 17, 10, 12, 14, 15};
+    constexpr int faces[7] = {22, 23, 21, 24, 20, 25, 26};
+    for (int i = 0; i < 12; ++i) p[static_cast<std::size_t>(8 + i)] = edges[i];
+    if (t == ElementType::hex27)
+      for (int i = 0; i < 7; ++i) p[static_cast<std::size_t>(20 + i)] = faces[i];
+  }
   return p;
 }
 

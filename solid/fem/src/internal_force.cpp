@@ -1,6 +1,6 @@
 // The total Lagrangian internal force and tangent of one element (kernel.hpp), from reference
 // geometry computed once per element. The element matrices are fixed-size Eigen types per
-// element type (quad9: 18 x 18), so a Newton iteration allocates nothing per element and the
+// element type (quad9: 18 x 18, hex27: 81 x 81), so a Newton iteration allocates nothing per element and the
 // small products B^T D B run as unrolled loops rather than Eigen's general (cache-blocked)
 // matrix product, which dominated the dynamic-size version's profile.
 #include <Eigen/Dense>
@@ -177,10 +177,16 @@ void internal_force(const ReferenceGeometry& g, const Eigen::VectorXd& ue, const
       return run(std::integral_constant<int, 4>{}, Three{});
     case T::tet10:
       return run(std::integral_constant<int, 10>{}, Three{});
+    case T::hex8:
+      return run(std::integral_constant<int, 8>{}, Three{});
+    case T::hex20:
+      return run(std::integral_constant<int, 20>{}, Three{});
+    case T::hex27:
+      return run(std::integral_constant<int, 27>{}, Three{});
     default:
       throw Error("internal: no internal-force kernel for " + element_name(g.type) +
                   " elements (element " + std::to_string(element_id) +
-                  "); a body element must be a triangle, quadrilateral or tetrahedron");
+                  "); a body element must be a triangle, quadrilateral, tetrahedron or hexahedron");
   }
 }
 

@@ -4,7 +4,9 @@
 //
 // Node ordering inside an element follows gmsh (doc "Node ordering"): corners first, counter-
 // clockwise, then edge nodes in the edge order 01, 12, 20 (triangles), 01, 12, 23, 30 (quads),
-// 01, 12, 20, 30, 23, 31 (tetrahedra), then face/volume nodes. element.hpp defines the shape
+// 01, 12, 20, 30, 23, 31 (tetrahedra), 01, 03, 04, 12, 15, 23, 26, 37, 45, 47, 56, 67
+// (hexahedra), then face nodes (hex27: faces 0321, 0154, 0473, 1265, 2376, 4567) and the volume
+// node. element.hpp defines the shape
 // functions in that same order; a test checks them against gmsh's own reference nodes.
 #include <array>
 #include <cstddef>
@@ -14,11 +16,15 @@
 
 namespace partita::mesh {
 
-enum class ElementType { point1, line2, line3, tri3, tri6, quad4, quad8, quad9, tet4, tet10 };
+enum class ElementType {
+  point1, line2, line3, tri3, tri6, quad4, quad8, quad9, tet4, tet10, hex8, hex20, hex27
+};
 
 // Human name ("tri6") and the gmsh element type number it corresponds to.
 std::string element_name(ElementType type);
 int gmsh_type_number(ElementType type);
+// gmsh's name of any gmsh type number, for messages: "hexahedron with 27 nodes (gmsh type 12)".
+std::string gmsh_type_description(int gmsh_type);
 // The element type for a gmsh type number; throws partita::Error for one we do not support.
 ElementType element_type_from_gmsh(int gmsh_type);
 

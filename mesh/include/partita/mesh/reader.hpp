@@ -22,7 +22,9 @@
 
 namespace partita::mesh {
 
-enum class CellShape { simplex, quad };           // quad: recombine triangles (2D only)
+// quad: quadrilaterals in 2D (recombined triangles), hexahedra in 3D (a structured .geo, or one
+// that subdivides; an unstructured volume is refused, never meshed as tetrahedra instead).
+enum class CellShape { simplex, quad };
 enum class SecondOrder { complete, incomplete };  // quad9/tri6 vs quad8 (serendipity)
 
 struct MeshSource {

@@ -42,11 +42,20 @@ class Material {
 std::unique_ptr<Material> make_linear_elastic(double lambda, double mu);
 // S = lambda tr(E) I + 2 mu E (Bonet & Wood eq. 6.11).
 std::unique_ptr<Material> make_saint_venant_kirchhoff(double lambda, double mu);
-// W = mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2 (Bonet & Wood eq. 6.27).
+// W = mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2 (Bonet & Wood eq. 6.27), no isochoric split
+// (case model "neo-hookean-unsplit").
 std::unique_ptr<Material> make_neo_hookean(double lambda, double mu);
 // W = c1 (I1 - 3) + c2 (I2 - 3) - 2 (c1 + 2 c2) ln J + lambda/2 (J - 1)^2: compressible
 // Mooney-Rivlin, stress-free at C = I. Linearized: mu = 2 (c1 + c2), lambda_0 = lambda + 4 c2.
+// Case model "mooney-rivlin-unsplit".
 std::unique_ptr<Material> make_mooney_rivlin(double c1, double c2, double lambda);
+// The isochoric-split forms of Abaqus and CalculiX (*HYPERELASTIC, NEO HOOKE / MOONEY-RIVLIN),
+// with I1bar = J^(-2/3) I1, I2bar = J^(-4/3) I2:
+//   W = C10 (I1bar - 3) + C01 (I2bar - 3) + (J - 1)^2 / D1   (neo-Hookean: C01 = 0).
+// C10, C01 in Pa, D1 in 1/Pa (> 0). Linearized: mu = 2 (C10 + C01), bulk modulus K = 2 / D1.
+// Case models "neo-hookean-split", "mooney-rivlin-split".
+std::unique_ptr<Material> make_split_neo_hookean(double c10, double d1);
+std::unique_ptr<Material> make_split_mooney_rivlin(double c10, double c01, double d1);
 
 // Lame parameters from the usual engineering pairs.
 double lame_lambda(double youngs_modulus, double poisson_ratio);
