@@ -15,6 +15,7 @@ add_library(partita_fem STATIC
   src/sundials_ida.cpp
   src/case_setup.cpp
   src/point_output.cpp
+  src/reactions.cpp
   src/field_output.cpp
   src/run_record.cpp
   src/participant.cpp)

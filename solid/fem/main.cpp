@@ -135,6 +135,49 @@ int run(int argc, char** argv) {
     }
     csv << "\n";
   };
+  // Reaction force and moment per Dirichlet group (reactions.hpp): reactions.csv and the log.
+  std::unique_ptr<Reactions> reactions;
+  std::ofstream rcsv;
+  if (!sc.reactions_csv.empty() && !sc.dirichlet.empty()) {
+    reactions = std::make_unique<Reactions>(
+        model, sc.dirichlet,
+        Eigen::Vector3d(sc.reactions_point[0], sc.reactions_point[1], sc.reactions_point[2]));
+    rcsv.open(output / sc.reactions_csv);
+    if (!rcsv) throw Error("cannot write " + (output / sc.reactions_csv).string());
+    rcsv << (dynamic ? "time" : "step,load_factor") << reactions->csv_header() << "\n";
+  }
+  // lead: the row's first columns ("step,load_factor" or "time").
+  auto write_reactions = [&](const std::string& lead, const Eigen::VectorXd& residual,
+                             const Eigen::VectorXd& u, bool echo) {
+    if (!reactions) return;
+    const auto values = reactions->evaluate(residual, u);
+    rcsv << lead << reactions->csv_row(values) << "\n";
+    const char* fc[3] = {"Fx", "Fy", "Fz"};
+    const char* mc[3] = {"Mx", "My", "Mz"};
+    for (const Reaction& r : values) {
+      for (int k = 0; k < d; ++k) {
+        if (record) record->set(r.group + "_" + fc[k], r.force(k));
+      }
+      for (int k = d == 3 ? 0 : 2; k < 3; ++k) {
+        if (record) record->set(r.group + "_" + mc[k], r.moment(k));
+      }
+      if (!echo) continue;
+      std::cout << "  reaction " << r.group << ": F = (" << std::setprecision(9);
+      for (int k = 0; k < d; ++k) std::cout << (k ? ", " : "") << r.force(k);
+      std::cout << (d == 2 ? ") N/m, Mz = " : ") N, M = (");
+      if (d == 2) {
+        std::cout << r.moment(2) << " N m/m\n";
+      } else {
+        std::cout << r.moment(0) << ", " << r.moment(1) << ", " << r.moment(2) << ") N m\n";
+      }
+    }
+  };
+  auto lead_of = [](double a, double b, bool two) {
+    std::ostringstream os;
+    os << std::setprecision(12) << a;
+    if (two) os << "," << b;
+    return os.str();
+  };
   std::unique_ptr<FieldWriter> fields;
   if (!sc.fields.empty()) fields = std::make_unique<FieldWriter>(model, output / sc.fields);
   int analyses = 0, factorizations = 0;
@@ -157,9 +200,17 @@ int run(int argc, char** argv) {
     }
     auto U = [&]() -> const Eigen::VectorXd& { return ida ? ida->u() : ga_ptr->u(); };
     auto V = [&]() -> const Eigen::VectorXd& { return ida ? ida->v() : ga_ptr->v(); };
+    auto A = [&]() -> const Eigen::VectorXd& { return ida ? ida->a() : ga_ptr->a(); };
     auto T = [&]() { return ida ? ida->time() : ga_ptr->time(); };
+    auto dynamic_reactions = [&](bool echo) {
+      if (reactions)
+        write_reactions(lead_of(T(), 0.0, false),
+                        Reactions::dynamic_residual(model, U(), V(), A(), sc.loads.force), U(),
+                        echo);
+    };
     csv << 0.0 << "," << 0;
     write_points(U(), false);
+    dynamic_reactions(false);
     if (fields) fields->write(0.0, {{"displacement", &U()}, {"velocity", &V()}});
     const auto steps = static_cast<long>(std::llround(sc.end_time / sc.dynamics.time_step));
     std::vector<double> history_t{0.0};
@@ -194,6 +245,7 @@ int run(int argc, char** argv) {
           std::cout << "\n";
         }
         write_points(U(), echo);
+        dynamic_reactions(echo);
       }
       if (fields && (n % sc.fields_every == 0 || n == steps)) {
         fields->write(T(), {{"displacement", &U()}, {"velocity", &V()}});
@@ -242,6 +294,10 @@ int run(int argc, char** argv) {
                 << std::setprecision(3) << rep.residuals.front() << " -> " << rep.residuals.back()
                 << std::defaultfloat << "\n";
       write_points(u, true);
+      if (reactions)
+        write_reactions(lead_of(step, rep.load_factor, true),
+                        Reactions::static_residual(model, u, sc.loads.force, rep.load_factor), u,
+                        true);
       if (fields) fields->write(rep.load_factor, {{"displacement", &u}});
     };
     const StaticResult res = solve_static(model, sc.loads, sc.statics, observer);

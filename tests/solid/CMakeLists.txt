@@ -5,6 +5,7 @@ partita_add_gtest(test_fem
           test_case_errors.cpp test_dynamics.cpp test_field_output.cpp
           test_pressure.cpp test_ida.cpp test_static_solver.cpp test_msh_reader.cpp
           test_free_body.cpp test_follower_traction.cpp test_assembly_cache.cpp
+          test_reactions.cpp
           fem_test_util.cpp
   LIBS partita_fem partita_common partita_hdf5
   LABELS unit)

@@ -220,6 +220,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     const std::array<double, 3> value =
         bc.has("value") ? vector3(bc, "value", dim) : std::array<double, 3>{0, 0, 0};
     model.constrain(group, comp, value);
+    out.dirichlet.push_back({group, comp});
   }
   for (const auto& pr : s.tables("pressure")) {
     pr.check_keys({"group", "value"});
@@ -336,7 +337,12 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   }
 
   if (auto o = s.optional_table("output")) {
-    o->check_keys({"points", "points_csv", "fields", "fields_every"});
+    o->check_keys({"points", "points_csv", "fields", "fields_every", "reactions", "reactions_csv",
+                   "reactions_point"});
+    // Reaction force and moment per Dirichlet group (reactions.hpp), on unless switched off.
+    out.reactions_csv =
+        o->boolean("reactions", true) ? o->file_name("reactions_csv", out.reactions_csv) : "";
+    if (o->has("reactions_point")) out.reactions_point = vector3(*o, "reactions_point", dim);
     // File names in the run folder (<participant>.<points_csv>, <participant>.<fields>.h5).
     out.points_csv = o->file_name("points_csv", out.points_csv);
     out.fields = o->file_name("fields", "");

@@ -14,6 +14,7 @@
 #include "partita/fem/gmsh_reader.hpp"
 #include "partita/fem/ida_integrator.hpp"
 #include "partita/fem/model.hpp"
+#include "partita/fem/reactions.hpp"
 #include "partita/fem/static_solver.hpp"
 
 namespace partita::fem {
@@ -43,6 +44,9 @@ struct SolidCase {
   std::string points_csv = "points.csv";  // file name in the output folder
   std::string fields;                     // HDF5+XDMF stem in the output folder, "" = none
   int fields_every = 10;                  // dynamic: write fields every this many steps
+  std::vector<DirichletGroup> dirichlet;  // the [[dirichlet]] tables in case order
+  std::string reactions_csv = "reactions.csv";  // output.reactions: "" = none
+  std::array<double, 3> reactions_point{};      // m, the moment point
 };
 
 // Overrides of case keys (tests and convergence studies run one case at several resolutions).

@@ -1,0 +1,170 @@
+// Reaction forces and moments per Dirichlet group (partita/fem/reactions.hpp), and the split
+// hyperelastic laws on a meshed cube:
+//  - global equilibrium on the static tet10 cantilever of cases/cantilever_3d: the clamp's
+//    reaction equals minus the applied load, and its moment minus the load's moment about the
+//    same point (in the current configuration), to the Newton tolerance;
+//  - uniaxial stretch of a hexahedral unit cube (rollers on x = 0, y = 0, z = 0, u_x = l - 1 on
+//    x = 1, the faces y = 1, z = 1 free) in the split neo-Hookean and Mooney-Rivlin laws: the
+//    deformation is homogeneous, F = diag(l, m, m), J = l m^2, Bbar = J^(-2/3) diag(l^2, m^2, m^2),
+//      sigma = (2 / J) dev[(C10 + C01 I1bar) Bbar - C01 Bbar^2] + (2 / D1) (J - 1) I,
+//    with the lateral stretch m the root of sigma_22(l, m) = 0 (bisection below), and the
+//    reaction on x = 1 is sigma_11 times the current face area m^2 (hand-computable).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+
+#include "fem_test_util.hpp"
+#include "partita/common/config.hpp"
+#include "partita/fem/case_setup.hpp"
+#include "partita/fem/reactions.hpp"
+
+namespace partita::fem {
+namespace {
+
+TEST(Reactions, StaticCantileverIsInGlobalEquilibrium) {
+  test::scratch_dir("reactions_cantilever");
+  const auto dir = std::filesystem::path(PARTITA_SOURCE_DIR) / "cases" / "cantilever_3d";
+  SolidCase sc = setup_solid_case(Config::load(dir / "case.toml").table("solid"),
+                                  {.size = 0.05, .order = {}, .time_step = {}, .end_time = {}});
+  const Model& model = *sc.model;
+  const StaticResult res = solve_static(model, sc.loads, sc.statics);
+  ASSERT_EQ(sc.dirichlet.size(), 1u);
+  const Reactions reactions(model, sc.dirichlet, Eigen::Vector3d(0.2, -0.1, 0.3));
+  const auto r = reactions.evaluate(
+      Reactions::static_residual(model, res.u, sc.loads.force, 1.0), res.u);
+  Eigen::Vector3d load = Eigen::Vector3d::Zero(), load_moment = Eigen::Vector3d::Zero();
+  for (std::size_t n = 0; n < model.mesh().nodes.size(); ++n) {
+    Eigen::Vector3d x, f;
+    for (int k = 0; k < 3; ++k) {
+      x(k) = model.mesh().nodes[n][static_cast<std::size_t>(k)] + res.u(3 * static_cast<Eigen::Index>(n) + k);
+      f(k) = sc.loads.force(3 * static_cast<Eigen::Index>(n) + k);
+    }
+    load += f;
+    const Eigen::Vector3d arm = x - Eigen::Vector3d(0.2, -0.1, 0.3);
+    load_moment += arm.cross(f);
+  }
+  EXPECT_NEAR(load(1), -0.025, 1e-15);  // 2.5 Pa on the 0.1 m x 0.1 m tip face
+  // The free DOFs' residual is below the Newton tolerance (1e-10 relative to 3.5e-3 N at the
+  // start), and the internal forces sum to zero in force and moment (translation and rotation
+  // invariance of the strain energy), so what the clamp holds is the load to about 1e-12 N.
+  EXPECT_LT((r[0].force + load).norm(), 1e-10 * load.norm()) << r[0].force.transpose();
+  EXPECT_LT((r[0].moment + load_moment).norm(), 1e-10 * load_moment.norm())
+      << r[0].moment.transpose() << " vs " << -load_moment.transpose();
+}
+
+const char* kHexCube = R"(
+DefineConstant[ h = {0.5, Name "Parameters/mesh_size"} ];
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 1, 1};
+Transfinite Curve{:} = Round(1 / h) + 1;
+Transfinite Surface{:};
+Recombine Surface{:};
+Transfinite Volume{1};
+e = 1e-6;
+Physical Volume("cube") = {1};
+Physical Surface("x0") = Surface In BoundingBox{-e, -e, -e, e, 1 + e, 1 + e};
+Physical Surface("x1") = Surface In BoundingBox{1 - e, -e, -e, 1 + e, 1 + e, 1 + e};
+Physical Surface("y0") = Surface In BoundingBox{-e, -e, -e, 1 + e, e, 1 + e};
+Physical Surface("z0") = Surface In BoundingBox{-e, -e, -e, 1 + e, 1 + e, e};
+)";
+
+// Cauchy stress of the split law at F = diag(l, m, m) (see the header comment).
+Eigen::Vector3d split_sigma(double l, double m, double c10, double c01, double d1) {
+  const double J = l * m * m;
+  const Eigen::Vector3d bb = std::pow(J, -2.0 / 3.0) * Eigen::Vector3d(l * l, m * m, m * m);
+  const double i1 = bb.sum();
+  const Eigen::Vector3d a = (c10 + c01 * i1) * bb - c01 * bb.cwiseProduct(bb);
+  return 2.0 / J * (a - Eigen::Vector3d::Constant(a.sum() / 3.0)) +
+         Eigen::Vector3d::Constant(2.0 / d1 * (J - 1.0));
+}
+
+// The lateral stretch m with sigma_22(l, m) = 0, by bisection (sigma_22 increases with m).
+double lateral_stretch(double l, double c10, double c01, double d1) {
+  double lo = 0.3, hi = 2.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (split_sigma(l, mid, c10, c01, d1)(1) > 0.0 ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+struct CubeResult {
+  double force_x1 = 0.0, force_x0 = 0.0, lateral = 0.0;  // N, N, m (u_y at (1, 1, 1))
+};
+
+CubeResult stretch_cube(const std::string& model, double l, int order, const std::string& so) {
+  const auto dir = test::scratch_dir("split_cube_" + model + "_" + std::to_string(order) + so);
+  test::write_file(dir, "cube.geo", kHexCube);
+  std::string law = model == "neo-hookean-split" ? "C10 = 0.4e6\nD1 = 1e-6\n"
+                                                 : "C10 = 0.3e6\nC01 = 0.1e6\nbulk_modulus = 2e6\n";
+  const std::string text = R"(
+[solid]
+[solid.mesh]
+file = "cube.geo"
+cells = "quad"
+order = )" + std::to_string(order) + "\nsecond_order = \"" + so + R"("
+[[solid.materials]]
+group = "cube"
+model = ")" + model + "\"\n" + law + R"(
+[[solid.dirichlet]]
+group = "x0"
+components = ["x"]
+[[solid.dirichlet]]
+group = "y0"
+components = ["y"]
+[[solid.dirichlet]]
+group = "z0"
+components = ["z"]
+[[solid.dirichlet]]
+group = "x1"
+components = ["x"]
+value = [)" + std::to_string(l - 1.0) + R"(, 0.0, 0.0]
+[solid.static]
+load_steps = 4
+tolerance = 1e-12
+[solid.output]
+[[solid.output.points]]
+name = "corner"
+position = [1.0, 1.0, 1.0]
+)";
+  const auto file = test::write_file(dir, "case.toml", text);
+  SolidCase sc = setup_solid_case(Config::load(file).table("solid"));
+  const StaticResult res = solve_static(*sc.model, sc.loads, sc.statics);
+  const Reactions reactions(*sc.model, sc.dirichlet, Eigen::Vector3d::Zero());
+  const auto r = reactions.evaluate(
+      Reactions::static_residual(*sc.model, res.u, sc.loads.force, 1.0), res.u);
+  CubeResult out;
+  out.force_x0 = r[0].force(0);
+  out.force_x1 = r[3].force(0);
+  out.lateral = res.u(3 * static_cast<Eigen::Index>(sc.probes.at(0).node) + 1);
+  return out;
+}
+
+TEST(SplitLaws, UniaxialCubeMatchesTheClosedForm) {
+  struct Law {
+    const char* model;
+    double c10, c01, d1;
+  };
+  const Law laws[] = {{"neo-hookean-split", 0.4e6, 0.0, 1e-6},
+                      {"mooney-rivlin-split", 0.3e6, 0.1e6, 1e-6}};  // K = 2e6 Pa: D1 = 1e-6
+  for (const Law& law : laws) {
+    for (const double l : {1.3, 0.75}) {  // 30 % stretch, 25 % compression
+      const double m = lateral_stretch(l, law.c10, law.c01, law.d1);
+      const double force = split_sigma(l, m, law.c10, law.c01, law.d1)(0) * m * m;
+      // 2 x 2 x 2 hex8 and hex20 represent the homogeneous field exactly (patch test), so the
+      // only error is the Newton tolerance (1e-12 relative residual): bound 1e-9 relative.
+      for (const auto& [order, so] : {std::pair{1, "complete"}, std::pair{2, "incomplete"}}) {
+        const CubeResult c = stretch_cube(law.model, l, order, so);
+        EXPECT_NEAR(c.force_x1 / force, 1.0, 1e-9) << law.model << " l = " << l << " order " << order;
+        EXPECT_NEAR(c.force_x0 / force, -1.0, 1e-9) << law.model << " l = " << l;
+        EXPECT_NEAR(c.lateral, m - 1.0, 1e-9) << law.model << " l = " << l;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace partita::fem
