@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -162,6 +163,52 @@ TEST(Cantilever3D, DISABLED_ConvergenceStudy) {
               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
               << " s" << std::endl;
   }
+}
+
+// The same block of hexahedra (case_hex.toml, beam_hex.geo: m x m squares per section, m even,
+// n layers). The element is chosen by order and second_order, the case's other keys as they are.
+double hex_tip(double h, int order, const std::string& second_order, std::size_t* elements) {
+  const auto dir = test::scratch_dir("cantilever_3d_hex" + std::to_string(order) + second_order);
+  std::filesystem::copy_file(kCase / "beam_hex.geo", dir / "beam_hex.geo",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ifstream in(kCase / "case_hex.toml");
+  std::stringstream text;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("order = ", 0) == 0) line = "order = " + std::to_string(order);
+    if (line.rfind("second_order = ", 0) == 0) line = "second_order = \"" + second_order + "\"";
+    text << line << "\n";
+  }
+  const auto file = test::write_file(dir, "case.toml", text.str());
+  SolidCase sc = setup_solid_case(Config::load(file).table("solid"),
+                                  {.size = h, .order = {}, .time_step = {}, .end_time = {}});
+  *elements = sc.model->num_elements();
+  return static_tip(sc);
+}
+
+// Measured (BENCHMARKS.md, "Hexahedra"), d / kLimit at h = 0.05 (2 x 2 per section, 20
+// layers) and 0.025: hex20 0.99636, 0.99881; hex27 0.99769, 0.99931; hex8 (no locking remedy)
+// 0.87508, 0.96405. hex20 and hex27 converge to the tet10 block's extrapolated limit from
+// below: bound 0.5 % at h = 0.05 (their measured 0.36 and 0.23 % plus a margin). hex8 locks in
+// bending (shear locking of the trilinear brick, Hughes sec. 4.7): 12.5 % low on the coarse mesh,
+// its error falling by 3.5x per halving (order 1.8); bounds 15 % and a fall of at least 3x.
+TEST(Cantilever3D, HexahedraConvergeToTheBlockLimit) {
+  std::size_t elements = 0;
+  for (const auto& [order, so] : {std::pair{2, "incomplete"}, std::pair{2, "complete"}}) {
+    const double d = hex_tip(0.05, order, so, &elements);
+    EXPECT_EQ(elements, 80u);
+    EXPECT_LT(d, kLimit) << so;
+    EXPECT_GT(d / kLimit, 0.995) << so << ": " << d;
+    std::cout << (std::string(so) == "complete" ? "hex27" : "hex20") << " h = 0.05: tip "
+              << d << " m, / limit " << d / kLimit << "\n";
+  }
+  const double coarse = hex_tip(0.05, 1, "complete", &elements);
+  const double fine = hex_tip(0.025, 1, "complete", &elements);
+  EXPECT_EQ(elements, 640u);
+  EXPECT_GT(coarse / kLimit, 0.85);
+  EXPECT_LT(fine, kLimit);
+  EXPECT_GT((kLimit - coarse) / (kLimit - fine), 3.0) << coarse << " " << fine;
+  std::cout << "hex8 h = 0.05, 0.025: tip / limit " << coarse / kLimit << ", " << fine / kLimit
+            << "\n";
 }
 
 }  // namespace

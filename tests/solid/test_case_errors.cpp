@@ -392,6 +392,86 @@ TEST(CaseErrors, SplitNeoHookeanNeedsOneShearAndOneBulkKey) {
   EXPECT_EQ(msg, "no error");
 }
 
+// cells = "quad" in 3D asks for hexahedra: an unstructured volume, which gmsh recombines only
+// into a hex-dominant mix, is refused with the ways to get hexahedra, never run as tetrahedra.
+TEST(CaseErrors, QuadCellsOnAnUnstructuredVolumeAreRefused) {
+  const auto dir = test::scratch_dir("errors_hex_unstructured");
+  test::write_file(dir, "cube.geo", R"(
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 1, 1};
+Physical Volume("body") = {1};
+Physical Surface("clamp") = {1};
+)");
+  const std::string text = R"(
+[solid]
+[solid.mesh]
+file = "cube.geo"
+size = 0.5
+cells = "quad"
+[[solid.materials]]
+group = "body"
+model = "saint-venant-kirchhoff"
+youngs_modulus = 1e6
+poisson_ratio = 0.3
+[[solid.dirichlet]]
+group = "clamp"
+)";
+  std::string msg = "no error";
+  try {
+    setup_solid_case(Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("cells = \"quad\" in 3D asks for hexahedra"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("Transfinite"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("Mesh.SubdivisionAlgorithm = 2"), std::string::npos) << msg;
+}
+
+// An element type we do not read is named as gmsh names it, with its number.
+TEST(CaseErrors, UnsupportedElementTypeIsNamed) {
+  const auto dir = test::scratch_dir("errors_prism");
+  test::write_file(dir, "prism.msh", R"($MeshFormat
+2.2 0 8
+$EndMeshFormat
+$PhysicalNames
+1
+3 1 "body"
+$EndPhysicalNames
+$Nodes
+6
+1 0 0 0
+2 1 0 0
+3 0 1 0
+4 0 0 1
+5 1 0 1
+6 0 1 1
+$EndNodes
+$Elements
+1
+1 6 2 1 1 1 2 3 4 5 6
+$EndElements
+)");
+  const std::string text = R"(
+[solid]
+[solid.mesh]
+file = "prism.msh"
+[[solid.materials]]
+group = "body"
+model = "saint-venant-kirchhoff"
+youngs_modulus = 1e6
+poisson_ratio = 0.3
+)";
+  std::string msg = "no error";
+  try {
+    setup_solid_case(Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("elements of type prism with 6 nodes (gmsh type 6)"), std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("hexahedron with 27 nodes (gmsh type 12)"), std::string::npos) << msg;
+}
+
 // Reported as a segfault in Model::finalize; already an error (Model::finalize names the free
 // rigid-body modes): kept as a test.
 TEST(CaseErrors, CaseWithoutDirichletIsAnErrorNotACrash) {
