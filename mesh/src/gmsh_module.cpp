@@ -85,9 +85,12 @@ void check_element_count(const std::string& file, int gdim, double size, double 
   throw TooManyElements(os.str());
 }
 
-// cells = "quad" in 3D asks for hexahedra. gmsh recombines an unstructured volume only into a
-// hex-dominant mix (hexahedra, prisms, pyramids, tetrahedra); a mesh that is not all hexahedra
-// is refused here rather than run as something the case did not ask for.
+// cells = "quad" in 3D asks for hexahedra. Mesh.RecombineAll recombines the surfaces; a
+// transfinite or extruded (Layers, Recombine) volume then comes out as hexahedra, and so does
+// any volume with Mesh.SubdivisionAlgorithm = 2. An unstructured volume stays tetrahedral
+// (Mesh.Recombine3DAll gives at best a hex-dominant mix of hexahedra, prisms and pyramids, and
+// gave only tetrahedra with gmsh 4.8 on a box), so a mesh that is not all hexahedra is refused
+// here rather than run as something the case did not ask for.
 void check_all_hexahedra(const std::string& file) {
   std::vector<int> types;
   std::vector<std::vector<std::size_t>> tags, nodes;
@@ -111,7 +114,7 @@ void check_all_hexahedra(const std::string& file) {
   throw std::runtime_error(
       file + ": cells = \"quad\" in 3D asks for hexahedra, but gmsh gave " +
       std::to_string(hexahedra) + " hexahedra and " + others.str() +
-      ": gmsh recombines an unstructured volume only into a hex-dominant mix. Make the volumes "
+      ": gmsh meshes an unstructured volume with tetrahedra. Make the volumes "
       "structured in the .geo (Transfinite Curve/Surface/Volume with Recombine Surface, or "
       "Extrude with Layers{...}; Recombine;), or put Mesh.SubdivisionAlgorithm = 2; in it (every "
       "tetrahedron split into hexahedra), or use cells = \"simplex\"");
@@ -136,7 +139,6 @@ void read(const std::string& file, double size, int order, bool quad, bool incom
     if (size > 0.0 && max_elements > 0.0) check_element_count(file, gdim, size, max_elements);
     gm.call(file + " (meshing)", [&] {
       if (quad) gmsh::option::setNumber("Mesh.RecombineAll", 1);
-      if (quad && gdim == 3) gmsh::option::setNumber("Mesh.Recombine3DAll", 1);
       gmsh::option::setNumber("Mesh.SecondOrderIncomplete", incomplete ? 1 : 0);
       gmsh::model::mesh::generate(gdim);
       if (order == 2) gmsh::model::mesh::setOrder(2);
