@@ -6,12 +6,12 @@
 # against CalculiX with tight controls. Prints a Markdown table.
 #
 #   bash bench/solid3d_vs_calculix.sh [build folder]
-#   RUNS=3 CUBE_SIZES="0.125 0.0714286" BEAM_SIZES="0.025 0.0166667" bash bench/solid3d_vs_calculix.sh
+#   RUNS=3 CUBE_SIZES="0.25 0.125 0.1" BEAM_SIZES="0.025 0.0166667" bash bench/solid3d_vs_calculix.sh
 #
 # Cases (both meshes written by gmsh as MSH 2.2 beforehand, not timed; partita-solid reads them
 # without gmsh):
 #   cube  bench/fem/hexcube.geo/.toml: the unit cube between bonded platens, 20 % compression in
-#         4 load steps (ccx: *STATIC 0.25, 1.), split neo-Hookean (C10 = 0.4 MPa) and split
+#         8 load steps (ccx: *STATIC 0.25, 1., automatic increments with cutback), split neo-Hookean (C10 = 0.4 MPa) and split
 #         Mooney-Rivlin (C10 = 0.3, C01 = 0.1 MPa), D1 = 2e-7 1/Pa; the answer is the total
 #         reaction F_z on `top` (partita: reactions.csv; ccx: *NODE PRINT, TOTALS=ONLY, RF).
 #   beam  cases/cantilever_3d/case_hex.toml (beam_hex.geo, SVK, NLGEOM, shear traction on the
@@ -24,7 +24,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$here/build}
 solid=$build/bin/partita-solid
 runs=${RUNS:-3}
-cube_sizes=${CUBE_SIZES:-0.125 0.0714286}
+cube_sizes=${CUBE_SIZES:-0.25 0.125 0.1}
 beam_sizes=${BEAM_SIZES:-0.025 0.0166667}
 for tool in ccx gmsh /usr/bin/time python3; do
   command -v "$tool" >/dev/null || { echo "solid3d_vs_calculix: $tool not found (tools/debian-packages.txt: calculix-ccx, gmsh, time)" >&2; exit 1; }

@@ -73,7 +73,7 @@ with open(a.deck, "w") as f:
     f.write(f"*HEADING\n{a.kind}, written by bench/fem/hex_to_ccx.py\n*NODE, NSET=NALL\n")
     for n in used:
         x = nodes[n]
-        f.write(f"{n}, {x[0]:.17g}, {x[1]:.17g}, {x[2]:.17g}\n")
+        f.write(f"{n}, {x[0]:.15g}, {x[1]:.15g}, {x[2]:.15g}\n")  # CalculiX reads 20-character fields
     f.write("*ELEMENT, TYPE=C3D20, ELSET=EALL\n")
     for k, (_, c) in enumerate(vol, 1):
         c = [c[j] for j in perm]
@@ -112,7 +112,7 @@ with open(a.deck, "w") as f:
         f.write("*BOUNDARY\nCLAMP, 1, 3, 0.\n")
         f.write("*STEP, NLGEOM, INC=1000\n*STATIC\n1., 1.\n*CLOAD\n")
         for n in sorted(force):
-            f.write(f"{n}, 2, {force[n]:.17g}\n")
+            f.write(f"{n}, 2, {force[n]:.13e}\n")
     if a.tight:
         f.write("*CONTROLS, PARAMETERS=FIELD\n1.E-9, 1.E-9\n")
         f.write("*CONTROLS, PARAMETERS=TIME INCREMENTATION\n4, 20, 9, 40, 20, 4\n")

@@ -33,13 +33,14 @@ TEST(Reactions, StaticCantileverIsInGlobalEquilibrium) {
   const StaticResult res = solve_static(model, sc.loads, sc.statics);
   ASSERT_EQ(sc.dirichlet.size(), 1u);
   const Reactions reactions(model, sc.dirichlet, Eigen::Vector3d(0.2, -0.1, 0.3));
-  const auto r = reactions.evaluate(
-      Reactions::static_residual(model, res.u, sc.loads.force, 1.0), res.u);
+  const auto r =
+      reactions.evaluate(Reactions::static_residual(model, res.u, sc.loads.force, 1.0), res.u);
   Eigen::Vector3d load = Eigen::Vector3d::Zero(), load_moment = Eigen::Vector3d::Zero();
   for (std::size_t n = 0; n < model.mesh().nodes.size(); ++n) {
     Eigen::Vector3d x, f;
     for (int k = 0; k < 3; ++k) {
-      x(k) = model.mesh().nodes[n][static_cast<std::size_t>(k)] + res.u(3 * static_cast<Eigen::Index>(n) + k);
+      x(k) = model.mesh().nodes[n][static_cast<std::size_t>(k)] +
+             res.u(3 * static_cast<Eigen::Index>(n) + k);
       f(k) = sc.loads.force(3 * static_cast<Eigen::Index>(n) + k);
     }
     load += f;
@@ -53,6 +54,45 @@ TEST(Reactions, StaticCantileverIsInGlobalEquilibrium) {
   EXPECT_LT((r[0].force + load).norm(), 1e-10 * load.norm()) << r[0].force.transpose();
   EXPECT_LT((r[0].moment + load_moment).norm(), 1e-10 * load_moment.norm())
       << r[0].moment.transpose() << " vs " << -load_moment.transpose();
+}
+
+// cases/cantilever_3d/case_hex.toml (hex20, h = 0.05) with the tip traction replaced by the
+// same end load as a point load at A: the clamp holds exactly that force (global equilibrium),
+// and a point load off the mesh nodes is refused naming its position key.
+TEST(Reactions, PointLoadIsHeldByTheClamp) {
+  const auto dir = test::scratch_dir("reactions_point_load");
+  const auto cases = std::filesystem::path(PARTITA_SOURCE_DIR) / "cases" / "cantilever_3d";
+  std::filesystem::copy_file(cases / "beam_hex.geo", dir / "beam_hex.geo",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::string text = test::read_file(cases / "case_hex.toml");
+  const auto t0 = text.find("[[solid.traction]]"), t1 = text.find("[solid.static]");
+  ASSERT_NE(t0, std::string::npos);
+  ASSERT_NE(t1, std::string::npos);
+  const std::string load =
+      "[[solid.point_load]]\nposition = [1.0, 0.05, 0.05]\nvalue = [0.0, -0.025, 0.0]\n";
+  text = text.substr(0, t0) + load + text.substr(t1);
+  text.replace(text.find("size = 0.025"), 12, "size = 0.05");
+  SolidCase sc = setup_solid_case(
+      Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  const StaticResult res = solve_static(*sc.model, sc.loads, sc.statics);
+  const Reactions reactions(*sc.model, sc.dirichlet, Eigen::Vector3d::Zero());
+  const auto r = reactions.evaluate(
+      Reactions::static_residual(*sc.model, res.u, sc.loads.force, 1.0), res.u);
+  EXPECT_NEAR(r[0].force(1), 0.025, 1e-12);  // Newton tolerance 1e-10 of the load
+  EXPECT_LT(std::abs(r[0].force(0)) + std::abs(r[0].force(2)), 1e-12);
+  const double tip = res.u(3 * static_cast<Eigen::Index>(sc.probes.at(0).node) + 1);
+  EXPECT_LT(tip, 0.0);
+
+  text.replace(text.find("position = [1.0, 0.05, 0.05]"), 28, "position = [1.0, 0.04, 0.05]");
+  std::string msg = "no error";
+  try {
+    setup_solid_case(Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("point_load[0].position"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the point load at (1, 0.04, 0.05) is not a mesh node"), std::string::npos)
+      << msg;
 }
 
 const char* kHexCube = R"(
@@ -105,10 +145,12 @@ CubeResult stretch_cube(const std::string& model, double l, int order, const std
 [solid.mesh]
 file = "cube.geo"
 cells = "quad"
-order = )" + std::to_string(order) + "\nsecond_order = \"" + so + R"("
+order = )" + std::to_string(order) +
+                           "\nsecond_order = \"" + so + R"("
 [[solid.materials]]
 group = "cube"
-model = ")" + model + "\"\n" + law + R"(
+model = ")" + model + "\"\n" +
+                           law + R"(
 [[solid.dirichlet]]
 group = "x0"
 components = ["x"]
@@ -121,7 +163,8 @@ components = ["z"]
 [[solid.dirichlet]]
 group = "x1"
 components = ["x"]
-value = [)" + std::to_string(l - 1.0) + R"(, 0.0, 0.0]
+value = [)" + std::to_string(l - 1.0) +
+                           R"(, 0.0, 0.0]
 [solid.static]
 load_steps = 4
 tolerance = 1e-12
@@ -134,8 +177,8 @@ position = [1.0, 1.0, 1.0]
   SolidCase sc = setup_solid_case(Config::load(file).table("solid"));
   const StaticResult res = solve_static(*sc.model, sc.loads, sc.statics);
   const Reactions reactions(*sc.model, sc.dirichlet, Eigen::Vector3d::Zero());
-  const auto r = reactions.evaluate(
-      Reactions::static_residual(*sc.model, res.u, sc.loads.force, 1.0), res.u);
+  const auto r =
+      reactions.evaluate(Reactions::static_residual(*sc.model, res.u, sc.loads.force, 1.0), res.u);
   CubeResult out;
   out.force_x0 = r[0].force(0);
   out.force_x1 = r[3].force(0);
@@ -158,7 +201,8 @@ TEST(SplitLaws, UniaxialCubeMatchesTheClosedForm) {
       // only error is the Newton tolerance (1e-12 relative residual): bound 1e-9 relative.
       for (const auto& [order, so] : {std::pair{1, "complete"}, std::pair{2, "incomplete"}}) {
         const CubeResult c = stretch_cube(law.model, l, order, so);
-        EXPECT_NEAR(c.force_x1 / force, 1.0, 1e-9) << law.model << " l = " << l << " order " << order;
+        EXPECT_NEAR(c.force_x1 / force, 1.0, 1e-9)
+            << law.model << " l = " << l << " order " << order;
         EXPECT_NEAR(c.force_x0 / force, -1.0, 1e-9) << law.model << " l = " << l;
         EXPECT_NEAR(c.lateral, m - 1.0, 1e-9) << law.model << " l = " << l;
       }

@@ -140,9 +140,9 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
 }  // namespace
 
 SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
-  std::vector<std::string> keys = {"analysis", "mesh",       "materials", "dirichlet",
-                                   "traction", "pressure",   "body_force", "static",
-                                   "dynamic",  "output"};
+  std::vector<std::string> keys = {"analysis", "mesh",       "materials",  "dirichlet",
+                                   "traction", "pressure",   "body_force", "point_load",
+                                   "static",   "dynamic",    "output"};
   keys.insert(keys.end(), over.extra_keys.begin(), over.extra_keys.end());
   s.check_keys(keys);
   SolidCase out;
@@ -259,6 +259,22 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     if (m.group(group).dim != dim - 1) tr.fail("group", "a traction acts on a boundary group");
     const auto t = vector3(tr, "value", dim);
     out.loads.force += model.traction_load(group, Eigen::Vector3d(t[0], t[1], t[2]));
+  }
+  // A concentrated force at a mesh node (N; 2D: N/m), dead, ramped with the load factor.
+  for (const auto& pl : s.tables("point_load")) {
+    pl.check_keys({"position", "value"});
+    const auto f = vector3(pl, "value", dim);
+    std::size_t node = 0;
+    try {
+      node = locate_probe(m, "point_load", vector3(pl, "position", dim)).node;
+    } catch (const Error& e) {
+      std::string msg = e.what();
+      const std::string who = "output point `point_load`";
+      if (msg.rfind(who, 0) == 0) msg = "the point load" + msg.substr(who.size());
+      pl.fail("position", msg);
+    }
+    for (int k = 0; k < dim; ++k)
+      out.loads.force(static_cast<Eigen::Index>(node) * dim + k) += f[static_cast<std::size_t>(k)];
   }
   if (auto bf = s.optional_table("body_force")) {
     bf->check_keys({"gravity"});

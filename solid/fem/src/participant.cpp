@@ -110,6 +110,12 @@ std::vector<std::string> ifem_material_warnings(const Config& settings) {
     } else if (m.has("lambda") && m.has("c1") && m.has("c2")) {  // Mooney-Rivlin
       const double mu = 2.0 * (m.number("c1") + m.number("c2")), la = m.number("lambda");
       if (la + mu > 0.0) nu = la / (2.0 * (la + mu));
+    } else if (m.has("D1") || m.has("bulk_modulus")) {  // the split laws: mu, K = 2 / D1
+      const double mu = m.has("shear_modulus")
+                            ? m.number("shear_modulus")
+                            : 2.0 * (m.number("C10", 0.0) + m.number("C01", 0.0));
+      const double K = m.has("bulk_modulus") ? m.number("bulk_modulus") : 2.0 / m.number("D1");
+      if (3.0 * K + mu > 0.0) nu = (3.0 * K - 2.0 * mu) / (2.0 * (3.0 * K + mu));
     }
     if (nu >= kIfemMinPoissonRatio) continue;
     std::ostringstream os;

@@ -22,10 +22,12 @@ Reactions::Reactions(const Model& model, const std::vector<DirichletGroup>& grou
   groups_.resize(groups.size());
   for (std::size_t g = 0; g < groups.size(); ++g) groups_[g].group = groups[g].group;
   for (std::size_t i = 0; i < owner.size(); ++i)
-    if (owner[i] >= 0) groups_[static_cast<std::size_t>(owner[i])].dofs.push_back(static_cast<int>(i));
+    if (owner[i] >= 0)
+      groups_[static_cast<std::size_t>(owner[i])].dofs.push_back(static_cast<int>(i));
 }
 
-std::vector<Reaction> Reactions::evaluate(const Eigen::VectorXd& r, const Eigen::VectorXd& u) const {
+std::vector<Reaction> Reactions::evaluate(const Eigen::VectorXd& r,
+                                          const Eigen::VectorXd& u) const {
   const int d = model_.dim();
   if (r.size() != static_cast<Eigen::Index>(model_.num_dofs()) || u.size() != r.size())
     throw Error("internal: Reactions::evaluate needs all " + std::to_string(model_.num_dofs()) +
