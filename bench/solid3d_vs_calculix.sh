@@ -16,6 +16,8 @@
 #         reaction F_z on `top` (partita: reactions.csv; ccx: *NODE PRINT, TOTALS=ONLY, RF).
 #   beam  cases/cantilever_3d/case_hex.toml (beam_hex.geo, SVK, NLGEOM, shear traction on the
 #         tip as consistent nodal forces in ccx): the answer is u_y at A = (1, 0.05, 0.05).
+# partita's row names the linear solver that finished the run (automatic: CHOLMOD, or UMFPACK for
+# the rest of the run once a tangent was not positive definite).
 # ccx rows: CalculiX's default Newton controls, and *CONTROLS residual/correction 1e-9
 # ("tight", converged like partita's 1e-10). OMP_NUM_THREADS=1 (ccx's default; CHOLMOD would
 # otherwise take both shared cores), under nice.
@@ -110,10 +112,12 @@ compare() {  # kind (cube | beam), law (neo-hooke | mooney-rivlin | svk), h
   else
     answer=$(tail -1 "$d/run/points.csv" | cut -d, -f5)
   fi
+  local solver
+  solver=$(sed -n 's/^linear solver: \([A-Z]*\).*/\1/p' "$d/partita.log")
   local p_stats c_stats t_stats
   p_stats=$(stats "$d/partita.times"); c_stats=$(stats "$d/default.times"); t_stats=$(stats "$d/tight.times")
   rel() { python3 -c "print(f'{($1) / ($answer_tight) - 1:+.2e}')"; }
-  echo "| $kind, $law | $h | $elements | $pdofs ($dofs) | partita hex20 | $iters | $answer | $(rel "$answer") | $p_stats |"
+  echo "| $kind, $law | $h | $elements | $pdofs ($dofs) | partita hex20 ($solver) | $iters | $answer | $(rel "$answer") | $p_stats |"
   echo "| $kind, $law | $h | $elements | $dofs | ccx C3D20, default | $iters_default | $answer_default | $(rel "$answer_default") | $c_stats |"
   echo "| $kind, $law | $h | $elements | $dofs | ccx C3D20, tight | $iters_tight | $answer_tight | reference | $t_stats |"
 }

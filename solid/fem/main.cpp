@@ -126,7 +126,7 @@ int run(int argc, char** argv) {
     for (const auto& p : sc.probes) {
       if (echo) std::cout << "  " << p.name << ":";
       for (int k = 0; k < d; ++k) {
-        const double v = u(static_cast<Eigen::Index>(p.node) * d + k);
+        const double v = p.value(u, d, k);
         csv << "," << v;
         if (record) record->set(p.name + "_" + comp[k], v);  // the last values, m
         if (echo) std::cout << " " << comp[k] << " = " << std::setprecision(9) << v;
@@ -231,7 +231,7 @@ int run(int argc, char** argv) {
       ++history_steps;
       for (std::size_t p = 0; p < sc.probes.size(); ++p)
         for (int k = 0; k < d; ++k)
-          history[p * d + k].push_back(U()(static_cast<Eigen::Index>(sc.probes[p].node) * d + k));
+          history[p * d + k].push_back(sc.probes[p].value(U(), d, k));
       if (n % sc.output_every == 0 || n == steps) {
         csv << T() << "," << iterations;
         const bool echo = n == steps || n % (100L * sc.output_every) == 0;

@@ -8,7 +8,8 @@
 //    deformation is homogeneous, F = diag(l, m, m), J = l m^2, Bbar = J^(-2/3) diag(l^2, m^2, m^2),
 //      sigma = (2 / J) dev[(C10 + C01 I1bar) Bbar - C01 Bbar^2] + (2 / D1) (J - 1) I,
 //    with the lateral stretch m the root of sigma_22(l, m) = 0 (bisection below), and the
-//    reaction on x = 1 is sigma_11 times the current face area m^2 (hand-computable).
+//    reaction on x = 1 is sigma_11 times the current face area m^2 (hand-computable); an output
+//    point that is no node is interpolated inside its element (exact for this linear field).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -93,6 +94,17 @@ TEST(Reactions, PointLoadIsHeldByTheClamp) {
   EXPECT_NE(msg.find("point_load[0].position"), std::string::npos) << msg;
   EXPECT_NE(msg.find("the point load at (1, 0.04, 0.05) is not a mesh node"), std::string::npos)
       << msg;
+  // An output point outside the body is refused; inside, it is interpolated (no error).
+  text.replace(text.find("position = [1.0, 0.04, 0.05]"), 28, "position = [1.0, 0.05, 0.05]");
+  text.replace(text.rfind("position = [1.0, 0.05, 0.05]"), 28, "position = [1.2, 0.05, 0.05]");
+  msg = "no error";
+  try {
+    setup_solid_case(Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("is neither a mesh node nor inside a body element"), std::string::npos)
+      << msg;
 }
 
 const char* kHexCube = R"(
@@ -133,6 +145,7 @@ double lateral_stretch(double l, double c10, double c01, double d1) {
 
 struct CubeResult {
   double force_x1 = 0.0, force_x0 = 0.0, lateral = 0.0;  // N, N, m (u_y at (1, 1, 1))
+  std::array<double, 3> inner{};  // u at (0.3, 0.7, 0.55), no node: interpolated, m
 };
 
 CubeResult stretch_cube(const std::string& model, double l, int order, const std::string& so) {
@@ -172,6 +185,9 @@ tolerance = 1e-12
 [[solid.output.points]]
 name = "corner"
 position = [1.0, 1.0, 1.0]
+[[solid.output.points]]
+name = "inner"
+position = [0.3, 0.7, 0.55]
 )";
   const auto file = test::write_file(dir, "case.toml", text);
   SolidCase sc = setup_solid_case(Config::load(file).table("solid"));
@@ -183,6 +199,8 @@ position = [1.0, 1.0, 1.0]
   out.force_x0 = r[0].force(0);
   out.force_x1 = r[3].force(0);
   out.lateral = res.u(3 * static_cast<Eigen::Index>(sc.probes.at(0).node) + 1);
+  EXPECT_FALSE(sc.probes.at(1).at_node());
+  for (int k = 0; k < 3; ++k) out.inner[static_cast<std::size_t>(k)] = sc.probes.at(1).value(res.u, 3, k);
   return out;
 }
 
@@ -205,6 +223,11 @@ TEST(SplitLaws, UniaxialCubeMatchesTheClosedForm) {
             << law.model << " l = " << l << " order " << order;
         EXPECT_NEAR(c.force_x0 / force, -1.0, 1e-9) << law.model << " l = " << l;
         EXPECT_NEAR(c.lateral, m - 1.0, 1e-9) << law.model << " l = " << l;
+        // An output point inside an element: the shape functions interpolate the homogeneous
+        // (linear) field exactly, u = (F - I) X.
+        EXPECT_NEAR(c.inner[0], (l - 1.0) * 0.3, 1e-9) << law.model;
+        EXPECT_NEAR(c.inner[1], (m - 1.0) * 0.7, 1e-9) << law.model;
+        EXPECT_NEAR(c.inner[2], (m - 1.0) * 0.55, 1e-9) << law.model;
       }
     }
   }

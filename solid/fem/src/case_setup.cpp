@@ -367,7 +367,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
       p.check_keys({"name", "position"});
       const std::string name = p.string("name");
       try {
-        out.probes.push_back(locate_probe(m, name, vector3(p, "position", dim)));
+        out.probes.push_back(locate_point(m, name, vector3(p, "position", dim)));
       } catch (const ConfigError&) {
         throw;
       } catch (const Error& e) {

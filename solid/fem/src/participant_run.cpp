@@ -63,7 +63,7 @@ class WindowOutput {
   void write(std::uint64_t window, double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
     csv_ << window << "," << t;
     for (const auto& p : sc_.probes)
-      for (int k = 0; k < 2; ++k) csv_ << "," << u(static_cast<Eigen::Index>(p.node) * 2 + k);
+      for (int k = 0; k < 2; ++k) csv_ << "," << p.value(u, 2, k);
     csv_ << "\n";
     csv_.flush();
     if (!csv_) throw Error("writing the solid's points CSV failed (disk full?)");

@@ -1,3 +1,4 @@
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -5,6 +6,7 @@
 
 #include "partita/common/error.hpp"
 #include "partita/fem/case_setup.hpp"
+#include "partita/fem/element.hpp"
 
 namespace partita::fem {
 
@@ -35,7 +37,110 @@ Probe locate_probe(const Mesh& mesh, const std::string& name,
         << " m); add a geometry Point there in the .geo so the mesh has a node at it";
     throw Error(msg.str());
   }
-  return {name, node, position};
+  return {name, node, position, {node}, {1.0}};
+}
+
+namespace {
+
+// Reference coordinates xi of X inside an element (Newton on X(xi) = sum N_a(xi) X_a); false
+// when Newton does not converge or xi lies outside the reference element (tolerance 1e-9).
+bool inverse_map(ElementType type, const std::vector<std::array<double, 3>>& Xe,
+                 const std::array<double, 3>& X, int d, std::vector<double>& N) {
+  const int n = static_cast<int>(Xe.size());
+  const bool simplex = type == ElementType::tri3 || type == ElementType::tri6 ||
+                       type == ElementType::tet4 || type == ElementType::tet10;
+  std::array<double, 3> xi{};
+  if (simplex) xi = {1.0 / (d + 1), 1.0 / (d + 1), d == 3 ? 0.25 : 0.0};
+  N.assign(static_cast<std::size_t>(n), 0.0);
+  std::vector<double> dN(static_cast<std::size_t>(n * d));
+  bool converged = false;
+  for (int it = 0; it < 30 && !converged; ++it) {
+    shape_functions(type, xi, N.data(), dN.data());
+    Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d r = Eigen::Vector3d::Zero();
+    J.topLeftCorner(d, d).setZero();
+    for (int a = 0; a < n; ++a)
+      for (int i = 0; i < d; ++i) {
+        r(i) += N[static_cast<std::size_t>(a)] * Xe[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)];
+        for (int k = 0; k < d; ++k)
+          J(i, k) += Xe[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)] *
+                     dN[static_cast<std::size_t>(a * d + k)];
+      }
+    for (int i = 0; i < d; ++i) r(i) -= X[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d dxi = J.fullPivLu().solve(-r);
+    if (!dxi.allFinite()) return false;
+    double step = 0.0;  // |dxi| (J is the identity outside the d x d block: dxi is 0 there)
+    for (int k = 0; k < d; ++k) {
+      xi[static_cast<std::size_t>(k)] += dxi(k);
+      step += dxi(k) * dxi(k);
+    }
+    converged = step < 1e-26;
+  }
+  if (!converged) return false;
+  const double tol = 1e-9;
+  if (simplex) {
+    double sum = 0.0;
+    for (int k = 0; k < d; ++k) {
+      if (xi[static_cast<std::size_t>(k)] < -tol) return false;
+      sum += xi[static_cast<std::size_t>(k)];
+    }
+    if (sum > 1.0 + tol) return false;
+  } else {
+    for (int k = 0; k < d; ++k)
+      if (std::abs(xi[static_cast<std::size_t>(k)]) > 1.0 + tol) return false;
+  }
+  shape_functions(type, xi, N.data(), dN.data());
+  return true;
+}
+
+}  // namespace
+
+Probe locate_point(const Mesh& mesh, const std::string& name,
+                   const std::array<double, 3>& position) {
+  try {
+    return locate_probe(mesh, name, position);
+  } catch (const Error& not_a_node) {
+    const int d = mesh.dim;
+    std::vector<std::array<double, 3>> Xe;
+    std::vector<double> N;
+    for (const auto& [group_name, g] : mesh.groups) {
+      if (g.dim != d) continue;
+      for (const auto& blk : g.blocks) {
+        const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
+        for (std::size_t e = 0; e < blk.ids.size(); ++e) {
+          Xe.clear();
+          bool outside = false;
+          for (int k = 0; k < d && !outside; ++k) {
+            double lo = 1e300, hi = -1e300;
+            for (std::size_t a = 0; a < npe; ++a) {
+              const double x = mesh.nodes[blk.connectivity[e * npe + a]][static_cast<std::size_t>(k)];
+              lo = std::min(lo, x);
+              hi = std::max(hi, x);
+            }
+            const double margin = 1e-9 * (hi - lo);
+            outside = position[static_cast<std::size_t>(k)] < lo - margin ||
+                      position[static_cast<std::size_t>(k)] > hi + margin;
+          }
+          if (outside) continue;
+          for (std::size_t a = 0; a < npe; ++a) Xe.push_back(mesh.nodes[blk.connectivity[e * npe + a]]);
+          if (!inverse_map(blk.type, Xe, position, d, N)) continue;
+          Probe p{name, 0, position, {}, {}};
+          double best = -1.0;
+          for (std::size_t a = 0; a < npe; ++a) {
+            p.nodes.push_back(blk.connectivity[e * npe + a]);
+            p.weights.push_back(N[a]);
+            if (N[a] > best) best = N[a], p.node = p.nodes.back();
+          }
+          return p;
+        }
+      }
+    }
+    std::ostringstream msg;
+    msg << "output point `" << name << "` at (" << position[0] << ", " << position[1] << ", "
+        << position[2] << ") is neither a mesh node nor inside a body element (of a "
+        << (d == 2 ? "surface" : "volume") << " group); give a point in the body";
+    throw Error(msg.str() + " (" + not_a_node.what() + ")");
+  }
 }
 
 }  // namespace partita::fem

@@ -3,6 +3,7 @@
 //   mesh, materials per physical group, Dirichlet and traction conditions, gravity, the static
 //   solver's options and the output points. Every value goes through partita::Config, so a bad
 //   key, value or group name is a ConfigError naming the file and key.
+#include <Eigen/Core>
 #include <array>
 #include <memory>
 #include <optional>
@@ -23,10 +24,22 @@ enum class Analysis { static_equilibrium, dynamic };
 // dynamic.integrator: fixed-step generalized-alpha, or adaptive SUNDIALS IDA (BDF).
 enum class DynamicIntegrator { generalized_alpha, ida };
 
+// An output point: a mesh node, or a point inside a body element whose value is interpolated
+// by that element's shape functions at the point's reference coordinates.
 struct Probe {
   std::string name;
-  std::size_t node = 0;
+  std::size_t node = 0;  // the node at the point; for an interpolated point the nearest node
   std::array<double, 3> position{};  // reference position, m
+  std::vector<std::size_t> nodes;    // the nodes the value comes from ({node} at a node)
+  std::vector<double> weights;       // their shape-function values at the point (sum 1)
+  bool at_node() const { return nodes.size() == 1; }
+  // Component k of a nodal field (all DOFs, dim per node) at the point.
+  double value(const Eigen::VectorXd& field, int dim, int k) const {
+    double v = 0.0;
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      v += weights[i] * field(static_cast<Eigen::Index>(nodes[i]) * dim + k);
+    return v;
+  }
 };
 
 struct SolidCase {
@@ -83,6 +96,10 @@ PeriodicStats periodic_stats(const std::vector<double>& t, const std::vector<dou
 
 // The node at `position` (within 1e-8 of the mesh's extent); throws when the point is no node.
 Probe locate_probe(const Mesh& mesh, const std::string& name,
+                   const std::array<double, 3>& position);
+// A node as above, or else the body element (of the mesh's dimension) that contains the point,
+// found by inverting its isoparametric map (Newton); throws when no element contains it.
+Probe locate_point(const Mesh& mesh, const std::string& name,
                    const std::array<double, 3>& position);
 
 }  // namespace partita::fem
