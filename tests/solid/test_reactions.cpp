@@ -107,6 +107,37 @@ TEST(Reactions, PointLoadIsHeldByTheClamp) {
       << msg;
 }
 
+// A [[volume_force]] on the hex20 cantilever's region: the clamp holds minus its resultant,
+// b V = (0, -3, 0) N/m^3 x 0.01 m^3.
+TEST(Reactions, VolumeForceOnAGroupIsHeldByTheClamp) {
+  const auto dir = test::scratch_dir("reactions_volume_force");
+  const auto cases = std::filesystem::path(PARTITA_SOURCE_DIR) / "cases" / "cantilever_3d";
+  std::filesystem::copy_file(cases / "beam_hex.geo", dir / "beam_hex.geo",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::string text = test::read_file(cases / "case_hex.toml");
+  const auto t0 = text.find("[[solid.traction]]"), t1 = text.find("[solid.static]");
+  text = text.substr(0, t0) + "[[solid.volume_force]]\ngroup = \"beam\"\nvalue = [0.0, -3.0, 0.0]\n" +
+         text.substr(t1);
+  text.replace(text.find("size = 0.025"), 12, "size = 0.05");
+  SolidCase sc =
+      setup_solid_case(Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  EXPECT_NEAR(sc.loads.force.sum(), -0.03, 1e-15);  // int N_a b dV sums to b V exactly
+  const StaticResult res = solve_static(*sc.model, sc.loads, sc.statics);
+  const Reactions reactions(*sc.model, sc.dirichlet, Eigen::Vector3d::Zero());
+  const auto r = reactions.evaluate(
+      Reactions::static_residual(*sc.model, res.u, sc.loads.force, 1.0), res.u);
+  EXPECT_NEAR(r[0].force(1), 0.03, 1e-12);
+
+  text.replace(text.find("group = \"beam\"\nvalue"), 14, "group = \"clamp\"");
+  std::string msg = "no error";
+  try {
+    setup_solid_case(Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  } catch (const ConfigError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("a volume force acts on a region (volume) group"), std::string::npos) << msg;
+}
+
 const char* kHexCube = R"(
 DefineConstant[ h = {0.5, Name "Parameters/mesh_size"} ];
 SetFactory("OpenCASCADE");

@@ -142,7 +142,7 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
 SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   std::vector<std::string> keys = {"analysis", "mesh",       "materials",  "dirichlet",
                                    "traction", "pressure",   "body_force", "point_load",
-                                   "static",   "dynamic",    "output"};
+                                   "volume_force", "static", "dynamic",  "output"};
   keys.insert(keys.end(), over.extra_keys.begin(), over.extra_keys.end());
   s.check_keys(keys);
   SolidCase out;
@@ -275,6 +275,33 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     }
     for (int k = 0; k < dim; ++k)
       out.loads.force(static_cast<Eigen::Index>(node) * dim + k) += f[static_cast<std::size_t>(k)];
+  }
+  // A dead force per unit reference volume (N/m^3) on the elements of one region group.
+  for (const auto& vf : s.tables("volume_force")) {
+    vf.check_keys({"group", "value"});
+    std::string group;
+    checked_group(vf, "group", m, group);
+    if (m.group(group).dim != dim)
+      vf.fail("group", "a volume force acts on a region (" +
+                           std::string(dim == 2 ? "surface" : "volume") + ") group; the mesh has " +
+                           m.group_list());
+    const auto b = vector3(vf, "value", dim);
+    Eigen::VectorXd fe;
+    for (const auto& blk : m.group(group).blocks) {
+      const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
+      Eigen::MatrixXd Xe(static_cast<Eigen::Index>(npe), dim);
+      for (std::size_t e = 0; e < blk.ids.size(); ++e) {
+        for (std::size_t a = 0; a < npe; ++a)
+          for (int k = 0; k < dim; ++k)
+            Xe(static_cast<Eigen::Index>(a), k) =
+                m.nodes[blk.connectivity[e * npe + a]][static_cast<std::size_t>(k)];
+        volume_load(blk.type, Xe, Eigen::Vector3d(b[0], b[1], b[2]), fe);
+        for (std::size_t a = 0; a < npe; ++a)
+          for (int k = 0; k < dim; ++k)
+            out.loads.force(static_cast<Eigen::Index>(blk.connectivity[e * npe + a]) * dim + k) +=
+                fe(static_cast<Eigen::Index>(a) * dim + k);
+      }
+    }
   }
   if (auto bf = s.optional_table("body_force")) {
     bf->check_keys({"gravity"});
