@@ -138,6 +138,53 @@ TEST(Reactions, VolumeForceOnAGroupIsHeldByTheClamp) {
   EXPECT_NE(msg.find("a volume force acts on a region (volume) group"), std::string::npos) << msg;
 }
 
+// Dynamic reactions carry the inertia: for the whole body, clamp force + load = rate of change
+// of momentum. With rho_inf = 1 generalized-alpha is the trapezoidal rule, v_n+1 = v_n +
+// dt (a_n + a_n+1) / 2, so the momentum P = sum M v from the integrator's velocities gives
+//   (P_n+1 - P_n) / dt = [(R_n + F) + (R_n+1 + F)] / 2 + (free-DOF residuals at the ends),
+// R the clamp's reaction from the end-of-step u, v, a and F the load. The free DOFs balance at
+// the intermediate level n + 1/2, not at the ends; measured, the remainder is 1.1e-7 of the
+// load over the first 20 steps of this case (bound 1e-5). A reaction without the inertia term would miss it by the whole
+// momentum rate, up to the load itself at t = 0 (bound: it must differ by more than 0.5 F).
+TEST(Reactions, DynamicReactionBalancesTheMomentumRate) {
+  test::scratch_dir("reactions_dynamic");
+  const auto dir = std::filesystem::path(PARTITA_SOURCE_DIR) / "cases" / "cantilever_3d";
+  SolidCase sc = setup_solid_case(Config::load(dir / "case_dynamic.toml").table("solid"),
+                                  {.size = 0.1, .order = {}, .time_step = 0.05, .end_time = {}});
+  const Model& model = *sc.model;
+  GeneralizedAlpha ga(model, sc.loads.force, sc.dynamics);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.num_dofs()));
+  ga.start(zero, zero);
+  const Reactions reactions(model, sc.dirichlet, Eigen::Vector3d::Zero());
+  double load = 0.0;
+  for (Eigen::Index i = 1; i < sc.loads.force.size(); i += 3) load += sc.loads.force(i);
+  auto momentum_y = [&] {
+    const Eigen::VectorXd p = model.mass_action(ga.v());
+    double s = 0.0;
+    for (Eigen::Index i = 1; i < p.size(); i += 3) s += p(i);
+    return s;
+  };
+  auto reaction_y = [&] {
+    return reactions.evaluate(
+        Reactions::dynamic_residual(model, ga.u(), ga.v(), ga.a(), sc.loads.force),
+        ga.u())[0].force(1);
+  };
+  double r0 = reaction_y(), p0 = momentum_y(), worst = 0.0, worst_static = 0.0;
+  for (int n = 0; n < 20; ++n) {
+    ga.step();
+    const double r1 = reaction_y(), p1 = momentum_y();
+    const double rate = (p1 - p0) / sc.dynamics.time_step;
+    worst = std::max(worst, std::abs(0.5 * (r0 + r1) + load - rate));
+    worst_static = std::max(worst_static, std::abs(rate));  // what R = -F would miss
+    r0 = r1;
+    p0 = p1;
+  }
+  EXPECT_LT(worst, 1e-5 * std::abs(load)) << worst / std::abs(load);
+  // A static reaction (R = -F at once) would miss the momentum rate, of the order of F.
+  EXPECT_GT(worst_static, 0.5 * std::abs(load));
+  std::cout << "momentum balance remainder " << worst / std::abs(load) << " of the load\n";
+}
+
 const char* kHexCube = R"(
 DefineConstant[ h = {0.5, Name "Parameters/mesh_size"} ];
 SetFactory("OpenCASCADE");
