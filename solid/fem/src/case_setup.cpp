@@ -140,10 +140,11 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
 }  // namespace
 
 SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
-  std::vector<std::string> keys = {"analysis", "mesh",       "materials",  "dirichlet",
-                                   "traction", "pressure",   "body_force", "point_load",
-                                   "volume_force", "static", "dynamic",  "output"};
+  std::vector<std::string> keys = {"analysis", "mesh",       "materials", "dirichlet",
+                                   "traction", "pressure",   "body_force", "static",
+                                   "dynamic",  "output"};
   keys.insert(keys.end(), over.extra_keys.begin(), over.extra_keys.end());
+  keys.insert(keys.end(), {"point_load", "volume_force"});
   s.check_keys(keys);
   SolidCase out;
   out.analysis = s.choice("analysis", {"static", "dynamic"}, "static") == "static"
