@@ -384,8 +384,11 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     o->check_keys({"points", "points_csv", "fields", "fields_every", "reactions", "reactions_csv",
                    "reactions_point"});
     // Reaction force and moment per Dirichlet group (reactions.hpp), on unless switched off.
-    out.reactions_csv =
-        o->boolean("reactions", true) ? o->file_name("reactions_csv", out.reactions_csv) : "";
+    const bool reactions = o->boolean("reactions", true);
+    for (const char* key : {"reactions_csv", "reactions_point"})
+      if (!reactions && o->has(key))
+        o->fail(key, "is not used with reactions = false; remove it or the switch");
+    out.reactions_csv = reactions ? o->file_name("reactions_csv", out.reactions_csv) : "";
     if (o->has("reactions_point")) out.reactions_point = vector3(*o, "reactions_point", dim);
     // File names in the run folder (<participant>.<points_csv>, <participant>.<fields>.h5).
     out.points_csv = o->file_name("points_csv", out.points_csv);
