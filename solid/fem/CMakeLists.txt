@@ -5,6 +5,7 @@ add_library(partita_fem STATIC
   src/material.cpp
   src/kernel.cpp
   src/internal_force.cpp
+  src/fbar_hex8.cpp
   src/model.cpp
   src/follower_pressure.cpp
   src/follower_traction.cpp

@@ -18,6 +18,7 @@
 #include "fem_test_util.hpp"
 #include "partita/common/config.hpp"
 #include "partita/fem/case_setup.hpp"
+#include "partita/fem/reactions.hpp"
 
 namespace partita::fem {
 namespace {
@@ -185,12 +186,13 @@ double hex_tip(double h, int order, const std::string& second_order, std::size_t
   return static_tip(sc);
 }
 
-// Measured (BENCHMARKS.md, "Hexahedra"), d / kLimit at h = 0.05 (2 x 2 per section, 20
-// layers) and 0.025: hex20 0.99636, 0.99881; hex27 0.99769, 0.99931; hex8 (no locking remedy)
-// 0.87508, 0.96405. hex20 and hex27 converge to the tet10 block's extrapolated limit from
-// below: bound 0.5 % at h = 0.05 (their measured 0.36 and 0.23 % plus a margin). hex8 locks in
-// bending (shear locking of the trilinear brick, Hughes sec. 4.7): 12.5 % low on the coarse mesh,
-// its error falling by 3.5x per halving (order 1.8); bounds 15 % and a fall of at least 3x.
+// Measured (docs/solid_fem.md, "Hexahedra"), d / kLimit at h = 0.05 (2 x 2 per section, 20
+// layers) and 0.025: hex20 0.99636, 0.99881; hex27 0.99769, 0.99931; hex8 (F-bar, SVK) 0.98257,
+// 0.99240 (the plain brick, before F-bar: 0.87508, 0.96405). hex20 and hex27 converge to the
+// tet10 block's extrapolated limit from below: bound 0.5 % at h = 0.05 (their measured 0.36 and
+// 0.23 % plus a margin). The F-bar hex8 still locks a little in bending (parasitic shear of the
+// trilinear brick, which F-bar does not address): 1.7 % low on the coarse mesh, its error falling
+// 2.3x per halving; bounds 3 % and a fall of at least 2x.
 TEST(Cantilever3D, HexahedraConvergeToTheBlockLimit) {
   std::size_t elements = 0;
   for (const auto& [order, so] : {std::pair{2, "incomplete"}, std::pair{2, "complete"}}) {
@@ -204,11 +206,57 @@ TEST(Cantilever3D, HexahedraConvergeToTheBlockLimit) {
   const double coarse = hex_tip(0.05, 1, "complete", &elements);
   const double fine = hex_tip(0.025, 1, "complete", &elements);
   EXPECT_EQ(elements, 640u);
-  EXPECT_GT(coarse / kLimit, 0.85);
+  EXPECT_GT(coarse / kLimit, 0.97);
   EXPECT_LT(fine, kLimit);
-  EXPECT_GT((kLimit - coarse) / (kLimit - fine), 3.0) << coarse << " " << fine;
+  EXPECT_GT((kLimit - coarse) / (kLimit - fine), 2.0) << coarse << " " << fine;
   std::cout << "hex8 h = 0.05, 0.025: tip / limit " << coarse / kLimit << ", " << fine / kLimit
             << "\n";
+}
+
+// Volumetric locking and the F-bar hex8 (fbar_hex8.cpp): a unit cube of 8 x 8 x 8 hexahedra
+// between bonded platens, nu = 0.4999 (K / mu = 1e4 / 1.5), pressed by 1e-4 m (small strain).
+// The plain trilinear brick (linear-elastic takes it) locks; the F-bar brick (any finite-strain
+// law, here SVK, linear at this strain) does not. Measured reactions (N): plain hex8 8213.6,
+// F-bar hex8 377.02, hex20 at the same size the reference. Bounds: the plain brick at least 10x
+// the reference; F-bar within 3 % of it (measured against hex27: 2.1 % below).
+double platen_reaction(int order, const std::string& second_order, const std::string& model) {
+  const auto dir = test::scratch_dir("platens_" + model + std::to_string(order) + second_order);
+  test::write_file(dir, "cube.geo", R"(
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 1, 1};
+Transfinite Curve{:} = 9;
+Transfinite Surface{:};
+Recombine Surface{:};
+Transfinite Volume{1};
+e = 1e-6;
+Physical Volume("cube") = {1};
+Physical Surface("bottom") = Surface In BoundingBox{-e, -e, -e, 1 + e, 1 + e, e};
+Physical Surface("top") = Surface In BoundingBox{-e, -e, 1 - e, 1 + e, 1 + e, 1 + e};
+)");
+  const std::string text = "[solid]\n[solid.mesh]\nfile = \"cube.geo\"\ncells = \"quad\"\norder = " +
+                           std::to_string(order) + "\nsecond_order = \"" + second_order +
+                           "\"\n[[solid.materials]]\ngroup = \"cube\"\nmodel = \"" + model +
+                           "\"\nshear_modulus = 1e6\npoisson_ratio = 0.4999\n"
+                           "[[solid.dirichlet]]\ngroup = \"bottom\"\n"
+                           "[[solid.dirichlet]]\ngroup = \"top\"\nvalue = [0.0, 0.0, -1e-4]\n";
+  SolidCase sc =
+      setup_solid_case(Config::load(test::write_file(dir, "case.toml", text)).table("solid"));
+  const StaticResult res = solve_static(*sc.model, sc.loads, sc.statics);
+  const Reactions reactions(*sc.model, sc.dirichlet, Eigen::Vector3d::Zero());
+  return -reactions
+              .evaluate(Reactions::static_residual(*sc.model, res.u, sc.loads.force, 1.0), res.u)
+              .at(1)
+              .force(2);
+}
+
+TEST(Cantilever3D, FbarHex8DoesNotLockNearIncompressibility) {
+  const double plain = platen_reaction(1, "complete", "linear-elastic");
+  const double fbar = platen_reaction(1, "complete", "saint-venant-kirchhoff");
+  const double hex20 = platen_reaction(2, "incomplete", "saint-venant-kirchhoff");
+  std::cout << "platen reaction: plain hex8 " << plain << " N, F-bar hex8 " << fbar
+            << " N, hex20 " << hex20 << " N\n";
+  EXPECT_GT(plain, 10.0 * hex20);
+  EXPECT_NEAR(fbar / hex20, 1.0, 0.03);
 }
 
 }  // namespace

@@ -12,6 +12,10 @@
 
 namespace partita::fem {
 
+// fbar_hex8.cpp
+void fbar_hex8(const ReferenceGeometry& g, const Eigen::VectorXd& ue, const Material& material,
+               std::size_t element_id, Eigen::VectorXd& fe, Eigen::MatrixXd& Ke, Tangent tangent);
+
 namespace {
 
 constexpr int kStrain2D[3] = {0, 1, 3};  // Voigt rows 11, 22, 12 (plane strain)
@@ -178,6 +182,15 @@ void internal_force(const ReferenceGeometry& g, const Eigen::VectorXd& ue, const
     case T::tet10:
       return run(std::integral_constant<int, 10>{}, Three{});
     case T::hex8:
+      if (material.kinematics() == Kinematics::finite_strain) {
+        if (visc && visc->eta > 0.0)
+          throw Error("element " + std::to_string(element_id) +
+                      ": Kelvin-Voigt viscosity is not implemented for the F-bar hex8; use "
+                      "hex20 or hex27 (mesh.order = 2), or viscosity = 0");
+        if (g.dim != 3 || g.nodes != 8)
+          throw Error("internal: hex8 element " + std::to_string(element_id) + " is not 3D");
+        return fbar_hex8(g, ue, material, element_id, fe, Ke, tangent);
+      }
       return run(std::integral_constant<int, 8>{}, Three{});
     case T::hex20:
       return run(std::integral_constant<int, 20>{}, Three{});

@@ -57,7 +57,8 @@ void internal_force(ElementType type, const Eigen::MatrixXd& Xe, const Eigen::Ve
                     const Material& material, std::size_t element_id, Eigen::VectorXd& fe,
                     Eigen::MatrixXd& Ke, Tangent tangent, const Viscosity* viscosity = nullptr);
 // The same from precomputed reference geometry, with fixed-size element matrices for each
-// element type (no heap allocation once fe and Ke have their size).
+// element type (no heap allocation once fe and Ke have their size). hex8 with a finite-strain
+// material is the F-bar element (fbar_hex8.cpp); with linear elasticity it is the plain brick.
 void internal_force(const ReferenceGeometry& geometry, const Eigen::VectorXd& ue,
                     const Material& material, std::size_t element_id, Eigen::VectorXd& fe,
                     Eigen::MatrixXd& Ke, Tangent tangent, const Viscosity* viscosity = nullptr);
