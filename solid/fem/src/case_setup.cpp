@@ -137,6 +137,54 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
   return make_neo_hookean(lambda, mu);
 }
 
+// [[point_load]] and [[volume_force]]: dead loads added to `force` (all DOFs).
+void add_point_and_volume_forces(const Config& s, const Mesh& m, Eigen::VectorXd& force) {
+  const int dim = m.dim;
+  // A concentrated force at a mesh node (N; 2D: N/m), dead, ramped with the load factor.
+  for (const auto& pl : s.tables("point_load")) {
+    pl.check_keys({"position", "value"});
+    const auto f = vector3(pl, "value", dim);
+    std::size_t node = 0;
+    try {
+      node = locate_probe(m, "point_load", vector3(pl, "position", dim)).node;
+    } catch (const Error& e) {
+      std::string msg = e.what();
+      const std::string who = "output point `point_load`";
+      if (msg.rfind(who, 0) == 0) msg = "the point load" + msg.substr(who.size());
+      pl.fail("position", msg);
+    }
+    for (int k = 0; k < dim; ++k)
+      force(static_cast<Eigen::Index>(node) * dim + k) += f[static_cast<std::size_t>(k)];
+  }
+  // A dead force per unit reference volume (N/m^3) on the elements of one region group.
+  for (const auto& vf : s.tables("volume_force")) {
+    vf.check_keys({"group", "value"});
+    std::string group;
+    checked_group(vf, "group", m, group);
+    if (m.group(group).dim != dim)
+      vf.fail("group", "a volume force acts on a region (" +
+                           std::string(dim == 2 ? "surface" : "volume") + ") group; the mesh has " +
+                           m.group_list());
+    const auto b = vector3(vf, "value", dim);
+    Eigen::VectorXd fe;
+    for (const auto& blk : m.group(group).blocks) {
+      const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
+      Eigen::MatrixXd Xe(static_cast<Eigen::Index>(npe), dim);
+      for (std::size_t e = 0; e < blk.ids.size(); ++e) {
+        for (std::size_t a = 0; a < npe; ++a)
+          for (int k = 0; k < dim; ++k)
+            Xe(static_cast<Eigen::Index>(a), k) =
+                m.nodes[blk.connectivity[e * npe + a]][static_cast<std::size_t>(k)];
+        volume_load(blk.type, Xe, Eigen::Vector3d(b[0], b[1], b[2]), fe);
+        for (std::size_t a = 0; a < npe; ++a)
+          for (int k = 0; k < dim; ++k)
+            force(static_cast<Eigen::Index>(blk.connectivity[e * npe + a]) * dim + k) +=
+                fe(static_cast<Eigen::Index>(a) * dim + k);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
@@ -261,49 +309,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     const auto t = vector3(tr, "value", dim);
     out.loads.force += model.traction_load(group, Eigen::Vector3d(t[0], t[1], t[2]));
   }
-  // A concentrated force at a mesh node (N; 2D: N/m), dead, ramped with the load factor.
-  for (const auto& pl : s.tables("point_load")) {
-    pl.check_keys({"position", "value"});
-    const auto f = vector3(pl, "value", dim);
-    std::size_t node = 0;
-    try {
-      node = locate_probe(m, "point_load", vector3(pl, "position", dim)).node;
-    } catch (const Error& e) {
-      std::string msg = e.what();
-      const std::string who = "output point `point_load`";
-      if (msg.rfind(who, 0) == 0) msg = "the point load" + msg.substr(who.size());
-      pl.fail("position", msg);
-    }
-    for (int k = 0; k < dim; ++k)
-      out.loads.force(static_cast<Eigen::Index>(node) * dim + k) += f[static_cast<std::size_t>(k)];
-  }
-  // A dead force per unit reference volume (N/m^3) on the elements of one region group.
-  for (const auto& vf : s.tables("volume_force")) {
-    vf.check_keys({"group", "value"});
-    std::string group;
-    checked_group(vf, "group", m, group);
-    if (m.group(group).dim != dim)
-      vf.fail("group", "a volume force acts on a region (" +
-                           std::string(dim == 2 ? "surface" : "volume") + ") group; the mesh has " +
-                           m.group_list());
-    const auto b = vector3(vf, "value", dim);
-    Eigen::VectorXd fe;
-    for (const auto& blk : m.group(group).blocks) {
-      const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
-      Eigen::MatrixXd Xe(static_cast<Eigen::Index>(npe), dim);
-      for (std::size_t e = 0; e < blk.ids.size(); ++e) {
-        for (std::size_t a = 0; a < npe; ++a)
-          for (int k = 0; k < dim; ++k)
-            Xe(static_cast<Eigen::Index>(a), k) =
-                m.nodes[blk.connectivity[e * npe + a]][static_cast<std::size_t>(k)];
-        volume_load(blk.type, Xe, Eigen::Vector3d(b[0], b[1], b[2]), fe);
-        for (std::size_t a = 0; a < npe; ++a)
-          for (int k = 0; k < dim; ++k)
-            out.loads.force(static_cast<Eigen::Index>(blk.connectivity[e * npe + a]) * dim + k) +=
-                fe(static_cast<Eigen::Index>(a) * dim + k);
-      }
-    }
-  }
+  add_point_and_volume_forces(s, m, out.loads.force);
   if (auto bf = s.optional_table("body_force")) {
     bf->check_keys({"gravity"});
     const auto g = vector3(*bf, "gravity", dim);
