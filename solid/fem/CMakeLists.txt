@@ -5,6 +5,7 @@ add_library(partita_fem STATIC
   src/material.cpp
   src/kernel.cpp
   src/internal_force.cpp
+  src/fbar_hex8.cpp
   src/model.cpp
   src/follower_pressure.cpp
   src/follower_traction.cpp
@@ -18,6 +19,7 @@ add_library(partita_fem STATIC
   src/sundials_ida.cpp
   src/case_setup.cpp
   src/point_output.cpp
+  src/reactions.cpp
   src/field_output.cpp
   src/run_record.cpp
   src/participant.cpp)

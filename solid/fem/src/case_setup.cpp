@@ -11,8 +11,67 @@ namespace partita::fem {
 
 namespace {
 
-const std::vector<std::string> kMaterialModels = {"linear-elastic", "saint-venant-kirchhoff",
-                                                  "neo-hookean", "mooney-rivlin"};
+// "neo-hookean" and "mooney-rivlin" named the unsplit forms before the split ones existed; each
+// now names two laws that differ by several per cent at moderate strain, so the bare names are
+// refused with the two choices (docs/solid_fem.md, "Materials").
+const std::vector<std::string> kMaterialModels = {
+    "linear-elastic",      "saint-venant-kirchhoff", "neo-hookean-split", "neo-hookean-unsplit",
+    "mooney-rivlin-split", "mooney-rivlin-unsplit"};
+
+void refuse_ambiguous_model(const Config& m) {
+  if (!m.has("model")) return;
+  const std::string model = m.string("model");
+  if (model == "neo-hookean")
+    m.fail("model",
+           "\"neo-hookean\" is ambiguous; choose \"neo-hookean-split\" (W = C10 (I1bar - 3) + "
+           "(J - 1)^2 / D1, the form of Abaqus and CalculiX *HYPERELASTIC, NEO HOOKE; keys C10 or "
+           "shear_modulus, and D1 or bulk_modulus) or \"neo-hookean-unsplit\" (W = mu/2 (I1 - 3) "
+           "- mu ln J + lambda/2 (ln J)^2, what \"neo-hookean\" computed before; keys "
+           "youngs_modulus or shear_modulus, and poisson_ratio)");
+  if (model == "mooney-rivlin")
+    m.fail("model",
+           "\"mooney-rivlin\" is ambiguous; choose \"mooney-rivlin-split\" (W = C10 (I1bar - 3) + "
+           "C01 (I2bar - 3) + (J - 1)^2 / D1, the form of Abaqus and CalculiX *HYPERELASTIC, "
+           "MOONEY-RIVLIN; keys C10, C01, and D1 or bulk_modulus) or \"mooney-rivlin-unsplit\" "
+           "(W = c1 (I1 - 3) + c2 (I2 - 3) - 2 (c1 + 2 c2) ln J + lambda/2 (J - 1)^2, what "
+           "\"mooney-rivlin\" computed before; keys c1, c2, lambda)");
+}
+
+// The split laws' volumetric modulus: exactly one of D1 (1/Pa) and bulk_modulus K = 2 / D1 (Pa).
+double read_d1(const Config& m) {
+  if (m.has("D1") == m.has("bulk_modulus"))
+    m.fail(m.has("D1") ? "bulk_modulus" : "D1",
+           "give exactly one of `D1` (1/Pa) and `bulk_modulus` (Pa, K = 2 / D1); D1 = 0 "
+           "(incompressible) is not supported");
+  const Range positive{.min = 0.0, .min_exclusive = true};
+  const double d1 = m.has("D1") ? m.number("D1", positive) : 2.0 / m.number("bulk_modulus", positive);
+  if (!std::isfinite(d1) || !(d1 > 0.0))
+    m.fail(m.has("D1") ? "D1" : "bulk_modulus", "gives D1 = " + std::to_string(d1) +
+                                                     " 1/Pa, beyond the double range");
+  return d1;
+}
+
+std::shared_ptr<const Material> read_split_material(const Config& m, const std::string& model) {
+  const std::vector<std::string> common = {"group", "model", "density", "viscosity"};
+  std::vector<std::string> keys = common;
+  if (model == "neo-hookean-split") {
+    keys.insert(keys.end(), {"C10", "shear_modulus", "D1", "bulk_modulus"});
+    m.check_keys(keys);
+    if (m.has("C10") == m.has("shear_modulus"))
+      m.fail(m.has("C10") ? "shear_modulus" : "C10",
+             "give exactly one of `C10` and `shear_modulus` (Pa, mu = 2 C10)");
+    const Range positive{.min = 0.0, .min_exclusive = true};
+    const double c10 =
+        m.has("C10") ? m.number("C10", positive) : 0.5 * m.number("shear_modulus", positive);
+    return make_split_neo_hookean(c10, read_d1(m));
+  }
+  keys.insert(keys.end(), {"C10", "C01", "D1", "bulk_modulus"});
+  m.check_keys(keys);
+  const double c10 = m.number("C10", {.min = 0.0}), c01 = m.number("C01", {.min = 0.0});
+  if (!(c10 + c01 > 0.0))
+    m.fail("C10", "C10 + C01 must be > 0 (the small-strain shear modulus is 2 (C10 + C01))");
+  return make_split_mooney_rivlin(c10, c01, read_d1(m));
+}
 
 // A group named at `key` must exist in the mesh; otherwise the error lists the mesh's groups.
 const std::string& checked_group(const Config& c, const std::string& key, const Mesh& mesh,
@@ -39,7 +98,9 @@ std::array<double, 3> vector3(const Config& c, const std::string& key, int dim) 
 
 std::shared_ptr<const Material> read_material(const Config& m, const std::string& model) {
   const Range positive{.min = 0.0, .min_exclusive = true};
-  if (model == "mooney-rivlin") {
+  if (model == "neo-hookean-split" || model == "mooney-rivlin-split")
+    return read_split_material(m, model);
+  if (model == "mooney-rivlin-unsplit") {
     m.check_keys({"group", "model", "density", "viscosity", "c1", "c2", "lambda"});
     const double c1 = m.number("c1", {.min = 0.0});
     const double c2 = m.number("c2", {.min = 0.0});
@@ -77,6 +138,54 @@ std::shared_ptr<const Material> read_material(const Config& m, const std::string
   return make_neo_hookean(lambda, mu);
 }
 
+// [[point_load]] and [[volume_force]]: dead loads added to `force` (all DOFs).
+void add_point_and_volume_forces(const Config& s, const Mesh& m, Eigen::VectorXd& force) {
+  const int dim = m.dim;
+  // A concentrated force at a mesh node (N; 2D: N/m), dead, ramped with the load factor.
+  for (const auto& pl : s.tables("point_load")) {
+    pl.check_keys({"position", "value"});
+    const auto f = vector3(pl, "value", dim);
+    std::size_t node = 0;
+    try {
+      node = locate_probe(m, "point_load", vector3(pl, "position", dim)).node;
+    } catch (const Error& e) {
+      std::string msg = e.what();
+      const std::string who = "output point `point_load`";
+      if (msg.rfind(who, 0) == 0) msg = "the point load" + msg.substr(who.size());
+      pl.fail("position", msg);
+    }
+    for (int k = 0; k < dim; ++k)
+      force(static_cast<Eigen::Index>(node) * dim + k) += f[static_cast<std::size_t>(k)];
+  }
+  // A dead force per unit reference volume (N/m^3) on the elements of one region group.
+  for (const auto& vf : s.tables("volume_force")) {
+    vf.check_keys({"group", "value"});
+    std::string group;
+    checked_group(vf, "group", m, group);
+    if (m.group(group).dim != dim)
+      vf.fail("group", "a volume force acts on a region (" +
+                           std::string(dim == 2 ? "surface" : "volume") + ") group; the mesh has " +
+                           m.group_list());
+    const auto b = vector3(vf, "value", dim);
+    Eigen::VectorXd fe;
+    for (const auto& blk : m.group(group).blocks) {
+      const auto npe = static_cast<std::size_t>(nodes_per_element(blk.type));
+      Eigen::MatrixXd Xe(static_cast<Eigen::Index>(npe), dim);
+      for (std::size_t e = 0; e < blk.ids.size(); ++e) {
+        for (std::size_t a = 0; a < npe; ++a)
+          for (int k = 0; k < dim; ++k)
+            Xe(static_cast<Eigen::Index>(a), k) =
+                m.nodes[blk.connectivity[e * npe + a]][static_cast<std::size_t>(k)];
+        volume_load(blk.type, Xe, Eigen::Vector3d(b[0], b[1], b[2]), fe);
+        for (std::size_t a = 0; a < npe; ++a)
+          for (int k = 0; k < dim; ++k)
+            force(static_cast<Eigen::Index>(blk.connectivity[e * npe + a]) * dim + k) +=
+                fe(static_cast<Eigen::Index>(a) * dim + k);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
@@ -84,6 +193,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
                                    "traction", "pressure",   "body_force", "static",
                                    "dynamic",  "output",     "contact"};
   keys.insert(keys.end(), over.extra_keys.begin(), over.extra_keys.end());
+  keys.insert(keys.end(), {"point_load", "volume_force"});
   s.check_keys(keys);
   SolidCase out;
   out.statics.max_cutbacks = kDefaultMaxCutbacks;
@@ -134,6 +244,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
                             std::string(dim == 2 ? "surface" : "volume") + " group; the mesh has " +
                             m.group_list());
     }
+    refuse_ambiguous_model(mat);
     const std::string kind = mat.choice("model", kMaterialModels);
     const double rho = mat.number("density", 0.0, {.min = 0.0});
     if (rho == 0.0 && massless.empty()) massless = group;
@@ -160,6 +271,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     const std::array<double, 3> value =
         bc.has("value") ? vector3(bc, "value", dim) : std::array<double, 3>{0, 0, 0};
     model.constrain(group, comp, value);
+    out.dirichlet.push_back({group, comp});
   }
   for (const auto& pr : s.tables("pressure")) {
     pr.check_keys({"group", "value"});
@@ -200,6 +312,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
     const auto t = vector3(tr, "value", dim);
     out.loads.force += model.traction_load(group, Eigen::Vector3d(t[0], t[1], t[2]));
   }
+  add_point_and_volume_forces(s, m, out.loads.force);
   if (auto bf = s.optional_table("body_force")) {
     bf->check_keys({"gravity"});
     const auto g = vector3(*bf, "gravity", dim);
@@ -280,7 +393,15 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
   }
 
   if (auto o = s.optional_table("output")) {
-    o->check_keys({"points", "points_csv", "fields", "fields_every"});
+    o->check_keys({"points", "points_csv", "fields", "fields_every", "reactions", "reactions_csv",
+                   "reactions_point"});
+    // Reaction force and moment per Dirichlet group (reactions.hpp), on unless switched off.
+    const bool reactions = o->boolean("reactions", true);
+    for (const char* key : {"reactions_csv", "reactions_point"})
+      if (!reactions && o->has(key))
+        o->fail(key, "is not used with reactions = false; remove it or the switch");
+    out.reactions_csv = reactions ? o->file_name("reactions_csv", out.reactions_csv) : "";
+    if (o->has("reactions_point")) out.reactions_point = vector3(*o, "reactions_point", dim);
     // File names in the run folder (<participant>.<points_csv>, <participant>.<fields>.h5).
     out.points_csv = o->file_name("points_csv", out.points_csv);
     out.fields = o->file_name("fields", "");
@@ -289,7 +410,7 @@ SolidCase setup_solid_case(const Config& s, const CaseOverrides& over) {
       p.check_keys({"name", "position"});
       const std::string name = p.string("name");
       try {
-        out.probes.push_back(locate_probe(m, name, vector3(p, "position", dim)));
+        out.probes.push_back(locate_point(m, name, vector3(p, "position", dim)));
       } catch (const ConfigError&) {
         throw;
       } catch (const Error& e) {
