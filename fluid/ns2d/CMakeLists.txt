@@ -6,6 +6,7 @@ add_library(partita_ns2d STATIC
   src/grid.cpp
   src/operators.cpp
   src/convection.cpp
+  src/implicit_convection.cpp
   src/linear_solvers.cpp
   src/fast_poisson.cpp
   src/immersed.cpp
@@ -14,6 +15,7 @@ add_library(partita_ns2d STATIC
   src/sharp_traction.cpp
   src/mixture.cpp
   src/solver.cpp
+  src/solver_semi_implicit.cpp
   src/case.cpp
   src/gmsh_body.cpp
   src/output.cpp

@@ -1,7 +1,7 @@
 partita_add_gtest(test_ns2d
   SOURCES test_ns2d_flow.cpp test_ns2d_immersed.cpp test_ns2d_output.cpp test_ns2d_case.cpp
     test_ns2d_stretched.cpp test_ns2d_mixture.cpp test_ns2d_fast_pressure.cpp
-    test_ns2d_sharp.cpp
+    test_ns2d_sharp.cpp test_ns2d_semi_implicit.cpp
   LIBS partita_ns2d partita_hdf5 LABELS unit)
 
 # cases/turek_hron_cfd1 and cfd2 at the CI grid, through the program as a user runs it.

@@ -358,3 +358,21 @@ TEST(Ns2dCase, ADeltaFunctionFlagClampedOnASharpCylinderStaysStable) {
   EXPECT_LT(peak, 3.0 * 0.3);  // the inflow's peak is 0.3 m/s; a blow-up passes it in 20 steps
   EXPECT_TRUE(std::isfinite(s->sharp_bodies().at(0)->body_force(spec.density)[0]));
 }
+
+TEST(Ns2dCase, ConvectionSchemeKeyAndItsCourantBounds) {
+  const std::string base = case_text("outflow");
+  const auto ab2 = read_case(partita::Config::parse(base, "case.toml"));
+  EXPECT_EQ(ab2.convection, ConvectionScheme::ab2);
+  EXPECT_DOUBLE_EQ(ab2.max_cfl, 0.8);
+  const auto semi = read_case(
+      partita::Config::parse(base + "convection = \"semi-implicit\"\ncfl = 2.5\n", "case.toml"));
+  EXPECT_EQ(semi.convection, ConvectionScheme::semi_implicit);
+  EXPECT_DOUBLE_EQ(semi.cfl, 2.5);
+  EXPECT_DOUBLE_EQ(semi.max_cfl, 4.0);
+  // AB2's limit is 1: a Courant number above it is refused, naming the key.
+  std::string msg = error_of(base + "cfl = 2.5\nmax_cfl = 3.0\n");
+  EXPECT_NE(msg.find("`time.max_cfl`"), std::string::npos) << msg;
+  msg = error_of(base + "convection = \"implicit\"\n");
+  EXPECT_NE(msg.find("`time.convection`"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("semi-implicit"), std::string::npos) << msg;
+}

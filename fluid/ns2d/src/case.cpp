@@ -256,7 +256,7 @@ CaseSpec read_case(const Config& root, bool participant) {
   const auto tm = participant && !root.has("time") ? Config::parse("", root.file().string())
                                                    : root.table("time");
   tm.check_keys({"end", "dt", "cfl", "max_cfl", "velocity_scale", "steady_tolerance",
-                 "viscous_number"});
+                 "viscous_number", "convection"});
   if (participant) {
     for (const char* k : {"end", "dt", "steady_tolerance"}) {
       if (tm.has(k)) {
@@ -269,8 +269,12 @@ CaseSpec read_case(const Config& root, bool participant) {
     s.end_time = tm.number("end", kPositive);
   }
   if (tm.has("dt")) s.fixed_dt = tm.number("dt", kPositive);
-  s.max_cfl = tm.number("max_cfl", 0.8, between(0.0, 1.0, true));
-  s.cfl = tm.number("cfl", 0.5, between(0.0, s.max_cfl, true));
+  // AB2's Courant limit is 1 (central differences); the semi-implicit step has none, and its
+  // bound of 10 only keeps a typo from stepping over the flow's time scales.
+  const bool semi = tm.choice("convection", {"ab2", "semi-implicit"}, "ab2") == "semi-implicit";
+  s.convection = semi ? ConvectionScheme::semi_implicit : ConvectionScheme::ab2;
+  s.max_cfl = tm.number("max_cfl", semi ? 4.0 : 0.8, between(0.0, semi ? 10.0 : 1.0, true));
+  s.cfl = tm.number("cfl", std::min(semi ? 2.0 : 0.5, s.max_cfl), between(0.0, s.max_cfl, true));
   s.velocity_scale = tm.number("velocity_scale", std::max(1.5 * s.mean_inflow, 1e-12), kPositive);
   s.steady_tolerance = tm.number("steady_tolerance", 0.0, at_least(0.0));
   s.viscous_number = tm.number("viscous_number", 0.0, at_least(0.0));
@@ -537,6 +541,7 @@ std::unique_ptr<Solver> make_solver(const CaseSpec& spec) {
   auto s = std::make_unique<Solver>(std::move(layout), spec.viscosity, spec.pressure_method);
   s->set_viscous_number(spec.viscous_number);
   s->set_helmholtz_method(spec.helmholtz_method);
+  s->set_convection(spec.convection);
   const auto [u0, v0] = spec.initial_velocity;
   s->set_initial([u0](double, double) { return u0; }, [v0](double, double) { return v0; });
   if (spec.perturbation) {

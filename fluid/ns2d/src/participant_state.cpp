@@ -65,6 +65,9 @@ std::vector<std::uint8_t> CoupledFluid::save_state(std::uint64_t window) const {
   std::vector<double> held;
   for (const auto& h : m.solver.sharp_held) held.insert(held.end(), {h[0], h[1]});
   w.put(span_of(held));
+  // Since blob version 4 too, optional (earlier blobs end before it and mean AB2): the scheme
+  // whose history nu_old, nv_old are (0 AB2, 1 semi-implicit).
+  w.put(static_cast<std::uint64_t>(m.solver.history == ConvectionScheme::ab2 ? 0 : 1));
   return w.bytes();
 }
 
@@ -116,6 +119,11 @@ void CoupledFluid::restore_state(std::span<const std::uint8_t> blob, std::uint64
                 " sharp bodies, this case has " + std::to_string(solver_->sharp_bodies().size()) +
                 " (the [[body]] list changed?)");
   for (std::size_t k = 0; k + 1 < held.size(); k += 2) m.solver.sharp_held.push_back({held[k], held[k + 1]});
+  if (!r.at_end()) {
+    const std::uint64_t h = r.get_u64();
+    if (h > 1) throw Error("restart state: unknown convection history " + std::to_string(h));
+    m.solver.history = h == 0 ? ConvectionScheme::ab2 : ConvectionScheme::semi_implicit;
+  }
   r.expect_end();
   set_memory(m);
 }

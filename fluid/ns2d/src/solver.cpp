@@ -175,7 +175,9 @@ void Solver::check_dt(double dt, double cfl_max) const {
     std::ostringstream os;
     os << "ns2d: the fixed time step dt = " << dt << " s gives a Courant number " << c
        << " at t = " << t_ << " s (step " << times_.steps << "), above the limit " << cfl_max
-       << " of AB2 convection; the largest admissible step now is " << stable_dt(cfl_max, 0.0)
+       << (convection_ == ConvectionScheme::ab2 ? " of AB2 convection"
+                                                 : " (time.max_cfl of the semi-implicit convection)")
+       << "; the largest admissible step now is " << stable_dt(cfl_max, 0.0)
        << " s. Reduce dt (or let the fluid choose it)";
     throw NumericalError(os.str());
   }
@@ -388,8 +390,9 @@ void Solver::step(double dt) {
     step_mixture(dt);
     return;
   }
+  const bool semi = convection_ == ConvectionScheme::semi_implicit;
   const auto t_factor = std::chrono::steady_clock::now();
-  factor_helmholtz(dt);
+  if (!semi) factor_helmholtz(dt);
   const auto t_start = std::chrono::steady_clock::now();
   times_.factorize += std::chrono::duration<double>(t_start - t_factor).count();
   const auto& m = layout_;
@@ -410,7 +413,11 @@ void Solver::step(double dt) {
 
   // 1. Provisional velocity.
   Vec au, av;
-  ab2_convection(dt, au, av);
+  if (semi) {
+    semi_implicit_convection(dt, au, av);
+  } else {
+    ab2_convection(dt, au, av);
+  }
   Vec ru = u_ + dt * (au - op_.grad_x * p_ + 0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
   Vec rv = v_ + dt * (av - op_.grad_y * p_ + 0.5 * nu_ * (op_.lap_v * v_) + nu_ * op_.bc_v);
   if (fx_ || fy_) {
@@ -431,6 +438,10 @@ void Solver::step(double dt) {
   if (!bodies_.empty() || !sharp_.empty()) {
     Vec up = ru + (0.5 * nu_ * dt) * (op_.lap_u * u_);
     Vec vp = rv + (0.5 * nu_ * dt) * (op_.lap_v * v_);
+    if (semi) {  // the implicit half of the transport, explicitly
+      up -= (0.5 * dt) * cun_;
+      vp -= (0.5 * dt) * cvn_;
+    }
     apply_dirichlet(m, t1, up, vp);
     Vec gu = Vec::Zero(m.n_u());
     Vec gv = Vec::Zero(m.n_v());
@@ -463,12 +474,16 @@ void Solver::step(double dt) {
 
   apply_dirichlet(m, t1, ru, rv);
   Vec us, vs;
-  if (helm_iterative_) {  // the warm start of the CG solves (a factorization needs none)
-    us = u_;
-    vs = v_;
+  if (semi) {
+    semi_implicit_solve(ru, rv, us, vs);
+  } else {
+    if (helm_iterative_) {  // the warm start of the CG solves (a factorization needs none)
+      us = u_;
+      vs = v_;
+    }
+    helm_u_->solve(ru, us);
+    helm_v_->solve(rv, vs);
   }
-  helm_u_->solve(ru, us);
-  helm_v_->solve(rv, vs);
   const auto t_proj = std::chrono::steady_clock::now();
   times_.momentum += std::chrono::duration<double>(t_proj - t_momentum).count() +
                      std::chrono::duration<double>(t_forcing - t_start).count();
@@ -534,7 +549,7 @@ void Solver::step(double dt) {
 Solver::State Solver::state() const {
   return State{u_,      v_,     p_,          nu_old_,      nv_old_,     dt_old_, t_,
                times_.steps, p_prev_, p_time_, p_prev_time_, have_p_time_, r_u_, r_v_,
-               indicator_,   sharp_held_, fresh_u_, fresh_v_};
+               indicator_,   sharp_held_, fresh_u_, fresh_v_, convection_};
 }
 
 void Solver::restore(const State& s) {
@@ -593,8 +608,8 @@ void Solver::restore(const State& s) {
   u_ = s.u;
   v_ = s.v;
   p_ = s.p;
-  nu_old_ = s.nu_old;
-  nv_old_ = s.nv_old;
+  nu_old_ = s.history == convection_ ? s.nu_old : Vec();
+  nv_old_ = s.history == convection_ ? s.nv_old : Vec();
   dt_old_ = s.dt_old;
   t_ = s.t;
   times_.steps = s.steps;
@@ -620,8 +635,13 @@ void Solver::restore(const State& s) {
 }
 
 void Solver::step_mixture(double dt) {
+  if (convection_ == ConvectionScheme::semi_implicit) {
+    throw ConfigError("ns2d: the semi-implicit convection is for a constant density; the mixture "
+                      "density of an immersed solid (IFEM) needs time.convection = \"ab2\"");
+  }
+  const bool semi = convection_ == ConvectionScheme::semi_implicit;
   const auto t_factor = std::chrono::steady_clock::now();
-  factor_helmholtz(dt);
+  if (!semi) factor_helmholtz(dt);
   const auto t_start = std::chrono::steady_clock::now();
   times_.factorize += std::chrono::duration<double>(t_start - t_factor).count();
   const auto& m = layout_;

@@ -110,6 +110,9 @@ struct CaseSpec {
   double ramp_time = 0.0;          // s
   double end_time = 0.0;           // s
   std::optional<double> fixed_dt;  // s
+  // `[time] convection` = "ab2" (default) | "semi-implicit" (solver.hpp, ConvectionScheme);
+  // cfl and max_cfl are its stability limit under AB2 (<= 1), its accuracy bound otherwise.
+  ConvectionScheme convection = ConvectionScheme::ab2;
   double cfl = 0.5;
   double max_cfl = 0.8;
   double velocity_scale = 1.0;    // m/s, sets dt while the field is at rest

@@ -45,6 +45,7 @@
 #include <memory>
 
 #include "partita/ns2d/immersed.hpp"
+#include "partita/ns2d/implicit_convection.hpp"
 #include "partita/ns2d/linear_solvers.hpp"
 #include "partita/ns2d/mixture.hpp"
 #include "partita/ns2d/operators.hpp"
@@ -119,6 +120,13 @@ enum class SharpProjection {
 // The factorization after a change of the forced set: numeric only, the symbolic analysis of
 // the pattern of D G kept (default), or a full one each time (measurement).
 enum class SharpRefactorization { numeric, full };
+// The convection of the momentum step. `ab2`: explicit Adams-Bashforth 2, Courant number at
+// most 1 (time.max_cfl). `semi_implicit`: Crank-Nicolson in the transported velocity with the
+// advecting one extrapolated (implicit_convection.hpp), no convective step limit; its two
+// momentum systems are solved by BiCGSTAB (the Helmholtz solvers are not used). Constant density
+// only (not with set_solid / set_mixture_density).
+enum class ConvectionScheme { ab2, semi_implicit };
+
 // AB2 history of a fresh face (forced at step n, free at n+1): kept, or the face restarted by
 // forward Euler for one step (its N^{n-1} was computed while it was forced).
 enum class FreshHistory { kept, euler };
@@ -215,6 +223,12 @@ class Solver {
   void set_mixture_helmholtz(MixtureHelmholtz mode, double cg_tolerance = 1e-12);
   // The constant-density Crank-Nicolson solves (HelmholtzMethod); CG to cg_tolerance_.
   void set_helmholtz_method(HelmholtzMethod method);
+  void set_convection(ConvectionScheme scheme);
+  ConvectionScheme convection_scheme() const { return convection_; }
+  // BiCGSTAB iterations of the last semi-implicit u and v momentum solves (0 under AB2).
+  std::array<int, 2> momentum_iterations() const {
+    return implicit_ ? implicit_->last_iterations() : std::array<int, 2>{0, 0};
+  }
   HelmholtzMethod helmholtz_method() const { return helmholtz_method_; }
   // Whether the Crank-Nicolson systems are solved by CG now (the choice of `automatic` at the
   // current dt; false before the first step).
@@ -309,6 +323,9 @@ class Solver {
     // fresh faces the move back marked). restore leaves sharp_held as it is when it is empty.
     std::vector<std::array<double, 2>> sharp_held;
     std::vector<char> fresh_u, fresh_v;
+    // The scheme whose history nu_old, nv_old hold; restored into the other scheme, the
+    // history is dropped (the next step starts as the first).
+    ConvectionScheme history = ConvectionScheme::ab2;
   };
   State state() const;
   // Returns the solver to `s` exactly, its mixture density included (the Helmholtz and
@@ -333,6 +350,11 @@ class Solver {
   // Variable-step AB2 convection -[(1 + w/2) N^n - (w/2) N^{n-1}], w = dt/dt_old (forward Euler
   // on the first step), as accelerations on the faces; then N^n becomes the history.
   void ab2_convection(double dt, Vec& au, Vec& av);
+  // The semi-implicit step's explicit half, -(C(a) u^n / 2 + c(a)) as accelerations (C(a) u^n
+  // kept in cun_, cvn_ for the forcing's predictor), with the systems set for dt; u^n becomes
+  // the history (solver_semi_implicit.cpp).
+  void semi_implicit_convection(double dt, Vec& au, Vec& av);
+  void semi_implicit_solve(const Vec& ru, const Vec& rv, Vec& us, Vec& vs);
   void update_density_bounds();  // r0_, r_max_ from r_u_, r_v_ (free faces)
   // The projection of `bodies` (sharp_projection.cpp); throws partita::Error on enclosed fluid.
   struct SharpBuild;
@@ -381,8 +403,14 @@ class Solver {
   mutable SharpMoveStats move_stats_;
   std::vector<std::unique_ptr<ForcedPoints>> forced_;
   Vec u_, v_, p_;
+  // The convection history: N(u^{n-1}) under AB2, u^{n-1} itself under the semi-implicit
+  // scheme (the same sizes, so a State carries either).
   Vec nu_old_, nv_old_;
   double dt_old_ = 0.0;
+  ConvectionScheme convection_ = ConvectionScheme::ab2;
+  std::unique_ptr<LinearizedConvection> linear_convection_;
+  std::unique_ptr<ImplicitMomentum> implicit_;
+  Vec cun_, cvn_;  // C(a) u^n of the current semi-implicit step, 1/s * m/s
   double t_ = 0.0;
   // Mixture density: face ratios r = rho_bar/rho_f, r0 = min r over free faces, the pressure
   // before p_ (for the Dodd-Ferrante extrapolation) and the times both belong to.
