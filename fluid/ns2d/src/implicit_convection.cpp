@@ -124,7 +124,10 @@ struct ImplicitMomentum::Impl {
   double tolerance;
   double a = -1.0;           // nu dt / 2 of base_u, base_v
   SpMat base_u, base_v;      // I - a L on free rows, the identity on prescribed ones
-  SpMat mu, mv;              // base + dt/2 C
+  SpMat mu, mv;              // base + dt/2 C, on the union of both patterns (fixed)
+  // Positions in mu (mv) of each stored entry of base_u and of C (base_v, C_v), so that a step
+  // only writes values (the sparse sum reallocated the matrix: 10 % of a step, measured).
+  std::vector<Eigen::Index> base_at_u, base_at_v, c_at_u, c_at_v;
   Eigen::BiCGSTAB<SpMat, Eigen::DiagonalPreconditioner<double>> su, sv;
 };
 
@@ -152,16 +155,60 @@ ImplicitMomentum::ImplicitMomentum(const Operators& op, const std::vector<bool>&
 
 ImplicitMomentum::~ImplicitMomentum() = default;
 
+namespace {
+
+// The position in `m` (compressed, column-major) of each stored entry of `part`, whose pattern
+// is contained in m's.
+std::vector<Eigen::Index> positions_in(const SpMat& m, const SpMat& part) {
+  std::vector<Eigen::Index> at;
+  at.reserve(static_cast<std::size_t>(part.nonZeros()));
+  for (Eigen::Index c = 0; c < part.outerSize(); ++c) {
+    for (SpMat::InnerIterator it(part, c); it; ++it) {
+      const auto* begin = m.innerIndexPtr() + m.outerIndexPtr()[c];
+      const auto* end = m.innerIndexPtr() + m.outerIndexPtr()[c + 1];
+      const auto* hit = std::lower_bound(begin, end, static_cast<int>(it.row()));
+      if (hit == end || *hit != it.row()) throw Error("ns2d: internal error, momentum pattern");
+      at.push_back(hit - m.innerIndexPtr());
+    }
+  }
+  return at;
+}
+
+// m = base + s c by the position maps.
+void fill(SpMat& m, const SpMat& base, const std::vector<Eigen::Index>& base_at, const SpMat& c,
+          const std::vector<Eigen::Index>& c_at, double s) {
+  double* val = m.valuePtr();
+  std::fill(val, val + m.nonZeros(), 0.0);
+  for (std::size_t k = 0; k < base_at.size(); ++k) val[base_at[k]] += base.valuePtr()[k];
+  for (std::size_t k = 0; k < c_at.size(); ++k) val[c_at[k]] += s * c.valuePtr()[k];
+}
+
+}  // namespace
+
 void ImplicitMomentum::set(double nu, double dt, const LinearizedConvection& lc) {
   auto& d = *impl_;
   const double a = 0.5 * nu * dt;
   if (a != d.a) {
     d.base_u = helmholtz_base(d.op.lap_u, a, d.prescribed_u);
     d.base_v = helmholtz_base(d.op.lap_v, a, d.prescribed_v);
+    d.base_u.makeCompressed();
+    d.base_v.makeCompressed();
+    // The union pattern (C's pattern does not change; its values may be zero anywhere).
+    SpMat cu_pattern = lc.cu(), cv_pattern = lc.cv();
+    std::fill(cu_pattern.valuePtr(), cu_pattern.valuePtr() + cu_pattern.nonZeros(), 1.0);
+    std::fill(cv_pattern.valuePtr(), cv_pattern.valuePtr() + cv_pattern.nonZeros(), 1.0);
+    d.mu = d.base_u + cu_pattern;
+    d.mv = d.base_v + cv_pattern;
+    d.mu.makeCompressed();
+    d.mv.makeCompressed();
+    d.base_at_u = positions_in(d.mu, d.base_u);
+    d.base_at_v = positions_in(d.mv, d.base_v);
+    d.c_at_u = positions_in(d.mu, lc.cu());
+    d.c_at_v = positions_in(d.mv, lc.cv());
     d.a = a;
   }
-  d.mu = d.base_u + (0.5 * dt) * lc.cu();
-  d.mv = d.base_v + (0.5 * dt) * lc.cv();
+  fill(d.mu, d.base_u, d.base_at_u, lc.cu(), d.c_at_u, 0.5 * dt);
+  fill(d.mv, d.base_v, d.base_at_v, lc.cv(), d.c_at_v, 0.5 * dt);
   for (auto* s : {&d.su, &d.sv}) {
     s->setTolerance(d.tolerance);
     s->setMaxIterations(500);

@@ -182,8 +182,15 @@ int run_fluid_participant(Participant& p, const Config& settings) {
     }
   }
   p.finalize();
+  const auto& tm = fluid.solver().times();
   std::cout << "partita-fluid2d: done at t = " << fluid.solver().time() << " s, "
-            << fluid.solver().steps() << " fluid steps" << std::endl;
+            << fluid.solver().steps() << " fluid steps";
+  if (tm.momentum_solves > 0) {  // every step taken, rejected coupling iterations included
+    std::cout << "; semi-implicit convection: " << tm.solved_steps << " steps solved, "
+              << static_cast<double>(tm.momentum_iterations) / static_cast<double>(tm.momentum_solves)
+              << " BiCGSTAB iterations per momentum system";
+  }
+  std::cout << std::endl;
   return 0;
 }
 

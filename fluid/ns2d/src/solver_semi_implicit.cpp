@@ -7,8 +7,8 @@ namespace partita::ns2d {
 
 namespace {
 // BiCGSTAB's relative residual. The projection that follows removes the divergence the
-// truncation leaves, and 1e-10 of u* is far below the step's O(dt^3) error; measured on FSI3 at
-// D/20 it takes 6-9 iterations per system at a Courant number of 1.6 (docs/fluid_ns2d.md).
+// truncation leaves, and 1e-10 of u* is far below the step's O(dt^3) error (the iterations per
+// system are in the coupled fluid's last log line and docs/fluid_ns2d.md).
 constexpr double kMomentumTolerance = 1e-10;
 }  // namespace
 
@@ -47,8 +47,20 @@ void Solver::semi_implicit_convection(double dt, Vec& au, Vec& av) {
   }
   fresh_u_.clear();
   fresh_v_.clear();
-  linear_convection_->update(a_u, a_v, t_ + 0.5 * dt);
-  implicit_->set(nu_, dt, *linear_convection_);
+  // A coupling iteration repeats the window's steps from the same state: the same a, t and dt
+  // give the same systems, bit for bit, so they are kept (measured: the update and the matrix
+  // fill are a quarter of a step).
+  const double t_half = t_ + 0.5 * dt;
+  const bool same = dt == semi_dt_ && t_half == semi_t_ && semi_a_u_.size() == a_u.size() &&
+                    semi_a_v_.size() == a_v.size() && a_u == semi_a_u_ && a_v == semi_a_v_;
+  if (!same) {
+    linear_convection_->update(a_u, a_v, t_half);
+    implicit_->set(nu_, dt, *linear_convection_);
+    semi_dt_ = dt;
+    semi_t_ = t_half;
+    semi_a_u_ = std::move(a_u);
+    semi_a_v_ = std::move(a_v);
+  }
   cun_ = linear_convection_->cu() * u_;
   cvn_ = linear_convection_->cv() * v_;
   au = -(0.5 * cun_ + linear_convection_->wall_u());
@@ -62,6 +74,10 @@ void Solver::semi_implicit_solve(const Vec& ru, const Vec& rv, Vec& us, Vec& vs)
   us = u_;  // the warm start
   vs = v_;
   implicit_->solve(ru, rv, us, vs);
+  const auto it = implicit_->last_iterations();
+  times_.momentum_iterations += it[0] + it[1];
+  times_.momentum_solves += 2;
+  ++times_.solved_steps;
 }
 
 }  // namespace partita::ns2d

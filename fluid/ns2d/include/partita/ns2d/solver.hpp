@@ -64,6 +64,11 @@ struct StepTimes {  // accumulated wall time, s
   double total = 0.0;
   long steps = 0;
   long refactorizations = 0;  // mixture density: numeric refactorizations after a change of r
+  // Semi-implicit convection: BiCGSTAB iterations and systems solved, and the steps taken
+  // (steps counts the accepted ones; these count every step, repeated coupling iterations too).
+  long momentum_iterations = 0;
+  long momentum_solves = 0;
+  long solved_steps = 0;
 };
 
 enum class MixtureHelmholtz {
@@ -411,6 +416,8 @@ class Solver {
   std::unique_ptr<LinearizedConvection> linear_convection_;
   std::unique_ptr<ImplicitMomentum> implicit_;
   Vec cun_, cvn_;  // C(a) u^n of the current semi-implicit step, 1/s * m/s
+  Vec semi_a_u_, semi_a_v_;  // the advecting velocity, t^{n+1/2} and dt the systems are set for
+  double semi_t_ = 0.0, semi_dt_ = 0.0;
   double t_ = 0.0;
   // Mixture density: face ratios r = rho_bar/rho_f, r0 = min r over free faces, the pressure
   // before p_ (for the Dodd-Ferrante extrapolation) and the times both belong to.
