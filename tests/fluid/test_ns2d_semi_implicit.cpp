@@ -179,3 +179,39 @@ TEST(Ns2dSemiImplicit, AgreesWithAb2WithinTheTimeErrorAndStaysBoundedWhereAb2Blo
   EXPECT_LT(diff, 0.05 * peak_ref);
   EXPECT_GT(peak_ab2, 10.0);  // AB2 beyond its limit blows up (or stops with an error)
 }
+
+TEST(Ns2dSemiImplicit, RepeatedStepsFromARestoredStateAreBitForBitAFreshSolversSteps) {
+  // A coupling iteration restores the window's state and steps again: the systems kept from the
+  // last step with the same advecting field must give what a fresh solver restored to that
+  // state computes, bit for bit, and a state of another time must not reuse them.
+  auto a = advected_vortex(24, 0.05, 0.05, ConvectionScheme::semi_implicit, 2.0);
+  for (int k = 0; k < 3; ++k) a->step(0.05);
+  const Solver::State s = a->state();
+  EXPECT_EQ(s.history, ConvectionScheme::semi_implicit);
+  a->step(0.05);
+  const Vec first = a->u();
+  a->step(0.05);  // another advecting field in the kept systems
+  a->restore(s);
+  a->step(0.05);
+  EXPECT_TRUE(a->u() == first);
+  auto b = advected_vortex(24, 0.05, 0.05, ConvectionScheme::semi_implicit, 2.0);
+  b->restore(s);
+  b->step(0.05);
+  EXPECT_TRUE(b->u() == first);
+  // A state written under AB2 holds N(u^{n-1}), not u^{n-1}: restored here it is dropped, and
+  // the step is the semi-implicit first step from that field (a = u^n).
+  auto c = advected_vortex(24, 0.05, 0.05, ConvectionScheme::ab2, 2.0);
+  for (int k = 0; k < 3; ++k) c->step(0.05);
+  const Solver::State ab2_state = c->state();
+  EXPECT_EQ(ab2_state.history, ConvectionScheme::ab2);
+  auto d = advected_vortex(24, 0.05, 0.05, ConvectionScheme::semi_implicit, 2.0);
+  d->restore(ab2_state);
+  d->step(0.05);
+  Solver::State no_history = ab2_state;
+  no_history.nu_old.resize(0);
+  no_history.nv_old.resize(0);
+  auto e = advected_vortex(24, 0.05, 0.05, ConvectionScheme::semi_implicit, 2.0);
+  e->restore(no_history);
+  e->step(0.05);
+  EXPECT_TRUE(d->u() == e->u());
+}
