@@ -4,7 +4,8 @@
 //   fsi run CASE --from CHECKPOINT [--set KEY=VALUE]... [--run-dir DIR] [--quiet]
 //       (a new run of CASE from another run's checkpoint, RUN_DIR/checkpoints/w<N>.h5, or
 //       RUN_DIR for its newest; coupler/output/branch.hpp)
-//   fsi check CASE [--set KEY=VALUE]...
+//   fsi check CASE [--set KEY=VALUE]...   (the case, and each participant's settings by its
+//       program's --check: settings_check.hpp)
 //   fsi sweep | chart | report ...   (tools/*.py, run with /usr/bin/python3; tools.hpp)
 //   fsi --version
 // CASE is a case folder (holding case.toml) or a case file. Exit status from the shared table
@@ -36,6 +37,7 @@
 #include "partita/common/printable.hpp"
 #include "partita/common/version.hpp"
 #include "run_folder.hpp"
+#include "settings_check.hpp"
 #include "supervisor.hpp"
 #include "tools.hpp"
 
@@ -271,11 +273,13 @@ int run(const Args& args) {
   if (!args.restart_dir.empty()) restart = restart_of(args.restart_dir);
   const fs::path case_file = restart ? restart->dir / "case.toml" : case_file_of(args.case_path);
   const fs::path case_dir = restart ? restart->case_dir : case_file.parent_path();
-  const std::string text = args.sets.empty() ? read_input_file(case_file, "case file")
-                                             : apply_overrides(case_file, args.sets);
-  const Config root = restart            ? Config::load(case_file, case_dir)
-                      : args.sets.empty() ? Config::load(case_file)
-                                          : Config::parse(text, case_file.string());
+  // With --set: the case as changed, each value set citing its --set argument in errors.
+  std::optional<Overridden> overridden;
+  if (!args.sets.empty()) overridden = apply_overrides(case_file, args.sets);
+  const std::string text = overridden ? overridden->text : read_input_file(case_file, "case file");
+  const Config root = restart      ? Config::load(case_file, case_dir)
+                      : overridden ? Config::adopt(overridden->root, case_file, case_dir)
+                                   : Config::load(case_file);
   const coupler::CaseSpec spec = coupler::parse_case(root);
   if (restart) restart->checkpoint = coupler::check_restart(restart->dir, spec);
   // A branch: every check before the new run folder is made (and the source's is only read).
@@ -289,11 +293,15 @@ int run(const Args& args) {
   }
   const fs::path coupler_bin = find_program("partita-coupler", {}, "(coupler)", case_file);
   if (args.command == "check") {
+    // Each participant's settings, read by its own program (settings_check.hpp).
+    const auto checked = check_participant_settings(spec, programs, case_dir, case_file, args.sets);
     std::cout << case_file.string() << ": valid (" << coupler::to_string(spec.scheme) << ", "
               << spec.windows << " windows of " << spec.window_size << " s)\n";
     if (branch) {
       for (const auto& line : coupler::describe_branch(*branch, spec)) std::cout << line << "\n";
     }
+    for (const auto& line : checked) std::cout << line << "\n";
+    for (const auto& note : spec.notes) std::cout << printable(note) << "\n";
     return 0;
   }
 

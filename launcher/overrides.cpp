@@ -18,8 +18,8 @@ std::vector<std::string> split(const std::string& path) {
 }
 }  // namespace
 
-std::string apply_overrides(const std::filesystem::path& case_file,
-                            const std::vector<std::string>& assignments) {
+Overridden apply_overrides(const std::filesystem::path& case_file,
+                           const std::vector<std::string>& assignments) {
   toml::table root;
   try {
     const std::string text = read_input_file(case_file, "case file");
@@ -40,11 +40,15 @@ std::string apply_overrides(const std::filesystem::path& case_file,
     const std::string key = a.substr(0, eq);
     std::string value = a.substr(eq + 1);
     toml::table parsed;
-    check_toml_depth(value, "--set " + key);
+    const std::string origin = "--set " + a;
+    check_toml_depth(value, origin);
     try {
-      parsed = toml::parse("v = " + value);
+      parsed = toml::parse(std::string_view("v = " + value), std::string(origin));
     } catch (const toml::parse_error&) {
-      parsed = toml::table{{"v", value}};  // a bare word: a string
+      // A bare word: a string, parsed as one so that it carries its origin too.
+      std::ostringstream quoted;
+      quoted << toml::value<std::string>(value);
+      parsed = toml::parse(std::string_view("v = " + quoted.str()), std::string(origin));
     }
     const auto parts = split(key);
     toml::table* t = &root;
@@ -82,11 +86,15 @@ std::string apply_overrides(const std::filesystem::path& case_file,
       }
       t = n->as_table();
     }
-    t->insert_or_assign(parts.back(), *parsed.get("v"));
+    // Moved, not copied: a toml++ node keeps its source (the --set argument) only when moved.
+    t->insert_or_assign(parts.back(), std::move(*parsed.get("v")));
   }
+  Overridden out;
   std::ostringstream os;
   os << root << "\n";
-  return os.str();
+  out.text = os.str();
+  out.root = std::make_shared<toml::table>(std::move(root));
+  return out;
 }
 
 }  // namespace partita::launcher

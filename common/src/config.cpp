@@ -121,6 +121,16 @@ Config Config::parse(std::string_view text, const std::string& origin) {
   return Config(std::move(state), t, "");
 }
 
+Config Config::adopt(std::shared_ptr<toml::table> root, const std::filesystem::path& file,
+                     const std::filesystem::path& base) {
+  auto state = std::make_shared<State>();
+  state->file = file;
+  state->base = base;
+  state->root = std::move(root);
+  const toml::table* t = state->root.get();
+  return Config(std::move(state), t, "");
+}
+
 std::string Config::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
@@ -129,9 +139,14 @@ const toml::node* Config::node(std::string_view key) const { return table_->get(
 
 std::string Config::where(std::string_view key) const {
   std::ostringstream os;
+  const toml::node* n = node(key);
+  // A value set on fsi's command line: its origin is the `--set` argument (Config::adopt).
+  if (n && n->source().path && *n->source().path != state_->file.string()) {
+    os << printable(*n->source().path) << ": `" << printable(key_path(key)) << "`";
+    return os.str();
+  }
   // Paths, keys and values came from outside: printed with control characters escaped.
   os << printable(state_->file.string());
-  const toml::node* n = node(key);
   if (n && n->source().begin.line > 0) {
     os << ":" << n->source().begin.line;
   } else if (table_->source().begin.line > 0) {

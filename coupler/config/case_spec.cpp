@@ -94,9 +94,10 @@ void parse_transport(const Config& root, CaseSpec& spec) {
                                                                      : TransportKind::Ipc;
   spec.address = t->string("address", "127.0.0.1");
   spec.port = static_cast<int>(t->integer("port", 0, {.min = 0.0, .max = 65535.0}));
-  spec.join_timeout = t->number("join_timeout", 30.0, {.min = 0.0, .min_exclusive = true});
-  spec.response_timeout =
-      t->number("response_timeout", 120.0, {.min = 0.0, .min_exclusive = true});
+  spec.join_timeout = t->number("join_timeout", CaseSpec::kDefaultJoinTimeout,
+                                {.min = 0.0, .min_exclusive = true});
+  spec.response_timeout = t->number("response_timeout", CaseSpec::kDefaultResponseTimeout,
+                                    {.min = 0.0, .min_exclusive = true});
 }
 
 void parse_participants(const Config& root, CaseSpec& spec) {
@@ -171,10 +172,22 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
       c.integer("max_iterations", implicit ? 50 : 1, {.min = 1.0, .max = 100000.0}));
   spec.min_iterations = static_cast<int>(c.integer(
       "min_iterations", 1, {.min = 1.0, .max = static_cast<double>(spec.max_iterations)}));
-  if (!implicit && c.has("max_iterations") && spec.max_iterations != 1) {
-    c.fail("max_iterations", "an explicit scheme runs one pass per window. Use scheme = \"" +
-                                 std::string(is_serial(spec.scheme) ? "serial" : "parallel") +
-                                 "-implicit\" to iterate.");
+  // Keys of the other family of schemes are still validated (one case file serves a switch by
+  // --set coupling.scheme=... and sweeps over schemes) and then reported unused, one note each,
+  // never silently (the coupler logs spec.notes; fsi check prints them).
+  const std::string scheme_name = to_string(spec.scheme);
+  auto unused = [&](const char* key, const std::string& why) {
+    if (c.has(key))
+      spec.notes.push_back("note: `" + c.key_path(key) + "` is not used: " + scheme_name + " " +
+                           why + ".");
+  };
+  if (!implicit) {
+    const std::string why = "runs one pass per window (it applies to implicit schemes)";
+    for (const char* key :
+         {"max_iterations", "min_iterations", "on_max_iterations", "divergence_limit"})
+      unused(key, why);
+    spec.max_iterations = 1;
+    spec.min_iterations = 1;
   }
   // "stop" by default: a window accepted unconverged is a result the user did not ask for.
   spec.on_max_iterations = c.choice("on_max_iterations", {"continue", "stop"}, "stop") ==
@@ -192,13 +205,12 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
       static_cast<int>(c.integer("stability_probe", implicit ? 0 : 3, {.min = 0.0, .max = 50.0}));
   spec.stop_on_explicit_divergence =
       c.choice("explicit_divergence", {"stop", "warn"}, "stop") == "stop";
-  if (implicit && c.has("explicit_divergence")) {
-    c.fail("explicit_divergence", "applies to explicit schemes only; implicit schemes stop on "
-                                  "divergence_limit. Remove it.");
-  }
-  if (implicit && spec.stability_probe > 0) {
-    c.fail("stability_probe", "applies to explicit schemes only; implicit schemes estimate the "
-                              "amplification from their own iterations (coupling.csv). Remove it.");
+  if (implicit) {
+    unused("explicit_divergence",
+           "stops on divergence_limit (it applies to explicit schemes)");
+    unused("stability_probe", "estimates the amplification from its own iterations, coupling.csv "
+                              "(it applies to explicit schemes)");
+    spec.stability_probe = 0;
   }
 
   for (const auto& e : c.tables("exchange")) {
@@ -252,9 +264,9 @@ void parse_coupling(const Config& root, CaseSpec& spec) {
       spec.acceleration = a;
     } else {
       // Kept valid so one case file serves sweeps over schemes; said aloud, never silent.
-      spec.notes.push_back("note: " + to_string(spec.scheme) + " does not iterate, so " +
-                           "[coupling.acceleration] (kind = \"" + a->string("kind") +
-                           "\") is not used.");
+      spec.notes.push_back("note: `coupling.acceleration` (kind = \"" + a->string("kind") +
+                           "\") is not used: " + scheme_name +
+                           " runs one pass per window (it applies to implicit schemes).");
     }
   }
 }

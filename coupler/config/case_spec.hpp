@@ -88,8 +88,12 @@ struct CaseSpec {
   TransportKind transport = TransportKind::Ipc;
   std::string address = "127.0.0.1";
   int port = 0;
-  double join_timeout = 30;       // s
-  double response_timeout = 120;  // s
+  // Defaults of transport.join_timeout and transport.response_timeout, s: PROTOCOL.md section 8
+  // states them, and tests/coupler/test_protocol_defaults.cpp holds the two to each other.
+  static constexpr double kDefaultJoinTimeout = 30;
+  static constexpr double kDefaultResponseTimeout = 120;
+  double join_timeout = kDefaultJoinTimeout;          // s
+  double response_timeout = kDefaultResponseTimeout;  // s
 
   std::map<std::string, ParticipantSpec> participants;
   SchemeKind scheme = SchemeKind::SerialImplicit;

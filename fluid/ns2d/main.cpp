@@ -34,6 +34,7 @@
 
 #include "partita/common/error.hpp"
 #include "partita/common/exit_status.hpp"
+#include "partita/common/settings_check.hpp"
 #include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/ns2d/case.hpp"
@@ -301,6 +302,12 @@ int run(const Args& a) {
 
 int main(int argc, char** argv) {
   if (partita::print_version_if_asked(argc, argv, "partita-fluid2d")) return 0;
+  // --check SETTINGS: a participant's settings read as a coupled run reads them.
+  if (auto s = partita::check_settings_if_asked(argc, argv, "partita-fluid2d", [](const partita::Config& c) {
+        partita::ns2d::read_participant_settings(c);
+        partita::ns2d::read_case(c, true);
+      }))
+    return *s;
   // Under `fsi run` (PARTITA_ENDPOINT set by the launcher): a participant of the coupled run, with
   // the settings file the launcher wrote (PARTITA_SETTINGS; partita/ns2d/participant.hpp).
   if (const char* endpoint = std::getenv("PARTITA_ENDPOINT"); endpoint && *endpoint) {

@@ -9,6 +9,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/settings_check.hpp"
 #include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/tube/fluid.hpp"
@@ -55,6 +56,10 @@ int run(partita::Participant& participant, const partita::tube::FluidOptions& op
 
 int main(int argc, char** argv) {
   if (partita::print_version_if_asked(argc, argv, "partita-tube-fluid")) return 0;
+  if (auto s = partita::check_settings_if_asked(
+          argc, argv, "partita-tube-fluid",
+          [](const partita::Config& c) { partita::tube::read_fluid_options(c); }))
+    return *s;
   return partita::run_participant(
       "fluid", "partita-tube-fluid", [](partita::Participant& participant) {
         return run(participant,

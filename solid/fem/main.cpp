@@ -27,6 +27,7 @@
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
 #include "partita/common/exit_status.hpp"
+#include "partita/common/settings_check.hpp"
 #include "partita/common/version.hpp"
 #include "partita/fem/case_setup.hpp"
 #include "partita/fem/contact.hpp"
@@ -287,6 +288,11 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (partita::print_version_if_asked(argc, argv, "partita-solid")) return 0;
+  // --check SETTINGS: a participant's settings read and its case set up as a coupled run does.
+  if (auto s = partita::check_settings_if_asked(argc, argv, "partita-solid", [](const partita::Config& c) {
+        partita::fem::setup_participant_case(c, partita::fem::read_participant_settings(c));
+      }))
+    return *s;
   // Under `fsi run` (PARTITA_ENDPOINT set by the launcher): a participant of the coupled run,
   // in the mode of the settings' [participant] table (partita/fem/participant.hpp).
   if (const char* endpoint = std::getenv("PARTITA_ENDPOINT"); endpoint && *endpoint) {

@@ -10,6 +10,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/settings_check.hpp"
 #include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/tube/wall.hpp"
@@ -60,6 +61,10 @@ int run(partita::Participant& participant, const partita::tube::WallSettings& se
 
 int main(int argc, char** argv) {
   if (partita::print_version_if_asked(argc, argv, "partita-tube-solid")) return 0;
+  if (auto s = partita::check_settings_if_asked(
+          argc, argv, "partita-tube-solid",
+          [](const partita::Config& c) { partita::tube::make_wall(partita::tube::read_wall_settings(c)); }))
+    return *s;
   return partita::run_participant(
       "solid", "partita-tube-solid", [](partita::Participant& participant) {
         return run(participant,

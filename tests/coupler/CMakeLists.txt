@@ -11,3 +11,4 @@ partita_add_gtest(test_mapped_link SOURCES test_mapped_link.cpp LIBS partita_cou
 # The checkpoint file: renamed, moved or edited parts refused; a full disk (a tmpfs, as root).
 partita_add_gtest(test_checkpoint_file SOURCES test_checkpoint_file.cpp
   LIBS partita_coupler_core partita_hdf5 LABELS unit fault)
+partita_add_gtest(test_protocol_defaults SOURCES test_protocol_defaults.cpp LIBS partita_coupler_core)

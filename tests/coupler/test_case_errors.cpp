@@ -95,11 +95,6 @@ const Row kRows[] = {
     {"relaxation out of range",
      [](std::string s) { return replace(s, "relaxation = 0.02", "relaxation = 2.5"); },
      {"`coupling.acceleration.constant.relaxation` = 2.5", "out of range"}},
-    {"explicit with max_iterations",
-     [](std::string s) {
-       return replace(s, "scheme = \"serial-implicit\"", "scheme = \"serial-explicit\"");
-     },
-     {"`coupling.max_iterations`", "explicit scheme runs one pass per window"}},
     {"no exchanges",
      [](std::string s) {
        s = replace(s, "[[coupling.exchange]]\nfield = \"pressure\"", "[coupling.x1]\nfield = \"pressure\"");
@@ -213,5 +208,40 @@ TEST(CaseErrors, TransportValuesAreChecked) {
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("`transport.port` = 70000"), std::string::npos) << e.what();
+  }
+}
+
+// `--set coupling.scheme=serial-explicit` on the tube case: accepted; each key only implicit
+// schemes use is reported unused in one note naming it and why, and the run makes one pass per
+// window. The other way, an explicit case's stability_probe and explicit_divergence under an
+// implicit scheme are reported the same way.
+TEST(CaseErrors, SwitchingSchemeFamilyReportsTheOtherFamilysKeysUnused) {
+  struct Row {
+    const char* scheme;
+    std::string extra;  // added to [coupling]
+    std::vector<std::string> notes;
+  };
+  const std::vector<Row> rows{
+      {"serial-explicit", "", {"`coupling.max_iterations`", "`coupling.on_max_iterations`", "`coupling.acceleration`"}},
+      {"parallel-explicit", "min_iterations = 2\ndivergence_limit = 1e4\n",
+       {"`coupling.max_iterations`", "`coupling.min_iterations`", "`coupling.on_max_iterations`",
+        "`coupling.divergence_limit`", "`coupling.acceleration`"}},
+      {"serial-implicit", "stability_probe = 3\nexplicit_divergence = \"warn\"\n",
+       {"`coupling.explicit_divergence`", "`coupling.stability_probe`"}},
+  };
+  for (const auto& row : rows) {
+    SCOPED_TRACE(row.scheme);
+    const std::string text = replace(tube_case(), "scheme = \"serial-implicit\"",
+                                     "scheme = \"" + std::string(row.scheme) + "\"\n" + row.extra);
+    const CaseSpec spec = parse_case(Config::parse(text, "case.toml"));
+    ASSERT_EQ(spec.notes.size(), row.notes.size()) << ::testing::PrintToString(spec.notes);
+    for (std::size_t i = 0; i < row.notes.size(); ++i) {
+      EXPECT_NE(spec.notes[i].find(row.notes[i] + " "), std::string::npos) << spec.notes[i];
+      EXPECT_NE(spec.notes[i].find("is not used: " + std::string(row.scheme)), std::string::npos)
+          << spec.notes[i];
+    }
+    const bool implicit = std::string(row.scheme).find("implicit") != std::string::npos;
+    EXPECT_EQ(spec.max_iterations, implicit ? 100 : 1);
+    EXPECT_EQ(spec.stability_probe, implicit ? 0 : 3);
   }
 }

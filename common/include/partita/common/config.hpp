@@ -50,6 +50,11 @@ class Config {
                      const std::string& what = "case file");
   // Parses TOML text (for tests and for settings passed inline); `origin` names it in errors.
   static Config parse(std::string_view text, const std::string& origin);
+  // A table already parsed (fsi's case with its `--set` keys, launcher/overrides.hpp), read as
+  // the file `file` with paths resolving against `base`. A value whose TOML source is not `file`
+  // (a `--set` argument) is cited by that source in errors, not by a line of `file`.
+  static Config adopt(std::shared_ptr<toml::table> root, const std::filesystem::path& file,
+                      const std::filesystem::path& base);
 
   const std::filesystem::path& file() const { return state_->file; }
   // Dotted path of this table inside the file ("" for the root).

@@ -46,7 +46,10 @@ class Participant {
     std::string name;              // as in the case file's [participants.<name>]
     std::string endpoint;          // ZeroMQ endpoint of the coupler, e.g. ipc:///run/coupler.sock
     std::string token;             // the run's token; the coupler refuses anyone without it
-    double timeout_seconds = 600;  // how long to wait for the coupler before giving up
+    // How long to wait for the coupler before giving up, s (PARTITA_TIMEOUT; PROTOCOL.md
+    // section 8 states the default, tests/coupler/test_protocol_defaults.cpp checks it).
+    static constexpr double kDefaultTimeoutSeconds = 600;
+    double timeout_seconds = kDefaultTimeoutSeconds;
     std::size_t max_message_bytes = wire::kDefaultMaxMessageBytes;
   };
   // Reads PARTITA_ENDPOINT, PARTITA_TOKEN and PARTITA_TIMEOUT (set by `fsi run`); throws a clear
