@@ -135,7 +135,9 @@ TEST(Faults, CtrlCStopsEverythingCleanly) {
 TEST(Faults, BadCaseFileNamesFileKeyValueAndFix) {
   const auto r = fsi("check", kCase, {"coupling.acceleration.kind=\"aitkn\""}, "badcase");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("case.toml"), std::string::npos) << r.output;
+  // The value came from --set: the error cites that argument, not a line of the case.
+  EXPECT_NE(r.output.find("--set coupling.acceleration.kind=\"aitkn\": "), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("`coupling.acceleration.kind` = \"aitkn\""), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("Did you mean `aitken`?"), std::string::npos) << r.output;
 

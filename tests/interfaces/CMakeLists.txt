@@ -17,3 +17,6 @@ add_test(NAME python_participant_package
           $<TARGET_FILE:fsi> ${PROJECT_VERSION})
 set_tests_properties(python_participant_package PROPERTIES LABELS integration SKIP_RETURN_CODE 77
   TIMEOUT 300)
+# What a peer without the token can make the coupler queue while the hub is not reading.
+partita_add_gtest(test_hub_stranger_queue SOURCES test_hub_stranger_queue.cpp
+  LIBS partita_transport partita_interfaces partita_zmq LABELS fault)

@@ -14,8 +14,11 @@
 namespace partita::wire {
 
 inline constexpr std::size_t kFrameBytes = std::size_t{1} << 20;  // 1 MiB
-// Frames of one connection the coupler's socket queues before it stops reading it: with
-// kFrameBytes, at most 16 MiB a connection between two reads of the hub.
-inline constexpr int kReceiveQueueFrames = 16;
+// Frames of one connection the coupler's socket queues before it stops reading it (ZMQ_RCVHWM):
+// with the frame being decoded, at most 2 frames (2 MiB) a connection between two reads of the
+// hub, whoever sends them (16 frames let a peer without the token park 17 MiB a connection;
+// tests/interfaces/test_hub_stranger_queue.cpp). A participant's longer message waits for the
+// hub to read each frame: ZeroMQ holds the sender back, it drops nothing.
+inline constexpr int kReceiveQueueFrames = 1;
 
 }  // namespace partita::wire
