@@ -2,6 +2,7 @@
 //
 //   partita-fluid2d CASE.toml [--cells NXxNY | --spacing H] [--end SECONDS] [--output DIR]
 //                   [--initial FIELDS.h5 [--initial-time SECONDS]] [--quiet]
+//   partita-fluid2d --check SETTINGS   (a participant's settings, as `fsi check` hands them over)
 //
 // --initial starts from a snapshot of an earlier run (its velocity and pressure, on this grid
 // or interpolated from another one of the same domain, and its time; partita/ns2d/output.hpp):

@@ -1,6 +1,7 @@
 // partita-tube-fluid: the 1D tube fluid as a coupled participant. Receives "area" and returns
 // "pressure" (kinematic, m^2/s^2) at the cell centres of mesh "tube". Settings: the TOML file
-// named by PARTITA_SETTINGS (keys in fluid/tube/README.md).
+// named by PARTITA_SETTINGS (keys in fluid/tube/README.md). `--check SETTINGS` reads a settings
+// file and exits (partita/common/settings_check.hpp).
 #include <cstdlib>
 #include <iostream>
 #include <memory>

@@ -1,6 +1,7 @@
 // partita-solid: the nonlinear finite-element solid, standalone.
 //
 //   partita-solid <case.toml> [--table solid] [--output DIR]
+//   partita-solid --check SETTINGS   (a participant's settings, as `fsi check` hands them over)
 //
 // Standalone runs write a run folder laid out as `fsi run`'s (partita/fem/run_record.hpp):
 // <case dir>/runs/<name>-<UTC time>/ by default, or DIR; case.toml, solid.log, points.csv,

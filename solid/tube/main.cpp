@@ -1,7 +1,8 @@
 // partita-tube-solid: the 1D tube wall as a coupled participant. Receives "pressure" (kinematic,
 // m^2/s^2) and returns "area" (m^2) at the cell centres of mesh "tube". Settings: the TOML file
 // named by PARTITA_SETTINGS; `model = "tube-law"` or `model = "ring"` picks the wall (keys in
-// solid/tube/README.md).
+// solid/tube/README.md). `--check SETTINGS` reads a settings file and exits
+// (partita/common/settings_check.hpp).
 #include <cstdlib>
 #include <iostream>
 #include <memory>
