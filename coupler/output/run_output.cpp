@@ -24,9 +24,28 @@ struct InterfaceHistory::Impl {
   std::map<std::string, Eigen::Index> pending_sizes;
   std::uint64_t keep_rows = 0;
   bool pending = false;
+  std::filesystem::path path;
+  // (chunk rows, chunk bytes) of the time and every field dataset: a row that starts a new chunk
+  // takes that chunk's bytes on disk (chunks are allocated when first written).
+  std::vector<std::pair<hsize_t, std::uintmax_t>> chunks;
+  bool failed = false;  // a write failed: the file was moved aside, nothing more is written
 };
 
 namespace {
+// ": no space left on the device (N bytes free)" when the folder's file system is (nearly) full.
+std::string space_note(const std::filesystem::path& dir) {
+  std::error_code ec;
+  const auto space = std::filesystem::space(dir, ec);
+  if (ec || space.available > (std::uintmax_t{1} << 20)) return "";
+  return ": no space left on the device (" + std::to_string(space.available) + " bytes free)";
+}
+
+std::string format_time(double t) {
+  std::ostringstream os;
+  os << std::setprecision(10) << t;
+  return os.str();
+}
+
 H5::DataSet extendable(H5::Group& g, const std::string& name, hsize_t cols) {
   const hsize_t dims[2] = {0, cols};
   const hsize_t maxdims[2] = {H5S_UNLIMITED, cols};
@@ -35,6 +54,30 @@ H5::DataSet extendable(H5::Group& g, const std::string& name, hsize_t cols) {
   const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(64, (1 << 16) / cols + 1)), cols};
   props.setChunk(2, chunk);
   return g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, space, props);
+}
+
+// (rows, bytes) of an extendable dataset's chunk.
+std::pair<hsize_t, std::uintmax_t> chunk_of(const H5::DataSet& ds) {
+  hsize_t chunk[2] = {0, 0};
+  ds.getCreatePlist().getChunk(2, chunk);
+  return {std::max<hsize_t>(1, chunk[0]), static_cast<std::uintmax_t>(chunk[0] * chunk[1] * sizeof(double))};
+}
+
+std::vector<std::pair<hsize_t, std::uintmax_t>> chunks_of(
+    const H5::DataSet& time, const std::map<std::string, H5::DataSet>& fields) {
+  std::vector<std::pair<hsize_t, std::uintmax_t>> out{chunk_of(time)};
+  for (const auto& [name, ds] : fields) out.push_back(chunk_of(ds));
+  return out;
+}
+
+// The bytes row `row` may take: the chunks it starts, and 64 KiB for metadata (B-tree nodes,
+// the object headers the flush rewrites).
+std::uintmax_t room_for_row(const std::vector<std::pair<hsize_t, std::uintmax_t>>& chunks,
+                            hsize_t row) {
+  std::uintmax_t room = std::uintmax_t{64} << 10;
+  for (const auto& [rows, bytes] : chunks)
+    if (row % rows == 0) room += bytes;
+  return room;
 }
 
 void append_row(H5::DataSet& ds, hsize_t row, const double* data, hsize_t cols) {
@@ -71,8 +114,12 @@ InterfaceHistory::InterfaceHistory(
     for (const auto& [name, size] : field_sizes) {
       impl_->fields[name] = extendable(fields, name, static_cast<hsize_t>(size));
     }
+    impl_->file.flush(H5F_SCOPE_GLOBAL);
+    impl_->path = file;
+    impl_->chunks = chunks_of(impl_->time, impl_->fields);
   } catch (const H5::Exception& e) {
-    throw Error("cannot create " + file.string() + ": " + e.getDetailMsg());
+    throw FileError("cannot create " + file.string() + ": " + e.getDetailMsg() +
+                    space_note(file.parent_path()));
   }
 }
 
@@ -112,8 +159,11 @@ void InterfaceHistory::resume() {
     for (auto& [name, ds] : impl_->fields) keep(ds);
     impl_->rows = keep_rows;
     impl_->file.flush(H5F_SCOPE_GLOBAL);
+    impl_->path = file;
+    impl_->chunks = chunks_of(impl_->time, impl_->fields);
   } catch (const H5::Exception& e) {
-    throw Error("cannot continue " + file.string() + ": " + e.getDetailMsg());
+    throw FileError("cannot continue " + file.string() + ": " + e.getDetailMsg() +
+                    space_note(file.parent_path()));
   }
 }
 
@@ -121,16 +171,40 @@ InterfaceHistory::~InterfaceHistory() = default;
 
 void InterfaceHistory::append(double time, const FieldMap& fields) {
   resume();
+  Impl& d = *impl_;
+  if (d.failed) return;
+  // A full disk is found before the row is written: a write HDF5 cannot finish leaves the file's
+  // metadata half flushed (seen: "address of object past end of allocation" in h5py, and a
+  // crash in H5close at exit). So the file keeps every row written so far, readable.
+  std::error_code ec;
+  const auto space = std::filesystem::space(d.path.parent_path(), ec);
+  const std::uintmax_t room = room_for_row(d.chunks, d.rows);
+  if (!ec && space.available < room) {
+    d.failed = true;
+    throw FileError("cannot append the row of t = " + format_time(time) + " s to " +
+                    d.path.string() + ": no space left on the device (" +
+                    std::to_string(space.available) + " bytes free, this row may take " +
+                    std::to_string(room) + "); the file keeps its " +
+                    std::to_string(d.rows) + " rows before it, readable. Free space, then `fsi " +
+                    "run --restart` continues from the last checkpoint.");
+  }
   try {
-    append_row(impl_->time, impl_->rows, &time, 1);
-    for (auto& [name, ds] : impl_->fields) {
+    append_row(d.time, d.rows, &time, 1);
+    for (auto& [name, ds] : d.fields) {
       const auto& v = fields.at(name);
-      append_row(ds, impl_->rows, v.data(), static_cast<hsize_t>(v.size()));
+      append_row(ds, d.rows, v.data(), static_cast<hsize_t>(v.size()));
     }
-    impl_->rows += 1;
-    impl_->file.flush(H5F_SCOPE_GLOBAL);
+    d.rows += 1;
+    d.file.flush(H5F_SCOPE_GLOBAL);
   } catch (const H5::Exception& e) {
-    throw Error("cannot append to interface.h5: " + e.getDetailMsg());
+    // The disk filled under us (another process): the file may be damaged, so it leaves its
+    // final name; its datasets stay open (closing them would write into the damaged file).
+    d.failed = true;
+    const std::filesystem::path aside = d.path.string() + ".damaged";
+    std::filesystem::rename(d.path, aside, ec);
+    throw FileError("cannot append the row of t = " + format_time(time) + " s to " +
+                    d.path.string() + ": " + e.getDetailMsg() + space_note(d.path.parent_path()) +
+                    (ec ? "" : "; the file, possibly damaged, is now " + aside.string()));
   }
 }
 
@@ -160,7 +234,7 @@ void keep_rows_before(const std::filesystem::path& file, std::uint64_t window) {
     std::ofstream out(tmp, std::ios::trunc);
     out << kept;
     out.flush();
-    if (!out) throw Error("cannot write " + tmp.string() + " (disk full?)");
+    if (!out) throw FileError("cannot write " + tmp.string() + space_note(tmp.parent_path()));
   }
   std::filesystem::rename(tmp, file);
 }
@@ -245,8 +319,9 @@ void RunRecorder::on_window(const WindowRecord& r, const FieldMap& fields) {
   }
   iterations_.flush();
   if (!csv_ || !iterations_) {
-    throw Error("cannot write coupling.csv or iterations.csv in " + options_.run_dir.string() +
-                " (disk full, or the folder removed?)");
+    const std::string full = space_note(options_.run_dir);
+    throw FileError("cannot write coupling.csv or iterations.csv in " + options_.run_dir.string() +
+                    (full.empty() ? " (disk full, or the folder removed?)" : full));
   }
   const bool last = r.window + 1 == options_.windows;
   if (history_ && ((r.window + 1) % options_.output_interval == 0 || last)) {

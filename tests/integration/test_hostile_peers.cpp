@@ -229,7 +229,9 @@ TEST(HostilePeers, RunOnAFullDiskStopsSayingSoWithoutABrokenCheckpoint) {
     GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << ")";
   const std::string cmd = "'" + binary("fsi").string() + "' run '" + kCase.string() +
                           "' --quiet --run-dir '" + (disk / "run").string() +
-                          "' --set run.checkpoint_interval=1 --set run.end_time=10.0 2> '" +
+                          "' --set run.checkpoint_interval=1 --set run.end_time=10.0 " +
+                          // interface.h5 only at the end: the checkpoints are what fills the disk
+                          "--set run.output_interval=100000 2> '" +
                           (disk.parent_path() / (disk.filename().string() + ".err")).string() +
                           "' > /dev/null";
   const int status = std::system(cmd.c_str());
@@ -244,6 +246,44 @@ TEST(HostilePeers, RunOnAFullDiskStopsSayingSoWithoutABrokenCheckpoint) {
   EXPECT_NE(err.find("the file system of the run folder is full"), std::string::npos) << err;
   EXPECT_FALSE(left.empty()) << "some checkpoints fit before the disk filled";
   for (const auto& f : left) EXPECT_EQ(f.find(".tmp"), std::string::npos) << f;
+}
+
+// interface.h5 outgrowing the disk (a 1200 KiB tmpfs; 500 tube cells make a row of 8 kB and a
+// chunk of 256 kB a field): before, HDF5's flush failed half-way ("H5Fflush failed"), the
+// coupler crashed in H5close (signal 11, fsi status 4) and h5py could not read the file ("address
+// of object past end of allocation"). Now the room a row may take is checked before it is
+// written: the run stops with status 5 and a message naming the file and "no space left", and
+// interface.h5 keeps the rows written so far, readable.
+TEST(HostilePeers, InterfaceHistoryOutgrowingTheDiskStopsTheRunAndStaysReadable) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  const fs::path disk = fresh_dir("peers-full-interface");
+  if (::mount("tmpfs", disk.c_str(), "tmpfs", 0, "size=1200k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << ")";
+  const fs::path err_file = disk.parent_path() / (disk.filename().string() + ".err");
+  const std::string cmd = "'" + binary("fsi").string() + "' run '" + kCase.string() +
+                          "' --quiet --run-dir '" + (disk / "run").string() +
+                          "' --set participants.fluid.settings.cells=500 --set "
+                          "participants.solid.settings.cells=500 --set run.end_time=20.0 2> '" +
+                          err_file.string() + "' > /dev/null";
+  const int status = std::system(cmd.c_str());
+  Eigen::MatrixXd area;
+  bool readable = true;
+  try {
+    area = interface_field(disk / "run", "area");
+  } catch (const std::exception&) {
+    readable = false;
+  }
+  const bool damaged = fs::exists(disk / "run" / "interface.h5.damaged");
+  ::umount(disk.c_str());
+  const std::string err = slurp(err_file);
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, exit_status::kFiles) << err;
+  EXPECT_NE(err.find("interface.h5: no space left on the device"), std::string::npos) << err;
+  EXPECT_EQ(err.find("signal"), std::string::npos) << err;
+  EXPECT_TRUE(readable) << "interface.h5 cannot be read after the disk filled";
+  EXPECT_GT(area.rows(), 0) << "some rows fit before the disk filled";
+  EXPECT_LT(area.rows(), 2000);
+  EXPECT_EQ(area.cols(), 500);
+  EXPECT_FALSE(damaged);
 }
 
 // The shared exit-status table as a script sees it from fsi: a case error is 2 wherever it is
