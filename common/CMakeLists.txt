@@ -18,7 +18,8 @@ add_custom_target(partita_revision
   VERBATIM)
 
 add_library(partita_common STATIC src/config.cpp src/strings.cpp src/names.cpp src/printable.cpp
-  src/input_file.cpp src/version_line.cpp src/settings_check.cpp ${PARTITA_VERSION_CPP})
+  src/input_file.cpp src/version_line.cpp src/settings_check.cpp src/window_csv.cpp
+  ${PARTITA_VERSION_CPP})
 add_dependencies(partita_common partita_revision)
 add_library(Partita::common ALIAS partita_common)
 set_target_properties(partita_common PROPERTIES EXPORT_NAME common POSITION_INDEPENDENT_CODE ON)

@@ -10,6 +10,7 @@
 
 #include "coupler/output/checkpoint.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/window_csv.hpp"
 #include "partita/interfaces/wire.hpp"
 
 namespace partita::coupler {
@@ -208,37 +209,6 @@ void InterfaceHistory::append(double time, const FieldMap& fields) {
   }
 }
 
-namespace {
-// Keeps the header and the rows of windows before `window` (first column) of a CSV, replacing
-// the file atomically; everything after the first row of a later window (or a cut line) goes.
-void keep_rows_before(const std::filesystem::path& file, std::uint64_t window) {
-  std::ifstream in(file);
-  if (!in) throw Error("cannot continue " + file.string() + ": it cannot be read");
-  std::string line, kept;
-  std::getline(in, line);
-  kept = line + "\n";
-  while (std::getline(in, line)) {
-    const auto comma = line.find(',');
-    if (comma == std::string::npos || in.eof()) break;  // no newline: cut by the kill
-    std::uint64_t w = 0;
-    try {
-      w = std::stoull(line.substr(0, comma));
-    } catch (...) {
-      break;
-    }
-    if (w >= window) break;
-    kept += line + "\n";
-  }
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << kept;
-    out.flush();
-    if (!out) throw FileError("cannot write " + tmp.string() + space_note(tmp.parent_path()));
-  }
-  std::filesystem::rename(tmp, file);
-}
-}  // namespace
 
 RunRecorder::RunRecorder(Options options, std::unique_ptr<InterfaceHistory> history)
     : options_(std::move(options)), history_(std::move(history)) {
@@ -282,8 +252,8 @@ void RunRecorder::continue_outputs() {
   pending_resume_ = false;
   const auto csv_file = options_.run_dir / "coupling.csv";
   const auto it_file = options_.run_dir / "iterations.csv";
-  keep_rows_before(csv_file, *options_.resume_window);
-  keep_rows_before(it_file, *options_.resume_window);
+  keep_window_rows_before(csv_file, *options_.resume_window);
+  keep_window_rows_before(it_file, *options_.resume_window);
   csv_.open(csv_file, std::ios::app);
   iterations_.open(it_file, std::ios::app);
   if (!csv_ || !iterations_) throw Error("cannot append to " + csv_file.string());

@@ -3,6 +3,7 @@
 // messages at the wrong time: logged, never thrown), or throws CommunicationError when a joined
 // participant has failed (its Error message, an early Finalize, fields that do not fit).
 #include "coupler/transport/hub.hpp"
+#include "coupler/transport/frames.hpp"
 
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -32,10 +33,6 @@ constexpr int kLingerMs = 1000;  // time the last Bye/Error may take to leave at
 // How long join() waits for the Error that follows a Hello declaring no mesh (a participant
 // failing before its handshake): the Error sent right after it need not have arrived yet.
 constexpr double kMeshlessGraceSeconds = 1.0;
-// Refused messages of peers that have not joined whose frames are still being dropped: each
-// connection is a new routing id, so their number is bounded (beyond it, the rest of such a
-// message is judged frame by frame, each refusal under the log budget).
-constexpr std::size_t kMaxRefusedPartials = 256;
 
 // A peer's routing id for logs: ZeroMQ's generated ids are 5 binary bytes.
 std::string peer_label(const std::string& id) {
@@ -68,31 +65,6 @@ std::string clipped(const std::string& text, std::size_t bytes) {
   std::size_t n = bytes;
   while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xc0) == 0x80) --n;
   return text.substr(0, n) + "... (" + std::to_string(text.size()) + " bytes)";
-}
-
-// Little-endian integers of a frame (the wire's byte order), read without trusting its size.
-std::uint64_t load_le(std::span<const std::byte> b, std::size_t at, std::size_t n) {
-  std::uint64_t v = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    v |= std::uint64_t{std::to_integer<unsigned>(b[at + i])} << (8 * i);
-  return v;
-}
-
-// The name and token of a Hello from its first frame (the body starts with both strings), or
-// nothing when they do not lie within it.
-std::optional<std::pair<std::string, std::string>> hello_name_and_token(
-    std::span<const std::byte> frame) {
-  std::size_t at = wire::kHeaderBytes;
-  std::string out[2];
-  for (auto& text : out) {
-    if (at + 4 > frame.size()) return std::nullopt;
-    const std::uint64_t n = load_le(frame, at, 4);
-    at += 4;
-    if (n > frame.size() - at) return std::nullopt;
-    text.assign(reinterpret_cast<const char*>(frame.data() + at), n);
-    at += n;
-  }
-  return std::make_pair(out[0], out[1]);
 }
 
 Clock::time_point deadline_after(double seconds) {
@@ -131,14 +103,8 @@ struct Hub::Impl {
   double unjoined_tokens = kUnjoinedLogBurst;
   Clock::time_point unjoined_refill = Clock::now();
   std::uint64_t unjoined_lines = 0, unjoined_held_back = 0;
-  // A message arriving in several frames (framing.hpp), by routing id: its bytes so far and how
-  // many are still due; a refused one keeps no bytes, its frames are dropped as they come.
-  struct Partial {
-    std::vector<std::byte> bytes;
-    std::uint64_t left = 0;
-    bool refused = false;
-  };
-  std::map<std::string, Partial> partials;
+  // Messages in several frames (frames.hpp), reassembled or dropped by their first frame.
+  FrameGatherer gatherer{0};
 
   void log(const std::string& s) const {
     if (!opt.log) return;
@@ -312,7 +278,13 @@ struct Hub::Impl {
     std::span<const std::byte> body(static_cast<const std::byte*>(frames[1].data()),
                                     frames[1].size());
     std::vector<std::byte> assembled;
-    if (!gather(identity, p, who, body, assembled)) return;  // more frames of it are due
+    const bool whole = gatherer.add(
+        identity, p != nullptr, body, assembled,
+        [&](ErrorCode code, const std::string& text) { refuse(identity, code, text, who); },
+        [&](const std::string& name, const std::string& token) {
+          return token_accepted(identity, name, token);
+        });
+    if (!whole) return;  // more frames of it are due, or it was refused
     if (!assembled.empty()) body = assembled;
     ++stats.messages_received;
     wire::Message m;
@@ -389,79 +361,6 @@ struct Hub::Impl {
     }
     p->owes_reply = true;
     p->inbox = std::move(m);
-  }
-
-  // The frames of a message longer than one (framing.hpp). Returns true when `body` (or, for
-  // the last frame of several, `assembled`) is a whole message to decode; false when more
-  // frames are due or the message was refused. The first frame's header gives the length; a
-  // peer that has not joined may start only a Hello, whose first frame must hold its name and
-  // the run's token: otherwise it is refused there and its other frames are dropped unread.
-  bool gather(const std::string& identity, Peer* p, const std::string& who,
-              std::span<const std::byte> body, std::vector<std::byte>& assembled) {
-    if (const auto it = partials.find(identity); it != partials.end()) {
-      Partial& q = it->second;
-      if (body.size() > q.left || (body.size() < q.left && body.size() != wire::kFrameBytes)) {
-        const bool refused = q.refused;
-        const std::uint64_t due = std::min<std::uint64_t>(q.left, wire::kFrameBytes);
-        partials.erase(it);
-        if (!refused)
-          refuse(identity, ErrorCode::Truncated,
-                 "a message in several frames went on with a frame of " +
-                     std::to_string(body.size()) + " bytes where " + std::to_string(due) +
-                     " were due (every frame but the last is " +
-                     std::to_string(wire::kFrameBytes) + " bytes)",
-                 who);
-        return false;
-      }
-      q.left -= body.size();
-      if (!q.refused) q.bytes.insert(q.bytes.end(), body.begin(), body.end());
-      if (q.left) return false;
-      const bool refused = q.refused;
-      if (!refused) assembled = std::move(q.bytes);
-      partials.erase(it);
-      return !refused;
-    }
-    if (body.size() != wire::kFrameBytes || load_le(body, 0, 4) != wire::kMagic ||
-        load_le(body, 4, 2) != wire::kVersion)
-      return true;  // one frame: decode() judges it
-    const std::uint64_t total = wire::kHeaderBytes + load_le(body, 8, 8);
-    if (total <= wire::kFrameBytes) return true;
-    Partial q;
-    q.left = total - body.size();
-    q.refused = true;
-    const auto type = static_cast<Type>(load_le(body, 6, 2));
-    if (total > opt.max_message_bytes) {
-      refuse(identity, ErrorCode::Oversized,
-             std::string(wire::type_name(type)) + " of " + std::to_string(total) +
-                 " bytes is more than the message size limit of " +
-                 std::to_string(opt.max_message_bytes) + " bytes",
-             who);
-    } else if (!p && type != Type::Hello) {
-      refuse(identity, ErrorCode::Unexpected,
-             std::string("got ") + wire::type_name(type) +
-                 " from a peer that has not joined; send Hello first",
-             who);
-    } else if (!p) {
-      const auto first = hello_name_and_token(body);
-      if (!first) {
-        refuse(identity, ErrorCode::Malformed,
-               "a Hello in several frames must hold its name and token in the first", who);
-      } else if (!token_accepted(identity, first->first, first->second)) {
-        // refused by token_accepted()
-      } else {
-        q.refused = false;
-      }
-    } else {
-      q.refused = false;
-    }
-    if (!q.refused) {
-      q.bytes.reserve(total);
-      q.bytes.assign(body.begin(), body.end());
-    } else if (!p && partials.size() >= kMaxRefusedPartials) {
-      return false;
-    }
-    partials[identity] = std::move(q);
-    return false;
   }
 
   // The token check of a Hello (constant time), with the refusal when it fails. The token
@@ -614,6 +513,7 @@ struct Hub::Impl {
 Hub::Hub(Options options, std::vector<std::string> participants) : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
   d.opt = std::move(options);
+  d.gatherer = FrameGatherer(d.opt.max_message_bytes);
   if (d.opt.token.empty())
     throw ConfigError("coupler: the run token is empty; the hub refuses to accept anyone");
   if (participants.empty()) throw ConfigError("coupler: no participants to wait for");

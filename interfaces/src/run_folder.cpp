@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "partita/common/error.hpp"
+#include "partita/common/window_csv.hpp"
 #include "partita/common/names.hpp"
 #include "partita/common/printable.hpp"
 
@@ -46,18 +47,14 @@ void write_interface_points(const std::filesystem::path& file, const std::vector
 void open_window_csv(std::ofstream& out, const std::filesystem::path& csv,
                      const std::string& header, bool restarted, std::uint64_t window,
                      int precision) {
-  std::vector<std::string> kept;
-  if (restarted) {  // the header and the rows of windows before the restart window
-    std::ifstream in(csv);
-    std::string line;
-    while (std::getline(in, line))
-      if (kept.empty() || std::strtoull(line.c_str(), nullptr, 10) < window) kept.push_back(line);
-  }
-  out.open(csv, std::ios::trunc);
-  if (!out) throw Error("cannot write " + csv.string());
+  // A restart keeps the rows of the windows before it (partita/common/window_csv.hpp).
+  std::error_code ec;
+  const bool kept = restarted && std::filesystem::file_size(csv, ec) > 0 && !ec;
+  if (kept) keep_window_rows_before(csv, window);
+  out.open(csv, kept ? std::ios::app : std::ios::trunc);
+  if (!out) throw FileError("cannot write " + csv.string());
   out << std::setprecision(precision);
-  if (kept.empty()) out << header << "\n";
-  for (const auto& l : kept) out << l << "\n";
+  if (!kept) out << header << "\n";
   out.flush();
 }
 
