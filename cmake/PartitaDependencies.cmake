@@ -1,4 +1,4 @@
-# The six declared dependencies, each as a CMake target. Debian 12 facts this relies on:
+# The seven declared dependencies, each as a CMake target. Debian 12 facts this relies on:
 # - Eigen 3.4 and cppzmq 4.9 ship CMake configs; cppzmq brings libzmq as target `libzmq`.
 # - SUNDIALS 6.4 ships a config; its targets are SUNDIALS::<package>_shared.
 # - HDF5's FindHDF5 needs the C language enabled and links hdf5::hdf5 plus hdf5::hdf5_cpp.
@@ -31,6 +31,12 @@ target_link_libraries(partita_sundials INTERFACE SUNDIALS::ida_shared SUNDIALS::
 
 add_library(partita_hdf5 INTERFACE)
 target_link_libraries(partita_hdf5 INTERFACE hdf5::hdf5 hdf5::hdf5_cpp)
+
+# nlohmann/json 3.11 (nlohmann-json3-dev, header-only, ships a config): summary.json, written by
+# the coupler and fsi and read by fsi, with every string escaped by the library.
+find_package(nlohmann_json 3.10 REQUIRED)
+add_library(partita_json INTERFACE)
+target_link_libraries(partita_json INTERFACE nlohmann_json::nlohmann_json)
 
 # SuiteSparse: headers in /usr/include/suitesparse, one library per package.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -38,6 +38,6 @@ target_link_libraries(partita_coupler_core PUBLIC partita_acceleration partita_t
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
   add_executable(partita-coupler app/main.cpp)
-  target_link_libraries(partita-coupler PRIVATE partita_coupler_core partita_warnings)
+  target_link_libraries(partita-coupler PRIVATE partita_coupler_core partita_json partita_warnings)
   install(TARGETS partita-coupler COMPONENT programs)
 endif()

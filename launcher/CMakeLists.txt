@@ -2,7 +2,7 @@
 # and the participants, shows progress, and stops everything cleanly on failure or Ctrl-C.
 add_executable(fsi main.cpp run_folder.cpp supervisor.cpp overrides.cpp tools.cpp
   settings_check.cpp)
-target_link_libraries(fsi PRIVATE partita_coupler_core partita_toml partita_warnings)
+target_link_libraries(fsi PRIVATE partita_coupler_core partita_toml partita_json partita_warnings)
 # Where fsi finds its Python tools (tools.cpp): installed, <bin>/../share/partita/tools (the
 # relative path below); the fsi of the build tree (and only it), this source tree's tools/.
 file(RELATIVE_PATH PARTITA_BIN_TO_TOOLS /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_DATADIR}/partita/tools)

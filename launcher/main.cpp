@@ -26,6 +26,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "coupler/config/case_spec.hpp"
 #include "coupler/output/branch.hpp"
@@ -146,30 +147,21 @@ fs::path case_file_of(const fs::path& p) {
   return fs::absolute(p);
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// A flat value of summary.json, which the coupler writes (strings unescaped for display).
-std::string json_value(const std::string& json, const std::string& key) {
-  const auto k = json.find("\"" + key + "\":");
-  if (k == std::string::npos) return "";
-  auto b = json.find_first_not_of(' ', k + key.size() + 3);
-  if (b == std::string::npos) return "";
-  if (json[b] != '"') return json.substr(b, json.find_first_of(",\n}", b) - b);
-  std::string v;
-  for (std::size_t i = b + 1; i < json.size() && json[i] != '"'; ++i) {
-    if (json[i] == '\\' && i + 1 < json.size()) {
-      ++i;
-      v += json[i] == 'n' ? '\n' : json[i];
-    } else {
-      v += json[i];
-    }
+// A top-level value of summary.json (the coupler's, or fsi's for a vanished coupler), read with
+// nlohmann/json: a string as it is, a number with 6 significant digits, "" when the file, the
+// key or valid JSON is missing (a summary cut short by a full disk).
+std::string summary_value(const fs::path& file, const std::string& key) {
+  std::ifstream in(file);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains(key)) return "";
+  const auto& v = j.at(key);
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number()) {
+    std::ostringstream os;
+    os << std::setprecision(6) << v.get<double>();
+    return os.str();
   }
-  return v;
+  return v.is_null() ? "" : v.dump();
 }
 
 class Progress {
@@ -479,7 +471,7 @@ int run(const Args& args) {
                                 fs::file_size(rf.dir / "summary.json", ec) == 0;
         const std::string err = no_summary
                                     ? write_vanished_summary(rf.dir, coupler)
-                                    : json_value(read_file(rf.dir / "summary.json"), "error");
+                                    : summary_value(rf.dir / "summary.json", "error");
         failure = "the coupler " + describe_status(coupler.status) +
                   (err.empty() ? "" : ": " + printable_lines(err)) + "\n  coupler log (" +
                   (rf.dir / "coupler.log").string() + "):\n" + log_tail(rf.dir / "coupler.log", 8);
@@ -550,11 +542,11 @@ int run(const Args& args) {
               << std::endl;
     return code;
   }
-  const std::string summary = read_file(rf.dir / "summary.json");
+  const fs::path summary = rf.dir / "summary.json";
   if (!args.quiet) {
-    std::cout << "fsi: completed " << json_value(summary, "windows") << " windows, mean "
-              << json_value(summary, "mean_iterations") << " iterations per window, wall time "
-              << json_value(summary, "wall_seconds") << " s\n"
+    std::cout << "fsi: completed " << summary_value(summary, "windows") << " windows, mean "
+              << summary_value(summary, "mean_iterations") << " iterations per window, wall time "
+              << summary_value(summary, "wall_seconds") << " s\n"
               << "fsi: results in " << rf.dir.string() << std::endl;
   }
   return 0;

@@ -12,6 +12,7 @@
 #include <deque>
 #include <fstream>
 #include <sstream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "partita/common/error.hpp"
@@ -155,20 +156,18 @@ std::string write_vanished_summary(const std::filesystem::path& run_dir, const C
       "; fsi wrote this one. The run folder holds the output of the " + std::to_string(windows) +
       " windows completed (coupling.csv); a run with checkpoints continues with `fsi run "
       "--restart`.";
+  nlohmann::ordered_json j;
+  j["status"] = killed ? "killed" : "failed";
+  j["error"] = error;
+  j["process"] = coupler.name;
+  j["pid"] = coupler.pid;
+  j["signal"] = killed ? WTERMSIG(coupler.status) : 0;
+  j["signal_name"] = killed ? sigabbrev_np(WTERMSIG(coupler.status)) : "";
+  j["exit_status"] = WIFEXITED(coupler.status) ? WEXITSTATUS(coupler.status) : -1;
+  j["windows"] = windows;
+  j["written_by"] = "fsi";
   std::ofstream os(run_dir / "summary.json", std::ios::trunc);
-  os << "{\n"
-     << "  \"status\": \"" << (killed ? "killed" : "failed") << "\",\n"
-     << "  \"error\": \"" << error << "\",\n"
-     << "  \"process\": \"" << coupler.name << "\",\n"
-     << "  \"pid\": " << coupler.pid << ",\n"
-     << "  \"signal\": " << (killed ? WTERMSIG(coupler.status) : 0) << ",\n"
-     << "  \"signal_name\": \"" << (killed ? sigabbrev_np(WTERMSIG(coupler.status)) : "")
-     << "\",\n"
-     << "  \"exit_status\": " << (WIFEXITED(coupler.status) ? WEXITSTATUS(coupler.status) : -1)
-     << ",\n"
-     << "  \"windows\": " << windows << ",\n"
-     << "  \"written_by\": \"fsi\"\n"
-     << "}\n";
+  os << j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   os.close();
   if (os.fail())  // the disk that stopped the coupler's summary stops this one too
     error = "no summary.json from the " + coupler.name + ", which " +

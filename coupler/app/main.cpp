@@ -22,6 +22,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "coupler/acceleration/acceleration.hpp"
 #include "coupler/config/case_spec.hpp"
@@ -52,30 +53,9 @@ std::string env_or_throw(const char* name) {
   return v;
 }
 
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += ' ';
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 // JSON has no NaN or infinity: such values (a participant's bad timing report) become null.
-struct Num {
-  double v;
-};
-std::ostream& operator<<(std::ostream& os, Num n) {
-  if (std::isfinite(n.v)) return os << n.v;
-  return os << "null";
+nlohmann::ordered_json num(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
 }
 
 struct Summary {
@@ -98,71 +78,64 @@ struct Summary {
   double mapping_setup_seconds = 0;   // computing the mappings, once
   double mapping_seconds = 0;         // applying them, every iteration (part of coupler_seconds)
 
+  // summary.json, built and escaped by nlohmann/json (keys in this order; a peer's text with
+  // bytes that are not UTF-8 gets U+FFFD for them).
   void write(const std::filesystem::path& file) const {
-    std::ofstream os(file);
-    os << std::setprecision(8) << "{\n";
-    os << "  \"status\": \"" << status << "\",\n";
-    os << "  \"partita_version\": \"" << json_escape(std::string(version())) << "\",\n";
-    os << "  \"partita_revision\": \"" << json_escape(std::string(revision())) << "\",\n";
-    os << "  \"error\": \"" << json_escape(error) << "\",\n";
-    os << "  \"case\": \"" << json_escape(case_name) << "\",\n";
-    os << "  \"scheme\": \"" << scheme << "\",\n";
-    os << "  \"window_size\": " << Num{window_size} << ",\n";
-    os << "  \"windows_planned\": " << windows_planned << ",\n";
-    os << "  \"restarted_from_window\": " << restarted_from << ",\n";
+    nlohmann::ordered_json j;
+    j["status"] = status;
+    j["partita_version"] = std::string(version());
+    j["partita_revision"] = std::string(revision());
+    j["error"] = error;
+    j["case"] = case_name;
+    j["scheme"] = scheme;
+    j["window_size"] = num(window_size);
+    j["windows_planned"] = windows_planned;
+    j["restarted_from_window"] = restarted_from;
     if (branched_from) {
-      os << "  \"branched_from\": {\"checkpoint\": \""
-         << json_escape(branched_from->checkpoint.string()) << "\", \"case_hash\": \"" << json_escape(branched_from->case_hash)
-         << "\", \"window\": " << branched_from->window << ", \"time\": "
-         << std::setprecision(15) << Num{branched_from->time} << std::setprecision(8) << "},\n";
+      j["branched_from"] = {{"checkpoint", branched_from->checkpoint.string()},
+                            {"case_hash", branched_from->case_hash},
+                            {"window", branched_from->window},
+                            {"time", num(branched_from->time)}};
     } else {
-      os << "  \"branched_from\": null,\n";
+      j["branched_from"] = nullptr;
     }
-    os << "  \"acceleration\": \"" << acceleration << "\",\n";
-    os << "  \"windows\": " << totals.windows << ",\n";
-    os << "  \"iterations\": " << totals.iterations << ",\n";
-    os << "  \"mean_iterations\": "
-       << (totals.windows ? static_cast<double>(totals.iterations) / totals.windows : 0.0) << ",\n";
-    os << "  \"max_iterations_in_a_window\": " << totals.max_iterations_in_a_window << ",\n";
-    os << "  \"windows_not_converged\": " << totals.windows_not_converged << ",\n";
-    os << "  \"probe_amplification\": " << Num{totals.probe_amplification} << ",\n";
+    j["acceleration"] = acceleration;
+    j["windows"] = totals.windows;
+    j["iterations"] = totals.iterations;
+    j["mean_iterations"] =
+        totals.windows ? static_cast<double>(totals.iterations) / totals.windows : 0.0;
+    j["max_iterations_in_a_window"] = totals.max_iterations_in_a_window;
+    j["windows_not_converged"] = totals.windows_not_converged;
+    j["probe_amplification"] = num(totals.probe_amplification);
     // Wall time split. Participants report the time they spent solving; the coupler measures
     // how long it waited for them. For serial schemes waiting = solving + communication.
     double compute = 0;
-    os << "  \"participants\": {";
-    bool first = true;
+    nlohmann::ordered_json parts = nlohmann::ordered_json::object();
     for (const auto& [name, p] : totals.participants) {
-      os << (first ? "" : ",") << "\n    \"" << name << "\": {\"compute_seconds\": "
-         << Num{p.compute_seconds} << ", \"solves\": " << p.solves << "}";
+      parts[name] = {{"compute_seconds", num(p.compute_seconds)}, {"solves", p.solves}};
       compute += p.compute_seconds;
-      first = false;
     }
-    os << "\n  },\n";
+    j["participants"] = parts;
     // The split is over the window loop: start-up (process launch, handshake) is reported
     // apart, since it does not grow with the run.
-    const double coupler = loop_seconds - loop_wait_seconds;
-    const double comm = std::max(0.0, loop_wait_seconds - compute);
-    os << "  \"wall_seconds\": " << Num{wall_seconds} << ",\n";
-    os << "  \"startup_seconds\": " << Num{startup_seconds} << ",\n";
-    os << "  \"loop_seconds\": " << Num{loop_seconds} << ",\n";
-    os << "  \"coupler_seconds\": " << Num{coupler} << ",\n";
-    os << "  \"mapping_seconds\": " << Num{mapping_seconds} << ",\n";
-    os << "  \"mapping_setup_seconds\": " << Num{mapping_setup_seconds} << ",\n";
-    os << "  \"mappings\": [";
-    for (std::size_t i = 0; i < mappings.size(); ++i)
-      os << (i ? ", " : "") << "\"" << json_escape(mappings[i]) << "\"";
-    os << "],\n";
-    os << "  \"wait_seconds\": " << Num{loop_wait_seconds} << ",\n";
-    os << "  \"communication_seconds\": " << Num{comm} << ",\n";
-    os << "  \"outside_solvers_fraction\": "
-       << Num{loop_seconds > 0 ? std::max(0.0, loop_seconds - compute) / loop_seconds : 0.0}
-       << ",\n";
-    os << "  \"messages\": " << hub.messages_sent + hub.messages_received << ",\n";
-    os << "  \"bytes\": " << hub.bytes_sent + hub.bytes_received << ",\n";
+    j["wall_seconds"] = num(wall_seconds);
+    j["startup_seconds"] = num(startup_seconds);
+    j["loop_seconds"] = num(loop_seconds);
+    j["coupler_seconds"] = num(loop_seconds - loop_wait_seconds);
+    j["mapping_seconds"] = num(mapping_seconds);
+    j["mapping_setup_seconds"] = num(mapping_setup_seconds);
+    j["mappings"] = mappings;
+    j["wait_seconds"] = num(loop_wait_seconds);
+    j["communication_seconds"] = num(std::max(0.0, loop_wait_seconds - compute));
+    j["outside_solvers_fraction"] =
+        num(loop_seconds > 0 ? std::max(0.0, loop_seconds - compute) / loop_seconds : 0.0);
+    j["messages"] = hub.messages_sent + hub.messages_received;
+    j["bytes"] = hub.bytes_sent + hub.bytes_received;
     // Frames from peers that never proved the token, and the log lines about them held back.
-    os << "  \"unjoined_frames\": " << hub.unjoined_frames << ",\n";
-    os << "  \"unjoined_lines_suppressed\": " << hub.unjoined_lines_suppressed << "\n";
-    os << "}\n";
+    j["unjoined_frames"] = hub.unjoined_frames;
+    j["unjoined_lines_suppressed"] = hub.unjoined_lines_suppressed;
+    std::ofstream os(file);
+    os << j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   }
 };
 

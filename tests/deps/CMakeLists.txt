@@ -6,3 +6,4 @@ partita_add_gtest(test_dep_suitesparse SOURCES suitesparse.cpp LIBS partita_suit
 partita_add_gtest(test_dep_zeromq SOURCES zeromq.cpp LIBS partita_zmq)
 partita_add_gtest(test_dep_hdf5 SOURCES hdf5.cpp LIBS partita_hdf5)
 partita_add_gtest(test_dep_gmsh SOURCES gmsh.cpp LIBS partita_gmsh)
+partita_add_gtest(test_dep_json SOURCES json.cpp LIBS partita_json)

@@ -34,6 +34,7 @@ target_include_directories(test_hostile_peers PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_hostile_peers fsi partita-coupler partita-tube-fluid partita-tube-solid)
 # fsi check with each participant program's --check; --set errors citing the argument.
 partita_add_gtest(test_check_settings SOURCES test_check_settings.cpp LIBS partita_hdf5 partita_eigen
+  partita_json
   LABELS integration fault)
 target_include_directories(test_check_settings PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_check_settings fsi partita-coupler partita-tube-fluid partita-tube-solid)

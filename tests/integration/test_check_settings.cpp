@@ -6,6 +6,8 @@
 // solid programs are checked the same way in tests/fsi/test_check_settings_fsi.cpp.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "integration/run_support.hpp"
 
 using namespace partita::testing;
@@ -110,4 +112,22 @@ TEST(CheckSettings, TubeProgramsCheckTheirSettingsWithoutConnecting) {
   }
   const int st = std::system(("'" + binary("partita-tube-fluid").string() + "' --check > /dev/null 2>&1").c_str());
   EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 2);
+}
+
+// summary.json is written and read with nlohmann/json: a refusal whose text holds quotes (the
+// participant's `model` = "tube-lw") is a valid JSON string there, read back whole by fsi (its
+// "run failed" line) and by any JSON reader. Before, the coupler's writer escaped by hand and
+// fsi found values by string search.
+TEST(CheckSettings, SummaryJsonHoldsAQuotedRefusalAsValidJson) {
+  const auto r = fsi("run", source("cases/elastic_tube_1d"),
+                     {"participants.solid.settings.model=\"tube-lw\""}, "summary-json");
+  EXPECT_EQ(r.code, 2) << r.output;
+  std::ifstream in(r.dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << slurp(r.dir / "summary.json");
+  EXPECT_EQ(j.at("status").get<std::string>(), "failed");
+  const std::string error = j.at("error").get<std::string>();
+  EXPECT_NE(error.find("`model` = \"tube-lw\": is not accepted"), std::string::npos) << error;
+  EXPECT_NE(r.output.find("the coupler exited with status 4: " + error), std::string::npos)
+      << r.output;
 }

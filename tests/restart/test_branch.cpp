@@ -16,6 +16,8 @@
 //   it was (names, sizes, mtimes, contents) and makes no new run folder.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <thread>
 
@@ -135,14 +137,19 @@ TEST(Branch, OnlyEndTimeChangedContinuesBitForBit) {
   };
   expect_rows_of_whole();
   const std::string s = summary_text(branch);
-  expect_in(s, {"\"branched_from\": {\"checkpoint\": \"" + w20.string() + "\"",
-                "\"window\": 20, \"time\": 0.2}", "\"restarted_from_window\": 0"});
+  const nlohmann::json summary = nlohmann::json::parse(s, nullptr, false);
+  ASSERT_TRUE(summary.is_object()) << s;
+  const nlohmann::json& from = summary["branched_from"];
+  EXPECT_EQ(from.value("checkpoint", ""), w20.string()) << s;
+  EXPECT_EQ(from.value("window", -1), 20) << s;
+  EXPECT_EQ(from.value("time", -1.0), 0.2) << s;
+  EXPECT_EQ(summary.value("restarted_from_window", -1), 0) << s;
   {
     H5::H5File f(w20.string(), H5F_ACC_RDONLY);
     std::string hash;
     H5::Attribute a = f.openGroup("/").openAttribute("case_hash");
     a.read(a.getStrType(), hash);
-    expect_in(s, {"\"case_hash\": \"" + hash + "\""});
+    EXPECT_EQ(from.value("case_hash", ""), hash) << s;
   }
   EXPECT_EQ(summary_number(branch, "windows"), 40) << "the branch counts its own windows";
 
@@ -153,8 +160,12 @@ TEST(Branch, OnlyEndTimeChangedContinuesBitForBit) {
   ASSERT_EQ(again.code, 0) << again.output;
   expect_in(again.output, {"restart: continuing from " + (branch / "checkpoints/w50.h5").string()});
   expect_rows_of_whole();
-  expect_in(summary_text(branch),
-            {"\"window\": 20, \"time\": 0.2}", "\"restarted_from_window\": 50"});
+  const std::string after = summary_text(branch);
+  const nlohmann::json restarted = nlohmann::json::parse(after, nullptr, false);
+  ASSERT_TRUE(restarted.is_object()) << after;
+  EXPECT_EQ(restarted["branched_from"].value("window", -1), 20) << after;
+  EXPECT_EQ(restarted["branched_from"].value("time", -1.0), 0.2) << after;
+  EXPECT_EQ(restarted.value("restarted_from_window", -1), 50) << after;
 }
 
 // Another acceleration kind: Aitken's omega starts from its initial_relaxation, so window 20
