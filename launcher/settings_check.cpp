@@ -61,22 +61,22 @@ std::string locate_settings_error(const std::string& message, const std::string&
   std::string located = "`" + case_file.string() + "` [participants." + name + ".settings]";
   const std::regex key_re("`([A-Za-z0-9_.\\[\\]-]+)`");
   if (std::smatch m; std::regex_search(message, m, key_re)) {
-    const std::string key =
-        std::regex_replace(m[1].str(), std::regex("\\[([0-9]+)\\]"), ".$1");
-    if (const std::string a = set_of("participants." + name + ".settings." + key, sets);
-        !a.empty())
+    const std::string key = std::regex_replace(m[1].str(), std::regex("\\[([0-9]+)\\]"), ".$1");
+    if (const std::string a = set_of("participants." + name + ".settings." + key, sets); !a.empty())
       located = "--set " + printable(a);
   }
   std::string out = message;
-  const std::regex loc_re(std::regex_replace(settings_file, std::regex(R"([.^$|()\[\]{}*+?\\])"),
-                                             R"(\$&)") +
-                          "(:[0-9]+(:[0-9]+)?)?");
+  const std::regex loc_re(
+      std::regex_replace(settings_file, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") +
+      "(:[0-9]+(:[0-9]+)?)?");
   return std::regex_replace(out, loc_re, located);
 }
 
-std::vector<std::string> check_participant_settings(
-    const coupler::CaseSpec& spec, const std::map<std::string, fs::path>& programs,
-    const fs::path& case_dir, const fs::path& case_file, const std::vector<std::string>& sets) {
+std::vector<std::string> check_participant_settings(const coupler::CaseSpec& spec,
+                                                    const std::map<std::string, fs::path>& programs,
+                                                    const fs::path& case_dir,
+                                                    const fs::path& case_file,
+                                                    const std::vector<std::string>& sets) {
   std::vector<std::string> lines;
   std::optional<TempFolder> tmp;
   for (const auto& [name, p] : spec.participants) {
@@ -85,10 +85,10 @@ std::vector<std::string> check_participant_settings(
     bool known = false;
     for (const auto& n : programs_with_check()) known = known || n == base;
     if (!known) {
-      lines.push_back("participant `" + name + "`: settings not checked (" +
-                      (p.external ? std::string("started by hand")
-                                  : printable(p.program) + " has no --check") +
-                      "; they are read when it runs)");
+      lines.push_back(
+          "participant `" + name + "`: settings not checked (" +
+          (p.external ? std::string("started by hand") : printable(p.program) + " has no --check") +
+          "; they are read when it runs)");
       continue;
     }
     if (!tmp) tmp.emplace();
@@ -123,10 +123,9 @@ std::vector<std::string> check_participant_settings(
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     while (!text.empty() && text.back() == '\n') text.pop_back();
     if (text.rfind(base + ": ", 0) == 0) text.erase(0, base.size() + 2);  // named below
-    const std::string what = "participant `" + name + "` (" + base + " --check) refuses its " +
-                             "settings: " +
-                             printable_lines(locate_settings_error(text, settings.string(), name,
-                                                                   case_file, sets));
+    const std::string what =
+        "participant `" + name + "` (" + base + " --check) refuses its " + "settings: " +
+        printable_lines(locate_settings_error(text, settings.string(), name, case_file, sets));
     if (WIFEXITED(st) && WEXITSTATUS(st) == exit_status::kBadInput) throw ConfigError(what);
     throw Error(what + " (" + describe_status(st) + ")");
   }

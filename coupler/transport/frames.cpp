@@ -41,11 +41,11 @@ bool FrameGatherer::add(const std::string& identity, bool joined, std::span<cons
       const std::uint64_t due = std::min<std::uint64_t>(q.left, wire::kFrameBytes);
       partials_.erase(it);
       if (!refused)
-        refuse(ErrorCode::Truncated,
-               "a message in several frames went on with a frame of " +
-                   std::to_string(body.size()) + " bytes where " + std::to_string(due) +
-                   " were due (every frame but the last is " + std::to_string(wire::kFrameBytes) +
-                   " bytes)");
+        refuse(ErrorCode::Truncated, "a message in several frames went on with a frame of " +
+                                         std::to_string(body.size()) + " bytes where " +
+                                         std::to_string(due) +
+                                         " were due (every frame but the last is " +
+                                         std::to_string(wire::kFrameBytes) + " bytes)");
       return false;
     }
     q.left -= body.size();

@@ -48,8 +48,8 @@ TEST(ProtocolDefaults, Section8StatesTheTimeoutsTheCodeUses) {
   std::string tube = slurp("cases/elastic_tube_1d/case.toml");
   const auto t = tube.find("[transport]");
   if (t != std::string::npos) tube.erase(t, tube.find("\n[", t + 1) - t);
-  const CaseSpec spec = partita::coupler::parse_case(
-      partita::Config::parse(tube, std::string(PARTITA_SOURCE_DIR) + "/cases/elastic_tube_1d/case.toml"));
+  const CaseSpec spec = partita::coupler::parse_case(partita::Config::parse(
+      tube, std::string(PARTITA_SOURCE_DIR) + "/cases/elastic_tube_1d/case.toml"));
   EXPECT_EQ(spec.join_timeout, CaseSpec::kDefaultJoinTimeout);
   EXPECT_EQ(spec.response_timeout, CaseSpec::kDefaultResponseTimeout);
   // The Python participant's default reply timeout, in both places it is written.

@@ -34,37 +34,77 @@ struct CheckRow {
 TEST(CheckSettings, FsiCheckReadsEveryParticipantsSettingsAndCitesTheSetArgument) {
   const std::string tube = slurp(source("cases/elastic_tube_1d/case.toml"));
   const std::vector<CheckRow> rows{
-      {"valid case", "", "", {}, 0,
-       {"valid (serial-implicit", "participant `fluid`: settings valid (partita-tube-fluid --check)",
+      {"valid case",
+       "",
+       "",
+       {},
+       0,
+       {"valid (serial-implicit",
+        "participant `fluid`: settings valid (partita-tube-fluid --check)",
         "participant `solid`: settings valid (partita-tube-solid --check)"}},
-      {"fluid key misspelled in the file", "outlet_wave_speed =", "outlet_wave_sped =", {}, 2,
+      {"fluid key misspelled in the file",
+       "outlet_wave_speed =",
+       "outlet_wave_sped =",
+       {},
+       2,
        {"participant `fluid` (partita-tube-fluid --check) refuses its settings",
-        "[participants.fluid.settings]", "`outlet_wave_sped`", "Did you mean `outlet_wave_speed`?"}},
-      {"solid key misspelled in the file", "young_modulus =", "young_modulis =", {}, 2,
+        "[participants.fluid.settings]", "`outlet_wave_sped`",
+        "Did you mean `outlet_wave_speed`?"}},
+      {"solid key misspelled in the file",
+       "young_modulus =",
+       "young_modulis =",
+       {},
+       2,
        {"participant `solid` (partita-tube-solid --check)", "`young_modulis`",
         "Did you mean `young_modulus`?"}},
-      {"solid value out of range in the file", "wall_thickness = 1.0", "wall_thickness = -1.0", {}, 2,
+      {"solid value out of range in the file",
+       "wall_thickness = 1.0",
+       "wall_thickness = -1.0",
+       {},
+       2,
        {"participant `solid`", "`wall_thickness` = -1"}},
-      {"fluid value of the wrong type by --set", "", "", {"participants.fluid.settings.cells=abc"}, 2,
+      {"fluid value of the wrong type by --set",
+       "",
+       "",
+       {"participants.fluid.settings.cells=abc"},
+       2,
        {"--set participants.fluid.settings.cells=abc: `cells` = \"abc\"", "whole number"}},
-      {"unknown fluid key by --set", "", "", {"participants.fluid.settings.celss=100"}, 2,
+      {"unknown fluid key by --set",
+       "",
+       "",
+       {"participants.fluid.settings.celss=100"},
+       2,
        {"--set participants.fluid.settings.celss=100: `celss`", "Did you mean `cells`?"}},
-      {"a case key of the wrong type by --set", "", "", {"coupling.max_iterations=many"}, 2,
+      {"a case key of the wrong type by --set",
+       "",
+       "",
+       {"coupling.max_iterations=many"},
+       2,
        {"--set coupling.max_iterations=many: `coupling.max_iterations` = \"many\""}},
-      {"the tube switched to serial-explicit by --set", "", "", {"coupling.scheme=serial-explicit"}, 0,
+      {"the tube switched to serial-explicit by --set",
+       "",
+       "",
+       {"coupling.scheme=serial-explicit"},
+       0,
        {"valid (serial-explicit", "note: `coupling.max_iterations` is not used: serial-explicit",
         "note: `coupling.acceleration` (kind = \"iqn-ils\") is not used"}},
-      {"a case key out of range by --set", "", "", {"run.window_size=-0.01"}, 2,
+      {"a case key out of range by --set",
+       "",
+       "",
+       {"run.window_size=-0.01"},
+       2,
        {"--set run.window_size=-0.01: `run.window_size` = -0.01"}},
   };
   for (const auto& row : rows) {
     SCOPED_TRACE(row.what);
     const fs::path base = fresh_dir("check-settings");
     fs::create_directories(base / "case");
-    std::ofstream(base / "case" / "case.toml") << (row.from.empty() ? tube : replaced(tube, row.from, row.to));
+    std::ofstream(base / "case" / "case.toml")
+        << (row.from.empty() ? tube : replaced(tube, row.from, row.to));
     const auto r = fsi("check", base / "case", row.sets, "check-settings-run");
     EXPECT_EQ(r.code, row.code) << r.output;
-    for (const auto& e : row.expected) EXPECT_NE(r.output.find(e), std::string::npos) << e << "\n" << r.output;
+    for (const auto& e : row.expected)
+      EXPECT_NE(r.output.find(e), std::string::npos) << e << "\n" << r.output;
     // No line of the re-serialized case is cited for a --set value.
     if (!row.sets.empty() && row.code != 0) {
       EXPECT_EQ(r.output.find("case.toml:"), std::string::npos) << r.output;
@@ -102,15 +142,16 @@ TEST(CheckSettings, TubeProgramsCheckTheirSettingsWithoutConnecting) {
     SCOPED_TRACE(std::string(row.program) + ": " + row.settings);
     const fs::path base = fresh_dir("check-program");
     std::ofstream(base / "s.toml") << row.settings;
-    const std::string cmd = "PARTITA_ENDPOINT=ipc:///nonexistent timeout 20 '" +
-                            binary(row.program).string() + "' --check '" + (base / "s.toml").string() +
-                            "' > '" + (base / "out").string() + "' 2>&1";
+    const std::string cmd =
+        "PARTITA_ENDPOINT=ipc:///nonexistent timeout 20 '" + binary(row.program).string() +
+        "' --check '" + (base / "s.toml").string() + "' > '" + (base / "out").string() + "' 2>&1";
     const int st = std::system(cmd.c_str());
     const std::string out = slurp(base / "out");
     EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, row.code) << out;
     EXPECT_NE(out.find(row.expected), std::string::npos) << out;
   }
-  const int st = std::system(("'" + binary("partita-tube-fluid").string() + "' --check > /dev/null 2>&1").c_str());
+  const int st = std::system(
+      ("'" + binary("partita-tube-fluid").string() + "' --check > /dev/null 2>&1").c_str());
   EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 2);
 }
 

@@ -3,8 +3,9 @@
 // thread keeps accepting frames of a connection until the socket's receive queue for it is
 // full (ZMQ_RCVHWM = wire::kReceiveQueueFrames frames of at most wire::kFrameBytes,
 // ZMQ_MAXMSGSIZE) plus the frame it is decoding. With 16 frames that was 17 MiB a connection
-// (measured 17.5 MiB); with 1 it is 2 MiB (measured 2.4 MiB). The hub runs in a child process that never reads, the
-// stranger in this one, so the child's resident memory is the coupler's queue alone.
+// (measured 17.5 MiB); with 1 it is 2 MiB (measured 2.4 MiB). The hub runs in a child process that
+// never reads, the stranger in this one, so the child's resident memory is the coupler's queue
+// alone.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
