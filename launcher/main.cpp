@@ -4,7 +4,8 @@
 //   fsi run CASE --from CHECKPOINT [--set KEY=VALUE]... [--run-dir DIR] [--quiet]
 //       (a new run of CASE from another run's checkpoint, RUN_DIR/checkpoints/w<N>.h5, or
 //       RUN_DIR for its newest; coupler/output/branch.hpp)
-//   fsi check CASE [--set KEY=VALUE]...
+//   fsi check CASE [--set KEY=VALUE]...   (the case, and each participant's settings by its
+//       program's --check: settings_check.hpp)
 //   fsi sweep | chart | report ...   (tools/*.py, run with /usr/bin/python3; tools.hpp)
 //   fsi --version
 // CASE is a case folder (holding case.toml) or a case file. Exit status from the shared table
@@ -25,6 +26,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "coupler/config/case_spec.hpp"
 #include "coupler/output/branch.hpp"
@@ -36,6 +38,7 @@
 #include "partita/common/printable.hpp"
 #include "partita/common/version.hpp"
 #include "run_folder.hpp"
+#include "settings_check.hpp"
 #include "supervisor.hpp"
 #include "tools.hpp"
 
@@ -144,30 +147,21 @@ fs::path case_file_of(const fs::path& p) {
   return fs::absolute(p);
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// A flat value of summary.json, which the coupler writes (strings unescaped for display).
-std::string json_value(const std::string& json, const std::string& key) {
-  const auto k = json.find("\"" + key + "\":");
-  if (k == std::string::npos) return "";
-  auto b = json.find_first_not_of(' ', k + key.size() + 3);
-  if (b == std::string::npos) return "";
-  if (json[b] != '"') return json.substr(b, json.find_first_of(",\n}", b) - b);
-  std::string v;
-  for (std::size_t i = b + 1; i < json.size() && json[i] != '"'; ++i) {
-    if (json[i] == '\\' && i + 1 < json.size()) {
-      ++i;
-      v += json[i] == 'n' ? '\n' : json[i];
-    } else {
-      v += json[i];
-    }
+// A top-level value of summary.json (the coupler's, or fsi's for a vanished coupler), read with
+// nlohmann/json: a string as it is, a number with 6 significant digits, "" when the file, the
+// key or valid JSON is missing (a summary cut short by a full disk).
+std::string summary_value(const fs::path& file, const std::string& key) {
+  std::ifstream in(file);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains(key)) return "";
+  const auto& v = j.at(key);
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number()) {
+    std::ostringstream os;
+    os << std::setprecision(6) << v.get<double>();
+    return os.str();
   }
-  return v;
+  return v.is_null() ? "" : v.dump();
 }
 
 class Progress {
@@ -271,11 +265,13 @@ int run(const Args& args) {
   if (!args.restart_dir.empty()) restart = restart_of(args.restart_dir);
   const fs::path case_file = restart ? restart->dir / "case.toml" : case_file_of(args.case_path);
   const fs::path case_dir = restart ? restart->case_dir : case_file.parent_path();
-  const std::string text = args.sets.empty() ? read_input_file(case_file, "case file")
-                                             : apply_overrides(case_file, args.sets);
-  const Config root = restart            ? Config::load(case_file, case_dir)
-                      : args.sets.empty() ? Config::load(case_file)
-                                          : Config::parse(text, case_file.string());
+  // With --set: the case as changed, each value set citing its --set argument in errors.
+  std::optional<Overridden> overridden;
+  if (!args.sets.empty()) overridden = apply_overrides(case_file, args.sets);
+  const std::string text = overridden ? overridden->text : read_input_file(case_file, "case file");
+  const Config root = restart      ? Config::load(case_file, case_dir)
+                      : overridden ? Config::adopt(overridden->root, case_file, case_dir)
+                                   : Config::load(case_file);
   const coupler::CaseSpec spec = coupler::parse_case(root);
   if (restart) restart->checkpoint = coupler::check_restart(restart->dir, spec);
   // A branch: every check before the new run folder is made (and the source's is only read).
@@ -289,11 +285,15 @@ int run(const Args& args) {
   }
   const fs::path coupler_bin = find_program("partita-coupler", {}, "(coupler)", case_file);
   if (args.command == "check") {
+    // Each participant's settings, read by its own program (settings_check.hpp).
+    const auto checked = check_participant_settings(spec, programs, case_dir, case_file, args.sets);
     std::cout << case_file.string() << ": valid (" << coupler::to_string(spec.scheme) << ", "
               << spec.windows << " windows of " << spec.window_size << " s)\n";
     if (branch) {
       for (const auto& line : coupler::describe_branch(*branch, spec)) std::cout << line << "\n";
     }
+    for (const auto& line : checked) std::cout << line << "\n";
+    for (const auto& note : spec.notes) std::cout << printable(note) << "\n";
     return 0;
   }
 
@@ -471,7 +471,7 @@ int run(const Args& args) {
                                 fs::file_size(rf.dir / "summary.json", ec) == 0;
         const std::string err = no_summary
                                     ? write_vanished_summary(rf.dir, coupler)
-                                    : json_value(read_file(rf.dir / "summary.json"), "error");
+                                    : summary_value(rf.dir / "summary.json", "error");
         failure = "the coupler " + describe_status(coupler.status) +
                   (err.empty() ? "" : ": " + printable_lines(err)) + "\n  coupler log (" +
                   (rf.dir / "coupler.log").string() + "):\n" + log_tail(rf.dir / "coupler.log", 8);
@@ -542,11 +542,11 @@ int run(const Args& args) {
               << std::endl;
     return code;
   }
-  const std::string summary = read_file(rf.dir / "summary.json");
+  const fs::path summary = rf.dir / "summary.json";
   if (!args.quiet) {
-    std::cout << "fsi: completed " << json_value(summary, "windows") << " windows, mean "
-              << json_value(summary, "mean_iterations") << " iterations per window, wall time "
-              << json_value(summary, "wall_seconds") << " s\n"
+    std::cout << "fsi: completed " << summary_value(summary, "windows") << " windows, mean "
+              << summary_value(summary, "mean_iterations") << " iterations per window, wall time "
+              << summary_value(summary, "wall_seconds") << " s\n"
               << "fsi: results in " << rf.dir.string() << std::endl;
   }
   return 0;

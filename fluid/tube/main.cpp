@@ -1,6 +1,7 @@
 // partita-tube-fluid: the 1D tube fluid as a coupled participant. Receives "area" and returns
 // "pressure" (kinematic, m^2/s^2) at the cell centres of mesh "tube". Settings: the TOML file
-// named by PARTITA_SETTINGS (keys in fluid/tube/README.md).
+// named by PARTITA_SETTINGS (keys in fluid/tube/README.md). `--check SETTINGS` reads a settings
+// file and exits (partita/common/settings_check.hpp).
 #include <cstdlib>
 #include <iostream>
 #include <memory>
@@ -9,6 +10,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/settings_check.hpp"
 #include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/tube/fluid.hpp"
@@ -55,6 +57,10 @@ int run(partita::Participant& participant, const partita::tube::FluidOptions& op
 
 int main(int argc, char** argv) {
   if (partita::print_version_if_asked(argc, argv, "partita-tube-fluid")) return 0;
+  if (auto s = partita::check_settings_if_asked(
+          argc, argv, "partita-tube-fluid",
+          [](const partita::Config& c) { partita::tube::read_fluid_options(c); }))
+    return *s;
   return partita::run_participant(
       "fluid", "partita-tube-fluid", [](partita::Participant& participant) {
         return run(participant,

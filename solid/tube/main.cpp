@@ -1,7 +1,8 @@
 // partita-tube-solid: the 1D tube wall as a coupled participant. Receives "pressure" (kinematic,
 // m^2/s^2) and returns "area" (m^2) at the cell centres of mesh "tube". Settings: the TOML file
 // named by PARTITA_SETTINGS; `model = "tube-law"` or `model = "ring"` picks the wall (keys in
-// solid/tube/README.md).
+// solid/tube/README.md). `--check SETTINGS` reads a settings file and exits
+// (partita/common/settings_check.hpp).
 #include <cstdlib>
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "partita/common/config.hpp"
 #include "partita/common/error.hpp"
+#include "partita/common/settings_check.hpp"
 #include "partita/common/version.hpp"
 #include "partita/interfaces/participant.hpp"
 #include "partita/tube/wall.hpp"
@@ -60,6 +62,10 @@ int run(partita::Participant& participant, const partita::tube::WallSettings& se
 
 int main(int argc, char** argv) {
   if (partita::print_version_if_asked(argc, argv, "partita-tube-solid")) return 0;
+  if (auto s = partita::check_settings_if_asked(
+          argc, argv, "partita-tube-solid",
+          [](const partita::Config& c) { partita::tube::make_wall(partita::tube::read_wall_settings(c)); }))
+    return *s;
   return partita::run_participant(
       "solid", "partita-tube-solid", [](partita::Participant& participant) {
         return run(participant,
