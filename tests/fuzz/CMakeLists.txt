@@ -11,7 +11,7 @@ set(FUZZ_SECONDS 25 CACHE STRING "Seconds each fuzz target runs in the test suit
 set(fuzz_flags -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
   -I${CMAKE_SOURCE_DIR}/interfaces/include -I${CMAKE_SOURCE_DIR}/common/include -I${CMAKE_SOURCE_DIR})
 set(wire_src ${CMAKE_SOURCE_DIR}/interfaces/src/wire.cpp)
-set(hub_src ${CMAKE_SOURCE_DIR}/coupler/transport/hub.cpp ${CMAKE_SOURCE_DIR}/common/src/strings.cpp
+set(hub_src ${CMAKE_SOURCE_DIR}/coupler/transport/hub.cpp ${CMAKE_SOURCE_DIR}/coupler/transport/frames.cpp ${CMAKE_SOURCE_DIR}/common/src/strings.cpp
   ${CMAKE_SOURCE_DIR}/common/src/printable.cpp)
 # The case-file reader, with toml++ compiled in (header-only) so it is instrumented too.
 set(case_src ${CMAKE_SOURCE_DIR}/common/src/config.cpp ${CMAKE_SOURCE_DIR}/common/src/strings.cpp
