@@ -159,8 +159,14 @@ int run(const Args& a) {
   csv << "time,dt,drag,lift,courant,slip,max_divergence\n";
   csv.precision(10);
 
-  // Steady-state test: relative change of both forces over the last second of flow time.
-  std::deque<std::array<double, 3>> history;
+  // Steady-state test: relative change of both forces and of the kinetic energy over the last
+  // second of flow time (the energy, so that a box or channel without a body, whose forces are
+  // zero, is not "steady" at once).
+  const auto& vol = s.operators();
+  auto kinetic_energy = [&] {  // m^4/s^2 per unit depth and density
+    return 0.5 * (s.u().cwiseProduct(s.u()).dot(vol.vol_u) + s.v().cwiseProduct(s.v()).dot(vol.vol_v));
+  };
+  std::deque<std::array<double, 4>> history;
   double dt = spec.fixed_dt.value_or(0.0);
   double next_report = s.time();
   bool steady = false;
@@ -171,6 +177,7 @@ int run(const Args& a) {
   std::signal(SIGINT, request_stop);
   while (s.time() < spec.end_time * (1.0 - 1e-12) && g_stop_signal == 0) {
     if (spec.fixed_dt) {
+      dt = std::min(*spec.fixed_dt, spec.end_time - s.time());  // the last step ends at `end`
       s.check_dt(dt, spec.max_cfl);
     } else {
       // Refactorizing the Helmholtz matrices costs about one step: change dt only when the
@@ -188,6 +195,8 @@ int run(const Args& a) {
               "are in forces.csv";
         throw partita::NumericalError(os.str());
       }
+      // The last step ends at `end` (a shorter step, refactorized once).
+      if (s.time() + dt > spec.end_time) dt = spec.end_time - s.time();
     }
     s.step(dt);
     f = s.body_force(spec.density);
@@ -197,14 +206,19 @@ int run(const Args& a) {
           << slip << ',' << s.max_divergence() << '\n';
     }
     if (spec.fields_every > 0 && s.steps() % spec.fields_every == 0) fields.write(s);
-    history.push_back({s.time(), f[0], f[1]});
+    history.push_back({s.time(), f[0], f[1], kinetic_energy()});
     while (history.size() > 2 && history[1][0] <= s.time() - 1.0) history.pop_front();
     if (spec.steady_tolerance > 0.0 && history.front()[0] <= s.time() - 1.0 &&
         s.time() > spec.ramp_time + 1.0) {
       const double scale = std::max(std::abs(f[0]), 1e-300);
       const double dd = std::abs(f[0] - history.front()[1]) / scale;
       const double dl = std::abs(f[1] - history.front()[2]) / scale;
-      if (dd < spec.steady_tolerance && dl < spec.steady_tolerance) steady = true;
+      const double e = history.back()[3];
+      const double de = std::abs(e - history.front()[3]) / std::max(e, 1e-300);
+      if (dd < spec.steady_tolerance && dl < spec.steady_tolerance &&
+          de < spec.steady_tolerance) {
+        steady = true;
+      }
     }
     if (!a.quiet && (s.time() >= next_report || steady)) {
       std::printf("t = %8.4f s  step %6ld  dt = %.3e s  drag = %.6f  lift = %.6f N/m  CFL %.2f\n",
@@ -250,7 +264,13 @@ int run(const Args& a) {
       << "peak_memory_mb = " << peak_memory_mb() << "\n"
       << "drag = " << f[0] << "  # N/m\n"
       << "lift = " << f[1] << "  # N/m\n"
-      << "slip = " << slip << "  # m/s\n";
+      << "slip = " << slip << "  # m/s\n"
+      << "max_u = " << s.u().maxCoeff() << "  # m/s, largest x velocity on the faces\n"
+      << "kinetic_energy = " << spec.density * kinetic_energy() << "  # J/m\n";
+  if (s.layout().bc().pressure_inlet()) {
+    sum << "inlet_pressure = " << spec.density * s.inlet_static_pressure()
+        << "  # Pa, static, held on the pressure inlet in the next step\n";
+  }
   if (!s.sharp_bodies().empty()) {
     std::size_t released = 0, cut = 0;
     for (const auto& b : s.sharp_bodies()) {

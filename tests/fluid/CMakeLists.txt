@@ -1,12 +1,12 @@
 partita_add_gtest(test_ns2d
   SOURCES test_ns2d_flow.cpp test_ns2d_immersed.cpp test_ns2d_output.cpp test_ns2d_case.cpp
     test_ns2d_stretched.cpp test_ns2d_mixture.cpp test_ns2d_fast_pressure.cpp
-    test_ns2d_sharp.cpp test_ns2d_semi_implicit.cpp
+    test_ns2d_sharp.cpp test_ns2d_semi_implicit.cpp test_ns2d_boundary.cpp
   LIBS partita_ns2d partita_hdf5 LABELS unit)
 
 # cases/turek_hron_cfd1 and cfd2 at the CI grid, through the program as a user runs it.
 partita_add_gtest(test_ns2d_cfd1
-  SOURCES test_ns2d_cfd1.cpp
+  SOURCES test_ns2d_cfd1.cpp test_ns2d_boundary_program.cpp
   LIBS partita_common LABELS verification)
 add_dependencies(test_ns2d_cfd1 partita-fluid2d)
 

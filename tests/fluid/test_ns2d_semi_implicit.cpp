@@ -37,6 +37,20 @@ MacLayout channel_layout() {
   return MacLayout(Grid::from_faces(xf, yf), bc);
 }
 
+// The same channel with a pressure inlet west (a free face with the mirrored ghost) and a
+// sliding south wall.
+MacLayout pressure_inlet_layout() {
+  std::vector<double> xf{0.0}, yf{0.0};
+  for (int i = 0; i < 19; ++i) xf.push_back(xf.back() + 0.05 * std::pow(1.05, i));
+  for (int j = 0; j < 13; ++j) yf.push_back(yf.back() + 0.04 * (1.0 + 0.3 * std::cos(0.9 * j)));
+  BoundaryConditions bc;
+  bc.kind = {BoundaryKind::pressure_inlet, BoundaryKind::outflow, BoundaryKind::wall,
+             BoundaryKind::wall};
+  bc.inlet_pressure = 2.0;
+  bc.wall_speed[static_cast<std::size_t>(Side::south)] = -0.4;
+  return MacLayout(Grid::from_faces(xf, yf), bc);
+}
+
 Vec random_field(long n, unsigned seed) {
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> d(-1.0, 1.0);
@@ -50,7 +64,7 @@ Vec random_field(long n, unsigned seed) {
 TEST(Ns2dSemiImplicit, LinearizedConvectionOfTheAdvectingFieldIsTheExplicitTerm) {
   // C(u) u + c(u) = N(u) for any u holding its boundary values: the same fluxes, regrouped
   // (padded.hpp), so equal to the round-off of |C| |u| (relative 1e-13 here).
-  for (const MacLayout& m : {channel_layout(),
+  for (const MacLayout& m : {channel_layout(), pressure_inlet_layout(),
                              MacLayout(Grid::uniform(12, 9, 0.0, 0.0, 1.2, 0.9), periodic_box())}) {
     const double t = 0.3;
     Vec u = random_field(m.n_u(), 1), v = random_field(m.n_v(), 2);

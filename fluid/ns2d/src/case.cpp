@@ -1,5 +1,6 @@
 #include "partita/ns2d/case.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -15,8 +16,9 @@ namespace partita::ns2d {
 namespace {
 
 BoundaryKind side_kind(const Config& c, const char* key) {
-  const auto s = c.choice(key, {"periodic", "wall", "inflow", "outflow"});
+  const auto s = c.choice(key, {"periodic", "wall", "inflow", "outflow", "pressure-inlet"});
   if (s == "periodic") return BoundaryKind::periodic;
+  if (s == "pressure-inlet") return BoundaryKind::pressure_inlet;
   if (s == "wall") return BoundaryKind::wall;
   if (s == "inflow") return BoundaryKind::inflow;
   return BoundaryKind::outflow;
@@ -223,9 +225,25 @@ CaseSpec read_case(const Config& root, bool participant) {
   }
 
   const auto bd = root.table("boundary");
-  bd.check_keys({"west", "east", "south", "north"});
+  bd.check_keys({"west", "east", "south", "north", "west_speed", "east_speed", "south_speed",
+                 "north_speed"});
   s.bc.kind = {side_kind(bd, "west"), side_kind(bd, "east"), side_kind(bd, "south"),
                side_kind(bd, "north")};
+  // Sliding walls: the tangential speed of a wall side (v on west/east, u on south/north, m/s;
+  // a lid-driven cavity, Couette flow).
+  double wall_scale = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const char* key = std::array{"west_speed", "east_speed", "south_speed", "north_speed"}[k];
+    if (!bd.has(key)) continue;
+    if (s.bc.kind[k] != BoundaryKind::wall) {
+      bd.fail(key, "applies to a `wall` side only (the side is `" + to_string(s.bc.kind[k]) +
+                       "`); remove it or make the side a wall");
+    }
+    const double w = bd.number(key);
+    if (!std::isfinite(w)) bd.fail(key, "must be a finite tangential speed in m/s");
+    s.bc.wall_speed[k] = w;
+    wall_scale = std::max(wall_scale, std::abs(w));
+  }
   if (s.bc[Side::west] == BoundaryKind::inflow) {
     const auto in = root.table("inflow");
     in.check_keys({"profile", "mean_velocity", "ramp_time"});
@@ -233,6 +251,24 @@ CaseSpec read_case(const Config& root, bool participant) {
     s.mean_inflow = in.number("mean_velocity", kPositive);
     s.ramp_time = in.number("ramp_time", 0.0, at_least(0.0));
     s.bc.inflow = parabolic_inflow(s.mean_inflow, s.y0, s.ly, s.ramp_time);
+  }
+  double pressure_scale = 0.0;  // m/s, the Bernoulli speed of a pressure inlet
+  if (s.bc.pressure_inlet()) {
+    // A pressure inlet (docs/fluid_ns2d.md "Boundary conditions"): the static pressure held
+    // as given, or a total pressure p0 less the dynamic pressure of the inlet's mean velocity.
+    const auto in = root.table("inflow");
+    in.check_keys({"total_pressure", "static_pressure"});
+    if (in.has("total_pressure") == in.has("static_pressure")) {
+      in.fail(in.has("total_pressure") ? "static_pressure" : "total_pressure",
+              "a `pressure-inlet` takes either `total_pressure` or `static_pressure` (Pa, "
+              "against p = 0 at the outflow), not both and not neither");
+    }
+    s.bc.inlet_total = in.has("total_pressure");
+    const char* key = s.bc.inlet_total ? "total_pressure" : "static_pressure";
+    const double p0 = in.number(key);
+    if (!std::isfinite(p0)) in.fail(key, "must be a finite pressure in Pa");
+    s.bc.inlet_pressure = p0 / s.density;
+    pressure_scale = std::sqrt(2.0 * std::abs(p0) / s.density);
   }
   try {
     s.bc.validate();
@@ -275,7 +311,19 @@ CaseSpec read_case(const Config& root, bool participant) {
   s.convection = semi ? ConvectionScheme::semi_implicit : ConvectionScheme::ab2;
   s.max_cfl = tm.number("max_cfl", semi ? 4.0 : 0.8, between(0.0, semi ? 10.0 : 1.0, true));
   s.cfl = tm.number("cfl", std::min(semi ? 2.0 : 0.5, s.max_cfl), between(0.0, s.max_cfl, true));
-  s.velocity_scale = tm.number("velocity_scale", std::max(1.5 * s.mean_inflow, 1e-12), kPositive);
+  // The speed that bounds the first steps (before the flow has one): the inflow's peak, the
+  // Bernoulli speed sqrt(2 |p0| / rho) of a pressure inlet, the fastest wall, or the initial
+  // velocity. Nothing of these (a box driven by a body force): the user must say.
+  const double scale = std::max({1.5 * s.mean_inflow, pressure_scale, wall_scale,
+                                 std::hypot(s.initial_velocity[0], s.initial_velocity[1])});
+  if (scale > 0.0 || tm.has("velocity_scale") || s.fixed_dt || participant) {
+    s.velocity_scale = tm.number("velocity_scale", std::max(scale, 1e-12), kPositive);
+  } else {
+    tm.fail("velocity_scale", "is needed: nothing in the case (no inflow, pressure inlet, moving "
+                              "wall or initial velocity) gives the speed that bounds the first "
+                              "time steps; give the flow's expected largest speed in m/s, or a "
+                              "fixed `dt`");
+  }
   s.steady_tolerance = tm.number("steady_tolerance", 0.0, at_least(0.0));
   s.viscous_number = tm.number("viscous_number", 0.0, at_least(0.0));
 

@@ -254,6 +254,10 @@ std::string FastPressureSolver::unsuitable(const MacLayout& m, Direction d) {
     return "the FFT pressure solver was asked to transform along y, but the y spacing is not "
            "uniform (grid " + grid_text(m) + ")";
   }
+  if (m.bc().pressure_inlet()) {
+    return "the FFT pressure solver has no transform for a pressure inlet (Dirichlet at both x "
+           "ends) yet; use pressure_solver = \"cholmod\"";
+  }
   if (!ux && !uy) {
     return "the FFT pressure solver needs one direction of uniform spacing to transform along, "
            "but the grid (" + grid_text(m) +

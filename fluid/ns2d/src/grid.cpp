@@ -190,13 +190,15 @@ std::string to_string(BoundaryKind k) {
       return "inflow";
     case BoundaryKind::outflow:
       return "outflow";
+    case BoundaryKind::pressure_inlet:
+      return "pressure-inlet";
   }
   return "?";
 }
 
 bool BoundaryConditions::pressure_singular() const {
   for (auto k : kind) {
-    if (k == BoundaryKind::outflow) return false;
+    if (k == BoundaryKind::outflow || k == BoundaryKind::pressure_inlet) return false;
   }
   return true;
 }
@@ -220,6 +222,16 @@ void BoundaryConditions::validate() const {
   }
   if (w == BoundaryKind::outflow || s == BoundaryKind::outflow || n == BoundaryKind::outflow) {
     fail("`outflow` is supported on the east side only; put the outflow at x = x0 + lx");
+  }
+  if (e == BoundaryKind::pressure_inlet || s == BoundaryKind::pressure_inlet ||
+      n == BoundaryKind::pressure_inlet) {
+    fail("`pressure-inlet` is supported on the west side only; put the inlet at x = x0");
+  }
+  if (w == BoundaryKind::pressure_inlet && e != BoundaryKind::outflow) {
+    fail("a `pressure-inlet` needs an `outflow` on the east side, or no fluid can pass");
+  }
+  if (w == BoundaryKind::pressure_inlet && !std::isfinite(inlet_pressure)) {
+    fail("the pressure inlet's pressure must be finite");
   }
   if (w == BoundaryKind::inflow && e != BoundaryKind::outflow) {
     fail("an `inflow` needs an `outflow` on the east side, or mass cannot leave the domain");
@@ -246,7 +258,7 @@ MacLayout::MacLayout(Grid grid, BoundaryConditions bc)
 
 bool MacLayout::u_dirichlet(int i) const {
   if (bc_.periodic_x()) return false;
-  if (i == 0) return true;  // west is wall or inflow
+  if (i == 0) return !bc_.pressure_inlet();  // west is wall or inflow, or a free inlet face
   if (i == grid_.nx()) return bc_[Side::east] == BoundaryKind::wall;
   return false;
 }

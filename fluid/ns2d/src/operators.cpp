@@ -40,6 +40,8 @@ void laplacian_u(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
         t.emplace_back(r, m.u_index(wrap(i + 1, nx), j), ce);
       } else if (i == nx) {  // outflow face: mirrored ghost u_{nx+1} = u_{nx-1}
         t.emplace_back(r, m.u_index(i - 1, j), cw + ce);
+      } else if (i == 0) {  // pressure-inlet face: mirrored ghost u_{-1} = u_1
+        t.emplace_back(r, m.u_index(i + 1, j), cw + ce);
       } else {
         t.emplace_back(r, m.u_index(i - 1, j), cw);
         t.emplace_back(r, m.u_index(i + 1, j), ce);
@@ -129,13 +131,16 @@ Operators build_operators(const MacLayout& m) {
   const Widths X(m.grid(), true, px);
   const Widths Y(m.grid(), false, py);
   const bool outflow = m.bc()[Side::east] == BoundaryKind::outflow;
+  const bool inlet = m.bc().pressure_inlet();
   Operators op;
 
   // Control volumes.
   op.vol_u.resize(m.n_u());
   for (int j = 0; j < m.nuy(); ++j) {
     for (int i = 0; i < m.nux(); ++i) {
-      const double wx = (outflow && i == nx) ? 0.5 * X.cell(nx - 1) : X.face(i);
+      const double wx = (outflow && i == nx)  ? 0.5 * X.cell(nx - 1)
+                        : (inlet && i == 0) ? 0.5 * X.cell(0)
+                                            : X.face(i);
       op.vol_u[m.u_index(i, j)] = wx * Y.cell(j);
     }
   }
@@ -189,6 +194,8 @@ Operators build_operators(const MacLayout& m) {
         gx.emplace_back(r, m.p_index(wrap(i - 1, nx), j), -a);
       } else if (i == nx) {  // outflow: p = 0 on the face, half a cell beyond the centre
         gx.emplace_back(r, m.p_index(i - 1, j), -2.0 / X.cell(nx - 1));
+      } else if (i == 0) {  // pressure inlet: p_in on the face (its part: inlet_gradient)
+        gx.emplace_back(r, m.p_index(0, j), 2.0 / X.cell(0));
       } else {
         const double a = 1.0 / X.face(i);
         gx.emplace_back(r, m.p_index(i, j), a);
@@ -213,6 +220,14 @@ Operators build_operators(const MacLayout& m) {
   op.pressure = SpMat(op.div_u * op.grad_x) + SpMat(op.div_v * op.grad_y);
   op.pressure.prune(0.0);
   return op;
+}
+
+Vec inlet_gradient(const MacLayout& m, double p_in) {
+  Vec g = Vec::Zero(m.n_u());
+  if (!m.bc().pressure_inlet()) return g;
+  const double a = -2.0 * p_in / m.grid().hx(0);
+  for (int j = 0; j < m.ny(); ++j) g[m.u_index(0, j)] = a;
+  return g;
 }
 
 void apply_dirichlet(const MacLayout& m, double t, Vec& u, Vec& v) {

@@ -111,7 +111,9 @@ Padded<T> pad_u(const MacLayout& m, Value value) {
       a(-1, j) = a(n1 - 1, j);
       a(n1, j) = a(0, j);
     } else {
-      a(-1, j) = 2.0 * a(0, j) - a(1, j);
+      // Pressure inlet: du/dx = 0, the mirror; otherwise the face is prescribed and the
+      // ghost extrapolates linearly.
+      a(-1, j) = bc.pressure_inlet() ? a(1, j) : 2.0 * a(0, j) - a(1, j);
       a(n1, j) = bc[Side::east] == BoundaryKind::outflow ? a(n1 - 2, j)
                                                          : 2.0 * a(n1 - 1, j) - a(n1 - 2, j);
     }
@@ -183,6 +185,7 @@ void convection_terms(const MacLayout& m, const Padded<double>& AU, const Padded
   const Widths X(m.grid(), true, m.bc().periodic_x());
   const Widths Y(m.grid(), false, m.bc().periodic_y());
   const bool outflow = m.bc()[Side::east] == BoundaryKind::outflow;
+  const bool inlet = m.bc().pressure_inlet();
   // u momentum on the control volume of x-face (i, j), [xc_{i-1}, xc_i] x [yf_j, yf_{j+1}]:
   // u u through the cell centres (the mean of two faces is exact there), u v through the
   // corners. The transporting v is the mean over the volume's top (bottom) side, weighted by
@@ -205,7 +208,14 @@ void convection_terms(const MacLayout& m, const Padded<double>& AU, const Padded
       // would make this term vanish while the u v term does not, so that the volume's
       // fluxes no longer sum to u div u = 0: an energy source u^2 du/dx at the boundary,
       // amplified by dx/dy, that made runs with long outflow cells blow up.)
-      if (i == m.nx() && outflow) {
+      // The pressure-inlet face is the mirror: half cell [xf_0, xc_0], momentum entering
+      // with the face's own velocity.
+      if (i == 0 && inlet) {
+        const double ae = 0.5 * (AU(i, j) + AU(i + 1, j));
+        const T qe = 0.5 * (QU(i, j) + QU(i + 1, j));
+        row_u(m.u_index(i, j), FluxTerms<T>{{ae, AU(i, j), vn, vs}, {qe, QU(i, j), qn, qs},
+                                            0.5 * X.cell(0), dyj});
+      } else if (i == m.nx() && outflow) {
         row_u(m.u_index(i, j), FluxTerms<T>{{AU(i, j), aw, vn, vs}, {QU(i, j), qw, qn, qs},
                                             0.5 * X.cell(i - 1), dyj});
       } else {

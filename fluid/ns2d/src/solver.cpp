@@ -384,6 +384,18 @@ void Solver::ab2_convection(double dt, Vec& au, Vec& av) {
   dt_old_ = dt;
 }
 
+double Solver::inlet_static_pressure() const {
+  const auto& bc = layout_.bc();
+  if (!bc.pressure_inlet()) return 0.0;
+  if (!bc.inlet_total) return bc.inlet_pressure;
+  // Total pressure: p0/rho - ubar^2/2, ubar the mean normal velocity through the inlet now.
+  const auto& g = layout_.grid();
+  double q = 0.0;
+  for (int j = 0; j < layout_.ny(); ++j) q += u_[layout_.u_index(0, j)] * g.hy(j);
+  const double ubar = q / g.ly();
+  return bc.inlet_pressure - 0.5 * ubar * ubar;
+}
+
 void Solver::step(double dt) {
   if (!(dt > 0.0)) throw NumericalError("ns2d: time step must be positive");
   if (has_mixture()) {
@@ -418,7 +430,8 @@ void Solver::step(double dt) {
   } else {
     ab2_convection(dt, au, av);
   }
-  Vec ru = u_ + dt * (au - op_.grad_x * p_ + 0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
+  Vec ru = u_ + dt * (au - op_.grad_x * p_ - inlet_gradient(m, inlet_static_pressure()) +
+                      0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
   Vec rv = v_ + dt * (av - op_.grad_y * p_ + 0.5 * nu_ * (op_.lap_v * v_) + nu_ * op_.bc_v);
   if (fx_ || fy_) {
     const double th = t_ + 0.5 * dt;
@@ -666,7 +679,8 @@ void Solver::step_mixture(double dt) {
     }
   }
   Vec ru = r_u_.cwiseProduct(u_ + dt * au) +
-           dt * (-(op_.grad_x * p_) + 0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
+           dt * (-(op_.grad_x * p_) - inlet_gradient(m, inlet_static_pressure()) +
+                 0.5 * nu_ * (op_.lap_u * u_) + nu_ * op_.bc_u);
   Vec rv = r_v_.cwiseProduct(v_ + dt * av) +
            dt * (-(op_.grad_y * p_) + 0.5 * nu_ * (op_.lap_v * v_) + nu_ * op_.bc_v);
   const auto t_forcing = std::chrono::steady_clock::now();

@@ -81,6 +81,9 @@ enum class BoundaryKind {
   wall,      // no-slip, no penetration; may slide tangentially with a given speed
   inflow,    // Dirichlet normal velocity from a profile (west side only), zero tangential
   outflow,   // traction free (see docs/fluid_ns2d.md): p = 0, zero normal gradient of velocity
+  // Pressure inlet (west side only): p Dirichlet (BoundaryConditions::inlet_pressure), zero
+  // normal gradient of the normal velocity, zero tangential velocity (docs/fluid_ns2d.md).
+  pressure_inlet,
 };
 enum class Side { west = 0, east = 1, south = 2, north = 3 };
 
@@ -94,12 +97,19 @@ struct BoundaryConditions {
   // Normal velocity on an inflow side, m/s, as a function of the coordinate along the side (m)
   // and time (s); required when a side is `inflow`.
   std::function<double(double s, double t)> inflow;
+  // Pressure inlet: the kinematic pressure p/rho (m^2/s^2) given on the side. Static: the
+  // Dirichlet value of p. Total (inlet_total): p0/rho, and the Dirichlet value is
+  // p0/rho - ubar^2/2 with ubar the mean normal velocity through the inlet at the start of the
+  // step (lagged by one step; Solver::inlet_static_pressure).
+  double inlet_pressure = 0.0;
+  bool inlet_total = false;
 
   BoundaryKind operator[](Side s) const { return kind[static_cast<std::size_t>(s)]; }
   void set(Side s, BoundaryKind k) { kind[static_cast<std::size_t>(s)] = k; }
   bool periodic_x() const { return (*this)[Side::west] == BoundaryKind::periodic; }
   bool periodic_y() const { return (*this)[Side::south] == BoundaryKind::periodic; }
-  // True when the pressure is determined only up to a constant (no outflow side).
+  bool pressure_inlet() const { return (*this)[Side::west] == BoundaryKind::pressure_inlet; }
+  // True when the pressure is determined only up to a constant (no outflow or pressure inlet).
   bool pressure_singular() const;
   // Throws partita::ConfigError when the combination is not supported (periodic unpaired,
   // inflow not on the west, outflow not on the east, inflow without outflow, missing profile).
@@ -134,7 +144,8 @@ class MacLayout {
   int v_index(int i, int j) const { return i + grid_.nx() * j; }
   int p_index(int i, int j) const { return i + grid_.nx() * j; }
 
-  // Faces whose value is a boundary condition, not an unknown (walls, inflow).
+  // Faces whose value is a boundary condition, not an unknown (walls, inflow; not the outflow
+  // and pressure-inlet faces, whose half-cell volumes carry a momentum equation).
   bool u_dirichlet(int i) const;
   bool v_dirichlet(int j) const;
   // Prescribed value of such a face at time t, m/s.

@@ -20,10 +20,13 @@
 //   Divergence D (1/m): cell (i,j) -> (u_{i+1,j}-u_{i,j})/dx_i + (v_{i,j+1}-v_{i,j})/dy_j.
 //   Gradient G (1/m): x-face -> (p_i - p_{i-1})/dxf_i; empty rows at prescribed faces (their
 //     velocity is not corrected, i.e. dp/dn = 0 there); at the outflow face the pressure p = 0
-//     sits half a cell beyond the last centre: (0 - p_{nx-1})/(dx_{nx-1}/2).
+//     sits half a cell beyond the last centre: (0 - p_{nx-1})/(dx_{nx-1}/2). A pressure inlet
+//     (west) mirrors this: the face is free, with a half volume dx_0/2 dy_j, the ghost
+//     u_{-1} = u_1 in L_u, and G = (p_0 - p_in)/(dx_0/2); the p_in part is not in G but in
+//     inlet_gradient(), so that D G stays the homogeneous (Dirichlet) pressure operator.
 //     G = -W_f^{-1} D^T W_c (W_f, W_c the face and cell volumes), the discrete adjoint.
 //   Pressure Laplacian A = D G (n_p x n_p): W_c A is symmetric negative semi-definite; singular
-//     (constant null space) unless there is an outflow side.
+//     (constant null space) unless there is an outflow or a pressure-inlet side.
 #include <Eigen/Sparse>
 
 #include "partita/ns2d/grid.hpp"
@@ -69,6 +72,11 @@ Operators build_operators(const MacLayout& layout);
 // half volume takes the boundary flux u_nx u_nx. Ghost values follow the boundary conditions
 // at time t. Rows of prescribed faces are zero. Units m/s^2.
 void convection(const MacLayout& layout, const Vec& u, const Vec& v, double t, Vec& nu, Vec& nv);
+
+// The part of the pressure gradient G p that the inlet pressure p_in (kinematic, m^2/s^2) gives
+// on the pressure-inlet faces, -p_in/(dx_0/2) (1/m * m^2/s^2): the full gradient is
+// G p + inlet_gradient(m, p_in). Zero without a pressure inlet.
+Vec inlet_gradient(const MacLayout& layout, double p_in);
 
 // Values of every stored face at time t for prescribed faces; others untouched.
 void apply_dirichlet(const MacLayout& layout, double t, Vec& u, Vec& v);

@@ -163,6 +163,10 @@ class Solver {
 
   const MacLayout& layout() const { return layout_; }
   const Operators& operators() const { return op_; }
+  // The kinematic pressure (m^2/s^2) the next step holds on a pressure inlet: the static value,
+  // or for a total-pressure inlet p0/rho - ubar^2/2 with the inlet's mean velocity ubar now
+  // (grid.hpp); 0 without a pressure inlet.
+  double inlet_static_pressure() const;
   double viscosity() const { return nu_; }
 
   // Initial velocity (m/s) and optionally pressure (m^2/s^2, taken as p^{-1/2}).
