@@ -3,6 +3,7 @@
 // outflow (static and total pressure), and Couette flow under a sliding wall.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -151,4 +152,80 @@ TEST(Ns2dBoundary, CouetteFlowUnderASlidingWallIsLinear) {
       EXPECT_LT(s.v().cwiseAbs().maxCoeff(), 1e-10 * std::abs(U));
     }
   }
+}
+
+namespace {
+
+// Ghia, Ghia & Shin (1982), "High-Re solutions for incompressible flow using the Navier-Stokes
+// equations and a multigrid method", J. Comput. Phys. 48, 387-411,
+// doi:10.1016/0021-9991(82)90058-4, Table I: u/U along the vertical centre line x = L/2 of the
+// lid-driven square cavity at Re = U L / nu = 100 (their 129 x 129 grid), interior points.
+struct GhiaPoint {
+  double y, u;
+};
+constexpr GhiaPoint kGhiaRe100[] = {
+    {0.9766, 0.84123},  {0.9688, 0.78871},  {0.9609, 0.73722},  {0.9531, 0.68717},
+    {0.8516, 0.23151},  {0.7344, 0.00332},  {0.6172, -0.13641}, {0.5000, -0.20581},
+    {0.4531, -0.21090}, {0.2813, -0.15662}, {0.1719, -0.10150}, {0.1016, -0.06434},
+    {0.0703, -0.04775}, {0.0625, -0.04192}, {0.0547, -0.03717}};
+
+// The cavity [0, 1]^2 with the lid (north) at 1 m/s, nu = 0.01 m^2/s, run from rest until u
+// changes by less than 1e-7 m/s per unit time (at most t = 40 s); the largest departure from
+// Ghia's Table I of u on x = 1/2 (linear in y between the face values, and the lid's 1 above the
+// last centre), and u at y = 0.4531, next to the minimum.
+struct CavityResult {
+  double error = 0.0, u_min = 0.0;
+};
+CavityResult cavity(int n) {
+  BoundaryConditions bc;  // walls all round
+  bc.wall_speed[static_cast<std::size_t>(Side::north)] = 1.0;
+  Solver s(MacLayout(Grid::uniform(n, n, 0.0, 0.0, 1.0, 1.0), bc), 0.01);
+  s.set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
+  const double dt = 0.5 / n;  // Courant 0.5 at the lid speed
+  Vec last = s.u();
+  for (int k = 0; s.time() < 40.0; ++k) {
+    s.step(dt);
+    if (k % 50 == 49) {
+      if ((s.u() - last).cwiseAbs().maxCoeff() < 1e-7 * 50 * dt) break;
+      last = s.u();
+    }
+  }
+  const auto& m = s.layout();
+  const auto& g = m.grid();
+  CavityResult r;
+  for (const auto& p : kGhiaRe100) {
+    const double f = p.y * n - 0.5;  // position among the centres yc_j = (j + 1/2)/n
+    const int j = std::clamp(static_cast<int>(std::floor(f)), 0, n - 1);
+    const double ua = s.u()[m.u_index(n / 2, j)];
+    const double ub = j + 1 < n ? s.u()[m.u_index(n / 2, j + 1)] : 1.0;  // the lid beyond
+    const double yb = j + 1 < n ? g.yc(j + 1) : 1.0;
+    const double u = ua + (ub - ua) * (p.y - g.yc(j)) / (yb - g.yc(j));
+    if (p.y == 0.4531) r.u_min = u;
+    r.error = std::max(r.error, std::abs(u - p.u));
+  }
+  std::printf("cavity Re = 100, %3d x %3d: t = %.2f s, max |u - Ghia| on x = 1/2: %.4f m/s, "
+              "u(0.4531) = %.5f m/s (Ghia -0.21090)\n",
+              n, n, s.time(), r.error, r.u_min);
+  return r;
+}
+
+}  // namespace
+
+TEST(Ns2dBoundary, LidDrivenCavityMatchesGhiaAtRe100) {
+  // Measured: max |u - Ghia| 0.0188, 0.0020, 0.0038 m/s at 16^2, 32^2, 64^2 (0.0049 at 128^2,
+  // 31 s, not run here): the solution converges at second order (u(0.4531) = -0.19394,
+  // -0.20893, -0.21258, -0.21363 m/s from 16^2 to 128^2, differences in the ratio 4.1 and 3.5)
+  // to a value Richardson puts at -0.2140, 0.003 beyond Ghia's -0.21090: their 129^2 grid's own
+  // error, so the departure from the table stops falling at about 0.004. Bounds: 0.005 m/s on
+  // 32^2 and 64^2 (Ghia's error plus ours at 64^2, 0.001 at the minimum), 0.025 on 16^2; the
+  // order at the minimum between 1.7 and 2.3.
+  const auto c16 = cavity(16), c32 = cavity(32), c64 = cavity(64);
+  EXPECT_LT(c16.error, 0.025);
+  EXPECT_LT(c32.error, 0.005);
+  EXPECT_LT(c64.error, 0.005);
+  const double order = std::log2((c32.u_min - c16.u_min) / (c64.u_min - c32.u_min));
+  std::printf("cavity: order at the minimum %.2f, Richardson u_min %.5f m/s\n", order,
+              c64.u_min + (c64.u_min - c32.u_min) / 3.0);
+  EXPECT_GT(order, 1.7);
+  EXPECT_LT(order, 2.3);
 }
