@@ -177,7 +177,8 @@ int run(const Args& a) {
   std::signal(SIGINT, request_stop);
   while (s.time() < spec.end_time * (1.0 - 1e-12) && g_stop_signal == 0) {
     if (spec.fixed_dt) {
-      dt = std::min(*spec.fixed_dt, spec.end_time - s.time());  // the last step ends at `end`
+      // The last step ends at `end` (a fixed dt is the coupler's or the user's: not split).
+      dt = std::min(*spec.fixed_dt, spec.end_time - s.time());
       s.check_dt(dt, spec.max_cfl);
     } else {
       // Refactorizing the Helmholtz matrices costs about one step: change dt only when the
@@ -195,8 +196,15 @@ int run(const Args& a) {
               "are in forces.csv";
         throw partita::NumericalError(os.str());
       }
-      // The last step ends at `end` (a shorter step, refactorized once).
-      if (s.time() + dt > spec.end_time) dt = spec.end_time - s.time();
+      // The run ends at `end`: the last one or two steps share what remains, so that none is
+      // below dt/2 (a tiny last step would divide a body's forcing residual by it: measured,
+      // the CFD3 D/20 drag 0.25 % off after a 1e-3 dt step).
+      const double rest = spec.end_time - s.time();
+      if (rest <= dt) {
+        dt = rest;
+      } else if (rest < 2.0 * dt) {
+        dt = 0.5 * rest;
+      }
     }
     s.step(dt);
     f = s.body_force(spec.density);

@@ -229,3 +229,53 @@ TEST(Ns2dBoundary, LidDrivenCavityMatchesGhiaAtRe100) {
   EXPECT_GT(order, 1.7);
   EXPECT_LT(order, 2.3);
 }
+
+TEST(Ns2dBoundary, InflowOnTheEastKeepsItsParabolaFlowingWest) {
+  // The mirror of Ns2dChannel.InflowOutflowKeepsParabola: a parabolic inflow of mean 1 m/s on the
+  // east (directed west), leaving through a pressure inlet at p = 0 on the west, which holds
+  // du/dx = 0 like the outflow. The developed profile at the exit is the inflow parabola to the
+  // same O(h^2) bound (2e-2; measured 4.769e-3, as for the eastward channel).
+  const double H = 1.0, nu = 0.5;
+  BoundaryConditions bc;
+  bc.kind = {BoundaryKind::pressure_inlet, BoundaryKind::inflow, BoundaryKind::wall,
+             BoundaryKind::wall};
+  bc.inflows[static_cast<std::size_t>(Side::east)] = parabolic_inflow(1.0, 0.0, H, 0.0);
+  Solver s(MacLayout(Grid::uniform(32, 16, 0.0, 0.0, 2.0, H), bc), nu);
+  s.set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
+  for (int k = 0; k < 400; ++k) s.step(0.01);
+  const auto& m = s.layout();
+  double e = 0.0;
+  for (int j = 0; j < m.ny(); ++j) {
+    const double y = m.grid().yc(j);
+    e = std::max(e, std::abs(s.u()[m.u_index(0, j)] + 6.0 * y * (H - y)));
+  }
+  const auto q = mean_velocities(s);
+  std::printf("East inflow: exit profile error %.3e, mean velocities west %.6f east %.6f m/s\n",
+              e, q[0], q[1]);
+  EXPECT_LT(e, 2e-2);
+  // The inflow parabola's mean over the faces: the midpoint rule of 6 y (1 - y), 1 + h^2/2.
+  EXPECT_NEAR(q[1], -(1.0 + 0.5 / (16.0 * 16.0)), 1e-12);
+  EXPECT_NEAR(q[0], q[1], 1e-10);
+}
+
+TEST(Ns2dBoundary, InflowThroughTheSouthLeavesThroughTheOutflow) {
+  // A uniform inflow of 0.2 m/s through the whole south side of a 2 m x 1 m box, walls west and
+  // north, the outflow east: the flow rate out is the 0.4 m^2/s in, to the projection's
+  // round-off, at any time (also while the flow develops), and the south faces hold 0.2 m/s.
+  BoundaryConditions bc;
+  bc.kind = {BoundaryKind::wall, BoundaryKind::outflow, BoundaryKind::inflow, BoundaryKind::wall};
+  bc.inflows[static_cast<std::size_t>(Side::south)] = uniform_inflow(0.2, 0.0);
+  Solver s(MacLayout(Grid::uniform(32, 16, 0.0, 0.0, 2.0, 1.0), bc), 0.05);
+  s.set_initial([](double, double) { return 0.0; }, [](double, double) { return 0.0; });
+  const auto& m = s.layout();
+  for (int k = 0; k < 200; ++k) {
+    s.step(0.02);
+    if (k % 50 == 49) {
+      const double q_out = mean_velocities(s)[1] * 1.0;
+      std::printf("South inflow: t = %.1f s, outflow %.12f m^2/s (in: 0.4)\n", s.time(), q_out);
+      EXPECT_NEAR(q_out, 0.4, 1e-10);
+    }
+  }
+  for (int i = 0; i < m.nx(); ++i) EXPECT_EQ(s.v()[m.v_index(i, 0)], 0.2);
+  EXPECT_LT(s.max_divergence(), 1e-10);
+}

@@ -51,6 +51,21 @@ MacLayout pressure_inlet_layout() {
   return MacLayout(Grid::from_faces(xf, yf), bc);
 }
 
+// Velocity inlets on the east (parabolic, westward) and the south (uniform), leaving through a
+// pressure inlet on the west, the north wall sliding.
+MacLayout side_inlets_layout() {
+  std::vector<double> xf{0.0}, yf{0.0};
+  for (int i = 0; i < 17; ++i) xf.push_back(xf.back() + 0.05 * std::pow(1.04, i));
+  for (int j = 0; j < 15; ++j) yf.push_back(yf.back() + 0.04 * (1.0 + 0.2 * std::sin(1.3 * j)));
+  BoundaryConditions bc;
+  bc.kind = {BoundaryKind::pressure_inlet, BoundaryKind::inflow, BoundaryKind::inflow,
+             BoundaryKind::wall};
+  bc.inflows[static_cast<std::size_t>(Side::east)] = parabolic_inflow(0.8, 0.0, yf.back(), 0.0);
+  bc.inflows[static_cast<std::size_t>(Side::south)] = uniform_inflow(0.3, 0.0);
+  bc.wall_speed[static_cast<std::size_t>(Side::north)] = 0.5;
+  return MacLayout(Grid::from_faces(xf, yf), bc);
+}
+
 Vec random_field(long n, unsigned seed) {
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> d(-1.0, 1.0);
@@ -64,7 +79,7 @@ Vec random_field(long n, unsigned seed) {
 TEST(Ns2dSemiImplicit, LinearizedConvectionOfTheAdvectingFieldIsTheExplicitTerm) {
   // C(u) u + c(u) = N(u) for any u holding its boundary values: the same fluxes, regrouped
   // (padded.hpp), so equal to the round-off of |C| |u| (relative 1e-13 here).
-  for (const MacLayout& m : {channel_layout(), pressure_inlet_layout(),
+  for (const MacLayout& m : {channel_layout(), pressure_inlet_layout(), side_inlets_layout(),
                              MacLayout(Grid::uniform(12, 9, 0.0, 0.0, 1.2, 0.9), periodic_box())}) {
     const double t = 0.3;
     Vec u = random_field(m.n_u(), 1), v = random_field(m.n_v(), 2);

@@ -244,20 +244,38 @@ CaseSpec read_case(const Config& root, bool participant) {
     s.bc.wall_speed[k] = w;
     wall_scale = std::max(wall_scale, std::abs(w));
   }
-  if (s.bc[Side::west] == BoundaryKind::inflow) {
+  // [inflow] serves every `inflow` side (one profile, along each side: y on west/east, x on
+  // south/north, directed into the domain) and the pressure inlet.
+  const bool velocity_inlet =
+      std::find(s.bc.kind.begin(), s.bc.kind.end(), BoundaryKind::inflow) != s.bc.kind.end();
+  if (velocity_inlet || s.bc.pressure_inlet()) {
+    std::vector<std::string> keys;
+    if (velocity_inlet) keys = {"profile", "mean_velocity", "ramp_time"};
+    if (s.bc.pressure_inlet()) {
+      keys.push_back("total_pressure");
+      keys.push_back("static_pressure");
+    }
+    root.table("inflow").check_keys(keys);
+  }
+  if (velocity_inlet) {
     const auto in = root.table("inflow");
-    in.check_keys({"profile", "mean_velocity", "ramp_time"});
-    in.choice("profile", {"parabolic"});
+    const bool uniform = in.choice("profile", {"parabolic", "uniform"}) == "uniform";
     s.mean_inflow = in.number("mean_velocity", kPositive);
     s.ramp_time = in.number("ramp_time", 0.0, at_least(0.0));
-    s.bc.inflow = parabolic_inflow(s.mean_inflow, s.y0, s.ly, s.ramp_time);
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (s.bc.kind[k] != BoundaryKind::inflow) continue;
+      const bool along_x = k >= 2;  // south, north
+      s.bc.inflows[k] = uniform ? uniform_inflow(s.mean_inflow, s.ramp_time)
+                                : parabolic_inflow(s.mean_inflow, along_x ? s.x0 : s.y0,
+                                                   along_x ? s.lx : s.ly, s.ramp_time);
+    }
+    s.bc.inflow = s.bc.inflows[0];
   }
   double pressure_scale = 0.0;  // m/s, the Bernoulli speed of a pressure inlet
   if (s.bc.pressure_inlet()) {
     // A pressure inlet (docs/fluid_ns2d.md "Boundary conditions"): the static pressure held
     // as given, or a total pressure p0 less the dynamic pressure of the inlet's mean velocity.
     const auto in = root.table("inflow");
-    in.check_keys({"total_pressure", "static_pressure"});
     if (in.has("total_pressure") == in.has("static_pressure")) {
       in.fail(in.has("total_pressure") ? "static_pressure" : "total_pressure",
               "a `pressure-inlet` takes either `total_pressure` or `static_pressure` (Pa, "
@@ -316,14 +334,9 @@ CaseSpec read_case(const Config& root, bool participant) {
   // velocity. Nothing of these (a box driven by a body force): the user must say.
   const double scale = std::max({1.5 * s.mean_inflow, pressure_scale, wall_scale,
                                  std::hypot(s.initial_velocity[0], s.initial_velocity[1])});
-  if (scale > 0.0 || tm.has("velocity_scale") || s.fixed_dt || participant) {
-    s.velocity_scale = tm.number("velocity_scale", std::max(scale, 1e-12), kPositive);
-  } else {
-    tm.fail("velocity_scale", "is needed: nothing in the case (no inflow, pressure inlet, moving "
-                              "wall or initial velocity) gives the speed that bounds the first "
-                              "time steps; give the flow's expected largest speed in m/s, or a "
-                              "fixed `dt`");
-  }
+  // (Checked last, after the other tables' errors.)
+  const bool needs_scale = !(scale > 0.0 || tm.has("velocity_scale") || s.fixed_dt || participant);
+  s.velocity_scale = tm.number("velocity_scale", std::max(scale, 1e-12), kPositive);
   s.steady_tolerance = tm.number("steady_tolerance", 0.0, at_least(0.0));
   s.viscous_number = tm.number("viscous_number", 0.0, at_least(0.0));
 
@@ -488,6 +501,12 @@ CaseSpec read_case(const Config& root, bool participant) {
     ref->check_keys({"drag", "lift", "source", "drag_amplitude", "lift_amplitude", "lift_frequency"});
     if (ref->has("drag")) s.reference_drag = ref->number("drag");
     if (ref->has("lift")) s.reference_lift = ref->number("lift");
+  }
+  if (needs_scale) {
+    tm.fail("velocity_scale", "is needed: nothing in the case (no inflow, pressure inlet, moving "
+                              "wall or initial velocity) gives the speed that bounds the first "
+                              "time steps; give the flow's expected largest speed in m/s, or a "
+                              "fixed `dt`");
   }
   return s;
 }

@@ -217,9 +217,6 @@ void BoundaryConditions::validate() const {
     fail("south and north must both be `periodic` or neither (south = `" + to_string(s) +
          "`, north = `" + to_string(n) + "`)");
   }
-  if (e == BoundaryKind::inflow || s == BoundaryKind::inflow || n == BoundaryKind::inflow) {
-    fail("`inflow` is supported on the west side only; put the inflow at x = x0");
-  }
   if (w == BoundaryKind::outflow || s == BoundaryKind::outflow || n == BoundaryKind::outflow) {
     fail("`outflow` is supported on the east side only; put the outflow at x = x0 + lx");
   }
@@ -227,16 +224,27 @@ void BoundaryConditions::validate() const {
       n == BoundaryKind::pressure_inlet) {
     fail("`pressure-inlet` is supported on the west side only; put the inlet at x = x0");
   }
-  if (w == BoundaryKind::pressure_inlet && e != BoundaryKind::outflow) {
-    fail("a `pressure-inlet` needs an `outflow` on the east side, or no fluid can pass");
+  if (w == BoundaryKind::pressure_inlet &&
+      std::none_of(kind.begin(), kind.end(), [](BoundaryKind k) {
+        return k == BoundaryKind::outflow || k == BoundaryKind::inflow;
+      })) {
+    fail("a `pressure-inlet` needs an `outflow` or an `inflow` on another side, or no fluid can "
+         "pass");
   }
   if (w == BoundaryKind::pressure_inlet && !std::isfinite(inlet_pressure)) {
     fail("the pressure inlet's pressure must be finite");
   }
-  if (w == BoundaryKind::inflow && e != BoundaryKind::outflow) {
-    fail("an `inflow` needs an `outflow` on the east side, or mass cannot leave the domain");
+  const char* names[4] = {"west", "east", "south", "north"};
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (kind[k] != BoundaryKind::inflow) continue;
+    if (e != BoundaryKind::outflow && w != BoundaryKind::pressure_inlet) {
+      fail(std::string("an `inflow` (") + names[k] + ") needs an `outflow` on the east side or a "
+           "`pressure-inlet` on the west, or mass cannot leave the domain");
+    }
+    if (!profile(static_cast<Side>(k))) {
+      fail(std::string(names[k]) + " is `inflow` but no inflow profile is set");
+    }
   }
-  if (w == BoundaryKind::inflow && !inflow) fail("west is `inflow` but no inflow profile is set");
 }
 
 std::function<double(double, double)> parabolic_inflow(double ubar, double s0, double h,
@@ -246,6 +254,14 @@ std::function<double(double, double)> parabolic_inflow(double ubar, double s0, d
     double f = 1.0;
     if (ramp > 0.0 && t < ramp) f = 0.5 * (1.0 - std::cos(std::numbers::pi * t / ramp));
     return f * 1.5 * ubar * 4.0 * r * (h - r) / (h * h);
+  };
+}
+
+std::function<double(double, double)> uniform_inflow(double ubar, double ramp) {
+  return [=](double, double t) {
+    double f = 1.0;
+    if (ramp > 0.0 && t < ramp) f = 0.5 * (1.0 - std::cos(std::numbers::pi * t / ramp));
+    return f * ubar;
   };
 }
 
@@ -259,7 +275,7 @@ MacLayout::MacLayout(Grid grid, BoundaryConditions bc)
 bool MacLayout::u_dirichlet(int i) const {
   if (bc_.periodic_x()) return false;
   if (i == 0) return !bc_.pressure_inlet();  // west is wall or inflow, or a free inlet face
-  if (i == grid_.nx()) return bc_[Side::east] == BoundaryKind::wall;
+  if (i == grid_.nx()) return bc_[Side::east] != BoundaryKind::outflow;  // wall or inflow
   return false;
 }
 
@@ -269,10 +285,23 @@ bool MacLayout::v_dirichlet(int j) const {
 }
 
 double MacLayout::u_boundary(int i, int j, double t) const {
-  if (i == 0 && bc_[Side::west] == BoundaryKind::inflow) return bc_.inflow(grid_.yc(j), t);
+  if (i == 0 && bc_[Side::west] == BoundaryKind::inflow) {
+    return bc_.profile(Side::west)(grid_.yc(j), t);
+  }
+  if (i == grid_.nx() && bc_[Side::east] == BoundaryKind::inflow) {
+    return -bc_.profile(Side::east)(grid_.yc(j), t);  // inward is -x
+  }
   return 0.0;
 }
 
-double MacLayout::v_boundary(int, int, double) const { return 0.0; }
+double MacLayout::v_boundary(int i, int j, double t) const {
+  if (j == 0 && bc_[Side::south] == BoundaryKind::inflow) {
+    return bc_.profile(Side::south)(grid_.xc(i), t);
+  }
+  if (j == grid_.ny() && bc_[Side::north] == BoundaryKind::inflow) {
+    return -bc_.profile(Side::north)(grid_.xc(i), t);  // inward is -y
+  }
+  return 0.0;
+}
 
 }  // namespace partita::ns2d

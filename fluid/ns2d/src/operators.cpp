@@ -20,6 +20,11 @@ using Triplets = std::vector<Eigen::Triplet<double>>;
 
 int wrap(int i, int n) { return (i % n + n) % n; }
 
+// Tangential speed of a side: the wall's sliding speed, zero on an inflow or a pressure inlet.
+double tangential(const BoundaryConditions& bc, Side s) {
+  return bc[s] == BoundaryKind::wall ? bc.wall_speed[static_cast<std::size_t>(s)] : 0.0;
+}
+
 // Velocity Laplacian for u (x-faces), flux form, with the ghost rules of the header.
 void laplacian_u(const MacLayout& m, const Widths& X, const Widths& Y, Triplets& t, Vec& b) {
   const auto& bc = m.bc();
@@ -59,13 +64,13 @@ void laplacian_u(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
           t.emplace_back(r, m.u_index(i, j - 1), cs);
         } else {  // south wall ghost 2 U_s - u_0 at the mirrored centre
           diag -= cs;
-          b[r] += 2.0 * cs * bc.wall_speed[static_cast<std::size_t>(Side::south)];
+          b[r] += 2.0 * cs * tangential(bc, Side::south);
         }
         if (j < ny - 1) {
           t.emplace_back(r, m.u_index(i, j + 1), cn);
         } else {
           diag -= cn;
-          b[r] += 2.0 * cn * bc.wall_speed[static_cast<std::size_t>(Side::north)];
+          b[r] += 2.0 * cn * tangential(bc, Side::north);
         }
       }
       t.emplace_back(r, r, diag);
@@ -103,9 +108,7 @@ void laplacian_v(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
           t.emplace_back(r, m.v_index(i - 1, j), cw);
         } else {  // west wall or inflow: ghost 2 V_w - v_0 (V_w = 0 on an inflow)
           diag -= cw;
-          if (bc[Side::west] == BoundaryKind::wall) {
-            b[r] += 2.0 * cw * bc.wall_speed[static_cast<std::size_t>(Side::west)];
-          }
+          b[r] += 2.0 * cw * tangential(bc, Side::west);
         }
         if (i < nx - 1) {
           t.emplace_back(r, m.v_index(i + 1, j), ce);
@@ -113,7 +116,7 @@ void laplacian_v(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
           diag += ce;  // dv/dx = 0: ghost v_nx = v_{nx-1}, no flux
         } else {
           diag -= ce;
-          b[r] += 2.0 * ce * bc.wall_speed[static_cast<std::size_t>(Side::east)];
+          b[r] += 2.0 * ce * tangential(bc, Side::east);
         }
       }
       t.emplace_back(r, r, diag);

@@ -79,7 +79,7 @@ class Grid {
 enum class BoundaryKind {
   periodic,  // pairs with the opposite side
   wall,      // no-slip, no penetration; may slide tangentially with a given speed
-  inflow,    // Dirichlet normal velocity from a profile (west side only), zero tangential
+  inflow,    // Dirichlet normal velocity from a profile (any side), zero tangential
   outflow,   // traction free (see docs/fluid_ns2d.md): p = 0, zero normal gradient of velocity
   // Pressure inlet (west side only): p Dirichlet (BoundaryConditions::inlet_pressure), zero
   // normal gradient of the normal velocity, zero tangential velocity (docs/fluid_ns2d.md).
@@ -94,9 +94,16 @@ struct BoundaryConditions {
                                    BoundaryKind::wall};
   // Tangential speed of each wall, m/s (v on west/east walls, u on south/north walls).
   std::array<double, 4> wall_speed{0.0, 0.0, 0.0, 0.0};
-  // Normal velocity on an inflow side, m/s, as a function of the coordinate along the side (m)
-  // and time (s); required when a side is `inflow`.
+  // Normal velocity on an inflow side, m/s, as a function of the coordinate along the side (m:
+  // y on west/east, x on south/north) and time (s), positive INTO the domain (u = -profile on
+  // the east side, v = -profile on the north). `inflow` serves the west side (and any side
+  // without its own entry in `inflows`); required for each `inflow` side.
   std::function<double(double s, double t)> inflow;
+  std::array<std::function<double(double s, double t)>, 4> inflows;
+  const std::function<double(double, double)>& profile(Side s) const {
+    const auto& f = inflows[static_cast<std::size_t>(s)];
+    return f ? f : inflow;
+  }
   // Pressure inlet: the kinematic pressure p/rho (m^2/s^2) given on the side. Static: the
   // Dirichlet value of p. Total (inlet_total): p0/rho, and the Dirichlet value is
   // p0/rho - ubar^2/2 with ubar the mean normal velocity through the inlet at the start of the
@@ -112,7 +119,8 @@ struct BoundaryConditions {
   // True when the pressure is determined only up to a constant (no outflow or pressure inlet).
   bool pressure_singular() const;
   // Throws partita::ConfigError when the combination is not supported (periodic unpaired,
-  // inflow not on the west, outflow not on the east, inflow without outflow, missing profile).
+  // outflow not on the east, pressure inlet not on the west, inflow without outflow or
+  // pressure inlet, missing profile).
   void validate() const;
 };
 
@@ -121,6 +129,9 @@ struct BoundaryConditions {
 // means no ramp. u(s) = 1.5 ubar * 4 (s-s0)(h-(s-s0)) / h^2 (peak 1.5 ubar).
 std::function<double(double, double)> parabolic_inflow(double ubar, double s0, double h,
                                                        double ramp);
+
+// Uniform profile ubar (m/s) with the same ramp.
+std::function<double(double, double)> uniform_inflow(double ubar, double ramp);
 
 class MacLayout {
  public:
