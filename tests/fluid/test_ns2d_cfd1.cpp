@@ -317,9 +317,10 @@ TEST(Ns2dVerification, RunContinuesFromASnapshotAndNeverOverwritesIt) {
   // The summary names the build it came from (the program and this test link the same one).
   EXPECT_EQ(c.string("partita_version"), partita::version());
   EXPECT_EQ(c.string("partita_revision"), partita::revision());
-  // Both end within a step of 1.5 s (dt about 0.02 s); the flow still accelerates from the
-  // start there (drag about 1.5 % of its value per 0.1 s), and the restart changes only one AB2
-  // step and the step sequence: measured 0.06 % apart (18.3875 and 18.3772 N/m); bound 0.5 %.
+  // Both end at 1.5 s (the last steps share what remains, dt about 0.02 s); the flow still
+  // accelerates from the start there (drag about 1.5 % of its value per 0.1 s), and the restart
+  // changes only one AB2 step and the step sequence: measured 0.09 % apart (18.3907 and
+  // 18.4066 N/m; 0.06 % when the runs ended at the first step past 1.5 s); bound 0.5 %.
   EXPECT_NEAR(b.number("time"), c.number("time"), 0.03);
   EXPECT_NEAR(b.number("drag"), c.number("drag"), 0.005 * c.number("drag"));
   // Over the snapshot's own folder, or ending before it: errors, and nothing written there.
