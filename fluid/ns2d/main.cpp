@@ -197,8 +197,8 @@ int run(const Args& a) {
         throw partita::NumericalError(os.str());
       }
       // The run ends at `end`: the last one or two steps share what remains, so that none is
-      // below dt/2 (a tiny last step would divide a body's forcing residual by it: measured,
-      // the CFD3 D/20 drag 0.25 % off after a 1e-3 dt step).
+      // below dt/2 (a very short last step divides a body's forcing residual by it: measured,
+      // the CFD3 D/20 drag at t = 1.6 s came out 0.25 % off with the remainder as one step).
       const double rest = spec.end_time - s.time();
       if (rest <= dt) {
         dt = rest;
