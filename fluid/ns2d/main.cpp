@@ -164,7 +164,8 @@ int run(const Args& a) {
   // zero, is not "steady" at once).
   const auto& vol = s.operators();
   auto kinetic_energy = [&] {  // m^4/s^2 per unit depth and density
-    return 0.5 * (s.u().cwiseProduct(s.u()).dot(vol.vol_u) + s.v().cwiseProduct(s.v()).dot(vol.vol_v));
+    return 0.5 * (s.u().cwiseProduct(s.u()).dot(vol.vol_u) +
+                  s.v().cwiseProduct(s.v()).dot(vol.vol_v));
   };
   std::deque<std::array<double, 4>> history;
   double dt = spec.fixed_dt.value_or(0.0);
