@@ -111,6 +111,82 @@ void check_block_cells(const CaseSpec& spec, const std::function<void(const std:
   }
 }
 
+// [boundary] and [inflow]: the side kinds, the sliding walls' speeds, the velocity inlets'
+// profiles and the pressure inlet (docs/fluid_ns2d.md, "Boundary conditions"). Returns the
+// speeds that bound the first steps: the fastest wall and the pressure inlet's Bernoulli speed.
+std::array<double, 2> read_boundary(const Config& root, CaseSpec& s) {
+  const auto bd = root.table("boundary");
+  bd.check_keys({"west", "east", "south", "north", "west_speed", "east_speed", "south_speed",
+                 "north_speed"});
+  s.bc.kind = {side_kind(bd, "west"), side_kind(bd, "east"), side_kind(bd, "south"),
+               side_kind(bd, "north")};
+  // Sliding walls: the tangential speed of a wall side (v on west/east, u on south/north, m/s;
+  // a lid-driven cavity, Couette flow).
+  double wall_scale = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const char* key = std::array{"west_speed", "east_speed", "south_speed", "north_speed"}[k];
+    if (!bd.has(key)) continue;
+    if (s.bc.kind[k] != BoundaryKind::wall) {
+      bd.fail(key, "applies to a `wall` side only (the side is `" + to_string(s.bc.kind[k]) +
+                       "`); remove it or make the side a wall");
+    }
+    const double w = bd.number(key);
+    if (!std::isfinite(w)) bd.fail(key, "must be a finite tangential speed in m/s");
+    s.bc.wall_speed[k] = w;
+    wall_scale = std::max(wall_scale, std::abs(w));
+  }
+  // [inflow] serves every `inflow` side (one profile, along each side: y on west/east, x on
+  // south/north, directed into the domain) and the pressure inlet.
+  const bool velocity_inlet =
+      std::find(s.bc.kind.begin(), s.bc.kind.end(), BoundaryKind::inflow) != s.bc.kind.end();
+  if (velocity_inlet || s.bc.pressure_inlet()) {
+    std::vector<std::string> keys;
+    if (velocity_inlet) keys = {"profile", "mean_velocity", "ramp_time"};
+    if (s.bc.pressure_inlet()) {
+      keys.push_back("total_pressure");
+      keys.push_back("static_pressure");
+    }
+    root.table("inflow").check_keys(keys);
+  }
+  if (velocity_inlet) {
+    const auto in = root.table("inflow");
+    const bool uniform = in.choice("profile", {"parabolic", "uniform"}) == "uniform";
+    s.mean_inflow = in.number("mean_velocity", kPositive);
+    s.ramp_time = in.number("ramp_time", 0.0, at_least(0.0));
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (s.bc.kind[k] != BoundaryKind::inflow) continue;
+      const bool along_x = k >= 2;  // south, north
+      s.bc.inflows[k] = uniform ? uniform_inflow(s.mean_inflow, s.ramp_time)
+                                : parabolic_inflow(s.mean_inflow, along_x ? s.x0 : s.y0,
+                                                   along_x ? s.lx : s.ly, s.ramp_time);
+    }
+    s.bc.inflow = s.bc.inflows[0];
+  }
+  double pressure_scale = 0.0;  // m/s, the Bernoulli speed of a pressure inlet
+  if (s.bc.pressure_inlet()) {
+    // A pressure inlet (docs/fluid_ns2d.md "Boundary conditions"): the static pressure held
+    // as given, or a total pressure p0 less the dynamic pressure of the inlet's mean velocity.
+    const auto in = root.table("inflow");
+    if (in.has("total_pressure") == in.has("static_pressure")) {
+      in.fail(in.has("total_pressure") ? "static_pressure" : "total_pressure",
+              "a `pressure-inlet` takes either `total_pressure` or `static_pressure` (Pa, "
+              "against p = 0 at the outflow), not both and not neither");
+    }
+    s.bc.inlet_total = in.has("total_pressure");
+    const char* key = s.bc.inlet_total ? "total_pressure" : "static_pressure";
+    const double p0 = in.number(key);
+    if (!std::isfinite(p0)) in.fail(key, "must be a finite pressure in Pa");
+    s.bc.inlet_pressure = p0 / s.density;
+    pressure_scale = std::sqrt(2.0 * std::abs(p0) / s.density);
+  }
+  try {
+    s.bc.validate();
+  } catch (const ConfigError& e) {
+    bd.fail("west", e.what());
+  }
+  return {wall_scale, pressure_scale};
+}
+
 }  // namespace
 
 CaseSpec read_case(const Config& root, bool participant) {
@@ -224,75 +300,8 @@ CaseSpec read_case(const Config& root, bool participant) {
     check_grid_size(s.nx, s.ny, s.max_cells, too_many);
   }
 
+  const auto [wall_scale, pressure_scale] = read_boundary(root, s);
   const auto bd = root.table("boundary");
-  bd.check_keys({"west", "east", "south", "north", "west_speed", "east_speed", "south_speed",
-                 "north_speed"});
-  s.bc.kind = {side_kind(bd, "west"), side_kind(bd, "east"), side_kind(bd, "south"),
-               side_kind(bd, "north")};
-  // Sliding walls: the tangential speed of a wall side (v on west/east, u on south/north, m/s;
-  // a lid-driven cavity, Couette flow).
-  double wall_scale = 0.0;
-  for (std::size_t k = 0; k < 4; ++k) {
-    const char* key = std::array{"west_speed", "east_speed", "south_speed", "north_speed"}[k];
-    if (!bd.has(key)) continue;
-    if (s.bc.kind[k] != BoundaryKind::wall) {
-      bd.fail(key, "applies to a `wall` side only (the side is `" + to_string(s.bc.kind[k]) +
-                       "`); remove it or make the side a wall");
-    }
-    const double w = bd.number(key);
-    if (!std::isfinite(w)) bd.fail(key, "must be a finite tangential speed in m/s");
-    s.bc.wall_speed[k] = w;
-    wall_scale = std::max(wall_scale, std::abs(w));
-  }
-  // [inflow] serves every `inflow` side (one profile, along each side: y on west/east, x on
-  // south/north, directed into the domain) and the pressure inlet.
-  const bool velocity_inlet =
-      std::find(s.bc.kind.begin(), s.bc.kind.end(), BoundaryKind::inflow) != s.bc.kind.end();
-  if (velocity_inlet || s.bc.pressure_inlet()) {
-    std::vector<std::string> keys;
-    if (velocity_inlet) keys = {"profile", "mean_velocity", "ramp_time"};
-    if (s.bc.pressure_inlet()) {
-      keys.push_back("total_pressure");
-      keys.push_back("static_pressure");
-    }
-    root.table("inflow").check_keys(keys);
-  }
-  if (velocity_inlet) {
-    const auto in = root.table("inflow");
-    const bool uniform = in.choice("profile", {"parabolic", "uniform"}) == "uniform";
-    s.mean_inflow = in.number("mean_velocity", kPositive);
-    s.ramp_time = in.number("ramp_time", 0.0, at_least(0.0));
-    for (std::size_t k = 0; k < 4; ++k) {
-      if (s.bc.kind[k] != BoundaryKind::inflow) continue;
-      const bool along_x = k >= 2;  // south, north
-      s.bc.inflows[k] = uniform ? uniform_inflow(s.mean_inflow, s.ramp_time)
-                                : parabolic_inflow(s.mean_inflow, along_x ? s.x0 : s.y0,
-                                                   along_x ? s.lx : s.ly, s.ramp_time);
-    }
-    s.bc.inflow = s.bc.inflows[0];
-  }
-  double pressure_scale = 0.0;  // m/s, the Bernoulli speed of a pressure inlet
-  if (s.bc.pressure_inlet()) {
-    // A pressure inlet (docs/fluid_ns2d.md "Boundary conditions"): the static pressure held
-    // as given, or a total pressure p0 less the dynamic pressure of the inlet's mean velocity.
-    const auto in = root.table("inflow");
-    if (in.has("total_pressure") == in.has("static_pressure")) {
-      in.fail(in.has("total_pressure") ? "static_pressure" : "total_pressure",
-              "a `pressure-inlet` takes either `total_pressure` or `static_pressure` (Pa, "
-              "against p = 0 at the outflow), not both and not neither");
-    }
-    s.bc.inlet_total = in.has("total_pressure");
-    const char* key = s.bc.inlet_total ? "total_pressure" : "static_pressure";
-    const double p0 = in.number(key);
-    if (!std::isfinite(p0)) in.fail(key, "must be a finite pressure in Pa");
-    s.bc.inlet_pressure = p0 / s.density;
-    pressure_scale = std::sqrt(2.0 * std::abs(p0) / s.density);
-  }
-  try {
-    s.bc.validate();
-  } catch (const ConfigError& e) {
-    bd.fail("west", e.what());
-  }
   if (auto in = root.optional_table("initial")) {
     in->check_keys({"velocity"});
     s.initial_velocity = pair(*in, "velocity");
