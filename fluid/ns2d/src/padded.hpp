@@ -209,12 +209,14 @@ void convection_terms(const MacLayout& m, const Padded<double>& AU, const Padded
       // fluxes no longer sum to u div u = 0: an energy source u^2 du/dx at the boundary,
       // amplified by dx/dy, that made runs with long outflow cells blow up.)
       // The pressure-inlet face is the mirror: half cell [xf_0, xc_0], momentum entering
-      // with the face's own velocity.
+      // with the face's own velocity. Its top and bottom are carried by cell 0's own v (the
+      // mean with the ghost -v_0 would be 0), so that the half volume's mass fluxes sum to
+      // cell 0's divergence, as an interior volume's sum to its two cells'.
       if (i == 0 && inlet) {
         const double ae = 0.5 * (AU(i, j) + AU(i + 1, j));
         const T qe = 0.5 * (QU(i, j) + QU(i + 1, j));
-        row_u(m.u_index(i, j), FluxTerms<T>{{ae, AU(i, j), vn, vs}, {qe, QU(i, j), qn, qs},
-                                            0.5 * X.cell(0), dyj});
+        row_u(m.u_index(i, j), FluxTerms<T>{{ae, AU(i, j), AV(0, j + 1), AV(0, j)},
+                                            {qe, QU(i, j), qn, qs}, 0.5 * X.cell(0), dyj});
       } else if (i == m.nx() && outflow) {
         row_u(m.u_index(i, j), FluxTerms<T>{{AU(i, j), aw, vn, vs}, {QU(i, j), qw, qn, qs},
                                             0.5 * X.cell(i - 1), dyj});
