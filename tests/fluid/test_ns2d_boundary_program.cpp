@@ -138,3 +138,44 @@ TEST(Ns2dBoundaryProgram, ClosedBoxStepsFromTheLidSpeedAndEndsAtEnd) {
   EXPECT_NE(run(out2, still, ""), 0);
   EXPECT_NE(log_of(out2).find("velocity_scale`: is needed"), std::string::npos) << log_of(out2);
 }
+
+TEST(Ns2dBoundaryProgram, SharpBodyInAChannelDrivenByATotalPressure) {
+  // The vocal-fold combination: a total-pressure inlet and a sharp body (the inlet faces are
+  // one-cell rows of G, which the sharp projection's region check accepts like the outflow's).
+  // It runs to the end, the body holds (slip measured 3.1e-6 m/s, bound 1e-4), is pushed
+  // downstream, and the static inlet pressure is the total less a positive dynamic pressure
+  // (measured 0.048479 of 0.05 Pa: ubar = 0.055 m/s).
+  const auto out = out_dir("pressure_inlet_sharp_body");
+  const std::string text = R"(
+[fluid]
+density = 1.0
+kinematic_viscosity = 0.01
+[grid]
+origin = [0.0, 0.0]
+size = [2.0, 1.0]
+cells = [80, 40]
+[boundary]
+west = "pressure-inlet"
+east = "outflow"
+south = "wall"
+north = "wall"
+[inflow]
+total_pressure = 0.05
+[time]
+end = 10.0
+[[body]]
+shape = "circle"
+forcing = "sharp"
+center = [0.6, 0.5]
+radius = 0.15
+)";
+  ASSERT_EQ(run(out, text, ""), 0) << log_of(out);
+  const auto s = partita::Config::load(out / "summary.toml");
+  std::printf("pressure inlet + sharp body: drag %.6f N/m, slip %.2e m/s, inlet %.6f Pa\n",
+              s.number("drag"), s.number("slip"), s.number("inlet_pressure"));
+  EXPECT_NEAR(s.number("time"), 10.0, 1e-12);
+  EXPECT_GT(s.number("drag"), 0.0);
+  EXPECT_LT(s.number("slip"), 1e-4);
+  EXPECT_GT(s.number("inlet_pressure"), 0.04);
+  EXPECT_LT(s.number("inlet_pressure"), 0.05);
+}
