@@ -20,6 +20,11 @@ using Triplets = std::vector<Eigen::Triplet<double>>;
 
 int wrap(int i, int n) { return (i % n + n) % n; }
 
+// Tangential speed of a side: the wall's sliding speed, zero on an inflow or a pressure inlet.
+double tangential(const BoundaryConditions& bc, Side s) {
+  return bc[s] == BoundaryKind::wall ? bc.wall_speed[static_cast<std::size_t>(s)] : 0.0;
+}
+
 // Velocity Laplacian for u (x-faces), flux form, with the ghost rules of the header.
 void laplacian_u(const MacLayout& m, const Widths& X, const Widths& Y, Triplets& t, Vec& b) {
   const auto& bc = m.bc();
@@ -40,6 +45,8 @@ void laplacian_u(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
         t.emplace_back(r, m.u_index(wrap(i + 1, nx), j), ce);
       } else if (i == nx) {  // outflow face: mirrored ghost u_{nx+1} = u_{nx-1}
         t.emplace_back(r, m.u_index(i - 1, j), cw + ce);
+      } else if (i == 0) {  // pressure-inlet face: mirrored ghost u_{-1} = u_1
+        t.emplace_back(r, m.u_index(i + 1, j), cw + ce);
       } else {
         t.emplace_back(r, m.u_index(i - 1, j), cw);
         t.emplace_back(r, m.u_index(i + 1, j), ce);
@@ -57,13 +64,13 @@ void laplacian_u(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
           t.emplace_back(r, m.u_index(i, j - 1), cs);
         } else {  // south wall ghost 2 U_s - u_0 at the mirrored centre
           diag -= cs;
-          b[r] += 2.0 * cs * bc.wall_speed[static_cast<std::size_t>(Side::south)];
+          b[r] += 2.0 * cs * tangential(bc, Side::south);
         }
         if (j < ny - 1) {
           t.emplace_back(r, m.u_index(i, j + 1), cn);
         } else {
           diag -= cn;
-          b[r] += 2.0 * cn * bc.wall_speed[static_cast<std::size_t>(Side::north)];
+          b[r] += 2.0 * cn * tangential(bc, Side::north);
         }
       }
       t.emplace_back(r, r, diag);
@@ -101,9 +108,7 @@ void laplacian_v(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
           t.emplace_back(r, m.v_index(i - 1, j), cw);
         } else {  // west wall or inflow: ghost 2 V_w - v_0 (V_w = 0 on an inflow)
           diag -= cw;
-          if (bc[Side::west] == BoundaryKind::wall) {
-            b[r] += 2.0 * cw * bc.wall_speed[static_cast<std::size_t>(Side::west)];
-          }
+          b[r] += 2.0 * cw * tangential(bc, Side::west);
         }
         if (i < nx - 1) {
           t.emplace_back(r, m.v_index(i + 1, j), ce);
@@ -111,7 +116,7 @@ void laplacian_v(const MacLayout& m, const Widths& X, const Widths& Y, Triplets&
           diag += ce;  // dv/dx = 0: ghost v_nx = v_{nx-1}, no flux
         } else {
           diag -= ce;
-          b[r] += 2.0 * ce * bc.wall_speed[static_cast<std::size_t>(Side::east)];
+          b[r] += 2.0 * ce * tangential(bc, Side::east);
         }
       }
       t.emplace_back(r, r, diag);
@@ -129,13 +134,16 @@ Operators build_operators(const MacLayout& m) {
   const Widths X(m.grid(), true, px);
   const Widths Y(m.grid(), false, py);
   const bool outflow = m.bc()[Side::east] == BoundaryKind::outflow;
+  const bool inlet = m.bc().pressure_inlet();
   Operators op;
 
   // Control volumes.
   op.vol_u.resize(m.n_u());
   for (int j = 0; j < m.nuy(); ++j) {
     for (int i = 0; i < m.nux(); ++i) {
-      const double wx = (outflow && i == nx) ? 0.5 * X.cell(nx - 1) : X.face(i);
+      const double wx = (outflow && i == nx)  ? 0.5 * X.cell(nx - 1)
+                        : (inlet && i == 0) ? 0.5 * X.cell(0)
+                                            : X.face(i);
       op.vol_u[m.u_index(i, j)] = wx * Y.cell(j);
     }
   }
@@ -189,6 +197,8 @@ Operators build_operators(const MacLayout& m) {
         gx.emplace_back(r, m.p_index(wrap(i - 1, nx), j), -a);
       } else if (i == nx) {  // outflow: p = 0 on the face, half a cell beyond the centre
         gx.emplace_back(r, m.p_index(i - 1, j), -2.0 / X.cell(nx - 1));
+      } else if (i == 0) {  // pressure inlet: p_in on the face (its part: inlet_gradient)
+        gx.emplace_back(r, m.p_index(0, j), 2.0 / X.cell(0));
       } else {
         const double a = 1.0 / X.face(i);
         gx.emplace_back(r, m.p_index(i, j), a);
@@ -213,6 +223,14 @@ Operators build_operators(const MacLayout& m) {
   op.pressure = SpMat(op.div_u * op.grad_x) + SpMat(op.div_v * op.grad_y);
   op.pressure.prune(0.0);
   return op;
+}
+
+Vec inlet_gradient(const MacLayout& m, double p_in) {
+  Vec g = Vec::Zero(m.n_u());
+  if (!m.bc().pressure_inlet()) return g;
+  const double a = -2.0 * p_in / m.grid().hx(0);
+  for (int j = 0; j < m.ny(); ++j) g[m.u_index(0, j)] = a;
+  return g;
 }
 
 void apply_dirichlet(const MacLayout& m, double t, Vec& u, Vec& v) {
