@@ -7,31 +7,15 @@
 
 #include "partita/common/error.hpp"
 #include "partita/ns2d/solver.hpp"
+#include "flow_fixtures.hpp"
 
 using namespace partita::ns2d;
+using partita::test::periodic_box;
+using partita::test::TaylorGreen;
 
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-BoundaryConditions periodic_box() {
-  BoundaryConditions bc;
-  bc.kind = {BoundaryKind::periodic, BoundaryKind::periodic, BoundaryKind::periodic,
-             BoundaryKind::periodic};
-  return bc;
-}
-
-// Taylor-Green vortex on [0, 2 pi]^2, decay F(t) = exp(-2 nu t):
-//   u = sin x cos y F, v = -cos x sin y F, p = (cos 2x + cos 2y) F^2 / 4.
-struct TaylorGreen {
-  double nu;
-  double f(double t) const { return std::exp(-2.0 * nu * t); }
-  double u(double x, double y, double t) const { return std::sin(x) * std::cos(y) * f(t); }
-  double v(double x, double y, double t) const { return -std::cos(x) * std::sin(y) * f(t); }
-  double p(double x, double y, double t) const {
-    return 0.25 * (std::cos(2 * x) + std::cos(2 * y)) * f(t) * f(t);
-  }
-};
 
 std::unique_ptr<Solver> taylor_green(int n, double nu, double dt) {
   auto s = std::make_unique<Solver>(
@@ -94,9 +78,7 @@ TEST(Ns2dTaylorGreen, SecondOrderInTime) {
     for (int k = 0; k < steps; ++k) s->step(dt);
     sol.push_back(s->u());
   }
-  const double d1 = (sol[0] - sol[1]).cwiseAbs().maxCoeff();
-  const double d2 = (sol[1] - sol[2]).cwiseAbs().maxCoeff();
-  const double order = std::log2(d1 / d2);
+  const auto [d1, d2, order] = partita::test::self_convergence(sol);
   std::printf("Taylor-Green time: differences %.3e %.3e, order %.3f\n", d1, d2, order);
   EXPECT_GT(order, 1.8);
   EXPECT_LT(order, 2.2);

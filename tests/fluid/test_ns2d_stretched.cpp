@@ -10,8 +10,10 @@
 
 #include "partita/common/error.hpp"
 #include "partita/ns2d/solver.hpp"
+#include "flow_fixtures.hpp"
 
 using namespace partita::ns2d;
+using partita::test::periodic_box;
 
 namespace {
 
@@ -27,13 +29,6 @@ std::vector<double> smooth_faces(int n, double length, double a, double phi) {
   }
   f.back() = length;
   return f;
-}
-
-BoundaryConditions periodic_box() {
-  BoundaryConditions bc;
-  bc.kind = {BoundaryKind::periodic, BoundaryKind::periodic, BoundaryKind::periodic,
-             BoundaryKind::periodic};
-  return bc;
 }
 
 BoundaryConditions channel() {
