@@ -99,7 +99,10 @@ std::vector<std::string> alone(double join) {
 // (200 MB each in 2.4 s in the adversarial pass); the budget of hub.hpp (kUnjoinedLog*) keeps
 // each under 256 lines of at most ~600 bytes, and summary.json counts the rest.
 TEST(HostilePeers, FloodOfBadFramesFromAPeerWithoutTheTokenKeepsTheLogsSmall) {
-  Background fsi(alone(8));
+  // The join timeout bounds how long the coupler reads the flood: with one frame queued per
+  // connection (framing.hpp, kReceiveQueueFrames) the test failed once at a join timeout of 8 s
+  // beside a parallel test suite (it took 10.8 s; 9.3 s when it passed); 20 s leaves a margin.
+  Background fsi(alone(20));
   ASSERT_TRUE(wait_for([&] { return fs::exists(fsi.run / "coupler.sock"); }, 20))
       << fsi.out() << fsi.err();
   zmq::context_t ctx{1};
