@@ -31,7 +31,7 @@ Eigen::Index position_of(const SpMat& a, int r, int c) {
   const auto* begin = inner + a.outerIndexPtr()[c];
   const auto* end = inner + a.outerIndexPtr()[c + 1];
   const auto* it = std::lower_bound(begin, end, r);
-  if (it == end || *it != r) throw Error("ns2d: internal error, convection stencil outside its pattern");
+  if (it == end || *it != r) throw Error("ns2d: internal error, an entry outside its pattern");
   return it - inner;
 }
 
@@ -157,18 +157,13 @@ ImplicitMomentum::~ImplicitMomentum() = default;
 
 namespace {
 
-// The position in `m` (compressed, column-major) of each stored entry of `part`, whose pattern
-// is contained in m's.
+// The position in `m` of each stored entry of `part`, whose pattern is contained in m's.
 std::vector<Eigen::Index> positions_in(const SpMat& m, const SpMat& part) {
   std::vector<Eigen::Index> at;
   at.reserve(static_cast<std::size_t>(part.nonZeros()));
   for (Eigen::Index c = 0; c < part.outerSize(); ++c) {
     for (SpMat::InnerIterator it(part, c); it; ++it) {
-      const auto* begin = m.innerIndexPtr() + m.outerIndexPtr()[c];
-      const auto* end = m.innerIndexPtr() + m.outerIndexPtr()[c + 1];
-      const auto* hit = std::lower_bound(begin, end, static_cast<int>(it.row()));
-      if (hit == end || *hit != it.row()) throw Error("ns2d: internal error, momentum pattern");
-      at.push_back(hit - m.innerIndexPtr());
+      at.push_back(position_of(m, static_cast<int>(it.row()), static_cast<int>(c)));
     }
   }
   return at;

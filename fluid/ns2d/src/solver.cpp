@@ -648,10 +648,7 @@ void Solver::restore(const State& s) {
 }
 
 void Solver::step_mixture(double dt) {
-  if (convection_ == ConvectionScheme::semi_implicit) {
-    throw ConfigError("ns2d: the semi-implicit convection is for a constant density; the mixture "
-                      "density of an immersed solid (IFEM) needs time.convection = \"ab2\"");
-  }
+  if (convection_ == ConvectionScheme::semi_implicit) refuse_semi_implicit_mixture();
   const bool semi = convection_ == ConvectionScheme::semi_implicit;
   const auto t_factor = std::chrono::steady_clock::now();
   if (!semi) factor_helmholtz(dt);

@@ -12,11 +12,13 @@ namespace {
 constexpr double kMomentumTolerance = 1e-10;
 }  // namespace
 
-void Solver::set_convection(ConvectionScheme scheme) {
-  if (scheme == ConvectionScheme::semi_implicit && has_mixture()) {
-    throw ConfigError("ns2d: the semi-implicit convection is for a constant density; the mixture "
+void Solver::refuse_semi_implicit_mixture() {
+  throw ConfigError("ns2d: the semi-implicit convection is for a constant density; the mixture "
                       "density of an immersed solid (IFEM) needs time.convection = \"ab2\"");
-  }
+}
+
+void Solver::set_convection(ConvectionScheme scheme) {
+  if (scheme == ConvectionScheme::semi_implicit && has_mixture()) refuse_semi_implicit_mixture();
   if (scheme != convection_) {
     // The history means N(u^{n-1}) under one scheme and u^{n-1} under the other: the next step
     // starts again (forward Euler, or the advecting velocity u^n).

@@ -364,6 +364,7 @@ class Solver {
   // the history (solver_semi_implicit.cpp).
   void semi_implicit_convection(double dt, Vec& au, Vec& av);
   void semi_implicit_solve(const Vec& ru, const Vec& rv, Vec& us, Vec& vs);
+  [[noreturn]] static void refuse_semi_implicit_mixture();  // ConfigError naming the key
   void update_density_bounds();  // r0_, r_max_ from r_u_, r_v_ (free faces)
   // The projection of `bodies` (sharp_projection.cpp); throws partita::Error on enclosed fluid.
   struct SharpBuild;
